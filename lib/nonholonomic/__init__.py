@@ -1,0 +1,38 @@
+"""nonholonomic: feedback control and nonlinear controllability of nonholonomic systems.
+
+The library behind the executable textbook.  Typical use::
+
+    import nonholonomic as nh
+    car = nh.models.kinematic_car(wheelbase=1.0)
+    nh.controllability.accessibility(car).growth_vector   # (2, 3, 4)
+
+Modules, in the order of the book's one-way flow (each imports only from those before it):
+
+* :mod:`~nonholonomic.system` - :class:`DriftlessSystem`, the driftless model q' = G(q) v
+* :mod:`~nonholonomic.constraints` - Pfaffian constraints -> kinematic model
+* :mod:`~nonholonomic.lie` - Lie brackets, Lie derivatives, ad
+* :mod:`~nonholonomic.controllability` - accessibility filtration, LARC, Kalman and Gramian tests
+* :mod:`~nonholonomic.models` - unicycle, kinematic car, AUV
+* :mod:`~nonholonomic.simulation` - open-loop simulation with singularity events, bracket motions
+* :mod:`~nonholonomic.plotting` - the book's figure conventions
+"""
+
+from . import config, constraints, controllability, lie, models, numeric, plotting, simulation
+from .errors import SingularConfigurationError
+from .system import DriftlessSystem, Singularity
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DriftlessSystem",
+    "SingularConfigurationError",
+    "Singularity",
+    "config",
+    "constraints",
+    "controllability",
+    "lie",
+    "models",
+    "numeric",
+    "plotting",
+    "simulation",
+]

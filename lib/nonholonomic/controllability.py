@@ -1,0 +1,490 @@
+"""Controllability of driftless systems: Chow's theorem, the LARC and linear tests.
+
+* :func:`accessibility` builds the filtration Delta_1 ⊂ Delta_2 ⊂ ... of seed eq. (2.9), whose
+  dimensions form the growth vector; the system is controllable where the final distribution
+  has full rank n (Chow's theorem, seed eq. (2.8)).
+* :func:`rank_at` evaluates that rank at one configuration (SVD, stated tolerance).
+* :func:`nilpotency` reports which left-normed brackets of each length are non-zero.
+* :func:`kalman_rank` and :func:`ltv_gramian` are the linear tests used for linearizations at a
+  point (seed eq. (2.12)-(2.13)) and along a trajectory (seed §2.6.3, §3.2.2).
+
+Generic ranks are computed numerically at random configurations away from the singular set
+(probability-one genericity); symbolic results (determinants, singular sets) are exact.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from .errors import SingularConfigurationError
+from .lie import bracket
+from .numeric import CompiledMatrix, compile_matrix
+from .symbolic import denominator_factors
+from .system import DriftlessSystem
+
+__all__ = [
+    "DEFAULT_RANK_TOLERANCE",
+    "Accessibility",
+    "BracketField",
+    "NilpotencyReport",
+    "SingularSet",
+    "accessibility",
+    "is_involutive",
+    "kalman_rank",
+    "ltv_gramian",
+    "nilpotency",
+    "rank_at",
+]
+
+#: Relative tolerance of numeric ranks: singular values below ``1e-9 * max(1, s_max)`` count
+#: as zero.
+DEFAULT_RANK_TOLERANCE = 1e-9
+
+_SAMPLES = 6  # random configurations used for generic ranks and zero tests
+
+
+@dataclass(frozen=True)
+class BracketField:
+    """A vector field of the accessibility filtration: a generator or an iterated bracket.
+
+    Attributes
+    ----------
+    label : str
+        Readable name, for example ``"g2"`` or ``"[g1,[g1,g2]]"``.
+    field : sympy.Matrix
+        The vector field as an (n, 1) column.
+    length : int
+        Number of generators in the bracket (1 for a generator).
+    """
+
+    label: str
+    field: sp.Matrix
+    length: int
+
+
+def _rank(stack: np.ndarray) -> int:
+    """Largest numeric rank over a stack of matrices (P, n, r)."""
+    if stack.shape[-1] == 0:
+        return 0
+    ranks = []
+    for M in stack:
+        if np.all(np.isfinite(M)):
+            s = np.linalg.svd(M, compute_uv=False)
+            ranks.append(int(np.sum(s > DEFAULT_RANK_TOLERANCE * max(1.0, s[0]))))
+    return max(ranks) if ranks else 0
+
+
+class _Sampler:
+    """Evaluates candidate fields at a fixed set of random configurations."""
+
+    def __init__(self, system: DriftlessSystem, samples: int = _SAMPLES):
+        self.system = system
+        self.points = system.sample_states(np.random.default_rng(20240613), samples)
+        self.arguments = system._with_parameters(self.points, None)
+
+    def values(self, column: sp.Matrix) -> np.ndarray:
+        return compile_matrix(column, self.system._arguments)(self.arguments)[..., 0]
+
+    def is_zero(self, values: np.ndarray) -> bool:
+        return bool(np.all(np.abs(values) < 1e-10))
+
+
+@dataclass
+class SingularSet:
+    """Where the accessibility rank condition fails or the fields are undefined.
+
+    Attributes
+    ----------
+    determinant : sympy.Expr
+        ``det M`` for the square matrix M of independent fields (or ``det(M^T M)`` when the
+        generic rank is below n), simplified.
+    rank_drop : tuple of sympy.Expr
+        State-dependent factors of the numerator of the determinant: the rank drops where one
+        of them vanishes.
+    undefined : tuple of sympy.Expr
+        State-dependent factors of the denominators of the fields and brackets: the fields
+        are undefined where one vanishes.
+    solutions : dict
+        For each factor in one state, its zero set in (-pi, pi] (a sympy set), when sympy can
+        solve it.
+    """
+
+    determinant: sp.Expr
+    rank_drop: tuple[sp.Expr, ...]
+    undefined: tuple[sp.Expr, ...]
+    solutions: dict = field(default_factory=dict)
+
+    @property
+    def is_empty(self) -> bool:
+        """True when the rank is full and the fields are defined everywhere."""
+        return not self.rank_drop and not self.undefined
+
+    def conditions(self) -> list[str]:
+        """Readable conditions, for example ``["cos(theta) = 0 (fields undefined)"]``."""
+        rows = [f"{sp.sstr(f)} = 0 (rank drops)" for f in self.rank_drop]
+        rows += [f"{sp.sstr(f)} = 0 (fields undefined)" for f in self.undefined]
+        return rows
+
+
+@dataclass
+class Accessibility:
+    """The accessibility filtration of a driftless system (seed eq. (2.9)).
+
+    Attributes
+    ----------
+    system : DriftlessSystem
+        The system analysed.
+    growth_vector : tuple of int
+        Generic dimensions (dim Delta_1, dim Delta_2, ...).
+    rank : int
+        Generic rank of the accessibility distribution (n means the LARC holds generically).
+    degree : int
+        Degree of nonholonomy: the bracket length at which the rank stops growing.
+    basis : tuple of BracketField
+        The generators followed by the independent brackets chosen, in order.
+    candidates : tuple of BracketField
+        Every non-zero bracket computed (including dependent ones); used by :func:`rank_at`.
+    """
+
+    system: DriftlessSystem
+    growth_vector: tuple[int, ...]
+    rank: int
+    degree: int
+    basis: tuple[BracketField, ...]
+    candidates: tuple[BracketField, ...]
+
+    @property
+    def brackets(self) -> tuple[BracketField, ...]:
+        """The independent brackets (length >= 2) that complete the generators."""
+        return tuple(b for b in self.basis if b.length >= 2)
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Labels of the basis, for example ``("g1", "g2", "[g1,g2]")``."""
+        return tuple(b.label for b in self.basis)
+
+    @property
+    def controllable(self) -> bool:
+        """True when the generic rank equals the number of states (Chow's theorem)."""
+        return self.rank == self.system.n
+
+    @cached_property
+    def matrix(self) -> sp.Matrix:
+        """The n x r matrix of the basis fields (square when the LARC holds)."""
+        return sp.Matrix.hstack(*(b.field for b in self.basis))
+
+    @cached_property
+    def _all_fields(self) -> CompiledMatrix:
+        M = sp.Matrix.hstack(*(b.field for b in self.candidates))
+        return compile_matrix(M, self.system._arguments)
+
+    @cached_property
+    def _undefined_compiled(self) -> CompiledMatrix | None:
+        undefined = self.singular_set.undefined
+        if not undefined:
+            return None
+        return compile_matrix(sp.Matrix(undefined), self.system._arguments)
+
+    @cached_property
+    def singular_set(self) -> SingularSet:
+        """Closed-form singular set: see :class:`SingularSet`."""
+        states = set(self.system.states)
+        M = self.matrix
+        square = M if M.shape[0] == M.shape[1] else M.T * M
+        determinant = sp.factor(sp.simplify(square.det(method="berkowitz")))
+        numerator, _ = sp.fraction(sp.together(determinant))
+        _, pieces = sp.factor_list(numerator)
+        rank_drop = tuple(b for b, _ in pieces if b.free_symbols & states)
+        undefined = tuple(f for f in denominator_factors(M) if f.free_symbols & states)
+        solutions = {}
+        for f in (*rank_drop, *undefined):
+            involved = sorted(f.free_symbols & states, key=str)
+            if len(involved) == 1:
+                try:
+                    solutions[f] = sp.solveset(f, involved[0], sp.Interval.Lopen(-sp.pi, sp.pi))
+                except (NotImplementedError, ValueError):  # pragma: no cover - sympy limits
+                    pass
+        return SingularSet(determinant, rank_drop, undefined, solutions)
+
+    def rank_at(self, q, *, tol: float | None = None, parameters=None) -> int:
+        """Numeric rank of the distribution at ``q``; see :func:`rank_at`."""
+        system = self.system
+        q = system.check_configuration(q, parameters=parameters)
+        if q.ndim != 1:
+            raise ValueError(f"rank_at takes one configuration of shape ({system.n},); got {q.shape}")
+        args = system._with_parameters(q, parameters)
+        names = system.state_names
+        if self._undefined_compiled is not None:
+            d = self._undefined_compiled(args)[:, 0]
+            for factor, value in zip(self.singular_set.undefined, d):
+                if not np.isfinite(value) or abs(value) < system.singular_tolerance:
+                    involved = tuple(str(s) for s in factor.free_symbols if str(s) in names)
+                    raise SingularConfigurationError(
+                        f"{system.name}: the brackets are undefined where {sp.sstr(factor)} = 0; "
+                        f"here it is {value:.3g}",
+                        states=involved,
+                        reason=f"{sp.sstr(factor)} = 0",
+                    )
+        M = self._all_fields(args)
+        if not np.all(np.isfinite(M)):
+            raise SingularConfigurationError(
+                f"{system.name}: the brackets are not finite at q = {q.tolist()}",
+                states=names,
+                reason="non-finite bracket",
+            )
+        s = np.linalg.svd(M, compute_uv=False)
+        tolerance = DEFAULT_RANK_TOLERANCE if tol is None else float(tol)
+        return int(np.sum(s > tolerance * max(1.0, s[0])))
+
+
+def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> Accessibility:
+    """The accessibility filtration Delta_1 ⊂ Delta_2 ⊂ ... (seed eq. (2.9)).
+
+    Delta_1 is spanned by the input fields; Delta_k adds the brackets [g_i, b] of the
+    generators with the fields b added at level k - 1.  The construction stops when the
+    rank reaches n or stops growing.  Results are cached on the system.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+    max_length : int, optional
+        Longest bracket to try (default ``n``, enough for any growth to show).
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle, kinematic_car
+    >>> acc = accessibility(unicycle())
+    >>> acc.growth_vector, acc.degree, acc.labels
+    ((2, 3), 2, ('g1', 'g2', '[g1,g2]'))
+    >>> accessibility(kinematic_car()).growth_vector
+    (2, 3, 4)
+    """
+    limit = system.n if max_length is None else int(max_length)
+    cache = system.__dict__.setdefault("_accessibility_cache", {})
+    if limit in cache:
+        return cache[limit]
+    sampler = _Sampler(system)
+    states = system.states
+    generators = [BracketField(f"g{i + 1}", g, 1) for i, g in enumerate(system.fields)]
+    basis = list(generators)
+    candidates = list(generators)
+    values = [sampler.values(b.field) for b in basis]
+    rank = _rank(np.stack(values, axis=-1))
+    growth = [rank]
+    newest = list(generators)
+    length = 1
+    while rank < system.n and length < limit:
+        length += 1
+        added: list[BracketField] = []
+        for i, g in enumerate(generators):
+            for b in newest:
+                if length == 2 and int(b.label[1:]) - 1 <= i:
+                    continue  # [g_i, g_j] with j <= i is zero or a repeat up to sign
+                field_ = bracket(g.field, b.field, states)
+                v = sampler.values(field_)
+                if field_.is_zero_matrix or sampler.is_zero(v):
+                    continue
+                term = BracketField(f"[{g.label},{b.label}]", field_, length)
+                candidates.append(term)
+                trial = _rank(np.stack([*values, v], axis=-1))
+                if trial > rank:
+                    basis.append(term)
+                    added.append(term)
+                    values.append(v)
+                    rank = trial
+        if not added:
+            break
+        growth.append(rank)
+        newest = added
+    result = Accessibility(
+        system=system,
+        growth_vector=tuple(growth),
+        rank=rank,
+        degree=len(growth),
+        basis=tuple(basis),
+        candidates=tuple(candidates),
+    )
+    cache[limit] = result
+    return result
+
+
+def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=None) -> int:
+    """Rank of the accessibility distribution at the configuration ``q``.
+
+    The rank is that of the matrix of all non-zero brackets computed by :func:`accessibility`
+    (generators and brackets up to the degree of nonholonomy), by SVD: singular values below
+    ``tol * max(1, s_max)`` count as zero, ``tol`` defaulting to
+    :data:`DEFAULT_RANK_TOLERANCE` (1e-9).
+
+    Raises
+    ------
+    SingularConfigurationError
+        Where a field or bracket is undefined (within the system's ``singular_tolerance``) or
+        not finite; the error names the states and the condition.  Never returns NaN.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.models import kinematic_car
+    >>> rank_at(kinematic_car(), [0.0, 0.0, 0.3, 0.2])
+    4
+    >>> rank_at(kinematic_car(), [0.0, 0.0, 0.3, np.pi / 2])
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.SingularConfigurationError: car: ... undefined where cos(phi) = 0; ...
+    """
+    return accessibility(system).rank_at(q, tol=tol, parameters=parameters)
+
+
+@dataclass
+class NilpotencyReport:
+    """Which left-normed brackets of each length are non-zero.
+
+    Attributes
+    ----------
+    nonzero : dict of int to tuple of str
+        For each length L, the labels of the non-zero brackets [g_i1,[g_i2,...,g_iL]].
+    max_length : int
+        Longest length examined.
+    order : int or None
+        The nilpotency order k when every bracket of length k + 1 vanishes (then all longer
+        brackets vanish too, so this is conclusive); None when a non-zero bracket exists at
+        every length examined.
+    """
+
+    nonzero: dict[int, tuple[str, ...]]
+    max_length: int
+    order: int | None
+
+    @property
+    def is_nilpotent(self) -> bool | None:
+        """True if nilpotent (proved); None if undecided up to ``max_length``."""
+        return True if self.order is not None else None
+
+
+def nilpotency(system: DriftlessSystem, *, max_length: int = 4) -> NilpotencyReport:
+    """Check nilpotency of the Lie algebra generated by the input fields (seed §3.2.1).
+
+    Computes every left-normed bracket up to ``max_length`` and tests it for zero at random
+    configurations (values below 1e-10).  Left-normed brackets span all brackets of a given
+    length, so the first length at which all vanish proves nilpotency.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> report = nilpotency(unicycle(), max_length=4)
+    >>> report.order is None, report.nonzero[2]
+    (True, ('[g1,g2]',))
+    """
+    if max_length < 1:
+        raise ValueError("max_length must be at least 1")
+    sampler = _Sampler(system)
+    states = system.states
+    generators = [BracketField(f"g{i + 1}", g, 1) for i, g in enumerate(system.fields)]
+    nonzero: dict[int, tuple[str, ...]] = {1: tuple(g.label for g in generators)}
+    level = generators
+    for length in range(2, max_length + 1):
+        new = []
+        for i, g in enumerate(generators):
+            for b in level:
+                if length == 2 and int(b.label[1:]) - 1 <= i:
+                    continue
+                field_ = bracket(g.field, b.field, states, simplify=False)
+                if not sampler.is_zero(sampler.values(field_)):
+                    new.append(BracketField(f"[{g.label},{b.label}]", field_, length))
+        nonzero[length] = tuple(b.label for b in new)
+        if not new:
+            return NilpotencyReport(nonzero, length, length - 1)
+        level = new
+    return NilpotencyReport(nonzero, max_length, None)
+
+
+def is_involutive(system: DriftlessSystem) -> bool:
+    """True when every bracket [g_i, g_j] lies in span{g_1..g_m} (generic rank test).
+
+    Static feedback linearization requires an involutive input distribution; a nonholonomic
+    system never has one (seed §2.6.5).
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> is_involutive(unicycle())
+    False
+    """
+    acc = accessibility(system, max_length=2)
+    return acc.growth_vector[-1] == acc.growth_vector[0]
+
+
+def kalman_rank(A, B, *, tol: float | None = None) -> int:
+    """Rank of the Kalman matrix [B, AB, ..., A^(n-1) B] (seed eq. (2.12)).
+
+    Uses :func:`control.ctrb`; singular values below ``tol * max(1, s_max)`` count as zero
+    (``tol`` defaults to :data:`DEFAULT_RANK_TOLERANCE`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> kalman_rank(np.zeros((3, 3)), np.eye(3)[:, :2])
+    2
+    """
+    import control
+
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    B = np.asarray(B, dtype=float)
+    if B.ndim == 1:
+        B = B[:, None]
+    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
+        raise ValueError(f"A must be square and B have as many rows; got {A.shape} and {B.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("A and B must be finite")
+    s = np.linalg.svd(control.ctrb(A, B), compute_uv=False)
+    tolerance = DEFAULT_RANK_TOLERANCE if tol is None else float(tol)
+    return int(np.sum(s > tolerance * max(1.0, s[0])))
+
+
+def ltv_gramian(
+    A: Callable[[float], np.ndarray],
+    B: Callable[[float], np.ndarray],
+    t0: float,
+    t1: float,
+    *,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+) -> np.ndarray:
+    """Controllability Gramian of x' = A(t) x + B(t) u over [t0, t1].
+
+    ``W = integral_{t0}^{t1} Phi(t0, s) B(s) B(s)^T Phi(t0, s)^T ds``, computed by integrating
+    ``d/ds Phi(t0, s) = -Phi(t0, s) A(s)`` alongside W.  The LTV system is controllable on the
+    window if and only if W is nonsingular (seed §2.6.3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> W = ltv_gramian(lambda t: np.array([[0.0, 1.0], [0.0, 0.0]]),
+    ...                 lambda t: np.array([[0.0], [1.0]]), 0.0, 1.0)
+    >>> bool(np.linalg.matrix_rank(W) == 2)
+    True
+    """
+    if not t1 > t0:
+        raise ValueError(f"the window must have t1 > t0; got [{t0}, {t1}]")
+    A0 = np.asarray(A(t0), dtype=float)
+    n = A0.shape[0]
+
+    def rhs(s, y):
+        Psi = y[: n * n].reshape(n, n)
+        Bs = np.asarray(B(s), dtype=float).reshape(n, -1)
+        PB = Psi @ Bs
+        return np.concatenate([(-Psi @ np.asarray(A(s), dtype=float)).ravel(), (PB @ PB.T).ravel()])
+
+    y0 = np.concatenate([np.eye(n).ravel(), np.zeros(n * n)])
+    sol = solve_ivp(rhs, (t0, t1), y0, rtol=rtol, atol=atol, method="DOP853")
+    if not sol.success:  # pragma: no cover - smooth data integrate fine
+        raise RuntimeError(f"Gramian integration failed: {sol.message}")
+    W = sol.y[n * n :, -1].reshape(n, n)
+    return 0.5 * (W + W.T)

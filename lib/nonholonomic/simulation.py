@@ -1,0 +1,267 @@
+"""Simulation of driftless systems: open loop or with a state feedback, stopping at singularities.
+
+:func:`simulate` integrates ``q' = G(q) v(t, q)`` with :func:`scipy.integrate.solve_ivp`.
+Every singular factor d(q) of the model becomes a terminal event ``|d(q)| = margin``, so a run
+that heads for a singular configuration stops there and its result says when and why; it
+never returns NaN.  :func:`bracket_motion` realises the switching sequence whose net effect
+is ``eps^2 [g_i, g_j]`` (the geometric meaning of a Lie bracket).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from .errors import SingularConfigurationError
+from .system import DriftlessSystem
+
+__all__ = ["SimulationResult", "bracket_motion", "flow", "simulate"]
+
+#: Default distance to the singular set at which a simulation stops: ``|d(q)| = 1e-3``.
+DEFAULT_EVENT_MARGIN = 1e-3
+
+InputLaw = Callable[[float, np.ndarray], np.ndarray]
+
+
+@dataclass
+class SimulationResult:
+    """Result of :func:`simulate`.
+
+    Attributes
+    ----------
+    system : DriftlessSystem
+    time : ndarray, shape (T,)
+    states : ndarray, shape (T, n)
+    inputs : ndarray, shape (T, m)
+    status : str
+        ``"completed"`` or ``"singular"`` (stopped by a singularity event).
+    message : str
+        What happened, naming the time and the cause when the run stopped early.
+    """
+
+    system: DriftlessSystem
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    status: str
+    message: str
+
+    @property
+    def completed(self) -> bool:
+        """True if the run reached the final time."""
+        return self.status == "completed"
+
+    def to_response(self):
+        """The result as :class:`control.TimeResponseData` (states as outputs)."""
+        import control
+
+        return control.TimeResponseData(
+            self.time,
+            self.states.T,
+            self.states.T,
+            self.inputs.T,
+            output_labels=list(self.system.state_names),
+            state_labels=list(self.system.state_names),
+            input_labels=list(self.system.inputs),
+            title=f"{self.system.name}: {self.message}",
+        )
+
+
+def _input_law(inputs, m: int) -> InputLaw:
+    if callable(inputs):
+        return inputs
+    constant = np.asarray(inputs, dtype=float)
+    if constant.shape != (m,):
+        raise ValueError(f"constant inputs must have shape ({m},); got {constant.shape}")
+    return lambda t, q: constant
+
+
+class _Stop(Exception):
+    def __init__(self, time: float, error: SingularConfigurationError):
+        super().__init__(str(error))
+        self.time = time
+        self.error = error
+
+
+def simulate(
+    system: DriftlessSystem,
+    initial_state: Sequence[float],
+    t_final: float,
+    inputs: InputLaw | Sequence[float],
+    *,
+    timepts: Sequence[float] | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    max_step: float = np.inf,
+    event_margin: float = DEFAULT_EVENT_MARGIN,
+    parameters: Mapping | None = None,
+) -> SimulationResult:
+    """Integrate ``q' = G(q) v`` from ``initial_state`` over ``[0, t_final]``.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+    initial_state : array_like, shape (n,)
+    t_final : float
+        Horizon in seconds (positive).
+    inputs : callable ``(t, q) -> v`` or array_like of shape (m,)
+        The input law (open loop or feedback) or a constant input.
+    timepts : array_like, optional
+        Output times (default: 401 points on ``[0, t_final]``).
+    rtol, atol, max_step : float
+        Integrator tolerances and largest step (:func:`scipy.integrate.solve_ivp`, DOP853).
+    event_margin : float
+        The run stops when a singular factor satisfies ``|d(q)| = event_margin``.
+    parameters : mapping, optional
+        Parameter values overriding the system's defaults.
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    Pitching a vehicle up at constant rate runs into gimbal lock (theta = pi/2) at
+    t = (pi/2 - asin(margin)) / rate:
+
+    >>> import numpy as np
+    >>> from nonholonomic.models import auv
+    >>> result = simulate(auv(), np.zeros(6), 5.0, [1.0, 0.0, 1.0, 0.0])
+    >>> result.status
+    'singular'
+    >>> print(result.message)
+    stopped at t = 1.5698 s: the vector fields are undefined where cos(theta) = 0 (|cos(theta)| reached 0.001)
+    """
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
+    q0 = system.check_configuration(initial_state, parameters=parameters)
+    if q0.ndim != 1:
+        raise ValueError(f"initial_state must have shape ({system.n},); got {q0.shape}")
+    law = _input_law(inputs, system.m)
+    if timepts is None:
+        timepts = np.linspace(0.0, t_final, 401)
+    timepts = np.asarray(timepts, dtype=float)
+    if timepts.ndim != 1 or timepts[0] < 0 or timepts[-1] > t_final or np.any(np.diff(timepts) <= 0):
+        raise ValueError("timepts must be increasing and lie in [0, t_final]")
+
+    def velocity(t, q):
+        try:
+            return system.rhs(q, law(t, q), parameters=parameters)
+        except SingularConfigurationError as error:
+            raise _Stop(t, error) from error
+
+    events = []
+    compiled = system._singular_compiled
+    if compiled is not None:
+        d0 = compiled(system._with_parameters(q0, parameters))[:, 0]
+        for k, side in enumerate(np.sign(d0)):
+            # d(q) keeps the sign it has at q0 until the run meets the singular set; a
+            # signed threshold cannot be stepped over the way |d| - margin can.
+
+            def event(t, q, k=k, side=side):
+                d = compiled(system._with_parameters(np.asarray(q), parameters))[k, 0]
+                return d - side * event_margin
+
+            event.terminal = True
+            events.append(event)
+
+    status, message = "completed", f"completed the horizon of {t_final:g} s"
+    try:
+        sol = solve_ivp(
+            velocity,
+            (0.0, t_final),
+            q0,
+            method="DOP853",
+            t_eval=timepts,
+            events=events or None,
+            rtol=rtol,
+            atol=atol,
+            max_step=max_step,
+            dense_output=True,
+        )
+    except _Stop as stop:  # a trial step reached the singular set before an event fired
+        raise SingularConfigurationError(
+            f"stopped near t = {stop.time:.5g} s: {stop.error}",
+            states=stop.error.states,
+            reason=stop.error.reason,
+            time=stop.time,
+        ) from stop.error
+    if not sol.success:
+        raise RuntimeError(f"{system.name}: integration failed: {sol.message}")
+    time, states = sol.t, sol.y.T
+    if sol.status == 1:
+        k = next(i for i, te in enumerate(sol.t_events) if len(te))
+        t_stop = float(sol.t_events[k][0])
+        sing = system.singularities[k]
+        status = "singular"
+        message = (
+            f"stopped at t = {t_stop:.5g} s: the vector fields are undefined where "
+            f"{sing.description} (|{sp.sstr(sing.expression)}| reached {event_margin:g})"
+        )
+        time = np.append(time[time < t_stop], t_stop)
+        states = np.vstack([states[: len(time) - 1], sol.y_events[k][0]])
+    controls = np.array([law(t, q) for t, q in zip(time, states)], dtype=float).reshape(len(time), system.m)
+    return SimulationResult(system, time, states, controls, status, message)
+
+
+def flow(
+    system: DriftlessSystem,
+    initial_state: Sequence[float],
+    input_vector: Sequence[float],
+    duration: float,
+    *,
+    rtol: float = 1e-12,
+    atol: float = 1e-14,
+) -> np.ndarray:
+    """The state reached by holding the constant input ``input_vector`` for ``duration``.
+
+    ``duration`` may be negative (flow backwards).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.models import unicycle
+    >>> flow(unicycle(), [0.0, 0.0, 0.0], [1.0, 0.0], 2.0)
+    array([2., 0., 0.])
+    """
+    q0 = system.check_configuration(initial_state)
+    v = np.asarray(input_vector, dtype=float)
+    if duration == 0:
+        return q0.copy()
+    sol = solve_ivp(lambda t, q: system.rhs(q, v), (0.0, duration), q0, method="DOP853", rtol=rtol, atol=atol)
+    if not sol.success:  # pragma: no cover
+        raise RuntimeError(sol.message)
+    return sol.y[:, -1]
+
+
+def bracket_motion(
+    system: DriftlessSystem, i: int, j: int, eps: float, initial_state: Sequence[float]
+) -> np.ndarray:
+    """Net displacement of the loop g_i, g_j, -g_i, -g_j, each for time ``eps``.
+
+    For small eps the displacement is ``eps^2 [g_i, g_j](q0) + O(eps^3)`` with the bracket
+    convention of seed eq. (2.10).  ``i`` and ``j`` are 0-based field indices.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.models import unicycle
+    >>> d = bracket_motion(unicycle(), 0, 1, 1e-2, [0.0, 0.0, 0.0])
+    >>> np.round(d / 1e-4, 3)  # close to [g1, g2](0) = (0, -1, 0)
+    array([ 0.005, -1.   ,  0.   ])
+    """
+    if i == j:
+        raise ValueError("a bracket motion needs two different fields")
+    for k in (i, j):
+        if not 0 <= k < system.m:
+            raise IndexError(f"{system.name} has fields 0..{system.m - 1}; got {k}")
+    q0 = system.check_configuration(initial_state)
+    e = np.eye(system.m)
+    q = q0
+    for index, sign in ((i, 1.0), (j, 1.0), (i, -1.0), (j, -1.0)):
+        q = flow(system, q, sign * e[index], eps)
+    return q - q0

@@ -1,0 +1,116 @@
+"""Symbolic simplification helpers, fast enough for the AUV's trigonometric expressions.
+
+:func:`trig_reduce` treats an expression as a polynomial in ``sin(a)`` and ``cos(a)`` of each
+angle and reduces it modulo ``sin(a)^2 + cos(a)^2 - 1``; that decides most identities of
+rotation matrices in a fraction of the time :func:`sympy.simplify` needs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["denominator_factors", "is_zero", "to_sin_cos", "trig_reduce"]
+
+
+def to_sin_cos(expr: sp.Expr) -> sp.Expr:
+    """Rewrite tan, cot, sec and csc through sin and cos so that denominators show."""
+    expr = expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
+    expr = expr.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
+    expr = expr.replace(sp.sec, lambda a: 1 / sp.cos(a))
+    return expr.replace(sp.csc, lambda a: 1 / sp.sin(a))
+
+
+def trig_reduce(expr) -> sp.Expr:
+    """Reduce a rational expression in sines and cosines using ``sin^2 + cos^2 = 1``.
+
+    Sums of angles are expanded first; the result is factored.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a, b = sp.symbols("a b")
+    >>> trig_reduce(sp.sin(a) ** 2 * sp.cos(b) + sp.cos(a) ** 2 * sp.cos(b))
+    cos(b)
+    >>> trig_reduce(sp.sin(a + b) - sp.sin(a) * sp.cos(b))
+    sin(b)*cos(a)
+    >>> trig_reduce(sp.tan(a) * sp.cos(a))
+    sin(a)
+    """
+    expr = sp.expand_trig(to_sin_cos(sp.sympify(expr)))
+    angles = sorted({f.args[0] for f in expr.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
+    if not angles:
+        return sp.factor(expr)
+    S = sp.symbols(f"_s0:{len(angles)}")
+    C = sp.symbols(f"_c0:{len(angles)}")
+    forward = {}
+    for a, s, c in zip(angles, S, C):
+        forward[sp.sin(a)] = s
+        forward[sp.cos(a)] = c
+    backward = {v: k for k, v in forward.items()}
+    numerator, denominator = sp.fraction(sp.together(expr.xreplace(forward)))
+    relations = [s**2 + c**2 - 1 for s, c in zip(S, C)]
+    gens = [*S, *C]
+
+    def reduce(p):
+        p = sp.expand(p)
+        if not (p.free_symbols & set(gens)):
+            return p
+        return sp.reduced(p, relations, *gens)[1]
+
+    result = sp.factor(reduce(numerator) / reduce(denominator))
+    return result.xreplace(backward)
+
+
+def is_zero(expr) -> bool:
+    """Decide whether a (trigonometric) expression is identically zero.
+
+    A cheap numeric test at random points rules out non-zero expressions; then
+    :func:`trig_reduce`, and as a last resort :func:`sympy.simplify`, must prove zero.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> t = sp.Symbol("t")
+    >>> is_zero(sp.sin(t) ** 2 + sp.cos(t) ** 2 - 1)
+    True
+    >>> is_zero(sp.sin(t))
+    False
+    """
+    expr = sp.sympify(expr)
+    if expr == 0:
+        return True
+    symbols = sorted(expr.free_symbols, key=str)
+    if symbols:
+        rng = np.random.default_rng(0)
+        value = sp.lambdify(symbols, expr, modules="numpy")
+        with np.errstate(all="ignore"):
+            samples = [value(*rng.uniform(-1.3, 1.3, len(symbols))) for _ in range(3)]
+        if any(np.isfinite(v) and abs(v) > 1e-9 for v in samples):
+            return False
+    try:
+        if trig_reduce(expr) == 0:
+            return True
+    except (sp.PolynomialError, sp.GeneratorsNeeded, NotImplementedError):
+        pass
+    return sp.simplify(expr) == 0
+
+
+def denominator_factors(matrix: sp.Matrix) -> list[sp.Expr]:
+    """The distinct non-constant factors of the denominators of the entries of ``matrix``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> th, ph = sp.symbols("theta phi")
+    >>> denominator_factors(sp.Matrix([sp.tan(th), 1 / sp.cos(ph) ** 2, 3]))
+    [cos(theta), cos(phi)]
+    """
+    factors: list[sp.Expr] = []
+    for entry in sp.Matrix(matrix):
+        _, den = sp.fraction(sp.together(to_sin_cos(sp.sympify(entry))))
+        _, pieces = sp.factor_list(den)
+        for base, _power in pieces:
+            if base.free_symbols and not any(is_zero(base - f) or is_zero(base + f) for f in factors):
+                factors.append(base)
+    return factors
