@@ -15,9 +15,25 @@ Modules, in the order of the book's one-way flow (each imports only from those b
 * :mod:`~nonholonomic.models` - unicycle, kinematic car, AUV
 * :mod:`~nonholonomic.simulation` - open-loop simulation with singularity events, bracket motions
 * :mod:`~nonholonomic.plotting` - the book's figure conventions
+* :mod:`~nonholonomic.widgets` - :class:`~nonholonomic.widgets.Explorer`, sliders that redraw a figure
+* helpers: :mod:`~nonholonomic.numeric` (compile sympy once), :mod:`~nonholonomic.symbolic`
+  (fast trigonometric simplification), :mod:`~nonholonomic.config` (test mode),
+  :mod:`~nonholonomic.errors`, :mod:`~nonholonomic.errata` (the seed's errors, checked live)
 """
 
-from . import config, constraints, controllability, lie, models, numeric, plotting, simulation
+from . import (
+    config,
+    constraints,
+    controllability,
+    errata,
+    lie,
+    models,
+    numeric,
+    plotting,
+    simulation,
+    symbolic,
+    widgets,
+)
 from .errors import SingularConfigurationError
 from .system import DriftlessSystem, Singularity
 
@@ -30,9 +46,12 @@ __all__ = [
     "config",
     "constraints",
     "controllability",
+    "errata",
     "lie",
     "models",
     "numeric",
     "plotting",
     "simulation",
+    "symbolic",
+    "widgets",
 ]

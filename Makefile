@@ -1,0 +1,46 @@
+# nonholonomic - the two commands of the README, and a few more.
+#   make lab    set up what is missing, then open JupyterLab on notebooks/
+#   make test   set up what is missing, then run the whole test suite
+# Set up = a virtual environment in .venv with the package installed (editable) with its
+# "dev" extra.  Only python3 (3.10+) and make are needed; on Debian, python3-venv is
+# installed with apt-get when it is missing and you are root.
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN     = $(VENV)/bin
+STAMP   = $(VENV)/.installed
+JOBS   ?= 2
+PORT   ?= 8888
+
+.PHONY: lab test lint setup clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "Python 3.10 or newer is needed"'
+	@if ! $(PYTHON) -m venv $(VENV) 2>/dev/null; then \
+	  rm -rf $(VENV); \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "python3-venv is missing: installing it with apt-get"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null; \
+	    $(PYTHON) -m venv $(VENV); \
+	  else \
+	    echo "error: '$(PYTHON) -m venv' failed; install python3-venv (sudo apt-get install python3-venv)"; exit 1; \
+	  fi; \
+	fi
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	@touch $(STAMP)
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab --notebook-dir=notebooks --ip=127.0.0.1 --port=$(PORT) \
+	  $(if $(filter 0,$(shell id -u)),--allow-root)
+
+test: $(STAMP)
+	NONHOLONOMIC_TEST_MODE=1 $(BIN)/python -m pytest -n $(JOBS)
+
+lint: $(STAMP)
+	$(BIN)/ruff check lib tests benchmarks notebooks
+
+clean:
+	rm -rf $(VENV) build test-artifacts .pytest_cache

@@ -1,0 +1,117 @@
+"""Live explorers for the notebooks: sliders that redraw one figure in place.
+
+An :class:`Explorer` owns one matplotlib figure and a set of ipywidgets controls.  Whenever a
+control changes, the figure is cleared and redrawn by the notebook's ``draw`` function and the
+output area is replaced (``clear_output(wait=True)``), so the reader sees one figure that
+follows the sliders.  It works with the default inline backend (no ipympl needed) and in a
+static HTML export the last drawing is shown.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable, Mapping
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
+from IPython import get_ipython
+from IPython.display import clear_output, display
+
+from .plotting import book_style
+
+__all__ = ["Explorer"]
+
+
+class Explorer:
+    """One figure redrawn whenever a control changes.
+
+    Parameters
+    ----------
+    draw : callable ``(figure, axes, **values) -> None``
+        Draws on the (already cleared) axes; ``values`` maps control names to their values.
+    controls : mapping of str to ipywidgets.ValueWidget
+        The controls, by the keyword name ``draw`` receives.  Give them ranges that cannot
+        produce invalid parameters.
+    nrows, ncols, figsize : figure layout
+    title : str, optional
+        A heading shown above the controls.
+
+    Examples
+    --------
+    >>> import ipywidgets as widgets
+    >>> def draw(fig, axes, k):
+    ...     axes[0].plot([0, 1], [0, k], label=f"slope {k}")
+    ...     axes[0].legend()
+    >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0)})
+    >>> before = ex.image()
+    >>> ex.set(k=2.0)
+    >>> ex.values()
+    {'k': 2.0}
+    >>> ex.image() != before
+    True
+    """
+
+    def __init__(
+        self,
+        draw: Callable[..., None],
+        controls: Mapping[str, widgets.ValueWidget],
+        *,
+        nrows: int = 1,
+        ncols: int = 1,
+        figsize: tuple[float, float] = (8.0, 4.0),
+        title: str | None = None,
+    ) -> None:
+        self.draw = draw
+        self.controls = dict(controls)
+        with plt.rc_context(book_style()):
+            self.figure, axes = plt.subplots(nrows, ncols, figsize=figsize, squeeze=False)
+        plt.close(self.figure)  # shown only through the output widget, never twice
+        self.axes = list(axes.ravel())
+        self.output = widgets.Output()
+        for control in self.controls.values():
+            control.observe(self._on_change, names="value")
+        header = [widgets.HTML(f"<b>{title}</b>")] if title else []
+        self.widget = widgets.VBox(
+            [
+                *header,
+                widgets.HBox(list(self.controls.values()), layout={"flex_flow": "row wrap"}),
+                self.output,
+            ]
+        )
+        self.redraw()
+
+    def values(self) -> dict:
+        """Current control values by name."""
+        return {name: control.value for name, control in self.controls.items()}
+
+    def set(self, **values) -> None:
+        """Set control values (as a reader would by dragging) and redraw."""
+        unknown = set(values) - set(self.controls)
+        if unknown:
+            raise KeyError(f"no controls named {sorted(unknown)}; have {sorted(self.controls)}")
+        for name, value in values.items():
+            self.controls[name].value = value
+
+    def redraw(self) -> None:
+        """Clear the axes, call ``draw`` with the current values and refresh the output."""
+        with plt.rc_context(book_style()):
+            for ax in self.axes:
+                ax.clear()
+            self.draw(self.figure, self.axes, **self.values())
+        if get_ipython() is None:  # plain Python (doctests, scripts): nothing to display into
+            return
+        with self.output:
+            clear_output(wait=True)
+            display(self.figure)
+
+    def image(self) -> bytes:
+        """The current figure as PNG bytes (to check that a change redrew it)."""
+        buffer = io.BytesIO()
+        self.figure.savefig(buffer, format="png")
+        return buffer.getvalue()
+
+    def _on_change(self, change) -> None:
+        self.redraw()
+
+    def _ipython_display_(self) -> None:
+        display(self.widget)
