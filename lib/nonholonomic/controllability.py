@@ -36,6 +36,7 @@ __all__ = [
     "SingularSet",
     "accessibility",
     "is_involutive",
+    "kalman_matrix",
     "kalman_rank",
     "ltv_gramian",
     "nilpotency",
@@ -421,6 +422,29 @@ def is_involutive(system: DriftlessSystem) -> bool:
     return acc.growth_vector[-1] == acc.growth_vector[0]
 
 
+def kalman_matrix(A, B) -> np.ndarray:
+    """The Kalman matrix [B, AB, ..., A^(n-1) B] (seed eq. (2.12)) via :func:`control.ctrb`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> kalman_matrix(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]))
+    array([[0., 1.],
+           [1., 0.]])
+    """
+    import control
+
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    B = np.asarray(B, dtype=float)
+    if B.ndim == 1:
+        B = B[:, None]
+    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
+        raise ValueError(f"A must be square and B have as many rows; got {A.shape} and {B.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("A and B must be finite")
+    return np.asarray(control.ctrb(A, B))
+
+
 def kalman_rank(A, B, *, tol: float | None = None) -> int:
     """Rank of the Kalman matrix [B, AB, ..., A^(n-1) B] (seed eq. (2.12)).
 
@@ -433,17 +457,7 @@ def kalman_rank(A, B, *, tol: float | None = None) -> int:
     >>> kalman_rank(np.zeros((3, 3)), np.eye(3)[:, :2])
     2
     """
-    import control
-
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    B = np.asarray(B, dtype=float)
-    if B.ndim == 1:
-        B = B[:, None]
-    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
-        raise ValueError(f"A must be square and B have as many rows; got {A.shape} and {B.shape}")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError("A and B must be finite")
-    s = np.linalg.svd(control.ctrb(A, B), compute_uv=False)
+    s = np.linalg.svd(kalman_matrix(A, B), compute_uv=False)
     tolerance = DEFAULT_RANK_TOLERANCE if tol is None else float(tol)
     return int(np.sum(s > tolerance * max(1.0, s[0])))
 

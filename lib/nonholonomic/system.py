@@ -440,6 +440,30 @@ class DriftlessSystem:
         q = self.check_configuration(q, parameters=parameters)
         return self._G_compiled(self._with_parameters(q, parameters))
 
+    @cached_property
+    def _C_compiled(self) -> CompiledMatrix | None:
+        return None if self.constraints is None else compile_matrix(self.constraints, self._arguments)
+
+    def constraints_numeric(self, q, *, parameters: Mapping | None = None) -> np.ndarray:
+        """C(q) as an array of shape (..., k, n) (one state or a batch).
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> unicycle().constraints_numeric([0.0, 0.0, 0.0]) + 0.0
+        array([[ 0., -1.,  0.]])
+        """
+        if self._C_compiled is None:
+            raise ValueError(f"{self.name} was built without constraints")
+        q = self._states_array(q)
+        return self._C_compiled(self._with_parameters(q, parameters))
+
+    def constraint_violation(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
+        """``|C(q) q'|`` (max over the constraints) for states and inputs: zero up to round-off."""
+        qdot = self.rhs(q, v, parameters=parameters)
+        C = self.constraints_numeric(q, parameters=parameters)
+        return np.abs(np.einsum("...ij,...j->...i", C, qdot)).max(axis=-1)
+
     def rhs(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
         """The velocity ``q' = G(q) v`` for one state (n,) or a batch (N, n).
 

@@ -100,14 +100,15 @@ class Explorer:
             self.draw(self.figure, self.axes, **self.values())
         if get_ipython() is None:  # plain Python (doctests, scripts): nothing to display into
             return
-        with self.output:
+        with self.output, plt.rc_context(book_style()):  # ticks and grid are made at render time
             clear_output(wait=True)
             display(self.figure)
 
     def image(self) -> bytes:
         """The current figure as PNG bytes (to check that a change redrew it)."""
         buffer = io.BytesIO()
-        self.figure.savefig(buffer, format="png")
+        with plt.rc_context(book_style()):
+            self.figure.savefig(buffer, format="png")
         return buffer.getvalue()
 
     def _on_change(self, change) -> None:
