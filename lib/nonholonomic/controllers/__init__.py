@@ -1,0 +1,27 @@
+"""The three feedback laws of Chapter 4, each written symbolically on the AUV's chained form (2, 2, 1).
+
+* :class:`ApproximateLinearization` - LTV tracking with scheduled gains from poles (seed §4.3)
+* :class:`DynamicExtension` - exact linearization by a two-state dynamic compensator (seed §4.4)
+* :class:`PowerFormStabilizer` - smooth time-varying point stabilization, optionally saturated (seed §4.5)
+
+A controller provides its law as sympy expressions of the time ``t``, the chained state ``x``, its
+compensator state ``xi`` and the reference signals (:data:`nonholonomic.trajectories.SIGNAL_NAMES`);
+:mod:`nonholonomic.closed_loop` composes it with a plant and compiles the result once.
+"""
+
+from .approximate import ApproximateLinearization
+from .base import CHAINED_STATES, Controller, ControllerEvent
+from .dynamic import DynamicExtension
+from .saturation import Saturation, smooth_saturation
+from .time_varying import PowerFormStabilizer
+
+__all__ = [
+    "CHAINED_STATES",
+    "ApproximateLinearization",
+    "Controller",
+    "ControllerEvent",
+    "DynamicExtension",
+    "PowerFormStabilizer",
+    "Saturation",
+    "smooth_saturation",
+]

@@ -1,0 +1,66 @@
+"""The smooth saturation used by the globally stabilizing law (seed eq. (4.40)).
+
+The seed asks for a non-decreasing C^3 function that is the identity on ``[-eps, eps]`` and bounded by
+``delta``.  The library uses
+
+    sigma(s) = s                                             for |s| <= eps,
+    sigma(s) = sign(s) (eps + (delta - eps) g((|s| - eps) / (delta - eps)))   otherwise,
+    g(r) = r / (1 + r^4)^(1/4),
+
+because ``g(r) = r - r^5/4 + ...`` matches the identity to fourth order at the junction (so sigma is
+C^4, more than the C^3 required), ``g' = (1 + r^4)^(-5/4) > 0`` (non-decreasing) and ``g -> 1`` (so
+``|sigma| < delta``).  ``tanh`` would not do: it is never exactly the identity near 0 and only C^2-matched.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["Saturation", "smooth_saturation"]
+
+
+def smooth_saturation(s, eps: float, delta: float):
+    """sigma(s) for a sympy expression (Piecewise) or a numpy array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> smooth_saturation(np.array([0.0005, -0.0005]), 0.001, 0.5)
+    array([ 0.0005, -0.0005])
+    >>> bool(np.all(np.abs(smooth_saturation(np.linspace(-100, 100, 11), 0.001, 0.5)) < 0.5))
+    True
+    """
+    if not (0 < eps < delta and np.isfinite(delta)):
+        raise ValueError(f"a saturation needs 0 < eps < delta; got eps={eps}, delta={delta}")
+    width = delta - eps
+    if isinstance(s, sp.Basic):
+        r = (sp.Abs(s) - eps) / width
+        outside = sp.sign(s) * (eps + width * r / (1 + r**4) ** sp.Rational(1, 4))
+        return sp.Piecewise((s, sp.Abs(s) <= eps), (outside, True))
+    s = np.asarray(s, dtype=float)
+    r = np.maximum(np.abs(s) - eps, 0.0) / width
+    return np.where(np.abs(s) <= eps, s, np.sign(s) * (eps + width * r / (1 + r**4) ** 0.25))
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """Saturation levels of the law (4.40): bounds of sigma(rho), sigma(z1), sigma(z2) and the linear zone.
+
+    The seed's §4.5.4 reads "delta is chosen to be 0.001 and the saturation functions sigma(rho(z)),
+    sigma(z1) and sigma(z2) are 0.26, 0.5 and 0.1".  Our reading: 0.26, 0.5 and 0.1 are the bounds of
+    the three saturations and 0.001 is the half-width ``eps`` of their linear zone (the seed uses delta
+    for both the bound and the linear zone, which cannot both be 0.001 and 0.26).
+    """
+
+    rho: float = 0.26
+    z1: float = 0.5
+    z2: float = 0.1
+    eps: float = 0.001
+
+    def __post_init__(self) -> None:
+        for name in ("rho", "z1", "z2"):
+            if not getattr(self, name) > self.eps > 0:
+                raise ValueError(f"saturation bound {name} must exceed the linear zone eps = {self.eps}")
