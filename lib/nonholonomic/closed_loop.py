@@ -134,8 +134,10 @@ class ClosedLoop:
         xi_dot = xi_dot.xreplace(substitution)
         for e in controller.events():
             events.append(_Event(e.expression.xreplace(substitution), e.description))
-        rhs = sp.Matrix.vstack(velocity.xreplace(dict(zip(u_sym, u))), xi_dot) if xi else velocity.xreplace(
-            dict(zip(u_sym, u))
+        rhs = (
+            sp.Matrix.vstack(velocity.xreplace(dict(zip(u_sym, u))), xi_dot)
+            if xi
+            else velocity.xreplace(dict(zip(u_sym, u)))
         )
         self.gain_symbols = tuple(controller.gain_values())
         arguments = (TIME, *state, *xi, *_SIGNAL_SYMBOLS, *self.gain_symbols)
@@ -358,8 +360,12 @@ def _initial_state(loop, controller, reference, parameters, initial_state, initi
         raise ValueError("the initial state must be finite")
     if loop.n_compensator:
         if initial_compensator is None:
-            initial_compensator = controller.initial_compensator(_reference_signals(reference, parameters)(0.0))
-        xi0 = np.broadcast_to(np.asarray(initial_compensator, dtype=float), (*s0.shape[:-1], loop.n_compensator))
+            initial_compensator = controller.initial_compensator(
+                _reference_signals(reference, parameters)(0.0)
+            )
+        xi0 = np.broadcast_to(
+            np.asarray(initial_compensator, dtype=float), (*s0.shape[:-1], loop.n_compensator)
+        )
         s0 = np.concatenate([s0, xi0], axis=-1)
     return s0
 
@@ -477,7 +483,9 @@ def simulate_closed_loop(
     diverging.terminal = True
     events.append(diverging)
     with np.errstate(over="ignore", invalid="ignore"):
-        sol = solve_ivp(rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events)
+        sol = solve_ivp(
+            rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events
+        )
     time, states = sol.t, sol.y.T
     status, message = "completed", f"completed the horizon of {t_final:g} s"
     if not sol.success:  # the integrator gave up: finite-time escape or extreme stiffness
@@ -495,7 +503,9 @@ def simulate_closed_loop(
         keep = time < t_stop
         time = np.append(time[keep], t_stop)
         states = np.vstack([states[keep], sol.y_events[k][0]])
-    result = _post_process(loop, controller, reference, reference_parameters, time, states, gains, status, message)
+    result = _post_process(
+        loop, controller, reference, reference_parameters, time, states, gains, status, message
+    )
     result.parameters = {
         "controller": repr(controller),
         "plant": plant,

@@ -15,7 +15,7 @@ import numpy as np
 import sympy as sp
 
 from .numeric import compile_matrix
-from .symbolic import is_zero, to_sin_cos
+from .symbolic import is_zero, to_sin_cos, trig_reduce
 from .system import DriftlessSystem
 
 __all__ = [
@@ -184,7 +184,7 @@ def input_change(G_from: sp.Matrix, G_to: sp.Matrix) -> sp.Matrix:
     G_from = sp.Matrix(G_from)
     G_to = sp.Matrix(G_to)
     gram = (G_from.T * G_from).applyfunc(sp.simplify)
-    T = (gram.inv() * G_from.T * G_to).applyfunc(lambda e: sp.trigsimp(sp.simplify(e)))
+    T = (gram.inv() * G_from.T * G_to).applyfunc(lambda e: sp.trigsimp(sp.simplify(trig_reduce(e))))
     residual = G_from * T - G_to
     if not all(is_zero(e) for e in residual):
         raise ValueError("the columns of G_to are not in the span of the columns of G_from")

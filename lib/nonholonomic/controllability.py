@@ -69,15 +69,25 @@ class BracketField:
     length: int
 
 
+def _numeric_rank(M: np.ndarray, tol: float = DEFAULT_RANK_TOLERANCE) -> int:
+    """Rank by SVD after scaling every non-zero column to unit length.
+
+    Scaling does not change the rank but keeps a large bracket (near a singular set) from hiding
+    the others below a relative tolerance.
+    """
+    norms = np.linalg.norm(M, axis=0)
+    keep = norms > tol
+    if not np.any(keep):
+        return 0
+    s = np.linalg.svd(M[:, keep] / norms[keep], compute_uv=False)
+    return int(np.sum(s > tol * max(1.0, s[0])))
+
+
 def _rank(stack: np.ndarray) -> int:
     """Largest numeric rank over a stack of matrices (P, n, r)."""
     if stack.shape[-1] == 0:
         return 0
-    ranks = []
-    for M in stack:
-        if np.all(np.isfinite(M)):
-            s = np.linalg.svd(M, compute_uv=False)
-            ranks.append(int(np.sum(s > DEFAULT_RANK_TOLERANCE * max(1.0, s[0]))))
+    ranks = [_numeric_rank(M) for M in stack if np.all(np.isfinite(M))]
     return max(ranks) if ranks else 0
 
 
@@ -239,9 +249,7 @@ class Accessibility:
                 states=names,
                 reason="non-finite bracket",
             )
-        s = np.linalg.svd(M, compute_uv=False)
-        tolerance = DEFAULT_RANK_TOLERANCE if tol is None else float(tol)
-        return int(np.sum(s > tolerance * max(1.0, s[0])))
+        return _numeric_rank(M, DEFAULT_RANK_TOLERANCE if tol is None else float(tol))
 
 
 def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> Accessibility:
@@ -319,9 +327,9 @@ def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=
     """Rank of the accessibility distribution at the configuration ``q``.
 
     The rank is that of the matrix of all non-zero brackets computed by :func:`accessibility`
-    (generators and brackets up to the degree of nonholonomy), by SVD: singular values below
-    ``tol * max(1, s_max)`` count as zero, ``tol`` defaulting to
-    :data:`DEFAULT_RANK_TOLERANCE` (1e-9).
+    (generators and brackets up to the degree of nonholonomy), by SVD after scaling each
+    non-zero column to unit length: singular values below ``tol * max(1, s_max)`` count as
+    zero, ``tol`` defaulting to :data:`DEFAULT_RANK_TOLERANCE` (1e-9).
 
     Raises
     ------
@@ -334,6 +342,8 @@ def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=
     >>> import numpy as np
     >>> from nonholonomic.models import kinematic_car
     >>> rank_at(kinematic_car(), [0.0, 0.0, 0.3, 0.2])
+    4
+    >>> rank_at(kinematic_car(), [0.0, 0.0, 0.3, np.pi / 2 - 1e-3])  # brackets ~1e9, still rank 4
     4
     >>> rank_at(kinematic_car(), [0.0, 0.0, 0.3, np.pi / 2])
     Traceback (most recent call last):

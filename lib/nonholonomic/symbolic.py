@@ -105,12 +105,16 @@ def denominator_factors(matrix: sp.Matrix) -> list[sp.Expr]:
     >>> th, ph = sp.symbols("theta phi")
     >>> denominator_factors(sp.Matrix([sp.tan(th), 1 / sp.cos(ph) ** 2, 3]))
     [cos(theta), cos(phi)]
+    >>> denominator_factors(sp.Matrix([sp.exp(-1 / th**2)]))  # = 1/exp(theta**-2): never singular
+    []
     """
     factors: list[sp.Expr] = []
     for entry in sp.Matrix(matrix):
         _, den = sp.fraction(sp.together(to_sin_cos(sp.sympify(entry))))
         _, pieces = sp.factor_list(den)
         for base, _power in pieces:
-            if base.free_symbols and not any(is_zero(base - f) or is_zero(base + f) for f in factors):
-                factors.append(base)
+            never_zero = isinstance(base, sp.exp) or base.is_positive or base.is_negative
+            if base.free_symbols and not never_zero:
+                if not any(is_zero(base - f) or is_zero(base + f) for f in factors):
+                    factors.append(base)
     return factors

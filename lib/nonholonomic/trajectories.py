@@ -106,7 +106,8 @@ class FlatReference:
             stray = e.free_symbols - allowed
             if stray:
                 raise ValueError(
-                    f"flat output {label} depends on {sorted(map(str, stray))}, which are neither t nor parameters"
+                    f"flat output {label} depends on {sorted(map(str, stray))}, "
+                    "which are neither t nor parameters"
                 )
         self.outputs = outputs
         self.name = name
@@ -172,7 +173,9 @@ class FlatReference:
             return self._compiled(args)[..., 0]
         if parameters:
             raise ValueError("a reference given by callables takes no parameters")
-        values = [np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in f(t)), t)[:3] for f in self._callables]
+        values = [
+            np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in f(t)), t)[:3] for f in self._callables
+        ]
         z = np.stack([v[0] for v in values], axis=-1)
         dz = np.stack([v[1] for v in values], axis=-1)
         ddz = np.stack([v[2] for v in values], axis=-1)
@@ -206,7 +209,9 @@ class FlatReference:
         q = self.original_states(t, parameters=parameters)
         return auv_chained().inputs_from_chained(q, self.chained_inputs(t, parameters=parameters))
 
-    def check_horizon(self, t_final: float, *, parameters: Mapping | None = None, samples: int = 4001) -> None:
+    def check_horizon(
+        self, t_final: float, *, parameters: Mapping | None = None, samples: int = 4001
+    ) -> None:
         """Refuse a reference with ``x_d1' = 0`` somewhere in ``[0, t_final]`` (u_d1 = 0 is singular).
 
         Raises
@@ -221,7 +226,7 @@ class FlatReference:
         >>> ref.check_horizon(3.0)
         Traceback (most recent call last):
         ...
-        nonholonomic.trajectories.ReferenceError: reference: x_d1' = 0 at t = 1.5708 s (u_d1 = 0 is singular); ...
+        nonholonomic.trajectories.ReferenceError: reference: x_d1' = 0 at t = 1.5708 s ...
         """
         if not (np.isfinite(t_final) and t_final > 0):
             raise ValueError(f"the horizon must be positive; got {t_final!r}")

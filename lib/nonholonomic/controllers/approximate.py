@@ -110,7 +110,9 @@ class ApproximateLinearization(Controller):
         A = sp.zeros(6, 6)
         A[2, 1] = ud1
         A[4, 3] = ud1
-        B = sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0], [xd2, 0, 0, 0], [0, 0, 1, 0], [xd4, 0, 0, 0], [0, 0, 0, 1]])
+        B = sp.Matrix(
+            [[1, 0, 0, 0], [0, 1, 0, 0], [xd2, 0, 0, 0], [0, 0, 1, 0], [xd4, 0, 0, 0], [0, 0, 0, 1]]
+        )
         return A, B
 
     @staticmethod

@@ -91,7 +91,9 @@ def chain_gains_from_poles(poles, *, integrators: int) -> np.ndarray:
     if np.any(poles.real >= 0):
         raise ValueError(f"every pole must have a negative real part for stability; got {poles.tolist()}")
     if not np.allclose(np.sort_complex(poles), np.sort_complex(poles.conj())):
-        raise ValueError(f"complex poles must come with their conjugates within a chain; got {poles.tolist()}")
+        raise ValueError(
+            f"complex poles must come with their conjugates within a chain; got {poles.tolist()}"
+        )
     A = np.eye(integrators, k=-1)
     B = np.zeros((integrators, 1))
     B[0, 0] = 1.0

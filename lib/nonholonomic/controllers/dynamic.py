@@ -4,7 +4,8 @@ With the flat outputs ``z = (x1, x3, x5, x6)``, ``z' = H(x) u`` has the singular
 (4.23) (u2, u3 do not appear): static feedback cannot linearize.  Adding integrators on u1 and u4,
 ``u1 = zeta1, u4 = zeta2, zeta1' = r1, zeta2' = r4`` (4.26), gives
 
-    z'' = D(x, zeta) (r1, u2, u3, r4),   D = [[1, 0, 0, 0], [x2, zeta1, 0, 0], [x4, 0, zeta1, 0], [0, 0, 0, 1]],
+    z'' = D(x, zeta) (r1, u2, u3, r4),
+    D = [[1, 0, 0, 0], [x2, zeta1, 0, 0], [x4, 0, zeta1, 0], [0, 0, 0, 1]],
 
 with ``det D = zeta1^2``: invertible while ``zeta1 != 0``.  The closed loop is four decoupled double
 integrators ``z'' = r`` (4.28) (8 = 6 + 2 states: full-state linearization), and the PD law (4.30)
@@ -113,7 +114,9 @@ class DynamicExtension(Controller):
         return u, sp.Matrix([r[0], r[3]])
 
     def events(self) -> tuple[ControllerEvent, ...]:
-        return (ControllerEvent(self.compensator_symbols[0], "zeta1 = 0 (the decoupling matrix is singular)"),)
+        return (
+            ControllerEvent(self.compensator_symbols[0], "zeta1 = 0 (the decoupling matrix is singular)"),
+        )
 
     def initial_compensator(self, signals0: np.ndarray) -> np.ndarray:
         """The seed's initialization (4.32): ``zeta(0) = (z_d1'(0), z_d4'(0))``."""
