@@ -239,8 +239,14 @@ def flow(
 
 
 def bracket_motion(
-    system: DriftlessSystem, i: int, j: int, eps: float, initial_state: Sequence[float]
-) -> np.ndarray:
+    system: DriftlessSystem,
+    i: int,
+    j: int,
+    eps: float,
+    initial_state: Sequence[float],
+    *,
+    return_path: bool = False,
+):
     """Net displacement of the loop g_i, g_j, -g_i, -g_j, each for time ``eps``.
 
     For small eps the displacement is ``eps^2 [g_i, g_j](q0) + O(eps^3)`` with the bracket
@@ -261,7 +267,8 @@ def bracket_motion(
             raise IndexError(f"{system.name} has fields 0..{system.m - 1}; got {k}")
     q0 = system.check_configuration(initial_state)
     e = np.eye(system.m)
-    q = q0
+    corners = [q0]
     for index, sign in ((i, 1.0), (j, 1.0), (i, -1.0), (j, -1.0)):
-        q = flow(system, q, sign * e[index], eps)
-    return q - q0
+        corners.append(flow(system, corners[-1], sign * e[index], eps))
+    displacement = corners[-1] - q0
+    return (displacement, np.array(corners)) if return_path else displacement

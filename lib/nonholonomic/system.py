@@ -464,6 +464,35 @@ class DriftlessSystem:
         C = self.constraints_numeric(q, parameters=parameters)
         return np.abs(np.einsum("...ij,...j->...i", C, qdot)).max(axis=-1)
 
+    def evaluate(self, expression, q, *, parameters: Mapping | None = None) -> np.ndarray:
+        """Evaluate a symbolic field, bracket or matrix in the states at ``q`` (one or a batch).
+
+        The configuration is checked like :meth:`rhs`; the result has shape ``(..., *shape)``.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from nonholonomic.models import unicycle
+        >>> uni = unicycle()
+        >>> th = uni.states[2]
+        >>> uni.evaluate(sp.Matrix([sp.sin(th), -sp.cos(th), 0]), [0.0, 0.0, 0.0]) + 0.0
+        array([[ 0.],
+               [-1.],
+               [ 0.]])
+        """
+        matrix = sp.Matrix(expression) if not isinstance(expression, sp.MatrixBase) else expression
+        stray = matrix.free_symbols - set(self._arguments)
+        if stray:
+            raise ValueError(
+                f"the expression depends on {sorted(map(str, stray))}, not states of {self.name}"
+            )
+        q = self.check_configuration(q, parameters=parameters)
+        key = sp.srepr(matrix)
+        cache = self.__dict__.setdefault("_evaluate_cache", {})
+        if key not in cache:
+            cache[key] = compile_matrix(matrix, self._arguments)
+        return cache[key](self._with_parameters(q, parameters))
+
     def rhs(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
         """The velocity ``q' = G(q) v`` for one state (n,) or a batch (N, n).
 

@@ -1,0 +1,209 @@
+"""The three simulation scenarios of the seed's Chapter 4, ready to run on any plant.
+
+* **A** (seed §4.3.1): approximate linearization, reference (4.7) with a = 1, omega = pi, poles all at -2,
+  plant initial chained state ``x(0) = (1, a omega, 2, 0, 3, 0)`` (the seed labels these values x_d(0),
+  but the reference starts at (4.10) = (0, a omega, 0, 0, 1, 0)), horizon 20 s.
+* **B** (seed §4.4.3): dynamic extension, same reference and plant initial state, compensator
+  ``zeta(0) = (1, 0)``, poles at -2 (k_v = k_p = 4), horizon 20 s.
+* **C** (seed §4.5.4): power-form stabilization with c1 = c2 = 2 from ``y(0) = (-5, -2, -7, -5)``,
+  ``z1(0) = z2(0) = 1``.  The *seed* variant is the law as printed; the book presents the *corrected*
+  variant (see :mod:`nonholonomic.controllers.time_varying`), saturated with the levels of §4.5.4
+  (:class:`~nonholonomic.controllers.Saturation`).
+
+A :class:`Scenario` keeps its initial state in chained (A, B) or power (C) coordinates and maps it into
+the coordinates of whichever plant is simulated.
+
+Examples
+--------
+>>> run = scenario_a(t_final=5.0).run("chained")
+>>> run.status
+'completed'
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .closed_loop import ClosedLoopResult, simulate_closed_loop
+from .controllers import (
+    ApproximateLinearization,
+    Controller,
+    DynamicExtension,
+    PowerFormStabilizer,
+    Saturation,
+)
+from .trajectories import FlatReference, sinusoid
+
+__all__ = ["SEED_SATURATION", "Scenario", "scenario_a", "scenario_b", "scenario_c"]
+
+#: The saturation levels of seed §4.5.4, in the library's reading (see :class:`Saturation`).
+SEED_SATURATION = Saturation()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A controller, a reference (or the origin), an initial state and a horizon.
+
+    Attributes
+    ----------
+    key : str
+        ``"A"``, ``"B"`` or ``"C"``.
+    controller : Controller
+    initial_state : tuple of float
+        Chained coordinates (scenarios A, B) or power coordinates (C); see ``coordinates``.
+    coordinates : {"chained", "power"}
+    t_final : float
+    reference : FlatReference or None
+    reference_parameters : dict
+    initial_compensator : tuple or None
+    summary_times : tuple of float
+        The times reported in ``summary.json``.
+    """
+
+    key: str
+    title: str
+    controller: Controller
+    initial_state: tuple[float, ...]
+    coordinates: str
+    t_final: float
+    reference: FlatReference | None = None
+    reference_parameters: dict = field(default_factory=dict)
+    initial_compensator: tuple[float, ...] | None = None
+    summary_times: tuple[float, ...] = (0, 1, 2, 5, 10, 20)
+
+    def initial_state_for(self, plant: str) -> np.ndarray:
+        """The initial state in the coordinates of ``plant`` ("chained", "original" or "power")."""
+        from .forms import auv_chained, chained_to_power
+
+        s = np.asarray(self.initial_state, dtype=float)
+        power = chained_to_power((2, 2, 1))
+        x = power.from_power(s) if self.coordinates == "power" else s
+        if plant == "chained":
+            return x
+        if plant == "power":
+            return power.to_power(x)
+        if plant == "original":
+            return auv_chained().from_chained(x)
+        raise ValueError(f"unknown plant {plant!r}")
+
+    def with_(self, **changes) -> Scenario:
+        """A copy with some fields changed (for sweeps and widgets)."""
+        return replace(self, **changes)
+
+    def run(self, plant: str = "chained", **options) -> ClosedLoopResult:
+        """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.closed_loop.simulate_closed_loop`."""
+        return simulate_closed_loop(
+            self.controller,
+            plant,
+            self.initial_state_for(plant),
+            self.t_final,
+            reference=self.reference,
+            reference_parameters=self.reference_parameters or None,
+            initial_compensator=self.initial_compensator,
+            **options,
+        )
+
+    def parameters(self) -> dict:
+        """Gains, poles and initial states, for reports."""
+        ctrl = self.controller
+        out: dict = {
+            "controller": repr(ctrl),
+            "t_final": self.t_final,
+            "initial_state": list(self.initial_state),
+        }
+        out["initial_state_coordinates"] = self.coordinates
+        if hasattr(ctrl, "poles"):
+            out["poles"] = [complex(p).real if complex(p).imag == 0 else str(complex(p)) for p in ctrl.poles]
+        if isinstance(ctrl, ApproximateLinearization):
+            out["gains"] = dict(zip([f"k{i}" for i in range(1, 7)], ctrl.gains.tolist()))
+        if isinstance(ctrl, DynamicExtension):
+            out["gains"] = {"kp": ctrl.kp.tolist(), "kv": ctrl.kv.tolist()}
+        if isinstance(ctrl, PowerFormStabilizer):
+            out["gains"] = {"c1": ctrl.c1, "c2": ctrl.c2}
+            out["variant"] = ctrl.variant
+            sat = ctrl.saturation
+            out["saturation"] = (
+                None if sat is None else {"rho": sat.rho, "z1": sat.z1, "z2": sat.z2, "eps": sat.eps}
+            )
+        if self.reference is not None:
+            out["reference"] = self.reference.name
+            out["reference_parameters"] = {
+                str(k): v for k, v in {**self.reference.parameters, **self.reference_parameters}.items()
+            }
+        if self.initial_compensator is not None:
+            out["initial_compensator"] = list(self.initial_compensator)
+        return out
+
+
+def _reference(a: float, omega: float) -> FlatReference:
+    return sinusoid(a=a, omega=omega)
+
+
+def scenario_a(
+    *,
+    poles=None,
+    a: float = 1.0,
+    omega: float = np.pi,
+    offset: tuple[float, ...] | None = None,
+    t_final: float = 20.0,
+) -> Scenario:
+    """Scenario A: approximate linearization (seed §4.3.1).
+
+    ``offset`` replaces the seed's plant-minus-reference offset ``x(0) - x_d(0) = (1, 0, 2, 0, 2, 0)``.
+    """
+    offset = (1.0, 0.0, 2.0, 0.0, 2.0, 0.0) if offset is None else tuple(offset)
+    start = np.array([0.0, a * omega, 0.0, 0.0, 1.0, 0.0]) + np.asarray(offset, dtype=float)
+    return Scenario(
+        key="A",
+        title="approximate linearization (seed §4.3.1)",
+        controller=ApproximateLinearization(poles=poles),
+        initial_state=tuple(start.tolist()),
+        coordinates="chained",
+        t_final=t_final,
+        reference=_reference(1.0, np.pi),
+        reference_parameters={"a": a, "omega": omega},
+    )
+
+
+def scenario_b(
+    *,
+    poles=None,
+    a: float = 1.0,
+    omega: float = np.pi,
+    offset: tuple[float, ...] | None = None,
+    initial_compensator: tuple[float, float] = (1.0, 0.0),
+    t_final: float = 20.0,
+) -> Scenario:
+    """Scenario B: dynamic extension (seed §4.4.3) with the offset of scenario A."""
+    base = scenario_a(a=a, omega=omega, offset=offset, t_final=t_final)
+    return replace(
+        base,
+        key="B",
+        title="exact linearization by dynamic extension (seed §4.4.3)",
+        controller=DynamicExtension(poles=poles),
+        initial_compensator=tuple(float(v) for v in initial_compensator),
+    )
+
+
+def scenario_c(
+    *,
+    variant: str = "corrected",
+    c1: float = 2.0,
+    c2: float = 2.0,
+    saturation: Saturation | None = SEED_SATURATION,
+    y0: tuple[float, float, float, float] = (-5.0, -2.0, -7.0, -5.0),
+    z0: tuple[float, float] = (1.0, 1.0),
+    t_final: float = 200.0,
+) -> Scenario:
+    """Scenario C: time-varying point stabilization in power form (seed §4.5.4)."""
+    return Scenario(
+        key="C",
+        title=f"time-varying point stabilization, {variant} law (seed §4.5.4)",
+        controller=PowerFormStabilizer(c1=c1, c2=c2, variant=variant, saturation=saturation),
+        initial_state=(*map(float, y0), *map(float, z0)),
+        coordinates="power",
+        t_final=t_final,
+        summary_times=(0, 1, 2, 5, 10, 20, 50, 100, 200),
+    )
