@@ -1,0 +1,93 @@
+"""Convergence-rate diagnostics: is a decay exponential or algebraic?
+
+:func:`fit_decay` fits ``log|e|`` against ``t`` (exponential: ``|e| ~ exp(-lambda t)``) and against
+``log t`` (algebraic: ``|e| ~ t^(-p)``) over a window and reports both slopes with their coefficients
+of determination.  Smooth time-varying feedback of a driftless system cannot be exponentially stabilizing
+in the usual sense; its decay is algebraic (seed ref. [3]), which the fit makes visible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = ["DecayFit", "fit_decay"]
+
+
+@dataclass(frozen=True)
+class DecayFit:
+    """Result of :func:`fit_decay`.
+
+    Attributes
+    ----------
+    window : (float, float)
+        The time window fitted.
+    exponential_rate : float
+        ``lambda`` in ``|e| ~ exp(-lambda t)`` (positive for decay).
+    exponential_r2 : float
+        R^2 of the log-linear fit.
+    algebraic_exponent : float
+        ``p`` in ``|e| ~ t^(-p)`` (positive for decay).
+    algebraic_r2 : float
+        R^2 of the log-log fit.
+    """
+
+    window: tuple[float, float]
+    exponential_rate: float
+    exponential_r2: float
+    algebraic_exponent: float
+    algebraic_r2: float
+
+    @property
+    def better(self) -> str:
+        """``"exponential"`` or ``"algebraic"``: whichever fit explains more of the variance."""
+        return "exponential" if self.exponential_r2 >= self.algebraic_r2 else "algebraic"
+
+    def as_dict(self) -> dict:
+        return {**asdict(self), "window": list(self.window), "better": self.better}
+
+
+def _r2(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    slope, intercept = np.polyfit(x, y, 1)
+    residual = y - (slope * x + intercept)
+    total = np.sum((y - y.mean()) ** 2)
+    return float(slope), float(1.0 - np.sum(residual**2) / total) if total > 0 else 1.0
+
+
+def fit_decay(time, values, *, window: tuple[float, float] | None = None) -> DecayFit:
+    """Fit exponential and algebraic decay laws to positive ``values`` over ``window``.
+
+    Parameters
+    ----------
+    time, values : arrays of the same length
+        ``values`` are magnitudes (for example a norm); non-positive ones are ignored.
+    window : (t0, t1), optional
+        Default: the second half of the run (transients excluded), with ``t0 > 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 50, 501)
+    >>> fit_decay(t, np.exp(-0.5 * t)).better
+    'exponential'
+    >>> fit = fit_decay(t, (1 + t) ** -0.5)
+    >>> fit.better, round(fit.algebraic_exponent, 2)
+    ('algebraic', 0.49)
+    """
+    t = np.asarray(time, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if t.shape != v.shape or t.ndim != 1:
+        raise ValueError("time and values must be 1-D arrays of the same length")
+    if window is None:
+        window = (max(t[-1] / 2, t[t > 0][0] if np.any(t > 0) else 1.0), float(t[-1]))
+    t0, t1 = float(window[0]), float(window[1])
+    if not (0 < t0 < t1):
+        raise ValueError(f"the window must satisfy 0 < t0 < t1; got {window}")
+    keep = (t >= t0) & (t <= t1) & (v > 0) & np.isfinite(v)
+    if np.count_nonzero(keep) < 3:
+        raise ValueError("fewer than three positive samples in the window")
+    log_v = np.log(v[keep])
+    rate, r2_exp = _r2(t[keep], log_v)
+    exponent, r2_alg = _r2(np.log(t[keep]), log_v)
+    return DecayFit((t0, t1), -rate, r2_exp, -exponent, r2_alg)
