@@ -159,6 +159,8 @@ class ClosedLoop:
     def arguments(self, t, states, signals, gains) -> np.ndarray:
         """Stack (t, states, signals, gains) along the last axis, broadcasting the batch."""
         states = np.asarray(states, dtype=float)
+        if states.ndim == 1 and np.ndim(t) == 0:  # one state: the integrator's hot path
+            return np.concatenate(([t], states, signals, gains))
         batch = states.shape[:-1]
         t = np.broadcast_to(np.asarray(t, dtype=float)[..., None], (*batch, 1))
         signals = np.broadcast_to(signals, (*batch, len(_SIGNAL_SYMBOLS)))
@@ -284,7 +286,7 @@ def _reference_signals(reference: FlatReference | None, parameters: Mapping | No
     if reference is None:
         zero = np.zeros(len(SIGNAL_NAMES))
         return lambda t: zero if np.ndim(t) == 0 else np.zeros((*np.shape(t), len(SIGNAL_NAMES)))
-    return lambda t: reference.signals(t, parameters=parameters)
+    return reference.signal_function(parameters)
 
 
 def _post_process(loop, controller, reference, parameters, time, states, gains, status, message):

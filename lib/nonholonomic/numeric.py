@@ -54,6 +54,9 @@ class CompiledMatrix:
                 f"expected values with last axis of length {len(self.symbols)} "
                 f"({', '.join(map(str, self.symbols))}), got shape {values.shape}"
             )
+        if values.ndim == 1:  # one point: every entry is a scalar (the hot path of integrators)
+            with np.errstate(all="ignore"):
+                return np.array(self._function(*values), dtype=float).reshape(self.shape)
         columns = [values[..., i] for i in range(len(self.symbols))]
         with np.errstate(all="ignore"):
             entries = self._function(*columns)

@@ -51,6 +51,10 @@ SIGNAL_NAMES: tuple[str, ...] = (
 STOP_TOLERANCE = 1e-6
 
 
+_EXPRESSIONS: dict[tuple, sp.Matrix] = {}
+_COMPILED: dict[tuple, object] = {}
+
+
 class ReferenceError(ValueError):
     """A reference that is not admissible (for example x_d1' = 0 somewhere in the horizon)."""
 
@@ -143,16 +147,27 @@ class FlatReference:
         """True for a reference given by sympy expressions."""
         return self._callables is None
 
-    @cached_property
+    @property
+    def _key(self) -> tuple:
+        return (tuple(sp.srepr(e) for e in self.outputs), tuple(sp.srepr(p) for p in self.parameters))
+
+    @property
     def signal_expressions(self) -> sp.Matrix:
         """The 22 signals (see :data:`SIGNAL_NAMES`) as sympy expressions of ``t``."""
         if not self.is_symbolic:
             raise TypeError("a reference given by callables has no symbolic form")
-        return _signal_expressions(self.outputs)
+        key = self._key
+        if key not in _EXPRESSIONS:
+            _EXPRESSIONS[key] = _signal_expressions(self.outputs)
+        return _EXPRESSIONS[key]
 
     @cached_property
     def _compiled(self):
-        return compile_matrix(self.signal_expressions, (TIME, *self.parameters))
+        # references with the same outputs share one compiled function (widgets rebuild them often)
+        key = self._key
+        if key not in _COMPILED:
+            _COMPILED[key] = compile_matrix(self.signal_expressions, (TIME, *self.parameters))
+        return _COMPILED[key]
 
     def _parameter_vector(self, parameters: Mapping | None) -> np.ndarray:
         values = dict(self.parameters)
@@ -164,13 +179,29 @@ class FlatReference:
         return np.array([values[p] for p in self.parameters], dtype=float)
 
     # ------------------------------------------------------------------ numeric evaluation
+    def signal_function(self, parameters: Mapping | None = None) -> Callable[[float], np.ndarray]:
+        """A fast function ``t -> signals`` with the parameters resolved once (for integrators)."""
+        if not self.is_symbolic:
+            if parameters:
+                raise ValueError("a reference given by callables takes no parameters")
+            return self.signals
+        p = self._parameter_vector(parameters)
+        compiled = self._compiled
+
+        def evaluate(t):
+            t = np.asarray(t, dtype=float)
+            if t.ndim == 0:
+                return compiled(np.concatenate(([float(t)], p)))[:, 0]
+            args = np.concatenate([t[..., None], np.broadcast_to(p, (*t.shape, p.size))], axis=-1)
+            return compiled(args)[..., 0]
+
+        return evaluate
+
     def signals(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """The signal vector at times ``t`` (scalar -> (22,), array (T,) -> (T, 22))."""
         t = np.asarray(t, dtype=float)
         if self.is_symbolic:
-            p = self._parameter_vector(parameters)
-            args = np.concatenate([t[..., None], np.broadcast_to(p, (*t.shape, p.size))], axis=-1)
-            return self._compiled(args)[..., 0]
+            return self.signal_function(parameters)(t)
         if parameters:
             raise ValueError("a reference given by callables takes no parameters")
         values = [
