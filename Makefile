@@ -12,7 +12,7 @@ STAMP   = $(VENV)/.installed
 JOBS   ?= 2
 PORT   ?= 8888
 
-.PHONY: lab test lint setup clean
+.PHONY: lab test lint setup clean html
 
 setup: $(STAMP)
 
@@ -44,3 +44,7 @@ lint: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build test-artifacts .pytest_cache
+
+html: $(STAMP)
+	$(BIN)/python scripts/build_html.py --out build/html
+	@echo "open build/html/index.html"

@@ -13,7 +13,13 @@ Modules, in the order of the book's one-way flow (each imports only from those b
 * :mod:`~nonholonomic.lie` - Lie brackets, Lie derivatives, ad
 * :mod:`~nonholonomic.controllability` - accessibility filtration, LARC, Kalman and Gramian tests
 * :mod:`~nonholonomic.models` - unicycle, kinematic car, AUV
+* :mod:`~nonholonomic.forms` - chained and power forms (the AUV's transformation and its inverses)
+* :mod:`~nonholonomic.trajectories` - references from flat outputs (seed §4.2)
+* :mod:`~nonholonomic.controllers` - approximate linearization, dynamic extension, time-varying stabilizer
+* :mod:`~nonholonomic.closed_loop` - any controller on the chained, original or power plant; batches
+* :mod:`~nonholonomic.scenarios`, :mod:`~nonholonomic.figures` - the seed's scenarios A-C and figures 4.1-4.34
 * :mod:`~nonholonomic.simulation` - open-loop simulation with singularity events, bracket motions
+* :mod:`~nonholonomic.diagnostics` - exponential versus algebraic decay fits
 * :mod:`~nonholonomic.plotting` - the book's figure conventions
 * :mod:`~nonholonomic.widgets` - :class:`~nonholonomic.widgets.Explorer`, sliders that redraw a figure
 * helpers: :mod:`~nonholonomic.numeric` (compile sympy once), :mod:`~nonholonomic.symbolic`
@@ -22,17 +28,23 @@ Modules, in the order of the book's one-way flow (each imports only from those b
 """
 
 from . import (
+    closed_loop,
     config,
     constraints,
     controllability,
+    controllers,
+    diagnostics,
     errata,
+    figures,
     forms,
     lie,
     models,
     numeric,
     plotting,
+    scenarios,
     simulation,
     symbolic,
+    trajectories,
     widgets,
 )
 from .errors import SingularConfigurationError
@@ -44,16 +56,22 @@ __all__ = [
     "DriftlessSystem",
     "SingularConfigurationError",
     "Singularity",
+    "closed_loop",
     "config",
     "constraints",
     "controllability",
+    "controllers",
+    "diagnostics",
     "errata",
+    "figures",
     "forms",
     "lie",
     "models",
     "numeric",
     "plotting",
+    "scenarios",
     "simulation",
     "symbolic",
+    "trajectories",
     "widgets",
 ]

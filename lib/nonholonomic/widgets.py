@@ -3,12 +3,14 @@
 An :class:`Explorer` owns one matplotlib figure and a set of ipywidgets controls.  Whenever a
 control changes, the figure is cleared and redrawn by the notebook's ``draw`` function and the
 output area is replaced (``clear_output(wait=True)``), so the reader sees one figure that
-follows the sliders.  It works with the default inline backend (no ipympl needed) and in a
-static HTML export the last drawing is shown.
+follows the sliders.  It works with the default inline backend (no ipympl needed).  Its display
+bundle also carries the current figure as ``image/png``, so a static HTML export shows the figure the
+explorer drew when the notebook ran.
 """
 
 from __future__ import annotations
 
+import base64
 import io
 from collections.abc import Callable, Mapping
 
@@ -114,5 +116,8 @@ class Explorer:
     def _on_change(self, change) -> None:
         self.redraw()
 
-    def _ipython_display_(self) -> None:
-        display(self.widget)
+    def _repr_mimebundle_(self, include=None, exclude=None) -> dict:
+        """The live widget, plus its current figure as a PNG for static views (HTML export)."""
+        bundle = dict(self.widget._repr_mimebundle_(include=include, exclude=exclude) or {})
+        bundle["image/png"] = base64.b64encode(self.image()).decode("ascii")
+        return bundle

@@ -1,0 +1,252 @@
+"""The multi-chain, single-generator chained form (seed §3.3, eq. (3.19) and (3.24)).
+
+A chained form with generator ``x_1`` and chains ``j = 1..c`` of lengths ``L_j`` is
+
+    x_1'     = u_1                        (the generator)
+    x_j^0'   = u_{j+1}                    (top of chain j)
+    x_j^k'   = x_j^(k-1) u_1,  k = 1..L_j - 1   (each level driven by the one above it)
+
+so it has ``n = 1 + sum(L_j)`` states and ``m = 1 + c`` inputs.  The states are numbered
+``x1..xn`` in the order generator | chain 1 (top first) | chain 2 | ...; the inputs are
+``u1..um``.  The unicycle's chained form has chain lengths ``(2,)``, the kinematic car's
+``(3,)`` and the AUV's form (seed eq. (3.24)) ``(2, 2, 1)``:
+``x1 | x2, x3 | x4, x5 | x6``.
+
+The seed writes the same structure with a level index counted from the top,
+``x_j^0 = `` top and ``n_j = L_j - 1`` levels below it (so ``sum n_j = n - m``).
+
+This module also holds the small array helpers shared by the transformations of
+:mod:`nonholonomic.forms` (one state or a batch, row-named errors).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from ..errors import SingularConfigurationError
+from ..system import DriftlessSystem
+
+__all__ = ["ChainStructure", "ChainedSystem", "chain_structure", "chained_form"]
+
+
+@dataclass(frozen=True)
+class ChainStructure:
+    """Where the generator and the chains sit in the state vector.
+
+    Attributes
+    ----------
+    chain_lengths : tuple of int
+        Number of states in each chain (top included), in order.
+
+    Examples
+    --------
+    >>> s = chain_structure((2, 2, 1))
+    >>> s.n, s.m, s.chains
+    (6, 4, ((1, 2), (3, 4), (5,)))
+    >>> s.state_names
+    ('x1', 'x2', 'x3', 'x4', 'x5', 'x6')
+    >>> s.position(2), s.position(0)
+    ((0, 1), None)
+    """
+
+    chain_lengths: tuple[int, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of states, ``1 + sum(chain_lengths)``."""
+        return 1 + sum(self.chain_lengths)
+
+    @property
+    def m(self) -> int:
+        """Number of inputs, one per chain plus the generator's."""
+        return 1 + len(self.chain_lengths)
+
+    @cached_property
+    def chains(self) -> tuple[tuple[int, ...], ...]:
+        """0-based state indices of each chain, top first (the generator is index 0)."""
+        chains, start = [], 1
+        for length in self.chain_lengths:
+            chains.append(tuple(range(start, start + length)))
+            start += length
+        return tuple(chains)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """``("x1", ..., "xn")``."""
+        return tuple(f"x{i + 1}" for i in range(self.n))
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """``("u1", ..., "um")``; ``u1`` drives the generator, ``u_{j+1}`` the top of chain j."""
+        return tuple(f"u{i + 1}" for i in range(self.m))
+
+    def position(self, index: int) -> tuple[int, int] | None:
+        """``(chain, level)`` of state ``index`` (0-based, level 0 = top); None for the generator."""
+        for j, chain in enumerate(self.chains):
+            if index in chain:
+                return j, chain.index(index)
+        if index == 0:
+            return None
+        raise IndexError(f"state index {index} out of range 0..{self.n - 1}")
+
+
+def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
+    """Validate ``chain_lengths`` and return the :class:`ChainStructure`.
+
+    Raises
+    ------
+    TypeError
+        If ``chain_lengths`` is not a sequence of integers.
+    ValueError
+        If it is empty or a length is smaller than 1.
+    """
+    if isinstance(chain_lengths, (str, bytes)) or not isinstance(chain_lengths, Sequence):
+        raise TypeError(f"chain_lengths must be a sequence of positive integers; got {chain_lengths!r}")
+    lengths = []
+    for length in chain_lengths:
+        if isinstance(length, bool) or not isinstance(length, (int, np.integer)):
+            raise TypeError(f"chain lengths must be integers; got {length!r}")
+        if length < 1:
+            raise ValueError(f"every chain has at least one state (its top); got length {length}")
+        lengths.append(int(length))
+    if not lengths:
+        raise ValueError("a chained form needs at least one chain besides the generator")
+    return ChainStructure(tuple(lengths))
+
+
+class ChainedSystem(DriftlessSystem):
+    """A chained-form :class:`~nonholonomic.system.DriftlessSystem` that knows its chains.
+
+    Built by :func:`chained_form`; ``structure`` tells which state is in which chain.
+    """
+
+    structure: ChainStructure
+
+    @property
+    def chain_lengths(self) -> tuple[int, ...]:
+        """The chain lengths the system was built from."""
+        return self.structure.chain_lengths
+
+
+def chained_form(chain_lengths: Sequence[int], *, name: str | None = None) -> ChainedSystem:
+    """The single-generator chained form with the given chain lengths (seed eq. (3.19), (3.24)).
+
+    Parameters
+    ----------
+    chain_lengths : sequence of int
+        Number of states of each chain, top included: ``(2,)`` is the unicycle's form,
+        ``(3,)`` the car's, ``(2, 2, 1)`` the AUV's (seed eq. (3.24)).
+    name : str, optional
+        Name used in messages (default ``"chained(2,2,1)"`` and so on).
+
+    Returns
+    -------
+    ChainedSystem
+        States ``x1..xn``, inputs ``u1..um``; field ``g1 = d/dx1 + sum_j sum_k x_j^(k-1) d/dx_j^k``
+        and ``g_{j+1} = d/dx_j^0``.
+
+    Examples
+    --------
+    >>> car = chained_form((3,))
+    >>> car.G
+    Matrix([
+    [ 1, 0],
+    [ 0, 1],
+    [x2, 0],
+    [x3, 0]])
+    >>> auv = chained_form((2, 2, 1))
+    >>> auv.rhs([0, 1.0, 0, 2.0, 0, 0], [1.0, 0, 0, 3.0])
+    array([1., 0., 1., 0., 2., 3.])
+    """
+    structure = chain_structure(chain_lengths)
+    x = sp.symbols(structure.state_names, real=True)
+    g1 = sp.zeros(structure.n, 1)
+    g1[0] = 1
+    tops = []
+    for chain in structure.chains:
+        for k in range(1, len(chain)):
+            g1[chain[k]] = x[chain[k - 1]]
+        top = sp.zeros(structure.n, 1)
+        top[chain[0]] = 1
+        tops.append(top)
+    label = "chained(" + ",".join(map(str, structure.chain_lengths)) + ")"
+    system = ChainedSystem(
+        x,
+        [g1, *tops],
+        inputs=structure.input_names,
+        name=name or label,
+        state_ranges=dict.fromkeys(structure.state_names, (-2.0, 2.0)),
+    )
+    system.structure = structure
+    return system
+
+
+# ---------------------------------------------------------------------- shared array helpers
+def as_rows(values, size: int, *, name: str, what: str) -> tuple[np.ndarray, bool]:
+    """``values`` as a float array of shape (N, size) and whether it was a single row.
+
+    Accepts shape ``(size,)`` (one) or ``(N, size)`` (a batch); anything else, or a
+    non-finite entry, is a ``ValueError`` naming ``name`` (the map) and ``what`` (the argument).
+    """
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: {what} must be numeric; got {values!r}") from exc
+    if array.ndim not in (1, 2) or array.shape[-1] != size:
+        raise ValueError(
+            f"{name}: {what} must have shape ({size},) or (N, {size}); got an array of shape {array.shape}"
+        )
+    if not np.all(np.isfinite(array)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+        raise ValueError(f"{name}: {what} has a non-finite entry at index {bad}")
+    single = array.ndim == 1
+    return array.reshape(-1, size), single
+
+
+def pair_rows(a: np.ndarray, b: np.ndarray, *, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Broadcast two (N, .) row batches against each other (N equal, or one of them 1)."""
+    na, nb = a.shape[0], b.shape[0]
+    if na != nb and 1 not in (na, nb):
+        raise ValueError(f"{name}: a batch of {na} states cannot be paired with a batch of {nb} inputs")
+    count = max(na, nb)
+    return np.broadcast_to(a, (count, a.shape[1])), np.broadcast_to(b, (count, b.shape[1]))
+
+
+def finish(rows: np.ndarray, single: bool) -> np.ndarray:
+    """Undo :func:`as_rows`: a single row comes back with shape (size,)."""
+    rows = np.array(rows, dtype=float)
+    return rows[0] if single else rows
+
+
+def refuse(
+    name: str,
+    bad: np.ndarray,
+    values: np.ndarray,
+    conditions: Sequence[tuple[str, tuple[str, ...]]],
+    single: bool,
+    *,
+    domain: str,
+    tolerance: float,
+) -> None:
+    """Raise :class:`SingularConfigurationError` for the first ``True`` in ``bad`` (N, k), if any.
+
+    ``values`` (N, k) are the guard values, ``conditions[k]`` the text of guard k (for
+    example ``"cos(psi) > 0"``) and the states it involves.
+    """
+    if not np.any(bad):
+        return
+    row, k = (int(i) for i in np.argwhere(bad)[0])
+    text, states = conditions[k]
+    where = "" if single else f" in row {row}"
+    raise SingularConfigurationError(
+        f"{name}: outside the domain{where}: {text} fails ({text.split(' ')[0]} = {values[row, k]:.6g}, "
+        f"tolerance {tolerance:g}); {domain}",
+        states=states,
+        reason=f"{text} fails",
+        row=None if single else row,
+    )
