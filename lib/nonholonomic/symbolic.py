@@ -67,6 +67,9 @@ def is_zero(expr) -> bool:
 
     A cheap numeric test at random points rules out non-zero expressions; then
     :func:`trig_reduce`, and as a last resort :func:`sympy.simplify`, must prove zero.
+    ``True`` is a proof; ``False`` means "not proven" (non-zero at a sample point, or an identity
+    neither simplifier could establish), so callers treat it as a failed check, never as a proof
+    of non-zero.
 
     Examples
     --------

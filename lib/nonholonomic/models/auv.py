@@ -14,6 +14,8 @@ velocity has no component along the body y and z axes, ``s^T p' = a^T p' = 0`` w
 
 from __future__ import annotations
 
+from functools import cache
+
 import sympy as sp
 
 from ..constraints import from_constraints
@@ -92,12 +94,14 @@ def euler_rate_matrix() -> sp.Matrix:
     return (W.adjugate() / trig_reduce(W.det())).applyfunc(sp.trigsimp)
 
 
+@cache
 def auv() -> DriftlessSystem:
     """The kinematic AUV: q = (x, y, z, phi, theta, psi), inputs (v, wx, wy, wz).
 
     Fields (seed eq. (3.12)): g1 = (J1, 0) from the first column of R, g2..g4 = (0, J2).
     Built from the constraints ``s^T p' = a^T p' = 0`` and checked against them.  Undefined
-    at ``cos(theta) = 0`` (gimbal lock, theta = +-pi/2).
+    at ``cos(theta) = 0`` (gimbal lock, theta = +-pi/2).  The derivation runs once; later calls
+    return the same (immutable in use) object.
 
     Examples
     --------
