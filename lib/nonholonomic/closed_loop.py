@@ -538,6 +538,8 @@ class BatchResult:
         Output time at which a run was frozen (``nan`` for completed runs).
     chained_error : (N, T, 6) array
         ``x - x_d`` of every run.
+    chained_inputs : (N, T, 4) array
+        The chained inputs u of every run.
     """
 
     time: np.ndarray
@@ -546,6 +548,7 @@ class BatchResult:
     stop_time: np.ndarray
     chained_error: np.ndarray
     state_names: tuple[str, ...]
+    chained_inputs: np.ndarray | None = None
 
 
 def simulate_batch(
@@ -619,6 +622,7 @@ def simulate_batch(
         for row in np.nonzero(crossed.any(axis=1))[0]:
             status[row] = "singular"
             stop_time[row] = sol.t[np.argmax(crossed[row])]
-    x = loop.chained(loop.arguments(sol.t[None, :], states, sig[None], gains))
+    args = loop.arguments(sol.t[None, :], states, sig[None], gains)
+    x = loop.chained(args)
     xd = sig[None, :, 0:6] if reference is not None else 0.0
-    return BatchResult(sol.t, states, status, stop_time, x - xd, loop.state_names)
+    return BatchResult(sol.t, states, status, stop_time, x - xd, loop.state_names, loop.inputs(args))

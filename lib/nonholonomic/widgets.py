@@ -37,6 +37,8 @@ class Explorer:
     nrows, ncols, figsize : figure layout
     title : str, optional
         A heading shown above the controls.
+    subplot_kw : dict, optional
+        Passed to :func:`matplotlib.pyplot.subplots` (for example ``{"projection": "3d"}``).
 
     Examples
     --------
@@ -62,11 +64,14 @@ class Explorer:
         ncols: int = 1,
         figsize: tuple[float, float] = (8.0, 4.0),
         title: str | None = None,
+        subplot_kw: dict | None = None,
     ) -> None:
         self.draw = draw
         self.controls = dict(controls)
         with plt.rc_context(book_style()):
-            self.figure, axes = plt.subplots(nrows, ncols, figsize=figsize, squeeze=False)
+            self.figure, axes = plt.subplots(
+                nrows, ncols, figsize=figsize, squeeze=False, subplot_kw=subplot_kw
+            )
         plt.close(self.figure)  # shown only through the output widget, never twice
         self.axes = list(axes.ravel())
         self.output = widgets.Output()
