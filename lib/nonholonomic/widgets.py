@@ -24,6 +24,25 @@ from .plotting import book_style
 __all__ = ["Explorer"]
 
 
+def _snap_to_step(control) -> None:
+    """Put a slider's initial value on its step grid (the browser would round it and send it back)."""
+    step = getattr(control, "step", None)
+    low = getattr(control, "min", None)
+    if (
+        not isinstance(step, (int, float))
+        or not step
+        or low is None
+        or not isinstance(control.value, (int, float))
+    ):
+        return
+    snapped = low + round((control.value - low) / step) * step
+    snapped = min(max(snapped, low), control.max)
+    if isinstance(control.value, float):
+        snapped = float(round(snapped, 12))
+    if snapped != control.value:
+        control.value = snapped
+
+
 class Explorer:
     """One figure redrawn whenever a control changes.
 
@@ -68,6 +87,8 @@ class Explorer:
     ) -> None:
         self.draw = draw
         self.controls = dict(controls)
+        for control in self.controls.values():
+            _snap_to_step(control)
         with plt.rc_context(book_style()):
             self.figure, axes = plt.subplots(
                 nrows, ncols, figsize=figsize, squeeze=False, subplot_kw=subplot_kw
