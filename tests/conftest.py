@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import pytest
 from hypothesis import HealthCheck, settings
+
+import nonholonomic as nh
 
 settings.register_profile(
     "book", max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow]

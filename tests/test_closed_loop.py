@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 import sympy as sp
+from scipy.linalg import expm
+
+import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
 from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop, wrap_angles
 from nonholonomic.controllers import ApproximateLinearization, DynamicExtension, PowerFormStabilizer
 from nonholonomic.scenarios import scenario_a, scenario_b, scenario_c
 from nonholonomic.trajectories import sinusoid
-from scipy.linalg import expm
 
 
 @pytest.fixture(scope="module")

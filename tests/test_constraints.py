@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import pytest
 import sympy as sp
+
+import nonholonomic as nh
 from nonholonomic.constraints import constraint_residual, from_constraints, input_change, null_space_basis
 from nonholonomic.symbolic import is_zero
 

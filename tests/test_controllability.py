@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 import sympy as sp
 from hypothesis import given
+from strategies import states_for
+
+import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
 from nonholonomic.controllability import (
     accessibility,
@@ -18,7 +20,6 @@ from nonholonomic.controllability import (
 )
 from nonholonomic.lie import bracket
 from nonholonomic.symbolic import is_zero
-from strategies import states_for
 
 
 def test_known_growth_vectors(unicycle, car, auv):

@@ -7,6 +7,7 @@ import pytest
 import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
+
 from nonholonomic.controllers import (
     ApproximateLinearization,
     DynamicExtension,
@@ -88,9 +89,11 @@ def test_smooth_saturation_properties():
     assert np.all(np.abs(sigma) < delta)  # bounded
     inner = np.abs(s) <= eps
     np.testing.assert_array_equal(sigma[inner], s[inner])  # identity near 0
-    x = sp.Symbol("x", real=True)
+    x = sp.Symbol("x", positive=True)
     expr = smooth_saturation(x, eps, delta)
-    outside = expr.args[1][0]
+    numeric = sp.lambdify(x, expr, modules="numpy")
+    np.testing.assert_allclose(numeric(s[s > 0]), sigma[s > 0], rtol=1e-12, atol=1e-15)
+    outside = expr.subs(sp.Max(x - eps, 0), x - eps)
     for k in range(1, 5):  # C^4 at the junction: derivatives match the identity's
         left = 1 if k == 1 else 0
         right = float(sp.diff(outside, x, k).subs(x, eps))

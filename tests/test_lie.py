@@ -9,6 +9,7 @@ import pytest
 import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
+
 from nonholonomic.lie import ad, bracket, lie_derivative
 from nonholonomic.symbolic import is_zero
 

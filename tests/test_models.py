@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 import sympy as sp
 from hypothesis import given
+from strategies import inputs_for, states_for
+
+import nonholonomic as nh
 from nonholonomic.constraints import constraint_residual
 from nonholonomic.numeric import compile_matrix
-from strategies import inputs_for, states_for
 
 MODELS = {
     "unicycle": nh.models.unicycle(),

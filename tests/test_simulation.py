@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
+import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
 from nonholonomic.controllability import accessibility
 from nonholonomic.numeric import compile_matrix

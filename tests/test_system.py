@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
-from nonholonomic import DriftlessSystem, SingularConfigurationError
 from strategies import inputs_for, states_for
+
+import nonholonomic as nh
+from nonholonomic import DriftlessSystem, SingularConfigurationError
 
 MODELS = {
     "unicycle": nh.models.unicycle(),

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import nonholonomic as nh
 import numpy as np
 import pytest
 import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
+
+import nonholonomic as nh
 from nonholonomic.simulation import simulate
 from nonholonomic.trajectories import TIME, FlatReference, ReferenceError, sinusoid
 

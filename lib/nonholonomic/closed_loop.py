@@ -76,7 +76,7 @@ def _controller_key(controller: Controller) -> tuple:
     return (
         type(controller).__name__,
         getattr(controller, "variant", None),
-        getattr(controller, "saturation", None),
+        getattr(controller, "saturation", None) is not None,  # levels are arguments, not structure
     )
 
 
@@ -477,12 +477,14 @@ def simulate_closed_loop(
                 return values(t, s)[k] - side * event_margin
 
             event.terminal = True
+            event.direction = -side  # only approaching the singular set stops the run
             events.append(event)
 
     def diverging(t, s):
         return divergence_bound - np.max(np.abs(s))
 
     diverging.terminal = True
+    diverging.direction = -1
     events.append(diverging)
     with np.errstate(over="ignore", invalid="ignore"):
         sol = solve_ivp(

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from .closed_loop import ClosedLoopResult
 from .plotting import BOOK_COLORS, book_style
@@ -126,7 +127,10 @@ def _input(k: int, with_reference: bool):
 def _point_state(index: int, name: str, unit: str):
     def draw(ax, r):
         q = _need(r.original_states, "original states")
-        ax.plot(r.time, q[:, index], "-", color=BOOK_COLORS[0], label=name)
+        values = q[:, index]
+        if index >= 3:  # an angle integrated on the AUV may end at 2 pi k: plot it relative to that target
+            values = values - 2 * np.pi * np.round(values[-1] / (2 * np.pi))
+        ax.plot(r.time, values, "-", color=BOOK_COLORS[0], label=name)
         ax.axhline(0.0, color="#777777", lw=0.8, label="target 0")
         ax.set_ylabel(f"{name} [{unit}]")
 

@@ -158,6 +158,17 @@ def simulate(
     compiled = system._singular_compiled
     if compiled is not None:
         d0 = compiled(system._with_parameters(q0, parameters))[:, 0]
+        close = np.abs(d0) <= event_margin
+        if np.any(close):
+            k = int(np.argmax(close))
+            sing = system.singularities[k]
+            raise SingularConfigurationError(
+                f"{system.name}: the initial state is within the event margin {event_margin:g} of the "
+                f"singular set {sing.description} ({sp.sstr(sing.expression)} = {d0[k]:.3g}); start further "
+                "away or lower event_margin",
+                states=sing.states,
+                reason=sing.description,
+            )
         for k, side in enumerate(np.sign(d0)):
             # d(q) keeps the sign it has at q0 until the run meets the singular set; a
             # signed threshold cannot be stepped over the way |d| - margin can.
@@ -167,6 +178,7 @@ def simulate(
                 return d - side * event_margin
 
             event.terminal = True
+            event.direction = -side  # only approaching the singular set stops the run
             events.append(event)
 
     status, message = "completed", f"completed the horizon of {t_final:g} s"

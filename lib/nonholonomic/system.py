@@ -378,6 +378,18 @@ class DriftlessSystem:
             raise ValueError(f"{self.name}: the state contains a non-finite value at index {tuple(bad)}")
         return q
 
+    def _inputs_array(self, v) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        if v.ndim == 0 or v.shape[-1] != self.m:
+            raise ValueError(
+                f"{self.name}: an input has {self.m} entries ({', '.join(self.inputs)}); "
+                f"got an array of shape {v.shape}"
+            )
+        if not np.all(np.isfinite(v)):
+            bad = np.argwhere(~np.isfinite(v))[0]
+            raise ValueError(f"{self.name}: the input contains a non-finite value at index {tuple(bad)}")
+        return v
+
     def _with_parameters(self, q: np.ndarray, parameters: Mapping | None) -> np.ndarray:
         p = self._parameter_values(parameters)
         if p.size == 0:
@@ -506,12 +518,7 @@ class DriftlessSystem:
         >>> uni.rhs([0.0, 0.0, 0.0], [1.0, 2.0])
         array([1., 0., 2.])
         """
-        v = np.asarray(v, dtype=float)
-        if v.ndim == 0 or v.shape[-1] != self.m:
-            raise ValueError(
-                f"{self.name}: an input has {self.m} entries ({', '.join(self.inputs)}); "
-                f"got an array of shape {v.shape}"
-            )
+        v = self._inputs_array(v)
         G = self.G_numeric(q, parameters=parameters)
         return np.einsum("...ij,...j->...i", G, v)
 
@@ -533,9 +540,7 @@ class DriftlessSystem:
                [0., 0., 0.]])
         """
         q = self.check_configuration(q, parameters=parameters)
-        v = np.asarray(v, dtype=float)
-        if v.ndim == 0 or v.shape[-1] != self.m:
-            raise ValueError(f"{self.name}: an input has {self.m} entries; got shape {v.shape}")
+        v = self._inputs_array(v)
         batch = np.broadcast_shapes(q.shape[:-1], v.shape[:-1])
         q = np.broadcast_to(q, (*batch, self.n))
         v = np.broadcast_to(v, (*batch, self.m))

@@ -22,8 +22,13 @@ import sympy as sp
 __all__ = ["Saturation", "smooth_saturation"]
 
 
-def smooth_saturation(s, eps: float, delta: float):
-    """sigma(s) for a sympy expression (Piecewise) or a numpy array.
+def smooth_saturation(s, eps, delta):
+    """sigma(s) for a sympy expression or a numpy array.
+
+    For sympy, ``eps`` and ``delta`` may be symbols (the closed loop passes them as arguments, so new
+    saturation levels do not recompile anything); the expression is written without ``Piecewise`` as
+    ``s - sign(s) m + sign(s) w g(m / w)`` with ``m = max(|s| - eps, 0)`` and ``w = delta - eps``,
+    which equals the definition above for every s.
 
     Examples
     --------
@@ -33,13 +38,14 @@ def smooth_saturation(s, eps: float, delta: float):
     >>> bool(np.all(np.abs(smooth_saturation(np.linspace(-100, 100, 11), 0.001, 0.5)) < 0.5))
     True
     """
-    if not (0 < eps < delta and np.isfinite(delta)):
+    symbolic_levels = isinstance(eps, sp.Basic) or isinstance(delta, sp.Basic)
+    if not symbolic_levels and not (0 < eps < delta and np.isfinite(delta)):
         raise ValueError(f"a saturation needs 0 < eps < delta; got eps={eps}, delta={delta}")
     width = delta - eps
-    if isinstance(s, sp.Basic):
-        r = (sp.Abs(s) - eps) / width
-        outside = sp.sign(s) * (eps + width * r / (1 + r**4) ** sp.Rational(1, 4))
-        return sp.Piecewise((s, sp.Abs(s) <= eps), (outside, True))
+    if isinstance(s, sp.Basic) or symbolic_levels:
+        m = sp.Max(sp.Abs(s) - eps, 0)
+        r = m / width
+        return s - sp.sign(s) * m + sp.sign(s) * width * r / (1 + r**4) ** sp.Rational(1, 4)
     s = np.asarray(s, dtype=float)
     r = np.maximum(np.abs(s) - eps, 0.0) / width
     return np.where(np.abs(s) <= eps, s, np.sign(s) * (eps + width * r / (1 + r**4) ** 0.25))

@@ -30,6 +30,8 @@ __all__ = ["VARIANTS", "PowerFormStabilizer"]
 VARIANTS = ("seed", "corrected")
 
 _C = sp.symbols("c1 c2", real=True)
+#: Saturation levels as symbols: the linear zone eps and the bounds of sigma(rho), sigma(z1), sigma(z2).
+_SAT = sp.symbols("sat_eps sat_rho sat_z1 sat_z2", positive=True)
 
 
 def power_coordinates() -> sp.Matrix:
@@ -84,18 +86,22 @@ class PowerFormStabilizer(Controller):
         self.saturation = saturation
 
     def gain_values(self) -> dict[sp.Symbol, float]:
-        return {_C[0]: self.c1, _C[1]: self.c2}
+        values = {_C[0]: self.c1, _C[1]: self.c2}
+        if self.saturation is not None:
+            sat = self.saturation
+            values.update(zip(_SAT, (sat.eps, sat.rho, sat.z1, sat.z2)))
+        return values
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
         t = self.time
         y1, y2, y3, y4, z1, z2 = power_coordinates()
         rho = z1**2 + z2**2 + y4**2  # the seed's z3 is y4
         s1, s2 = z1, z2
-        if self.saturation is not None:
-            sat = self.saturation
-            rho = smooth_saturation(rho, sat.eps, sat.rho)
-            s1 = smooth_saturation(z1, sat.eps, sat.z1)
-            s2 = smooth_saturation(z2, sat.eps, sat.z2)
+        if self.saturation is not None:  # levels are arguments of the compiled loop, not constants
+            eps, d_rho, d_z1, d_z2 = _SAT
+            rho = smooth_saturation(rho, eps, d_rho)
+            s1 = smooth_saturation(z1, eps, d_z1)
+            s2 = smooth_saturation(z2, eps, d_z2)
         phase = -1 if self.variant == "seed" else 1
         u = sp.Matrix(
             [

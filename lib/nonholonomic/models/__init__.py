@@ -5,7 +5,7 @@
 * :func:`auv` - the underwater vehicle of seed Chapter 3, eq. (3.6)-(3.12)
 """
 
-from .auv import auv, euler_rate_matrix, rotation_matrix, skew
+from .auv import auv, euler_rate_matrix, rotation_matrix, skew, vee
 from .wheeled import kinematic_car, unicycle
 
-__all__ = ["auv", "euler_rate_matrix", "kinematic_car", "rotation_matrix", "skew", "unicycle"]
+__all__ = ["auv", "euler_rate_matrix", "kinematic_car", "rotation_matrix", "skew", "unicycle", "vee"]
