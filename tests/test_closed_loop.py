@@ -129,6 +129,7 @@ def test_batch_freezes_singular_rows():
         DynamicExtension(), "chained", X0, 8.0, reference=sinusoid(), initial_compensator=(-0.5, 0.0)
     )
     assert list(batch.status) == ["singular", "singular"]
+    assert all("zeta1" in reason for reason in batch.stop_reason)
     assert np.all(np.isfinite(batch.states))
 
 

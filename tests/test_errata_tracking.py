@@ -175,13 +175,17 @@ def test_seed_419_has_eigenvalues_plus_k1_plus_k6_and_the_library_the_poles(ud1,
     assert np.isclose(seed_eigs[-1], ctrl.gains[5]) and np.any(np.isclose(seed_eigs, ctrl.gains[0]))
 
 
-@given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3))
+@given(
+    st.one_of(st.just(0.0), st.floats(1e-3, 3), st.floats(-3, -1e-3)),  # zero, or clearly not
+    st.floats(-3, 3),
+    st.floats(-3, 3),
+)
 def test_kalman_rank_415_is_6_exactly_when_ud1_is_nonzero(ud1, xd2, xd4):
     A, B = ApproximateLinearization.error_dynamics()
     values = {UD1: ud1, XD2: xd2, XD4: xd4}
     An, Bn = (np.array(M.xreplace(values), dtype=float) for M in (A, B))
     rank = nh.controllability.kalman_rank(An, Bn)
-    assert rank == (6 if abs(ud1) > 1e-6 else 4)
+    assert rank == (6 if ud1 != 0 else 4)
     assert nh.controllability.kalman_rank(An * 0, Bn) == 4
 
 

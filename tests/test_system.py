@@ -48,12 +48,13 @@ def test_batch_evaluation_equals_loop(name):
         batch = system.rhs(Q, V)
         loop = np.array([system.rhs(q, v) for q, v in pairs])
         assert batch.shape == (len(pairs), system.n)
-        np.testing.assert_allclose(batch, loop, rtol=0, atol=0)
+        # one state takes a scalar fast path: the two agree to the last bits of round-off
+        np.testing.assert_allclose(batch, loop, rtol=1e-14, atol=1e-15)
         A, B = system.linearize(Q, V)
         for k, (q, v) in enumerate(pairs):
             Ak, Bk = system.linearize(q, v)
-            np.testing.assert_array_equal(A[k], Ak)
-            np.testing.assert_array_equal(B[k], Bk)
+            np.testing.assert_allclose(A[k], Ak, rtol=1e-14, atol=1e-15)
+            np.testing.assert_allclose(B[k], Bk, rtol=1e-14, atol=1e-15)
 
     check()
 

@@ -542,6 +542,8 @@ class BatchResult:
         ``x - x_d`` of every run.
     chained_inputs : (N, T, 4) array
         The chained inputs u of every run.
+    stop_reason : (N,) array of str
+        For a frozen run, the singularity it met (the description of the first event crossed); "" otherwise.
     """
 
     time: np.ndarray
@@ -551,6 +553,7 @@ class BatchResult:
     chained_error: np.ndarray
     state_names: tuple[str, ...]
     chained_inputs: np.ndarray | None = None
+    stop_reason: np.ndarray | None = None
 
 
 def simulate_batch(
@@ -616,15 +619,19 @@ def simulate_batch(
         raise RuntimeError(f"integration failed: {sol.message}")
     states = sol.y.T.reshape(len(sol.t), N, n).transpose(1, 0, 2)
     status = np.full(N, "completed", dtype=object)
+    reason = np.full(N, "", dtype=object)
     stop_time = np.full(N, np.nan)
     sig = signals(sol.t)
     if sides is not None:
         values = loop.event_values(loop.arguments(sol.t[None, :], states, sig[None], gains))
-        crossed = np.any(values * sides[:, None, :] <= event_margin * (1 + 1e-6), axis=-1)
+        each = values * sides[:, None, :] <= event_margin * (1 + 1e-6)  # (N, T, events)
+        crossed = np.any(each, axis=-1)
         for row in np.nonzero(crossed.any(axis=1))[0]:
+            first = int(np.argmax(crossed[row]))
             status[row] = "singular"
-            stop_time[row] = sol.t[np.argmax(crossed[row])]
+            stop_time[row] = sol.t[first]
+            reason[row] = loop.events[int(np.argmax(each[row, first]))].description
     args = loop.arguments(sol.t[None, :], states, sig[None], gains)
     x = loop.chained(args)
     xd = sig[None, :, 0:6] if reference is not None else 0.0
-    return BatchResult(sol.t, states, status, stop_time, x - xd, loop.state_names, loop.inputs(args))
+    return BatchResult(sol.t, states, status, stop_time, x - xd, loop.state_names, loop.inputs(args), reason)

@@ -448,11 +448,13 @@ def _check_441() -> CheckResult:
     from ..controllers import PowerFormStabilizer
     from ..scenarios import SEED_SATURATION
 
-    loop = closed_loop(PowerFormStabilizer(variant="corrected", saturation=SEED_SATURATION), "power")
+    controller = PowerFormStabilizer(variant="corrected", saturation=SEED_SATURATION)
+    loop = closed_loop(controller, "power")
     rng = np.random.default_rng(441)
     states = rng.uniform(-2, 2, (16, 6))
     t = rng.uniform(0, 10, 16)
-    args = loop.arguments(t, states, np.zeros(22), np.array([2.0, 2.0]))
+    gains = np.array([controller.gain_values()[s] for s in loop.gain_symbols])
+    args = loop.arguments(t, states, np.zeros(22), gains)
     rates, u = loop.derivative(args), loop.inputs(args)
     gap = float(np.max(np.abs(rates[:, 4:6] - states[:, [0]] * u[:, 1:3])))
     printed_equations = 4  # y1' ... y4' only
