@@ -19,7 +19,7 @@ import re
 import shutil
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -69,17 +69,22 @@ def execute(path: str, test_mode: bool) -> tuple[str, dict, float]:
     import nbformat
     from nbclient import NotebookClient
 
+    environment = dict(os.environ)
+    environment.pop("MPLBACKEND", None)  # the kernels draw inline
     if test_mode:
-        os.environ["NONHOLONOMIC_TEST_MODE"] = "1"
+        environment["NONHOLONOMIC_TEST_MODE"] = "1"
     else:
-        os.environ.pop("NONHOLONOMIC_TEST_MODE", None)
-    os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+        environment.pop("NONHOLONOMIC_TEST_MODE", None)
     start = time.perf_counter()
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
-        nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOKS)}}
+        nb,
+        timeout=900,
+        startup_timeout=180,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(NOTEBOOKS)}},
     )
-    client.execute()
+    client.execute(env=environment)
     return Path(path).name, nb, time.perf_counter() - start
 
 
@@ -149,7 +154,7 @@ def build(out: Path, test_mode: bool, jobs: int) -> list[Path]:
     if not (out / "mathjax").exists():
         shutil.copytree(mathjax, out / "mathjax")
     notebooks = ordered_notebooks()
-    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:  # each kernel is its own process
         executed = list(pool.map(execute, [str(p) for p in notebooks], [test_mode] * len(notebooks)))
     pages = [(name.replace(".ipynb", ".html"), title_of(nb, name)) for name, nb, _ in executed]
     written = []
