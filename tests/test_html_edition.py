@@ -25,6 +25,7 @@ def test_html_edition_builds_offline_with_a_page_per_notebook(tmp_path):
         check=True,
         timeout=1500,
         capture_output=True,
+        stdin=subprocess.DEVNULL,  # xdist workers talk to the controller over stdin
         text=True,
     )
     notebooks = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -39,6 +40,6 @@ def test_html_edition_builds_offline_with_a_page_per_notebook(tmp_path):
         assert re.search(r'<img[^>]+src="data:image/png;base64,', text), f"{page.name} has no figure"
         assert "application/vnd.jupyter.error" not in text and "Traceback (most recent call last)" not in text
         assert 'href="index.html"' in text
-        assert '.ipynb"' not in re.sub(r"<script.*?</script>", "", text, flags=re.S), (
-            "links still point to .ipynb"
-        )
+        links = [h for h in re.findall(r'href="([^"]+)"', text) if "://" not in h]
+        stale = [h for h in links if h.split("#")[0].endswith(".ipynb")]
+        assert not stale, f"{page.name} links to .ipynb files: {stale[:3]}"

@@ -14,6 +14,7 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     done = subprocess.run(
         [sys.executable, "-m", "nonholonomic", "reproduce", "--out", str(out)],
         capture_output=True,
+        stdin=subprocess.DEVNULL,  # xdist workers talk to the controller over stdin
         text=True,
         timeout=600,
         check=True,
