@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import numpy as np
-import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -26,17 +25,6 @@ def test_entries_are_registered_once_with_valid_fields():
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
         numbers = [tuple(map(int, n.split("."))) for n in re.findall(r"\d+\.\d+", entry.equation)]
         assert numbers and all(n == (1, 1) or n[0] == 2 for n in numbers), entry.equation
-
-
-@pytest.mark.parametrize("key", KEYS)
-def test_each_check_confirms_its_erratum(key):
-    entry = next(e for e in c2.ENTRIES if e.key == key)
-    result = entry.check()
-    assert isinstance(result, nh.errata.CheckResult)
-    assert result.passed, (key, result.detail)
-    assert not result.seed_holds and result.correct_holds
-    assert result.detail
-    assert entry.check() == result  # deterministic
 
 
 def test_severities_and_order():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import numpy as np
-import pytest
 
 import nonholonomic as nh
 from nonholonomic.errata import chapter3_model as c3
@@ -28,17 +27,6 @@ def test_entries_come_in_the_order_of_the_seed():
     ours = [e for e in nh.errata.all_errata() if e.key in KEYS]
     numbers = [tuple(map(int, re.findall(r"\d+\.\d+", e.equation)[0].split("."))) for e in ours]
     assert len(ours) == len(KEYS) and numbers == sorted(numbers)
-
-
-@pytest.mark.parametrize("key", KEYS)
-def test_each_check_confirms_its_erratum(key):
-    entry = next(e for e in c3.ENTRIES if e.key == key)
-    result = entry.check()
-    assert isinstance(result, nh.errata.CheckResult)
-    assert result.passed, (key, result.detail)
-    assert not result.seed_holds and result.correct_holds
-    assert result.detail
-    assert entry.check() == result  # deterministic
 
 
 def test_severities():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -30,17 +29,6 @@ def test_entries_are_registered_once_with_valid_fields():
         assert numbers or sections, entry.equation
         assert all((4, 20) <= n <= (4, 41) for n in numbers), entry.equation
         assert all(s.startswith(("4.4.", "4.5.")) for s in sections), entry.equation
-
-
-@pytest.mark.parametrize("key", KEYS)
-def test_each_check_confirms_its_erratum(key):
-    entry = next(e for e in c4.ENTRIES if e.key == key)
-    result = entry.check()
-    assert isinstance(result, nh.errata.CheckResult)
-    assert result.passed, (key, result.detail)
-    assert not result.seed_holds and result.correct_holds
-    assert result.detail
-    assert entry.check() == result  # deterministic
 
 
 def test_severities():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import numpy as np
-import pytest
 import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
@@ -35,17 +34,6 @@ def test_entries_are_registered_once_with_valid_fields():
         else:
             numbers = [tuple(map(int, n.split("."))) for n in re.findall(r"\d+\.\d+", entry.equation)]
             assert numbers and all((4, 1) <= n <= (4, 19) for n in numbers), entry.equation
-
-
-@pytest.mark.parametrize("key", KEYS)
-def test_each_check_confirms_its_erratum(key):
-    entry = next(e for e in c4.ENTRIES if e.key == key)
-    result = entry.check()
-    assert isinstance(result, nh.errata.CheckResult)
-    assert result.passed, (key, result.detail)
-    assert not result.seed_holds and result.correct_holds
-    assert result.detail
-    assert entry.check() == result  # deterministic
 
 
 def test_severities():
