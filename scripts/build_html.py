@@ -108,7 +108,7 @@ def export(nb, pages: list[tuple[str, str]], position: int, out: Path) -> str:
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(template_name="lab")
-    exporter.mathjax_url = "mathjax/MathJax.js?config=TeX-AMS_CHTML-full,Safe"
+    exporter.mathjax_url = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
     static_outputs(nb)
     body, _ = exporter.from_notebook_node(nb)
     body = re.sub(

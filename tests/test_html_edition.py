@@ -40,6 +40,9 @@ def test_html_edition_builds_offline_with_a_page_per_notebook(tmp_path):
         assert re.search(r'<img[^>]+src="data:image/png;base64,', text), f"{page.name} has no figure"
         assert "application/vnd.jupyter.error" not in text and "Traceback (most recent call last)" not in text
         assert 'href="index.html"' in text
+        for config in re.findall(r'src="mathjax/MathJax\.js\?config=([^"]+)"', text):
+            for name in config.split(","):
+                assert (out / "mathjax" / "config" / f"{name}.js").exists(), f"MathJax config {name} missing"
         links = [h for h in re.findall(r'href="([^"]+)"', text) if "://" not in h]
         stale = [h for h in links if h.split("#")[0].endswith(".ipynb")]
         assert not stale, f"{page.name} links to .ipynb files: {stale[:3]}"
