@@ -389,6 +389,26 @@ def _check_start(loop, args0, margin, s0):
     return np.sign(values)
 
 
+def _prepare(
+    controller, plant, initial_state, t_final, reference, parameters, initial_compensator, timepts, margin
+):
+    """Validate a run and set it up: loop, initial state, gains, signals, event sides, output times."""
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
+    if controller.needs_reference and reference is None:
+        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
+    if reference is not None:
+        reference.check_horizon(t_final, parameters=parameters)
+    loop = closed_loop(controller, plant)
+    s0 = _initial_state(loop, controller, reference, parameters, initial_state, initial_compensator)
+    gains = _gains(controller, loop)
+    signals = _reference_signals(reference, parameters)
+    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), margin, s0)
+    if timepts is None:
+        timepts = np.linspace(0.0, t_final, round(50 * t_final) + 1)
+    return loop, s0, gains, signals, sides, np.asarray(timepts, dtype=float)
+
+
 def simulate_closed_loop(
     controller: Controller,
     plant: str,
@@ -440,22 +460,19 @@ def simulate_closed_loop(
     >>> run.status, bool(np.linalg.norm(run.chained_error[-1]) < 1e-5)
     ('completed', True)
     """
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
-    if controller.needs_reference and reference is None:
-        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
-    if reference is not None:
-        reference.check_horizon(t_final, parameters=reference_parameters)
-    loop = closed_loop(controller, plant)
-    s0 = _initial_state(loop, controller, reference, reference_parameters, initial_state, initial_compensator)
+    loop, s0, gains, signals, sides, timepts = _prepare(
+        controller,
+        plant,
+        initial_state,
+        t_final,
+        reference,
+        reference_parameters,
+        initial_compensator,
+        timepts,
+        event_margin,
+    )
     if s0.ndim != 1:
         raise ValueError("simulate_closed_loop takes one initial state; use simulate_batch for many")
-    gains = _gains(controller, loop)
-    signals = _reference_signals(reference, reference_parameters)
-    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), event_margin, s0)
-    if timepts is None:
-        timepts = np.linspace(0.0, t_final, int(round(50 * t_final)) + 1)
-    timepts = np.asarray(timepts, dtype=float)
 
     def rhs(t, s):
         return loop.derivative(loop.arguments(t, s, signals(t), gains))
@@ -587,23 +604,18 @@ def simulate_batch(
     >>> batch.states.shape, list(batch.status)
     ((2, 501, 6), ['completed', 'completed'])
     """
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
-    if controller.needs_reference and reference is None:
-        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
-    if reference is not None:
-        reference.check_horizon(t_final, parameters=reference_parameters)
-    loop = closed_loop(controller, plant)
-    S0 = _initial_state(
-        loop, controller, reference, reference_parameters, np.atleast_2d(initial_states), initial_compensator
+    loop, S0, gains, signals, sides, timepts = _prepare(
+        controller,
+        plant,
+        np.atleast_2d(initial_states),
+        t_final,
+        reference,
+        reference_parameters,
+        initial_compensator,
+        timepts,
+        event_margin,
     )
     N, n = S0.shape
-    gains = _gains(controller, loop)
-    signals = _reference_signals(reference, reference_parameters)
-    sides = _check_start(loop, loop.arguments(0.0, S0, signals(0.0), gains), event_margin, S0)
-    if timepts is None:
-        timepts = np.linspace(0.0, t_final, int(round(50 * t_final)) + 1)
-    timepts = np.asarray(timepts, dtype=float)
 
     def rhs(t, flat):
         S = flat.reshape(N, n)
