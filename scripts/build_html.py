@@ -64,8 +64,12 @@ def title_of(nb: dict, fallback: str) -> str:
     return fallback
 
 
-def execute(path: str, test_mode: bool) -> tuple[str, dict, float]:
-    """Execute one notebook in its folder; return (name, executed notebook, seconds)."""
+#: Seconds one notebook may take before its execution is abandoned (and tried once more).
+NOTEBOOK_TIMEOUT = 300
+
+
+def execute_in_this_process(path: str, output: str, test_mode: bool) -> None:
+    """Execute one notebook with nbclient (in this process's main thread) and save it to ``output``."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -75,17 +79,51 @@ def execute(path: str, test_mode: bool) -> tuple[str, dict, float]:
         environment["NONHOLONOMIC_TEST_MODE"] = "1"
     else:
         environment.pop("NONHOLONOMIC_TEST_MODE", None)
-    start = time.perf_counter()
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
         nb,
-        timeout=900,
+        timeout=NOTEBOOK_TIMEOUT,
         startup_timeout=180,
         kernel_name="python3",
         resources={"metadata": {"path": str(NOTEBOOKS)}},
     )
     client.execute(env=environment)
-    return Path(path).name, nb, time.perf_counter() - start
+    nbformat.write(nb, output)
+
+
+def execute(path: str, test_mode: bool, scratch: Path) -> tuple[str, dict, float]:
+    """Execute one notebook in a child process with a hard time limit; return (name, notebook, seconds).
+
+    A child process per notebook keeps every kernel client in a main thread (nbclient's supported use)
+    and lets a stuck kernel be killed: the notebook is then tried once more before the build fails.
+    """
+    import subprocess
+
+    import nbformat
+
+    output = scratch / Path(path).name
+    command = [sys.executable, __file__, "--execute-one", path, str(output)]
+    if test_mode:
+        command.append("--test-mode")
+    start = time.perf_counter()
+    for attempt in (1, 2):
+        try:
+            subprocess.run(
+                command,
+                check=True,
+                stdin=subprocess.DEVNULL,
+                capture_output=True,
+                text=True,
+                timeout=NOTEBOOK_TIMEOUT + 60,
+                start_new_session=True,
+            )
+            break
+        except subprocess.TimeoutExpired:
+            if attempt == 2:
+                raise RuntimeError(f"{Path(path).name}: execution timed out twice") from None
+        except subprocess.CalledProcessError as error:
+            raise RuntimeError(f"{Path(path).name} failed to execute:\n{error.stderr[-4000:]}") from None
+    return Path(path).name, nbformat.read(output, as_version=4), time.perf_counter() - start
 
 
 def static_outputs(nb) -> None:
@@ -154,8 +192,11 @@ def build(out: Path, test_mode: bool, jobs: int) -> list[Path]:
     if not (out / "mathjax").exists():
         shutil.copytree(mathjax, out / "mathjax")
     notebooks = ordered_notebooks()
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:  # each kernel is its own process
-        executed = list(pool.map(execute, [str(p) for p in notebooks], [test_mode] * len(notebooks)))
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as scratch, ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        paths = [str(p) for p in notebooks]
+        executed = list(pool.map(execute, paths, [test_mode] * len(paths), [Path(scratch)] * len(paths)))
     pages = [(name.replace(".ipynb", ".html"), title_of(nb, name)) for name, nb, _ in executed]
     written = []
     for position, (name, nb, seconds) in enumerate(executed):
@@ -173,7 +214,11 @@ def main() -> int:
     parser.add_argument("--out", default=str(ROOT / "build" / "html"))
     parser.add_argument("--test-mode", action="store_true", help="shortened horizons (as in the test suite)")
     parser.add_argument("--jobs", type=int, default=2, help="notebooks executed in parallel")
+    parser.add_argument("--execute-one", nargs=2, metavar=("NOTEBOOK", "OUTPUT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.execute_one:
+        execute_in_this_process(*args.execute_one, args.test_mode)
+        return 0
     build(Path(args.out), args.test_mode, args.jobs)
     return 0
 
