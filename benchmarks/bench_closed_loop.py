@@ -96,8 +96,9 @@ def benchmark_single(repeats: int) -> dict:
     q0 = scenario.initial_state_for("original")
     timepts = np.linspace(0.0, T_FINAL, 1001)
     closed_loop(scenario.controller, "original")  # compile outside the timing
-    ours_time, ours = median_time(
-        lambda: simulate_closed_loop(
+
+    def ours(method: str):
+        return simulate_closed_loop(
             scenario.controller,
             "original",
             q0,
@@ -107,24 +108,11 @@ def benchmark_single(repeats: int) -> dict:
             timepts=timepts,
             rtol=RTOL,
             atol=ATOL,
-        ),
-        repeats,
-    )
-    ours_rk45_time, _ = median_time(
-        lambda: simulate_closed_loop(
-            scenario.controller,
-            "original",
-            q0,
-            T_FINAL,
-            reference=scenario.reference,
-            reference_parameters=scenario.reference_parameters,
-            timepts=timepts,
-            rtol=RTOL,
-            atol=ATOL,
-            method="RK45",
-        ),
-        repeats,
-    )
+            method=method,
+        )
+
+    ours_time, ours_run = median_time(lambda: ours("DOP853"), repeats)
+    ours_rk45_time, _ = median_time(lambda: ours("RK45"), repeats)
     results = {"ours_DOP853_s": ours_time, "ours_RK45_s": ours_rk45_time}
     kwargs = {"rtol": RTOL, "atol": ATOL}
     inter = python_control_interconnected(scenario)
@@ -140,7 +128,7 @@ def benchmark_single(repeats: int) -> dict:
             ),
             max(1, repeats // 2) if "interconnect" in label else repeats,
         )
-        difference = float(np.abs(np.asarray(response.outputs).T - ours.states).max())
+        difference = float(np.abs(np.asarray(response.outputs).T - ours_run.states).max())
         results[label] = {
             "seconds": elapsed,
             "ratio_to_ours": elapsed / ours_time,

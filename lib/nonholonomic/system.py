@@ -366,29 +366,24 @@ class DriftlessSystem:
             values[match[0]] = float(value)
         return np.array([values[p] for p in self.parameters], dtype=float)
 
-    def _states_array(self, q) -> np.ndarray:
-        q = np.asarray(q, dtype=float)
-        if q.ndim == 0 or q.shape[-1] != self.n:
+    def _checked_array(self, values, size: int, what: str, names: Sequence[str]) -> np.ndarray:
+        """A float array whose last axis has ``size`` finite entries, or a clear ValueError."""
+        values = np.asarray(values, dtype=float)
+        if values.ndim == 0 or values.shape[-1] != size:
             raise ValueError(
-                f"{self.name}: a state has {self.n} entries ({', '.join(self.state_names)}); "
-                f"got an array of shape {q.shape}"
+                f"{self.name}: {'an' if what[0] in 'aeiou' else 'a'} {what} has {size} entries "
+                f"({', '.join(names)}); got an array of shape {values.shape}"
             )
-        if not np.all(np.isfinite(q)):
-            bad = np.argwhere(~np.isfinite(q))[0]
-            raise ValueError(f"{self.name}: the state contains a non-finite value at index {tuple(bad)}")
-        return q
+        if not np.all(np.isfinite(values)):
+            bad = np.argwhere(~np.isfinite(values))[0]
+            raise ValueError(f"{self.name}: the {what} contains a non-finite value at index {tuple(bad)}")
+        return values
+
+    def _states_array(self, q) -> np.ndarray:
+        return self._checked_array(q, self.n, "state", self.state_names)
 
     def _inputs_array(self, v) -> np.ndarray:
-        v = np.asarray(v, dtype=float)
-        if v.ndim == 0 or v.shape[-1] != self.m:
-            raise ValueError(
-                f"{self.name}: an input has {self.m} entries ({', '.join(self.inputs)}); "
-                f"got an array of shape {v.shape}"
-            )
-        if not np.all(np.isfinite(v)):
-            bad = np.argwhere(~np.isfinite(v))[0]
-            raise ValueError(f"{self.name}: the input contains a non-finite value at index {tuple(bad)}")
-        return v
+        return self._checked_array(v, self.m, "input", self.inputs)
 
     def _with_parameters(self, q: np.ndarray, parameters: Mapping | None) -> np.ndarray:
         p = self._parameter_values(parameters)
