@@ -9,6 +9,7 @@ dependencies:
   - numpy>=1.24
   - scipy>=1.10
   - sympy>=1.12
+  - numba>=0.59
   - matplotlib>=3.7
   - ipywidgets>=8.1
   - jupyterlab>=4.0

@@ -28,6 +28,7 @@ Modules, in the order of the book's one-way flow (each imports only from those b
 """
 
 from . import (
+    book,
     closed_loop,
     config,
     constraints,
@@ -54,6 +55,7 @@ from .system import DriftlessSystem, Singularity
 __version__ = "0.1.0"
 
 __all__ = [
+    "book",
     "DriftlessSystem",
     "SingularConfigurationError",
     "Singularity",
