@@ -36,8 +36,14 @@ lab: $(STAMP)
 	$(BIN)/jupyter lab --notebook-dir=notebooks --ip=127.0.0.1 --port=$(PORT) \
 	  $(if $(filter 0,$(shell id -u)),--allow-root)
 
+# One mode: the suite runs every notebook exactly as a reader does (nbmake), once, and keeps each
+# execution in build/executed/ (conftest.py); the HTML edition is converted from those executions and
+# checked.  The book is never executed twice.
 test: $(STAMP)
-	NONHOLONOMIC_TEST_MODE=1 $(BIN)/python -m pytest -n $(JOBS)
+	rm -rf build/executed build/html
+	$(BIN)/python -m pytest -n $(JOBS) --ignore=tests/test_html_edition.py
+	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
+	$(BIN)/python -m pytest -o addopts="-p no:cacheprovider" tests/test_html_edition.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check lib tests benchmarks notebooks
@@ -45,6 +51,10 @@ lint: $(STAMP)
 clean:
 	rm -rf $(VENV) build test-artifacts .pytest_cache
 
+# The edition without the other tests: execute every notebook once (the same nbmake run as make test),
+# then convert.
 html: $(STAMP)
-	$(BIN)/python scripts/build_html.py --out build/html
+	rm -rf build/executed build/html
+	$(BIN)/python -m pytest -n $(JOBS) -o addopts="-p no:cacheprovider" --nbmake --nbmake-timeout=300 notebooks
+	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
 	@echo "open build/html/index.html"

@@ -1,10 +1,78 @@
-"""Repository-wide pytest setup: the test run switches the notebooks to their short runs."""
+"""Repository-wide pytest setup: the notebooks run as a reader runs them, and their executions are kept.
 
+There is one mode.  nbmake executes every notebook in its own ``python3`` kernel with the settings a reader
+gets (no test switch, full horizons and sweeps).  This plugin saves each notebook that nbmake executed
+without error, outputs and figures included, to ``build/executed/`` (``NONHOLONOMIC_EXECUTED`` overrides
+the folder) together with a record of the run.  ``scripts/build_html.py`` converts those very executions
+into the HTML edition, so the book is executed once per run (``make test``; ``make html`` does the same
+without the other tests).
+
+Each saved notebook carries ``metadata["nonholonomic"]``: ``{"source_sha256": ..., "seconds": ...,
+"executed_by": "nbmake"}``; the hash of the committed source lets the HTML build and its checks refuse
+pages that were not executed from the notebooks as they are now.
+"""
+
+from __future__ import annotations
+
+import hashlib
 import os
+import time
+from pathlib import Path
 
 import matplotlib
 
-# Notebooks (run by nbmake in their own kernels) inherit this and shorten horizons and sweeps;
-# they never skip a check.  See nonholonomic.config.test_mode.
-os.environ.setdefault("NONHOLONOMIC_TEST_MODE", "1")
-matplotlib.use("Agg")
+matplotlib.use("Agg")  # figures made by the test process itself (the kernels draw inline)
+
+ROOT = Path(__file__).resolve().parent
+#: Where the executed notebooks go (the HTML edition is built from there).
+EXECUTED = Path(os.environ.get("NONHOLONOMIC_EXECUTED", ROOT / "build" / "executed"))
+
+
+def source_sha256(path: Path) -> str:
+    """The hash that ties an executed notebook (and its HTML page) to its committed source."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def pytest_configure(config):
+    # Kernels inherit this process's environment: an Agg backend there would leave every figure out
+    # of the executed notebooks (ipykernel picks the inline backend only when MPLBACKEND is unset).
+    if os.environ.get("MPLBACKEND", "").lower() == "agg":
+        del os.environ["MPLBACKEND"]
+    if not getattr(config.option, "nbmake", False):
+        return
+    try:
+        from nbmake import pytest_items
+    except ImportError:  # nbmake not installed: nothing to keep
+        return
+    if getattr(pytest_items.NotebookRun, "_keeps_executions", False):
+        return
+
+    original = pytest_items.NotebookRun
+
+    class KeepingNotebookRun(original):
+        """nbmake's runner, saving each notebook it executed without error to :data:`EXECUTED`."""
+
+        _keeps_executions = True
+
+        def execute(self):
+            import nbformat
+
+            target = EXECUTED / Path(self.filename).name
+            target.unlink(missing_ok=True)  # a failed run leaves no earlier execution behind
+            sha256 = source_sha256(self.filename)  # the source as nbmake reads it now
+            start = time.perf_counter()
+            result = super().execute()
+            if result.error is None:
+                nb = result.nb
+                nb.metadata["nonholonomic"] = {
+                    "source_sha256": sha256,
+                    "seconds": round(time.perf_counter() - start, 1),
+                    "executed_by": "nbmake",
+                }
+                EXECUTED.mkdir(parents=True, exist_ok=True)
+                partial = target.with_suffix(".partial")
+                nbformat.write(nb, str(partial))
+                partial.replace(target)  # never a half-written notebook for the HTML build
+            return result
+
+    pytest_items.NotebookRun = KeepingNotebookRun

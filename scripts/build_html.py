@@ -1,25 +1,29 @@
-"""Build the static HTML edition of the book: execute every notebook in order and export it.
+"""Build the static HTML edition of the book from the notebooks the test run executed (no execution here).
 
-Usage:  .venv/bin/python scripts/build_html.py [--out build/html] [--test-mode] [--jobs 2]
+Usage:  .venv/bin/python scripts/build_html.py [--executed build/executed] [--out build/html]
+
+The book is executed once per run: nbmake runs every notebook as a reader would (``make test``, or
+``make html`` without the other tests) and the plugin in ``conftest.py`` keeps each execution in
+``build/executed/`` with the hash of its source.  This script only converts them; it refuses to build when a
+notebook has no execution, an execution of another version of the notebook, or an error in its outputs.
 
 Writes ``index.html`` (the chapter list with one-line summaries, taken from the index notebook 00.00) and one page
 per notebook with its outputs and figures and previous / index / next links.  Everything needed to read the pages
 offline is copied next to them (MathJax from the ``jupyter-server-mathjax`` package); no network access is needed to
 build.  The widget explorers are exported as the figure they showed when the notebook ran: live sliders need a
-running kernel (``make lab``).
+running kernel (``make lab``).  ``manifest.json`` records, per notebook, its page, the hash of the source
+that was executed and the execution's duration.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import html
 import json
-import os
 import re
 import shutil
 import sys
-import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,66 +68,51 @@ def title_of(nb: dict, fallback: str) -> str:
     return fallback
 
 
-#: Seconds one notebook may take before its execution is abandoned (and tried once more).
-NOTEBOOK_TIMEOUT = 300
+def source_sha256(path: Path) -> str:
+    """The hash of a committed notebook (the test run records it in each execution it keeps)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def execute_in_this_process(path: str, output: str, test_mode: bool) -> None:
-    """Execute one notebook with nbclient (in this process's main thread) and save it to ``output``."""
-    import nbformat
-    from nbclient import NotebookClient
-
-    environment = dict(os.environ)
-    environment.pop("MPLBACKEND", None)  # the kernels draw inline
-    if test_mode:
-        environment["NONHOLONOMIC_TEST_MODE"] = "1"
-    else:
-        environment.pop("NONHOLONOMIC_TEST_MODE", None)
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        nb,
-        timeout=NOTEBOOK_TIMEOUT,
-        startup_timeout=180,
-        kernel_name="python3",
-        resources={"metadata": {"path": str(NOTEBOOKS)}},
-    )
-    client.execute(env=environment)
-    nbformat.write(nb, output)
+class EditionError(RuntimeError):
+    """The executions cannot make an edition of the book as it is now (missing, stale or failed)."""
 
 
-def execute(path: str, test_mode: bool, scratch: Path) -> tuple[str, dict, float]:
-    """Execute one notebook in a child process with a hard time limit; return (name, notebook, seconds).
+def load_executions(executed: Path, notebooks: list[Path]) -> list[tuple[str, object, dict]]:
+    """Read the execution of every notebook from ``executed``; refuse missing, stale or failed ones.
 
-    A child process per notebook keeps every kernel client in a main thread (nbclient's supported use)
-    and lets a stuck kernel be killed: the notebook is then tried once more before the build fails.
+    Each execution must carry ``metadata["nonholonomic"]["source_sha256"]`` equal to the hash of the
+    notebook in ``notebooks/`` now (the test run's plugin in ``conftest.py`` writes it), and no error
+    output.  Returns ``[(file name, notebook node, run record), ...]`` in reading order.
     """
-    import subprocess
-
     import nbformat
 
-    output = scratch / Path(path).name
-    command = [sys.executable, __file__, "--execute-one", path, str(output)]
-    if test_mode:
-        command.append("--test-mode")
-    start = time.perf_counter()
-    for attempt in (1, 2):
-        try:
-            subprocess.run(
-                command,
-                check=True,
-                stdin=subprocess.DEVNULL,
-                capture_output=True,
-                text=True,
-                timeout=NOTEBOOK_TIMEOUT + 60,
-                start_new_session=True,
-            )
-            break
-        except subprocess.TimeoutExpired:
-            if attempt == 2:
-                raise RuntimeError(f"{Path(path).name}: execution timed out twice") from None
-        except subprocess.CalledProcessError as error:
-            raise RuntimeError(f"{Path(path).name} failed to execute:\n{error.stderr[-4000:]}") from None
-    return Path(path).name, nbformat.read(output, as_version=4), time.perf_counter() - start
+    problems, loaded = [], []
+    for path in notebooks:
+        target = executed / path.name
+        if not target.is_file():
+            problems.append(f"{path.name}: no execution in {executed} (the notebook failed or was not run)")
+            continue
+        nb = nbformat.read(target, as_version=4)
+        record = dict(nb.metadata.get("nonholonomic", {}))
+        if record.get("source_sha256") != source_sha256(path):
+            problems.append(f"{path.name}: the execution in {executed} is of another version of the notebook")
+            continue
+        errors = [
+            output.get("ename", "error")
+            for cell in nb.cells
+            for output in cell.get("outputs", [])
+            if output.get("output_type") == "error"
+        ]
+        if errors:
+            problems.append(f"{path.name}: the execution holds errors ({', '.join(errors[:3])})")
+            continue
+        loaded.append((path.name, nb, record))
+    if problems:
+        raise EditionError(
+            "the HTML edition is built from the executions of the test run (make test or make html);\n  "
+            + "\n  ".join(problems)
+        )
+    return loaded
 
 
 def static_outputs(nb) -> None:
@@ -159,7 +148,7 @@ def export(nb, pages: list[tuple[str, str]], position: int, out: Path) -> str:
     return body.replace("</body>", nav(prev, nxt, bottom=True) + "</body>", 1)
 
 
-def index_page(pages: list[tuple[str, str]], info: dict[str, tuple[str, str]], test_mode: bool) -> str:
+def index_page(pages: list[tuple[str, str]], info: dict[str, tuple[str, str]]) -> str:
     rows = []
     for file, title in pages:
         source = file.replace(".html", ".ipynb")
@@ -167,7 +156,6 @@ def index_page(pages: list[tuple[str, str]], info: dict[str, tuple[str, str]], t
         rows.append(
             f'<tr><td><a href="{file}">{html.escape(title)}</a></td><td>{html.escape(summary)}</td></tr>'
         )
-    mode = " (built in test mode: shortened horizons)" if test_mode else ""
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Nonholonomic systems: the book</title>
 <style>body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.5; color: #1b1f24; }}
@@ -175,8 +163,8 @@ table {{ border-collapse: collapse; width: 100%; }} td {{ border-bottom: 1px sol
 a {{ color: #0b5cad; }} .note {{ background: #fff8e5; padding: 0.6em 1em; border-left: 4px solid #e69f00; }}</style>
 </head><body>
 <h1>Feedback Control and Nonlinear Controllability of Nonholonomic Systems</h1>
-<p>The executed HTML edition of the book{mode}. Every page was run from top to bottom when this edition was built;
-each ends with the checks that assert its claims.</p>
+<p>The executed HTML edition of the book. Every page shows the run of its notebook that the test suite made,
+from top to bottom with the settings a reader gets; each ends with the checks that assert its claims.</p>
 <p class="note">The widget explorers are shown as the figure they drew when the notebook ran; the sliders are live
 only in JupyterLab (<code>make lab</code>). Formulas are typeset by a local copy of MathJax.</p>
 <table>{"".join(rows)}</table>
@@ -184,42 +172,41 @@ only in JupyterLab (<code>make lab</code>). Formulas are typeset by a local copy
 """
 
 
-def build(out: Path, test_mode: bool, jobs: int) -> list[Path]:
+def build(out: Path, executed: Path) -> list[Path]:
+    """Convert the executions in ``executed`` to the edition in ``out``; return the pages written."""
     import jupyter_server_mathjax
 
+    loaded = load_executions(executed, ordered_notebooks())
     out.mkdir(parents=True, exist_ok=True)
     mathjax = Path(jupyter_server_mathjax.__file__).parent / "static"
     if not (out / "mathjax").exists():
         shutil.copytree(mathjax, out / "mathjax")
-    notebooks = ordered_notebooks()
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as scratch, ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        paths = [str(p) for p in notebooks]
-        executed = list(pool.map(execute, paths, [test_mode] * len(paths), [Path(scratch)] * len(paths)))
-    pages = [(name.replace(".ipynb", ".html"), title_of(nb, name)) for name, nb, _ in executed]
-    written = []
-    for position, (name, nb, seconds) in enumerate(executed):
+    pages = [(name.replace(".ipynb", ".html"), title_of(nb, name)) for name, nb, _ in loaded]
+    written, manifest = [], {}
+    for position, (name, nb, record) in enumerate(loaded):
         page = out / pages[position][0]
         page.write_text(export(nb, pages, position, out), encoding="utf-8")
         written.append(page)
-        print(f"{name}: executed in {seconds:.1f} s -> {page.relative_to(out.parent)}", flush=True)
-    (out / "index.html").write_text(index_page(pages, summaries(), test_mode), encoding="utf-8")
+        manifest[name] = {"page": page.name, **record}
+        print(f"{name}: executed in {record.get('seconds', float('nan')):.1f} s -> {page}", flush=True)
+    (out / "index.html").write_text(index_page(pages, summaries()), encoding="utf-8")
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=1), encoding="utf-8")
     print(f"index: {out / 'index.html'}")
     return written
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default=str(ROOT / "build" / "html"))
-    parser.add_argument("--test-mode", action="store_true", help="shortened horizons (as in the test suite)")
-    parser.add_argument("--jobs", type=int, default=2, help="notebooks executed in parallel")
-    parser.add_argument("--execute-one", nargs=2, metavar=("NOTEBOOK", "OUTPUT"), help=argparse.SUPPRESS)
+    parser.add_argument("--out", default=str(ROOT / "build" / "html"), help="where the pages go")
+    parser.add_argument(
+        "--executed", default=str(ROOT / "build" / "executed"), help="the notebooks the test run executed"
+    )
     args = parser.parse_args()
-    if args.execute_one:
-        execute_in_this_process(*args.execute_one, args.test_mode)
-        return 0
-    build(Path(args.out), args.test_mode, args.jobs)
+    try:
+        build(Path(args.out), Path(args.executed))
+    except EditionError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -2,9 +2,8 @@
 
 The server runs on 127.0.0.1 with a free port, no token or password, its own temporary Jupyter
 config, data and runtime directories, JupyterLab settings and workspaces, and a temporary copy
-of ``notebooks/`` (autosave never touches the repository).  Its environment sets
-``NONHOLONOMIC_TEST_MODE=1``, so the kernels it starts run the notebooks' short versions.
-Announcements, update checks and the PyPI extension manager are switched off, so neither the
+of ``notebooks/`` (autosave never touches the repository).  Its kernels run the notebooks exactly
+as a reader's do (there is no test mode).  Announcements, update checks and the PyPI extension manager are switched off, so neither the
 server nor the page goes to the network.
 
 The browser is Debian's ``chromium`` driven by the Python ``playwright`` package; no browser is
@@ -151,7 +150,6 @@ def lab_server(tmp_path_factory) -> LabServer:
     env = {key: value for key, value in os.environ.items() if not key.startswith(("JUPYTER", "JPY_"))}
     env.pop("MPLBACKEND", None)  # the kernels must use the inline backend to show figures
     env.update(
-        NONHOLONOMIC_TEST_MODE="1",
         JUPYTER_CONFIG_DIR=str(config),
         JUPYTER_DATA_DIR=str(data),  # sys.prefix/share/jupyter stays on the data path
         JUPYTER_RUNTIME_DIR=str(runtime),
