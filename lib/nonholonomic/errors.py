@@ -1,15 +1,159 @@
 """Exceptions raised by the library.
 
-Every numeric routine that meets a configuration where a model is undefined raises
-:class:`SingularConfigurationError` instead of returning ``nan`` or a huge number.
+Every error the library raises on purpose is a :class:`NonholonomicError` and also a builtin
+``ValueError`` or ``TypeError``, so ``except ValueError`` keeps working:
+
+* :class:`ArgumentError` (a ``ValueError``) and :class:`ArgumentTypeError` (a ``TypeError``): an
+  argument the function cannot use.  The message names the function, the argument, what was
+  expected and what was received, and the same four facts are attributes.
+* :class:`SingularConfigurationError` (a ``ValueError``): a configuration at which a vector field,
+  map or controller is undefined.  Numeric routines raise it instead of returning ``nan`` or a huge
+  number.
+* :class:`InadmissibleReferenceError` (a ``ValueError``): a reference trajectory the controllers
+  cannot track (for example one that stops, ``x_d1' = 0``).
+
+Examples
+--------
+>>> err = ArgumentError("car.rhs", "v", "a real array of shape (2,)", [1.0, float("nan")])
+>>> print(err)
+car.rhs: v must be a real array of shape (2,); got [1.0, nan]
+>>> err.function, err.argument, isinstance(err, ValueError)
+('car.rhs', 'v', True)
 """
 
 from __future__ import annotations
 
-__all__ = ["SingularConfigurationError"]
+import numpy as np
+
+__all__ = [
+    "ArgumentError",
+    "ArgumentTypeError",
+    "InadmissibleReferenceError",
+    "NonholonomicError",
+    "SingularConfigurationError",
+    "describe",
+]
+
+_NOTHING = object()
+_LIMIT = 120  # longest description of a received value, in characters
 
 
-class SingularConfigurationError(ValueError):
+def describe(value) -> str:
+    """A short, readable description of a received value for error messages.
+
+    Numpy scalars print as plain numbers (never ``np.int64(3)``), arrays by their shape and dtype
+    (with their values when small), long texts are cut.
+
+    Examples
+    --------
+    >>> describe(np.int64(3)), describe(np.float64(0.5)), describe((np.int64(1), np.int64(2)))
+    ('3', '0.5', '(1, 2)')
+    >>> describe(np.zeros((2, 3), dtype=complex))
+    'an array of shape (2, 3) and dtype complex128'
+    >>> describe(np.array([1.0, np.nan]))
+    'array([ 1., nan])'
+    >>> describe("theta"), describe(None)
+    ("'theta'", 'None')
+    """
+    try:
+        if isinstance(value, (bool, np.bool_)):
+            return str(bool(value))
+        if isinstance(value, np.generic):
+            return describe(value.item())
+        if isinstance(value, np.ndarray):
+            if value.size <= 8 and value.ndim <= 2 and value.dtype.kind in "biuf":
+                text = repr(value)
+                if len(text) <= _LIMIT:
+                    return " ".join(text.split())
+            return f"an array of shape {tuple(int(s) for s in value.shape)} and dtype {value.dtype}"
+        if isinstance(value, tuple) and len(value) <= 8:
+            inner = ", ".join(describe(v) for v in value)
+            return f"({inner},)" if len(value) == 1 else f"({inner})"
+        if isinstance(value, list) and len(value) <= 8:
+            return "[" + ", ".join(describe(v) for v in value) + "]"
+        text = repr(value)
+    except Exception:  # pragma: no cover - a broken __repr__
+        text = f"<{type(value).__name__}>"
+    if len(text) > _LIMIT:
+        text = text[: _LIMIT - 20] + " ... " + text[-12:]
+    return text
+
+
+class NonholonomicError(Exception):
+    """Base class of every error the library raises on purpose (never raised itself)."""
+
+
+class _ArgumentProblem(NonholonomicError):
+    """Shared constructor of :class:`ArgumentError` and :class:`ArgumentTypeError`."""
+
+    def __init__(
+        self,
+        function: str,
+        argument: str,
+        expected: str,
+        received=_NOTHING,
+        *,
+        detail: str = "",
+        received_text: str | None = None,
+        verb: str = "must be",
+    ) -> None:
+        self.function = function
+        self.argument = argument
+        self.expected = expected
+        self.received = None if received is _NOTHING else received
+        if received_text is None:
+            received_text = "" if received is _NOTHING else describe(received)
+        self.received_text = received_text
+        message = f"{function}: {argument} {verb} {expected}"
+        if received_text:
+            message += f"; got {received_text}"
+        if detail:
+            message += f" ({detail})"
+        super().__init__(message)
+
+
+class ArgumentError(_ArgumentProblem, ValueError):
+    """An argument with a value the function cannot use (wrong shape, not finite, out of range...).
+
+    Parameters
+    ----------
+    function : str
+        The function or method, for example ``"car.rhs"``.
+    argument : str
+        The argument, for example ``"v"`` or ``"parameters['l']"``.
+    expected : str
+        What it must be, as the end of the sentence "``argument`` must be ...".
+    received : object, optional
+        The value received (described briefly in the message; kept as ``received``).
+    detail : str, optional
+        A hint appended in parentheses.
+    received_text : str, optional
+        Replaces the automatic description of ``received``.
+    verb : str, optional
+        Joins the argument and what is expected (default ``"must be"``).
+
+    Examples
+    --------
+    >>> raise ArgumentError("rank_at", "tol", "a positive finite number", float("nan"))
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: rank_at: tol must be a positive finite number; got nan
+    """
+
+
+class ArgumentTypeError(_ArgumentProblem, TypeError):
+    """An argument of a type the function cannot use (a string where a callable is needed...).
+
+    Same parameters as :class:`ArgumentError`.
+
+    Examples
+    --------
+    >>> isinstance(ArgumentTypeError("f", "q_ref", "a callable of t", 3.0), TypeError)
+    True
+    """
+
+
+class SingularConfigurationError(NonholonomicError, ValueError):
     """A configuration at which a vector field, map or controller is undefined.
 
     Parameters
@@ -46,5 +190,17 @@ class SingularConfigurationError(ValueError):
         super().__init__(message)
         self.states = tuple(states)
         self.reason = reason
-        self.row = row
-        self.time = time
+        self.row = None if row is None else int(row)
+        self.time = None if time is None else float(time)
+
+
+class InadmissibleReferenceError(NonholonomicError, ValueError):
+    """A reference that is not admissible (for example ``x_d1' = 0`` somewhere in the horizon).
+
+    Also available as ``nonholonomic.trajectories.ReferenceError`` (its former name).
+
+    Examples
+    --------
+    >>> isinstance(InadmissibleReferenceError("stops at t = 1 s"), ValueError)
+    True
+    """
