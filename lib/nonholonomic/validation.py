@@ -177,7 +177,9 @@ def check_array(
     try:
         raw = np.asarray(value)
     except (ValueError, TypeError) as exc:  # ragged nested sequences
-        raise ArgumentError(where, name, "a rectangular array of real numbers", value, detail=str(exc)) from None
+        raise ArgumentError(
+            where, name, "a rectangular array of real numbers", value, detail=str(exc)
+        ) from None
     kind = raw.dtype.kind
     if kind == "c":
         raise ArgumentError(
@@ -190,7 +192,10 @@ def check_array(
     if kind == "O":
         if any(isinstance(v, (complex, np.complexfloating)) for v in raw.ravel()):
             raise ArgumentError(
-                where, name, expected_numbers, received_text="complex values (the imaginary part would be lost)"
+                where,
+                name,
+                expected_numbers,
+                received_text="complex values (the imaginary part would be lost)",
             )
         if any(v is None or isinstance(v, (*_NOT_NUMBERS, bool, np.bool_)) for v in raw.ravel()):
             raise ArgumentError(where, name, expected_numbers, value)
@@ -273,7 +278,9 @@ def _as_real(value, name: str, where: str, expected: str) -> float:
         try:
             return float(value)
         except OverflowError:  # a Python int beyond the float range
-            raise ArgumentError(where, name, expected, received_text="an integer beyond the float range") from None
+            raise ArgumentError(
+                where, name, expected, received_text="an integer beyond the float range"
+            ) from None
     raise ArgumentError(where, name, expected, value)
 
 
@@ -444,7 +451,9 @@ def check_final_time(value, name: str = "t_final", *, where: str) -> float:
     ...
     nonholonomic.errors.ArgumentError: simulate: t_final must be a positive finite number of seconds; got inf
     """
-    return check_scalar(value, name, where=where, positive=True, expected="a positive finite number of seconds")
+    return check_scalar(
+        value, name, where=where, positive=True, expected="a positive finite number of seconds"
+    )
 
 
 def check_time_grid(
@@ -469,7 +478,7 @@ def check_time_grid(
     >>> check_time_grid([0.0, 2.0, 1.0], "timepts", where="simulate", stop=2.0)
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: simulate: timepts must be strictly increasing; got 1.0 after 2.0 at index 2
+    nonholonomic.errors.ArgumentError: simulate: timepts must be strictly increasing; got 1.0 after 2.0 ...
     >>> check_time_grid([0.0, 3.0], "timepts", where="simulate", stop=2.0)
     Traceback (most recent call last):
     ...
@@ -484,7 +493,10 @@ def check_time_grid(
         k = int(np.argmax(bad)) + 1
         order = "strictly increasing" if strictly_increasing else "sorted (non-decreasing)"
         raise ArgumentError(
-            where, name, order, received_text=f"{describe(times[k])} after {describe(times[k - 1])} at index {k}"
+            where,
+            name,
+            order,
+            received_text=f"{describe(times[k])} after {describe(times[k - 1])} at index {k}",
         )
     low = -np.inf if start is None else float(start)
     high = np.inf if stop is None else float(stop)
@@ -533,7 +545,7 @@ def check_parameter_value(value, symbol: sp.Symbol, name: str, *, where: str) ->
     >>> check_parameter_value(0.0, sp.Symbol("l", positive=True), "parameters['l']", where="car.rhs")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: car.rhs: parameters['l'] must be positive (l is declared positive); got 0.0
+    nonholonomic.errors.ArgumentError: car.rhs: parameters['l'] must be positive (l is declared ...); got 0.0
     """
     number = check_scalar(value, name, where=where)
     for text, ok in _assumption_checks(symbol):
@@ -578,7 +590,7 @@ def check_parameters(
     >>> check_parameters({"wheelbase": 2}, {l: 1.0}, where="car.rhs", owner="car")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: car.rhs: parameters must name the parameters of car (l); got 'wheelbase' (car has no parameter 'wheelbase')
+    nonholonomic.errors.ArgumentError: car.rhs: parameters must name the parameters of car (l); got ...
     >>> check_parameters({"l": float("nan")}, {l: 1.0}, where="car.rhs")
     Traceback (most recent call last):
     ...
@@ -672,7 +684,11 @@ def check_symbols(
             used = free.get(s, [])
             if len(used) > 1:
                 raise ArgumentError(
-                    where, label, "an unambiguous name", s, detail=f"the expressions use {len(used)} symbols named {s}"
+                    where,
+                    label,
+                    "an unambiguous name",
+                    s,
+                    detail=f"the expressions use {len(used)} symbols named {s}",
                 )
             resolved.append(used[0] if used else sp.Symbol(s))
         elif isinstance(s, sp.Symbol):
@@ -707,11 +723,14 @@ def check_expression(value, name: str, *, where: str) -> sp.Expr:
     >>> check_expression(sp.Matrix([1, 2]), "h", where="lie_derivative")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: lie_derivative: h must be a scalar expression; got a matrix of shape (2, 1) ...
+    nonholonomic.errors.ArgumentError: lie_derivative: h must be a scalar expression; got a matrix ...
     """
     if isinstance(value, (str, bytes)):
         raise ArgumentTypeError(
-            where, name, "a sympy expression (strings are not parsed: their symbols would lack assumptions)", value
+            where,
+            name,
+            "a sympy expression (strings are not parsed: their symbols would lack assumptions)",
+            value,
         )
     if isinstance(value, (sp.MatrixBase, np.ndarray, list, tuple)):
         shape = getattr(value, "shape", None) or np.shape(np.asarray(value, dtype=object))
@@ -874,7 +893,9 @@ def check_hurwitz(coefficients, name: str, *, where: str, received=None) -> np.n
     shown = received if received is not None else k
     expected = "finite Hurwitz gains (poles with negative real parts, |pole| below about 1e150)"
     if not np.all(np.isfinite(k)):
-        raise ArgumentError(where, name, expected, shown, verb="must give", detail=f"the gains are {describe(k)}")
+        raise ArgumentError(
+            where, name, expected, shown, verb="must give", detail=f"the gains are {describe(k)}"
+        )
     with np.errstate(all="ignore"):
         roots = np.roots(np.concatenate([[1.0], k])) if k.size else np.array([])
     if not (np.all(np.isfinite(roots)) and np.all(roots.real < 0)):
