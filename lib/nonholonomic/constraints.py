@@ -14,9 +14,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
+from .errors import ArgumentError, ArgumentTypeError
 from .numeric import compile_matrix
 from .symbolic import is_zero, to_sin_cos, trig_reduce
 from .system import DriftlessSystem
+from .validation import check_matrix, check_parameter_value
 
 __all__ = [
     "constraint_residual",
@@ -78,15 +80,55 @@ def null_space_basis(C: sp.Matrix, states: Sequence[sp.Symbol] | None = None) ->
     >>> [v.T for v in null_space_basis(sp.Matrix([[sp.sin(th), -sp.cos(th), 0]]))]
     [Matrix([[cos(theta), sin(theta), 0]]), Matrix([[0, 0, 1]])]
     """
-    C = sp.Matrix(C)
-    if states is not None and C.shape[1] != len(states):
-        raise ValueError(f"C has {C.shape[1]} columns but there are {len(states)} states")
+    where = "null_space_basis"
+    C = check_matrix(C, "C", where=where)
+    if states is not None:
+        states = _states(states, where)
+        if C.shape[1] != len(states):
+            raise ArgumentError(
+                where,
+                "C",
+                f"a matrix with one column per state ({len(states)})",
+                received_text=f"shape {C.shape}",
+            )
     return [_clear_denominators(v) for v in C.nullspace(simplify=True)]
+
+
+def _states(states, where: str) -> tuple[sp.Symbol, ...]:
+    if isinstance(states, (str, bytes, sp.Basic)) or not isinstance(states, Sequence):
+        raise ArgumentTypeError(where, "states", "a sequence of sympy Symbols", states)
+    for i, s in enumerate(states):
+        if not isinstance(s, sp.Symbol):
+            raise ArgumentTypeError(where, f"states[{i}]", "a sympy Symbol", s)
+    return tuple(states)
+
+
+def _parameters(parameters, where: str) -> dict:
+    if parameters is None:
+        return {}
+    if not isinstance(parameters, Mapping):
+        raise ArgumentTypeError(where, "parameters", "a mapping of sympy Symbols to numbers", parameters)
+    out = {}
+    for p, value in parameters.items():
+        if not isinstance(p, sp.Symbol):
+            raise ArgumentTypeError(where, "parameters", "keyed by sympy Symbols", p)
+        out[p] = check_parameter_value(value, p, f"parameters[{p.name!r}]", where=where)
+    return out
 
 
 def constraint_residual(C: sp.Matrix, G: sp.Matrix) -> sp.Matrix:
     """``C(q) G(q)`` simplified entry by entry: the zero matrix for an admissible basis."""
-    return (sp.Matrix(C) * sp.Matrix(G)).applyfunc(lambda e: 0 if is_zero(e) else sp.simplify(e))
+    where = "constraint_residual"
+    C = check_matrix(C, "C", where=where)
+    G = check_matrix(G, "G", where=where)
+    if C.shape[1] != G.shape[0]:
+        raise ArgumentError(
+            where,
+            "G",
+            f"a matrix with as many rows as C has columns ({C.shape[1]})",
+            received_text=f"shape {G.shape}",
+        )
+    return (C * G).applyfunc(lambda e: 0 if is_zero(e) else sp.simplify(e))
 
 
 def from_constraints(
@@ -135,31 +177,59 @@ def from_constraints(
     ...                  basis=[[1, 0, 0], [0, 0, 1]])
     Traceback (most recent call last):
     ...
-    ValueError: system: constraint row 1 is violated by field g1: C G = sin(theta) instead of 0
+    nonholonomic.errors.ArgumentError: system: fields must be admissible ...; got constraint row 1 ...
     """
-    C = sp.Matrix(C)
-    states = tuple(states)
+    where = "from_constraints"
+    C = check_matrix(C, "C", where=where)
+    states = _states(states, where)
     n = len(states)
     if C.shape[1] != n:
-        raise ValueError(f"C has {C.shape[1]} columns but there are {n} states")
+        raise ArgumentError(
+            where,
+            "C",
+            f"a matrix with one column per state ({n})",
+            received_text=f"shape {C.shape}: C has {C.shape[1]} columns but there are {n} states",
+        )
     k = C.shape[0]
-    params = dict(parameters or {})
+    params = _parameters(parameters, where)
+    stray = C.free_symbols - set(states) - set(params)
+    if stray:
+        raise ArgumentError(
+            where,
+            "C",
+            "an expression in the states and parameters",
+            received_text=f"a matrix that depends on {sorted(map(str, stray))}",
+        )
     rank = _generic_rank(C, (*states, *params), params)
     if rank < k:
-        raise ValueError(
-            f"the {k} constraints are dependent (generic rank of C is {rank}); remove the redundant rows"
+        raise ArgumentError(
+            where,
+            "C",
+            "a matrix of independent rows",
+            received_text=f"{k} constraints of generic rank {rank}",
+            detail="the constraints are dependent; remove the redundant rows",
         )
     if basis is None:
         columns = null_space_basis(C, states)
     else:
-        columns = [sp.Matrix(b) for b in basis]
+        if isinstance(basis, (str, bytes, sp.MatrixBase)) or not isinstance(basis, Sequence):
+            raise ArgumentTypeError(where, "basis", "a sequence of columns", basis)
+        columns = [check_matrix(b, f"basis[{i}]", where=where, shape=(n, 1)) for i, b in enumerate(basis)]
         if len(columns) != n - k:
-            raise ValueError(
-                f"{k} independent constraints on {n} states leave {n - k} admissible directions; "
-                f"the basis has {len(columns)} columns, so [C; basis^T] is not square"
+            raise ArgumentError(
+                where,
+                "basis",
+                f"{n - k} columns ({k} independent constraints on {n} states leave "
+                f"{n - k} admissible directions)",
+                received_text=f"{len(columns)} columns, so [C; basis^T] is not square",
             )
         if columns and _generic_rank(sp.Matrix.hstack(*columns), (*states, *params), params) < n - k:
-            raise ValueError("the given basis is rank-deficient: its columns are dependent")
+            raise ArgumentError(
+                where,
+                "basis",
+                "independent columns",
+                received_text="a rank-deficient basis (dependent columns)",
+            )
     return DriftlessSystem(
         states, columns, inputs=inputs, constraints=C, parameters=params, name=name, **kwargs
     )
@@ -181,11 +251,28 @@ def input_change(G_from: sp.Matrix, G_to: sp.Matrix) -> sp.Matrix:
     [2, 0],
     [0, 2]])
     """
-    G_from = sp.Matrix(G_from)
-    G_to = sp.Matrix(G_to)
+    where = "input_change"
+    G_from = check_matrix(G_from, "G_from", where=where)
+    G_to = check_matrix(G_to, "G_to", where=where)
+    if G_to.shape[0] != G_from.shape[0]:
+        raise ArgumentError(
+            where,
+            "G_to",
+            f"a matrix with as many rows as G_from ({G_from.shape[0]})",
+            received_text=f"shape {G_to.shape}",
+        )
     gram = (G_from.T * G_from).applyfunc(sp.simplify)
+    if is_zero(gram.det()):
+        raise ArgumentError(
+            where, "G_from", "a matrix of independent columns", received_text="dependent columns"
+        )
     T = (gram.inv() * G_from.T * G_to).applyfunc(lambda e: sp.trigsimp(sp.simplify(trig_reduce(e))))
     residual = G_from * T - G_to
     if not all(is_zero(e) for e in residual):
-        raise ValueError("the columns of G_to are not in the span of the columns of G_from")
+        raise ArgumentError(
+            where,
+            "G_to",
+            "a matrix whose columns lie in the span of the columns of G_from",
+            received_text="columns outside that span",
+        )
     return T

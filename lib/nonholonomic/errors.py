@@ -27,6 +27,7 @@ import numpy as np
 
 __all__ = [
     "ArgumentError",
+    "ArgumentIndexError",
     "ArgumentTypeError",
     "InadmissibleReferenceError",
     "NonholonomicError",
@@ -149,6 +150,16 @@ class ArgumentTypeError(_ArgumentProblem, TypeError):
     Examples
     --------
     >>> isinstance(ArgumentTypeError("f", "q_ref", "a callable of t", 3.0), TypeError)
+    True
+    """
+
+
+class ArgumentIndexError(ArgumentError, IndexError):
+    """An index out of range (also an ``IndexError``, so ``except IndexError`` keeps working).
+
+    Examples
+    --------
+    >>> isinstance(ArgumentIndexError("car.field_function", "index", "in 0..1", 5), IndexError)
     True
     """
 

@@ -14,9 +14,20 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from .errors import SingularConfigurationError
+from .errors import ArgumentError, ArgumentIndexError, ArgumentTypeError, SingularConfigurationError
 from .numeric import CompiledMatrix, compile_matrix
 from .symbolic import denominator_factors, is_zero
+from .validation import (
+    check_array,
+    check_finite_result,
+    check_integer,
+    check_matrix,
+    check_parameter_value,
+    check_parameters,
+    check_rng,
+    check_scalar,
+    check_tolerance,
+)
 
 __all__ = ["DEFAULT_SINGULAR_TOLERANCE", "DriftlessSystem", "Singularity"]
 
@@ -48,20 +59,35 @@ class Singularity:
 
 
 def _as_column(field, n: int, index: int) -> sp.Matrix:
-    try:
-        column = sp.Matrix(field)
-    except (TypeError, ValueError, sp.SympifyError) as exc:
-        raise TypeError(f"field g{index + 1} cannot be converted to a sympy Matrix: {exc}") from exc
+    name = f"fields[{index}] (g{index + 1})"
+    where = "DriftlessSystem"
+    column = check_matrix(field, name, where=where, column=True)
     if column.shape == (1, n) and n != 1:
-        raise ValueError(
-            f"field g{index + 1} is a row of shape {column.shape}; give a column of shape ({n}, 1)"
+        raise ArgumentError(
+            where,
+            name,
+            f"a column of shape ({n}, 1)",
+            received_text=f"a row of shape {column.shape}",
         )
     if column.shape != (n, 1):
-        raise ValueError(
-            f"field g{index + 1} has shape {column.shape}; every field must be a column of "
-            f"shape ({n}, 1) matching the {n} states"
+        raise ArgumentError(
+            where,
+            name,
+            f"a column of shape ({n}, 1) matching the {n} states",
+            received_text=f"shape {column.shape}",
         )
     return column
+
+
+def _names(values, name: str, *, where: str) -> tuple[str, ...]:
+    """A sequence of distinct strings (input names), refusing a bare string."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise ArgumentTypeError(where, name, "a sequence of strings", values)
+    values = tuple(values)
+    for i, v in enumerate(values):
+        if not isinstance(v, str) or not v:
+            raise ArgumentTypeError(where, f"{name}[{i}]", "a non-empty string", v)
+    return values
 
 
 class DriftlessSystem:
@@ -132,74 +158,108 @@ class DriftlessSystem:
         state_ranges: Mapping[str, tuple[float, float]] | None = None,
         units: Mapping[str, str] | None = None,
     ) -> None:
+        where = "DriftlessSystem"
+        if isinstance(states, (str, bytes, sp.Basic)) or not isinstance(states, Iterable):
+            raise ArgumentTypeError(where, "states", "a sequence of sympy Symbols", states)
         states = tuple(states)
         if not states:
-            raise ValueError("a system needs at least one state")
-        for s in states:
+            raise ArgumentError(
+                where, "states", "a non-empty sequence (a system needs at least one state)", ()
+            )
+        for i, s in enumerate(states):
             if not isinstance(s, sp.Symbol):
-                raise TypeError(f"states must be sympy Symbols; got {s!r} of type {type(s).__name__}")
+                raise ArgumentTypeError(
+                    where, f"states[{i}]", "a sympy Symbol (states must be sympy Symbols)", s
+                )
         if len(set(states)) != len(states):
-            raise ValueError(f"states must be distinct; got {states}")
+            raise ArgumentError(where, "states", "distinct symbols", states)
         n = len(states)
 
         if isinstance(fields, sp.MatrixBase):
-            raise TypeError("give the fields as a sequence of columns; use from_matrix for G")
+            raise ArgumentTypeError(
+                where, "fields", "a sequence of columns (use from_matrix for G)", received_text="a Matrix"
+            )
+        if isinstance(fields, (str, bytes)) or not isinstance(fields, Iterable):
+            raise ArgumentTypeError(where, "fields", "a sequence of columns", fields)
         columns = tuple(_as_column(f, n, i) for i, f in enumerate(fields))
         if not columns:
-            raise ValueError("a system needs at least one input vector field")
+            raise ArgumentError(where, "fields", "at least one input vector field", [])
         m = len(columns)
 
+        if parameters is not None and not isinstance(parameters, Mapping):
+            raise ArgumentTypeError(where, "parameters", "a mapping of sympy Symbols to numbers", parameters)
         parameters = dict(parameters or {})
+        checked: dict[sp.Symbol, float] = {}
         for p, value in parameters.items():
             if not isinstance(p, sp.Symbol):
-                raise TypeError(f"parameter keys must be sympy Symbols; got {p!r}")
-            if not np.isfinite(float(value)):
-                raise ValueError(f"parameter {p} has a non-finite default value {value!r}")
+                raise ArgumentTypeError(where, "parameters", "keyed by sympy Symbols", p)
+            checked[p] = check_parameter_value(value, p, f"parameters[{p.name!r}]", where=where)
+        parameters = checked
         if set(parameters) & set(states):
-            raise ValueError("a symbol cannot be both a state and a parameter")
+            raise ArgumentError(
+                where, "parameters", "symbols that are not states", sorted(map(str, parameters))
+            )
 
         allowed = set(states) | set(parameters)
         for i, column in enumerate(columns):
             stray = column.free_symbols - allowed
             if stray:
                 names = ", ".join(sorted(map(str, stray)))
-                raise ValueError(
-                    f"field g{i + 1} depends on {names}, which are neither states "
-                    f"({', '.join(map(str, states))}) nor parameters"
+                raise ArgumentError(
+                    where,
+                    f"fields[{i}] (g{i + 1})",
+                    f"an expression in the states and parameters only; it depends on {names}, which are "
+                    f"neither states ({', '.join(map(str, states))}) nor parameters",
+                    received_text="",
+                    verb="must be",
                 )
 
         if inputs is None:
             inputs = tuple(f"v{i + 1}" for i in range(m))
-        inputs = tuple(str(u) for u in inputs)
+        inputs = _names(inputs, "inputs", where=where)
         if len(inputs) != m:
-            raise ValueError(f"{len(inputs)} input names given for {m} vector fields")
+            raise ArgumentError(where, "inputs", f"{m} input names (one per vector field)", inputs)
         if len(set(inputs)) != m:
-            raise ValueError(f"input names must be distinct; got {inputs}")
+            raise ArgumentError(where, "inputs", "distinct input names", inputs)
+        if not isinstance(name, str):
+            raise ArgumentTypeError(where, "name", "a string", name)
 
-        if not (np.isfinite(singular_tolerance) and singular_tolerance > 0):
-            raise ValueError("singular_tolerance must be a positive finite number")
+        singular_tolerance = check_tolerance(singular_tolerance, "singular_tolerance", where=where)
 
         self.states: tuple[sp.Symbol, ...] = states
         self.inputs: tuple[str, ...] = inputs
         self.fields: tuple[sp.Matrix, ...] = columns
-        self.parameters: dict[sp.Symbol, float] = {p: float(v) for p, v in parameters.items()}
+        self.parameters: dict[sp.Symbol, float] = parameters
         self.name = name
         self.singular_tolerance = float(singular_tolerance)
-        ranges = dict(state_ranges or {})
-        unknown = set(ranges) - {str(s) for s in states}
-        if unknown:
-            raise ValueError(f"state_ranges names unknown states {sorted(unknown)}")
-        self.state_ranges = {str(s): tuple(ranges.get(str(s), (-np.pi, np.pi))) for s in states}
+        self.state_ranges = self._checked_ranges(state_ranges)
 
+        if units is not None and not isinstance(units, Mapping):
+            raise ArgumentTypeError(where, "units", "a mapping of state and input names to strings", units)
         units = dict(units or {})
         unknown = set(units) - set(self.state_names) - set(inputs)
         if unknown:
-            raise ValueError(f"units name unknown states or inputs {sorted(unknown)}")
+            raise ArgumentError(
+                where,
+                "units",
+                "keyed by state or input names",
+                sorted(map(str, unknown)),
+                verb="must be",
+                detail="unknown names",
+            )
+        for key, unit in units.items():
+            if not isinstance(unit, str):
+                raise ArgumentTypeError(where, f"units[{key!r}]", "a string", unit)
         self.units = {name: units.get(name, "") for name in (*self.state_names, *inputs)}
 
-        self._check_parameters_valid()
+        self._check_parameters_valid(self.parameters, where=where, name="parameters")
         if m > n:
-            raise ValueError(f"{m} vector fields in {n} states cannot be linearly independent")
+            raise ArgumentError(
+                where,
+                "fields",
+                f"at most {n} fields ({m} vector fields in {n} states cannot be linearly independent)",
+                m,
+            )
         self._check_independent()
 
         self.constraints: sp.Matrix | None = None
@@ -225,18 +285,68 @@ class DriftlessSystem:
 
     def label(self, name: str) -> str:
         """Axis label for a state or input, with its unit: ``"theta [rad]"``."""
+        if not isinstance(name, str) or name not in self.units:
+            raise ArgumentError(
+                f"{self.name}.label", "name", f"a state or input name ({', '.join(self.units)})", name
+            )
         unit = self.units[name]
         return f"{name} [{unit}]" if unit else name
 
-    def _check_parameters_valid(self) -> None:
+    def _checked_ranges(self, state_ranges) -> dict[str, tuple[float, float]]:
+        where = "DriftlessSystem"
+        if state_ranges is not None and not isinstance(state_ranges, Mapping):
+            raise ArgumentTypeError(
+                where, "state_ranges", "a mapping of state names to (low, high)", state_ranges
+            )
+        ranges = dict(state_ranges or {})
+        unknown = set(ranges) - set(self.state_names)
+        if unknown:
+            raise ArgumentError(
+                where,
+                "state_ranges",
+                f"keyed by state names ({', '.join(self.state_names)})",
+                sorted(map(str, unknown)),
+                detail="unknown states",
+            )
+        out = {}
+        for s in self.state_names:
+            bounds = ranges.get(s, (-np.pi, np.pi))
+            label = f"state_ranges[{s!r}]"
+            pair = check_array(bounds, label, where=where, shape=(2,))
+            if not pair[0] < pair[1]:
+                raise ArgumentError(where, label, "a pair (low, high) with low < high", bounds)
+            out[s] = (float(pair[0]), float(pair[1]))
+        return out
+
+    @cached_property
+    def _parameter_factors(self) -> tuple[tuple[sp.Expr, Callable], ...]:
+        """Denominator factors of the fields that depend on the parameters only, compiled."""
+        factors = []
         for column in self.fields:
             for factor in denominator_factors(column):
                 if not (factor.free_symbols & set(self.states)):
-                    value = float(factor.subs(self.parameters))
-                    if abs(value) < self.singular_tolerance:
-                        raise ValueError(
-                            f"{self.name}: the parameters make the fields undefined ({factor} = {value:g})"
-                        )
+                    factors.append((factor, sp.lambdify(tuple(self.parameters), factor, modules="math")))
+        return tuple(factors)
+
+    def _check_parameters_valid(self, values: Mapping, *, where: str, name: str) -> None:
+        """Refuse parameter values that make a denominator of the fields vanish."""
+        if not self._parameter_factors:
+            return
+        args = [values[p] for p in self.parameters]
+        for factor, function in self._parameter_factors:
+            try:
+                value = float(function(*args))
+            except (ZeroDivisionError, OverflowError, ValueError):
+                value = float("nan")
+            if not (np.isfinite(value) and abs(value) >= self.singular_tolerance):
+                shown = ", ".join(f"{p} = {values[p]:g}" for p in self.parameters)
+                raise ArgumentError(
+                    where,
+                    name,
+                    "values that keep the fields defined",
+                    received_text=shown,
+                    detail=f"the parameters make the fields undefined ({factor} = {value:g})",
+                )
 
     def _check_independent(self) -> None:
         points = self.sample_states(np.random.default_rng(12345), 4)
@@ -248,20 +358,32 @@ class DriftlessSystem:
             )
 
     def _checked_constraints(self, constraints) -> sp.Matrix:
-        C = sp.Matrix(constraints)
+        where = "DriftlessSystem"
+        C = check_matrix(constraints, "constraints", where=where)
         if C.shape[1] != self.n:
-            raise ValueError(
-                f"the constraint matrix has {C.shape[1]} columns; it must have one per state ({self.n})"
+            raise ArgumentError(
+                where,
+                "constraints",
+                f"a matrix with one column per state ({self.n})",
+                received_text=f"a matrix of shape {C.shape} ({C.shape[1]} columns)",
             )
         stray = C.free_symbols - set(self.states) - set(self.parameters)
         if stray:
-            raise ValueError(f"the constraint matrix depends on unknown symbols {sorted(map(str, stray))}")
+            raise ArgumentError(
+                where,
+                "constraints",
+                "an expression in the states and parameters",
+                received_text=f"a matrix that depends on unknown symbols {sorted(map(str, stray))}",
+            )
         product = C * self.G
         for (i, j), entry in np.ndenumerate(np.array(product, dtype=object)):
             if not is_zero(entry):
-                raise ValueError(
-                    f"{self.name}: constraint row {i + 1} is violated by field g{j + 1}: "
-                    f"C G = {sp.simplify(entry)} instead of 0"
+                raise ArgumentError(
+                    self.name,
+                    "fields",
+                    "admissible for the constraints (C G = 0)",
+                    received_text=f"constraint row {i + 1} is violated by field g{j + 1}: "
+                    f"C G = {sp.simplify(entry)} instead of 0",
                 )
         return C
 
@@ -356,37 +478,30 @@ class DriftlessSystem:
         column = sp.Matrix([s.expression for s in self.singularities])
         return compile_matrix(column, self._arguments)
 
-    def _parameter_values(self, parameters: Mapping | None) -> np.ndarray:
-        values = dict(self.parameters)
-        for key, value in (parameters or {}).items():
-            symbol = key if isinstance(key, sp.Symbol) else sp.Symbol(str(key))
-            match = [p for p in self.parameters if p == symbol or str(p) == str(key)]
-            if not match:
-                raise ValueError(f"{self.name} has no parameter {key!r}")
-            values[match[0]] = float(value)
+    def _parameter_values(self, parameters: Mapping | None, where: str | None = None) -> np.ndarray:
+        """The parameter vector: defaults updated by ``parameters``, each checked like at construction."""
+        if not parameters:
+            if parameters is None or isinstance(parameters, Mapping):
+                return np.array(list(self.parameters.values()), dtype=float)
+        where = where or self.name
+        values = check_parameters(parameters, self.parameters, where=where, owner=self.name)
+        self._check_parameters_valid(values, where=where, name="parameters")
         return np.array([values[p] for p in self.parameters], dtype=float)
 
-    def _checked_array(self, values, size: int, what: str, names: Sequence[str]) -> np.ndarray:
-        """A float array whose last axis has ``size`` finite entries, or a clear ValueError."""
-        values = np.asarray(values, dtype=float)
-        if values.ndim == 0 or values.shape[-1] != size:
-            raise ValueError(
-                f"{self.name}: {'an' if what[0] in 'aeiou' else 'a'} {what} has {size} entries "
-                f"({', '.join(names)}); got an array of shape {values.shape}"
-            )
-        if not np.all(np.isfinite(values)):
-            bad = np.argwhere(~np.isfinite(values))[0]
-            raise ValueError(f"{self.name}: the {what} contains a non-finite value at index {tuple(bad)}")
-        return values
+    def _checked_array(self, values, size: int, what: str, names: Sequence[str], where: str, name: str):
+        """A float array whose last axis has ``size`` finite entries, or an :class:`ArgumentError`."""
+        return check_array(values, name, where=where, shape=(..., size), labels=names)
 
-    def _states_array(self, q) -> np.ndarray:
-        return self._checked_array(q, self.n, "state", self.state_names)
+    def _states_array(self, q, where: str | None = None, name: str = "q") -> np.ndarray:
+        return self._checked_array(q, self.n, "state", self.state_names, where or self.name, name)
 
-    def _inputs_array(self, v) -> np.ndarray:
-        return self._checked_array(v, self.m, "input", self.inputs)
+    def _inputs_array(self, v, where: str | None = None, name: str = "v") -> np.ndarray:
+        return self._checked_array(v, self.m, "input", self.inputs, where or self.name, name)
 
-    def _with_parameters(self, q: np.ndarray, parameters: Mapping | None) -> np.ndarray:
-        p = self._parameter_values(parameters)
+    def _with_parameters(
+        self, q: np.ndarray, parameters: Mapping | None, where: str | None = None
+    ) -> np.ndarray:
+        p = self._parameter_values(parameters, where)
         if p.size == 0:
             return q
         return np.concatenate([q, np.broadcast_to(p, (*q.shape[:-1], p.size))], axis=-1)
@@ -398,8 +513,9 @@ class DriftlessSystem:
 
         Raises
         ------
-        ValueError
-            If the shape is wrong or a value is not finite.
+        ArgumentError
+            If the shape is wrong, a value is not a finite real number, or a parameter override is
+            invalid (checked like the values given at construction).
         SingularConfigurationError
             If ``|d(q)| < singular_tolerance`` for a denominator factor d of the fields; the
             message names the condition, the states involved and (for batches) the row.
@@ -416,36 +532,48 @@ class DriftlessSystem:
         Traceback (most recent call last):
         ...
         nonholonomic.errors.SingularConfigurationError: car: ... undefined where cos(phi) = 0; ...
+        >>> car.check_configuration([0, 0, 0, 0.1], parameters={"l": 0.0})
+        Traceback (most recent call last):
+        ...
+        nonholonomic.errors.ArgumentError: car.check_configuration: parameters['l'] must be positive ...
         """
-        q = self._states_array(q)
+        return self._guard(q, parameters, f"{self.name}.check_configuration")[0]
+
+    def _guard(
+        self, q, parameters: Mapping | None, where: str, name: str = "q"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Checked states and the states stacked with the parameter values (the compiled arguments)."""
+        q = self._states_array(q, where, name)
+        args = self._with_parameters(q, parameters, where)
         compiled = self._singular_compiled
         if compiled is None:
-            return q
-        values = compiled(self._with_parameters(q, parameters))[..., 0]
-        bad = np.abs(values) < self.singular_tolerance
+            return q, args
+        values = compiled(args)[..., 0]
+        bad = ~(np.abs(values) >= self.singular_tolerance)  # nan counts as singular
         if np.any(bad):
-            index = tuple(np.argwhere(bad)[0])
+            index = tuple(int(i) for i in np.argwhere(bad)[0])
             *row, k = index
             sing = self.singularities[k]
             row_index = int(np.ravel_multi_index(row, q.shape[:-1])) if row else None
-            where = f" in row {row_index}" if row_index is not None else ""
+            where_row = f" in row {row_index}" if row_index is not None else ""
             shown = ", ".join(
                 f"{name} = {q[tuple(row)][self.state_names.index(name)]:.10g}" for name in sing.states
             )
             raise SingularConfigurationError(
                 f"{self.name}: the vector fields are undefined where {sing.description}; "
-                f"here {sp.sstr(sing.expression)} = {values[index]:.3g}{where} ({shown}), within "
+                f"here {sp.sstr(sing.expression)} = {values[index]:.3g}{where_row} ({shown}), within "
                 f"the tolerance {self.singular_tolerance:g}",
                 states=sing.states,
                 reason=sing.description,
                 row=row_index,
             )
-        return q
+        return q, args
 
     def G_numeric(self, q, *, parameters: Mapping | None = None) -> np.ndarray:
         """G(q) as an array of shape (..., n, m), refusing singular configurations."""
-        q = self.check_configuration(q, parameters=parameters)
-        return self._G_compiled(self._with_parameters(q, parameters))
+        where = f"{self.name}.G_numeric"
+        _, args = self._guard(q, parameters, where)
+        return check_finite_result(self._G_compiled(args), where=where, arguments="q")
 
     @cached_property
     def _C_compiled(self) -> CompiledMatrix | None:
@@ -460,16 +588,20 @@ class DriftlessSystem:
         >>> unicycle().constraints_numeric([0.0, 0.0, 0.0]) + 0.0
         array([[ 0., -1.,  0.]])
         """
+        where = f"{self.name}.constraints_numeric"
         if self._C_compiled is None:
-            raise ValueError(f"{self.name} was built without constraints")
-        q = self._states_array(q)
-        return self._C_compiled(self._with_parameters(q, parameters))
+            raise ValueError(f"{where}: {self.name} was built without constraints")
+        q = self._states_array(q, where)
+        out = self._C_compiled(self._with_parameters(q, parameters, where))
+        return check_finite_result(out, where=where, arguments="q")
 
     def constraint_violation(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
         """``|C(q) q'|`` (max over the constraints) for states and inputs: zero up to round-off."""
-        qdot = self.rhs(q, v, parameters=parameters)
+        qdot = self._rhs(q, v, parameters, f"{self.name}.constraint_violation")
         C = self.constraints_numeric(q, parameters=parameters)
-        return np.abs(np.einsum("...ij,...j->...i", C, qdot)).max(axis=-1)
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = np.abs(np.einsum("...ij,...j->...i", C, qdot)).max(axis=-1)
+        return check_finite_result(out, where=f"{self.name}.constraint_violation", arguments="q, v")
 
     def evaluate(self, expression, q, *, parameters: Mapping | None = None) -> np.ndarray:
         """Evaluate a symbolic field, bracket or matrix in the states at ``q`` (one or a batch).
@@ -487,23 +619,45 @@ class DriftlessSystem:
                [-1.],
                [ 0.]])
         """
-        matrix = sp.Matrix(expression) if not isinstance(expression, sp.MatrixBase) else expression
+        where = f"{self.name}.evaluate"
+        matrix = check_matrix(expression, "expression", where=where)
         stray = matrix.free_symbols - set(self._arguments)
         if stray:
-            raise ValueError(
-                f"the expression depends on {sorted(map(str, stray))}, not states of {self.name}"
+            raise ArgumentError(
+                where,
+                "expression",
+                f"an expression in the states and parameters of {self.name}",
+                received_text=f"one that depends on {sorted(map(str, stray))}",
             )
-        q = self.check_configuration(q, parameters=parameters)
+        _, args = self._guard(q, parameters, where)
         key = sp.srepr(matrix)
         cache = self.__dict__.setdefault("_evaluate_cache", {})
         if key not in cache:
             cache[key] = compile_matrix(matrix, self._arguments)
-        return cache[key](self._with_parameters(q, parameters))
+        return check_finite_result(cache[key](args), where=where, arguments="q")
+
+    def _rhs(self, q, v, parameters, where: str) -> np.ndarray:
+        v = self._inputs_array(v, where)
+        _, args = self._guard(q, parameters, where)
+        G = self._G_compiled(args)
+        try:
+            np.broadcast_shapes(G.shape[:-2], v.shape[:-1])
+        except ValueError:
+            raise ArgumentError(
+                where,
+                "q, v",
+                "batches of matching sizes",
+                received_text=f"states of shape {np.shape(q)} and inputs of shape {v.shape}",
+            ) from None
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = np.einsum("...ij,...j->...i", G, v)
+        return check_finite_result(out, where=where, arguments="q, v")
 
     def rhs(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
         """The velocity ``q' = G(q) v`` for one state (n,) or a batch (N, n).
 
-        ``v`` has shape (m,) or broadcasts against the batch, for example (N, m).
+        ``v`` has shape (m,) or broadcasts against the batch, for example (N, m).  Parameter
+        overrides are checked like the values given at construction.
 
         Examples
         --------
@@ -512,10 +666,12 @@ class DriftlessSystem:
         >>> uni = DriftlessSystem((x, y, th), [[sp.cos(th), sp.sin(th), 0], [0, 0, 1]])
         >>> uni.rhs([0.0, 0.0, 0.0], [1.0, 2.0])
         array([1., 0., 2.])
+        >>> uni.rhs([0.0, 0.0, 0.0 + 1e-3j], [1.0, 2.0])
+        Traceback (most recent call last):
+        ...
+        nonholonomic.errors.ArgumentError: system.rhs: q must be numeric (real numbers); got complex ...
         """
-        v = self._inputs_array(v)
-        G = self.G_numeric(q, parameters=parameters)
-        return np.einsum("...ij,...j->...i", G, v)
+        return self._rhs(q, v, parameters, f"{self.name}.rhs")
 
     def linearize(self, q, v, *, parameters: Mapping | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Numeric A = d(G v)/dq and B = G at a state and input (one or a batch).
@@ -534,17 +690,35 @@ class DriftlessSystem:
                [0., 0., 1.],
                [0., 0., 0.]])
         """
-        q = self.check_configuration(q, parameters=parameters)
-        v = self._inputs_array(v)
-        batch = np.broadcast_shapes(q.shape[:-1], v.shape[:-1])
+        where = f"{self.name}.linearize"
+        v = self._inputs_array(v, where)
+        q, qp = self._guard(q, parameters, where)
+        try:
+            batch = np.broadcast_shapes(q.shape[:-1], v.shape[:-1])
+        except ValueError:
+            raise ArgumentError(
+                where, "q, v", "batches of matching sizes", received_text=f"shapes {q.shape} and {v.shape}"
+            ) from None
         q = np.broadcast_to(q, (*batch, self.n))
         v = np.broadcast_to(v, (*batch, self.m))
-        p = self._parameter_values(parameters)
+        p = self._parameter_values(parameters, where)
         args = np.concatenate([q, v, np.broadcast_to(p, (*batch, p.size))], axis=-1)
-        return self._A_compiled(args), self._G_compiled(self._with_parameters(q, parameters))
+        A = check_finite_result(self._A_compiled(args), where=where, arguments="q, v")
+        B = check_finite_result(
+            self._G_compiled(self._with_parameters(q, parameters, where)), where=where, arguments="q"
+        )
+        return A, B
 
     def sample_states(self, rng: np.random.Generator, count: int, *, margin: float = 0.05) -> np.ndarray:
         """Draw ``count`` random states from ``state_ranges`` at least ``margin`` from singularities.
+
+        Returns an array of shape ``(count, n)``.
+
+        Raises
+        ------
+        ArgumentError
+            For a negative or non-integer count, a negative or non-finite margin, or a margin so
+            large that no state of ``state_ranges`` is that far from the singular set.
 
         Examples
         --------
@@ -553,20 +727,35 @@ class DriftlessSystem:
         >>> s = DriftlessSystem((x, th), [[sp.cos(th), 0], [0, 1]])
         >>> s.sample_states(np.random.default_rng(0), 5).shape
         (5, 2)
+        >>> s.sample_states(np.random.default_rng(0), -1)
+        Traceback (most recent call last):
+        ...
+        nonholonomic.errors.ArgumentError: system.sample_states: count must be an integer >= 0; got -1
         """
+        where = f"{self.name}.sample_states"
+        rng = check_rng(rng, "rng", where=where)
+        count = check_integer(count, "count", where=where, minimum=0)
+        margin = check_scalar(margin, "margin", where=where, nonnegative=True)
         low = np.array([self.state_ranges[s][0] for s in self.state_names])
         high = np.array([self.state_ranges[s][1] for s in self.state_names])
         kept: list[np.ndarray] = []
+        compiled = self._singular_compiled
         for _ in range(1000):
+            if len(kept) >= count:
+                break
             q = rng.uniform(low, high, size=(max(count, 8), self.n))
-            compiled = self._singular_compiled
             if compiled is not None:
                 d = compiled(self._with_parameters(q, None))[..., 0]
                 q = q[np.all(np.abs(d) > margin, axis=-1)]
             kept.extend(q)
-            if len(kept) >= count:
-                return np.array(kept[:count])
-        raise RuntimeError(f"{self.name}: could not sample states away from the singularities")
+        else:
+            raise ArgumentError(
+                where,
+                "margin",
+                "small enough that states of state_ranges lie that far from the singular set",
+                margin,
+            )
+        return np.array(kept[:count], dtype=float).reshape(count, self.n)
 
     # ------------------------------------------------------------------ python-control bridge
     def to_nlsys(self, name: str | None = None, *, parameters: Mapping | None = None):
@@ -588,7 +777,10 @@ class DriftlessSystem:
         """
         import control
 
+        self._parameter_values(parameters, f"{self.name}.to_nlsys")  # refuse bad values now, not mid-run
         fixed = dict(parameters or {})
+        if name is not None and not isinstance(name, str):
+            raise ArgumentTypeError(f"{self.name}.to_nlsys", "name", "a string", name)
 
         def update(t, x, u, params):
             return self.rhs(x, u, parameters=fixed)
@@ -604,8 +796,10 @@ class DriftlessSystem:
 
     def field_function(self, index: int) -> Callable[[np.ndarray], np.ndarray]:
         """A numeric function q -> g_index(q) (0-based index), guarded like :meth:`rhs`."""
+        where = f"{self.name}.field_function"
+        index = check_integer(index, "index", where=where)
         if not 0 <= index < self.m:
-            raise IndexError(f"{self.name} has fields 0..{self.m - 1}; got {index}")
+            raise ArgumentIndexError(where, "index", f"a field index in 0..{self.m - 1}", index)
 
         def g(q, parameters: Mapping | None = None) -> np.ndarray:
             return self.G_numeric(q, parameters=parameters)[..., index]

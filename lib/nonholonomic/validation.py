@@ -154,21 +154,21 @@ def check_array(
     >>> check_array([1, float("nan"), 3], "q", where="f", shape=(..., 3))
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: f: q must be finite; got nan at index (1,)
+    nonholonomic.errors.ArgumentError: f: q must be finite; got a non-finite value nan at index (1,)
     >>> check_array([1 + 2j, 0, 0], "q", where="f")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: f: q must be real numbers; got complex values ...
+    nonholonomic.errors.ArgumentError: f: q must be numeric (real numbers); got complex values ...
     >>> check_array(["a", "b"], "q", where="f")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: f: q must be real numbers; got ['a', 'b']
+    nonholonomic.errors.ArgumentError: f: q must be numeric (real numbers); got ['a', 'b']
     >>> check_array([[0.0, 1.0]], "q", where="f", shape=(..., 3), labels=("x", "y", "theta"))
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: f: q must be an array of shape (3,) or (N, 3) (a batch) ...
+    nonholonomic.errors.ArgumentError: f: q must be an array whose last axis has 3 entries (x, y, theta): ...
     """
-    expected_numbers = "real numbers"
+    expected_numbers = "numeric (real numbers)"
     if value is None or isinstance(value, _NOT_NUMBERS) or callable(value):
         raise ArgumentError(where, name, expected_numbers, value)
     if isinstance(value, sp.Basic) and not isinstance(value, sp.MatrixBase):
@@ -204,12 +204,15 @@ def check_array(
     except (TypeError, ValueError, OverflowError):
         raise ArgumentError(where, name, expected_numbers, value) from None
     if shape is not None and not _shape_matches(array.shape, shape):
-        entries = f" ({', '.join(labels)})" if labels else ""
+        if labels:
+            expected = (
+                f"an array whose last axis has {len(labels)} entries ({', '.join(labels)}): "
+                f"shape {_shape_text(shape)}"
+            )
+        else:
+            expected = f"an array of shape {_shape_text(shape)}"
         raise ArgumentError(
-            where,
-            name,
-            f"an array of shape {_shape_text(shape)}{entries}",
-            received_text=f"an array of shape {tuple(int(s) for s in array.shape)}",
+            where, name, expected, received_text=f"an array of shape {tuple(int(s) for s in array.shape)}"
         )
     if ndim is not None:
         allowed = (ndim,) if isinstance(ndim, (int, np.integer)) else tuple(ndim)
@@ -232,7 +235,7 @@ def check_array(
         index = np.argwhere(~np.isfinite(array))[0]
         bad = array[tuple(index)]
         at = f" at index {format_index(index)}" if array.ndim else ""
-        raise ArgumentError(where, name, "finite", received_text=f"{describe(bad)}{at}")
+        raise ArgumentError(where, name, "finite", received_text=f"a non-finite value {describe(bad)}{at}")
     return array
 
 
@@ -831,7 +834,7 @@ def check_returned(value, name: str, *, where: str, shape: Sequence | None = Non
     >>> check_returned([0.0, float("nan")], "v_ref(0.5)", where="LTVLinearization.A", shape=(2,))
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: LTVLinearization.A: v_ref(0.5) must be finite; got nan at index (1,)
+    nonholonomic.errors.ArgumentError: LTVLinearization.A: v_ref(0.5) must be finite; got a non-finite value nan ...
     """
     return check_array(value, name, where=where, shape=shape, finite=finite)
 
