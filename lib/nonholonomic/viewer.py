@@ -101,6 +101,7 @@ __all__ = [
     "measure",
     "show",
     "trajectory",
+    "vehicle_faces",
 ]
 
 #: Colours of the body axes n (nose), s (starboard) and a (keel): Okabe-Ito vermillion, green, blue.
@@ -186,6 +187,26 @@ def hull(length: float = 1.0, *, rings: int = 12, segments: int = 14) -> tuple[n
         ]
     )
     return faces, np.stack([sail, tail])
+
+
+def vehicle_faces(q, length: float = 1.0) -> np.ndarray:
+    """The faces (hull, then sail and rudder) of the vehicle at state ``q``, in the inertial frame.
+
+    ``p + R(phi, theta, psi) f`` for every vertex f of :func:`hull`, with R the model's rotation.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> faces = vehicle_faces([1.0, 2.0, 3.0, 0.0, 0.0, np.pi / 2], length=2.0)
+    >>> nose = faces[..., 1].max()  # yawed 90 degrees: the nose is 1 m along +y from p
+    >>> float(np.round(nose, 12))
+    3.0
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (6,):
+        raise ValueError(f"one state of shape (6,) expected; got {q.shape}")
+    faces = np.concatenate(hull(length))
+    return faces @ body_axes(q).T + q[:3]
 
 
 def _normals(faces: np.ndarray) -> np.ndarray:
