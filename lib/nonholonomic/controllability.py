@@ -22,11 +22,21 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .errors import SingularConfigurationError
+from .errors import ArgumentError, SingularConfigurationError
 from .lie import bracket
 from .numeric import CompiledMatrix, compile_matrix
 from .symbolic import denominator_factors
 from .system import DriftlessSystem
+from .validation import (
+    check_array,
+    check_callable,
+    check_finite_result,
+    check_instance,
+    check_integer,
+    check_returned,
+    check_scalar,
+    check_tolerance,
+)
 
 __all__ = [
     "DEFAULT_RANK_TOLERANCE",
@@ -48,6 +58,7 @@ __all__ = [
 DEFAULT_RANK_TOLERANCE = 1e-9
 
 _SAMPLES = 6  # random configurations used for generic ranks and zero tests
+_MAX_EVALUATIONS = 200_000  # right-hand-side evaluations of one Gramian integration (a bound, not a hang)
 
 
 @dataclass(frozen=True)
@@ -223,13 +234,21 @@ class Accessibility:
                     pass
         return SingularSet(determinant, rank_drop, undefined, solutions)
 
-    def rank_at(self, q, *, tol: float | None = None, parameters=None) -> int:
+    def rank_at(
+        self, q, *, tol: float | None = None, parameters=None, where: str = "Accessibility.rank_at"
+    ) -> int:
         """Numeric rank of the distribution at ``q``; see :func:`rank_at`."""
         system = self.system
-        q = system.check_configuration(q, parameters=parameters)
+        tol = check_tolerance(tol, "tol", where=where, allow_none=True, default=DEFAULT_RANK_TOLERANCE)
+        q = check_array(q, "q", where=where, shape=(..., system.n), labels=system.state_names)
         if q.ndim != 1:
-            raise ValueError(f"rank_at takes one configuration of shape ({system.n},); got {q.shape}")
-        args = system._with_parameters(q, parameters)
+            raise ArgumentError(
+                where,
+                "q",
+                f"one configuration of shape ({system.n},) (rank_at takes one configuration)",
+                received_text=f"an array of shape {q.shape}",
+            )
+        q, args = system._guard(q, parameters, where)
         names = system.state_names
         if self._undefined_compiled is not None:
             d = self._undefined_compiled(args)[:, 0]
@@ -249,7 +268,7 @@ class Accessibility:
                 states=names,
                 reason="non-finite bracket",
             )
-        return _numeric_rank(M, DEFAULT_RANK_TOLERANCE if tol is None else float(tol))
+        return _numeric_rank(M, tol)
 
 
 def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> Accessibility:
@@ -274,7 +293,11 @@ def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> 
     >>> accessibility(kinematic_car()).growth_vector
     (2, 3, 4)
     """
-    limit = system.n if max_length is None else int(max_length)
+    where = "accessibility"
+    check_instance(system, "system", where=where, types=DriftlessSystem)
+    limit = (
+        system.n if max_length is None else check_integer(max_length, "max_length", where=where, minimum=1)
+    )
     cache = system.__dict__.setdefault("_accessibility_cache", {})
     if limit in cache:
         return cache[limit]
@@ -350,7 +373,8 @@ def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=
     ...
     nonholonomic.errors.SingularConfigurationError: car: ... undefined where cos(phi) = 0; ...
     """
-    return accessibility(system).rank_at(q, tol=tol, parameters=parameters)
+    check_instance(system, "system", where="rank_at", types=DriftlessSystem)
+    return accessibility(system).rank_at(q, tol=tol, parameters=parameters, where="rank_at")
 
 
 @dataclass
@@ -393,8 +417,8 @@ def nilpotency(system: DriftlessSystem, *, max_length: int = 4) -> NilpotencyRep
     >>> report.order is None, report.nonzero[2]
     (True, ('[g1,g2]',))
     """
-    if max_length < 1:
-        raise ValueError("max_length must be at least 1")
+    check_instance(system, "system", where="nilpotency", types=DriftlessSystem)
+    max_length = check_integer(max_length, "max_length", where="nilpotency", minimum=1)
     sampler = _Sampler(system)
     states = system.states
     generators = [BracketField(f"g{i + 1}", g, 1) for i, g in enumerate(system.fields)]
@@ -428,6 +452,7 @@ def is_involutive(system: DriftlessSystem) -> bool:
     >>> is_involutive(unicycle())
     False
     """
+    check_instance(system, "system", where="is_involutive", types=DriftlessSystem)
     acc = accessibility(system, max_length=2)
     return acc.growth_vector[-1] == acc.growth_vector[0]
 
@@ -444,15 +469,26 @@ def kalman_matrix(A, B) -> np.ndarray:
     """
     import control
 
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    B = np.asarray(B, dtype=float)
+    return _kalman_matrix(A, B, "kalman_matrix", control)
+
+
+def _kalman_matrix(A, B, where: str, control=None) -> np.ndarray:
+    if control is None:
+        import control
+    A = check_array(A, "A", where=where, ndim=(0, 1, 2))
+    A = np.atleast_2d(A)
+    B = check_array(B, "B", where=where, ndim=(1, 2))
     if B.ndim == 1:
         B = B[:, None]
-    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
-        raise ValueError(f"A must be square and B have as many rows; got {A.shape} and {B.shape}")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError("A and B must be finite")
-    return np.asarray(control.ctrb(A, B))
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ArgumentError(where, "A", "a square matrix", received_text=f"an array of shape {A.shape}")
+    if B.shape[0] != A.shape[0]:
+        raise ArgumentError(
+            where, "B", f"a matrix with as many rows as A ({A.shape[0]})", received_text=f"shape {B.shape}"
+        )
+    with np.errstate(over="ignore", invalid="ignore"):
+        K = np.asarray(control.ctrb(A, B), dtype=float)
+    return check_finite_result(K, where=where, arguments="A, B")
 
 
 def kalman_rank(A, B, *, tol: float | None = None) -> int:
@@ -467,8 +503,9 @@ def kalman_rank(A, B, *, tol: float | None = None) -> int:
     >>> kalman_rank(np.zeros((3, 3)), np.eye(3)[:, :2])
     2
     """
-    s = np.linalg.svd(kalman_matrix(A, B), compute_uv=False)
-    tolerance = DEFAULT_RANK_TOLERANCE if tol is None else float(tol)
+    where = "kalman_rank"
+    tolerance = check_tolerance(tol, "tol", where=where, allow_none=True, default=DEFAULT_RANK_TOLERANCE)
+    s = np.linalg.svd(_kalman_matrix(A, B, where), compute_uv=False)
     return int(np.sum(s > tolerance * max(1.0, s[0])))
 
 
@@ -495,20 +532,52 @@ def ltv_gramian(
     >>> bool(np.linalg.matrix_rank(W) == 2)
     True
     """
+    where = "ltv_gramian"
+    check_callable(A, "A", where=where, expected="a callable of time returning the (n, n) matrix A(t)")
+    check_callable(B, "B", where=where, expected="a callable of time returning the (n, m) matrix B(t)")
+    t0 = check_scalar(t0, "t0", where=where)
+    t1 = check_scalar(t1, "t1", where=where)
     if not t1 > t0:
-        raise ValueError(f"the window must have t1 > t0; got [{t0}, {t1}]")
-    A0 = np.asarray(A(t0), dtype=float)
+        raise ArgumentError(where, "t1", f"later than t0 = {t0:g} (the window must have t1 > t0)", t1)
+    rtol = check_tolerance(rtol, "rtol", where=where)
+    atol = check_tolerance(atol, "atol", where=where)
+    A0 = check_returned(A(t0), f"A({t0:g})", where=where, shape=(None, None))
     n = A0.shape[0]
+    if A0.shape != (n, n):
+        raise ArgumentError(where, f"A({t0:g})", "a square matrix", received_text=f"shape {A0.shape}")
+    calls = [0]
 
     def rhs(s, y):
+        calls[0] += 1
+        if calls[0] > _MAX_EVALUATIONS:
+            raise ArgumentError(
+                where,
+                "A, B",
+                f"moderate enough to integrate on [{t0:g}, {t1:g}] within {_MAX_EVALUATIONS} evaluations",
+                received_text=f"data that stalled the integration at s = {s:.6g}",
+                detail="the Gramian equations are too stiff for this window",
+            )
+        As = check_returned(A(s), f"A({s:g})", where=where, shape=(n, n))
+        Bs = check_returned(B(s), f"B({s:g})", where=where)
+        if Bs.ndim not in (1, 2) or Bs.shape[0] != n:
+            raise ArgumentError(
+                where, f"B({s:g})", f"an array of shape ({n}, m) or ({n},)", received_text=f"shape {Bs.shape}"
+            )
+        Bs = Bs.reshape(n, -1)
         Psi = y[: n * n].reshape(n, n)
-        Bs = np.asarray(B(s), dtype=float).reshape(n, -1)
-        PB = Psi @ Bs
-        return np.concatenate([(-Psi @ np.asarray(A(s), dtype=float)).ravel(), (PB @ PB.T).ravel()])
+        with np.errstate(over="ignore", invalid="ignore"):
+            PB = Psi @ Bs
+            out = np.concatenate([(-Psi @ As).ravel(), (PB @ PB.T).ravel()])
+        return check_finite_result(out, where=where, arguments="A, B")
 
     y0 = np.concatenate([np.eye(n).ravel(), np.zeros(n * n)])
     sol = solve_ivp(rhs, (t0, t1), y0, rtol=rtol, atol=atol, method="DOP853")
-    if not sol.success:  # pragma: no cover - smooth data integrate fine
-        raise RuntimeError(f"Gramian integration failed: {sol.message}")
+    if not sol.success:
+        raise ArgumentError(
+            where,
+            "A, B",
+            f"smooth enough to integrate on [{t0:g}, {t1:g}]",
+            received_text=f"data on which the integration failed ({sol.message})",
+        )
     W = sol.y[n * n :, -1].reshape(n, n)
     return 0.5 * (W + W.T)

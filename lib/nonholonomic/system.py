@@ -730,7 +730,7 @@ class DriftlessSystem:
         >>> s.sample_states(np.random.default_rng(0), -1)
         Traceback (most recent call last):
         ...
-        nonholonomic.errors.ArgumentError: system.sample_states: count must be an integer >= 0; got -1
+        nonholonomic.errors.ArgumentError: system.sample_states: count must be a non-negative integer; got -1
         """
         where = f"{self.name}.sample_states"
         rng = check_rng(rng, "rng", where=where)

@@ -386,16 +386,17 @@ def check_integer(
     >>> check_integer(-1, "count", where="sample_states", minimum=0)
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: sample_states: count must be an integer >= 0; got -1
+    nonholonomic.errors.ArgumentError: sample_states: count must be a non-negative integer; got -1
     """
     bounds = ""
     if minimum is not None and maximum is not None:
         bounds = f" in [{minimum}, {maximum}]"
-    elif minimum is not None:
+    elif minimum is not None and minimum not in (0, 1):
         bounds = f" >= {minimum}"
     elif maximum is not None:
         bounds = f" <= {maximum}"
-    expected = f"an integer{bounds}"
+    kind = {0: "a non-negative integer", 1: "a positive integer"}.get(minimum if maximum is None else None)
+    expected = kind or f"an integer{bounds}"
     if isinstance(value, (bool, np.bool_)):
         raise ArgumentError(where, name, expected, value)
     if isinstance(value, (numbers.Integral, np.integer)):
@@ -713,7 +714,7 @@ def check_symbols(
 
 
 def _refuse_non_finite(expr, name: str, where: str) -> None:
-    if any(expr.has(v) for v in _NON_FINITE_SYMPY):
+    if expr.has(*_NON_FINITE_SYMPY):
         raise ArgumentError(where, name, "finite expressions (no zoo, oo or nan)", expr)
 
 
