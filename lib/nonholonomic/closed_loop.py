@@ -32,18 +32,27 @@ from scipy.integrate import solve_ivp
 from .controllers.base import CHAINED_STATES, SIGNALS, Controller
 from .errors import SingularConfigurationError
 from .numeric import CompiledMatrix, compile_matrix
+from .sim.plants import Plant, as_plant
+from .sim.result import BatchResult, ClosedLoopResult, Status
 from .trajectories import SIGNAL_NAMES, TIME, FlatReference
 
 __all__ = [
     "PLANTS",
+    "SOLVERS",
     "BatchResult",
     "ClosedLoop",
     "ClosedLoopResult",
+    "Status",
     "closed_loop",
     "simulate_batch",
     "simulate_closed_loop",
     "wrap_angles",
 ]
+
+#: ``"auto"``: compiled whenever possible (symbolic reference, DOP853); ``"compiled"``: the generated,
+#: numba-compiled closed loop on the compiled DOP853 (:mod:`nonholonomic.sim`); ``"scipy"``: the reference
+#: path, lambdified numpy functions on :func:`scipy.integrate.solve_ivp`.
+SOLVERS = ("auto", "compiled", "scipy")
 
 PLANTS = ("chained", "original", "power")
 
@@ -73,77 +82,42 @@ class _Event:
 
 
 def _controller_key(controller: Controller) -> tuple:
-    return (
-        type(controller).__name__,
-        getattr(controller, "variant", None),
-        getattr(controller, "saturation", None) is not None,  # levels are arguments, not structure
-    )
+    return controller.structure_key
 
 
 class ClosedLoop:
-    """A controller composed with a plant and compiled (see the module docstring).
+    """A controller composed with a plant and compiled to numpy (the reference path, ``solver="scipy"``).
 
     Build it with :func:`closed_loop` (cached).  ``state_names`` lists the plant states followed by the
-    compensator states.
+    compensator states.  The default path generates and compiles the same composition with the reference
+    included (:mod:`nonholonomic.sim.closed_loop_kernels`).
     """
 
-    def __init__(self, controller: Controller, plant: str) -> None:
-        from .forms import auv_chained, chained_form, chained_to_power, power_form
-
-        if plant not in PLANTS:
-            raise ValueError(f"plant must be one of {PLANTS}; got {plant!r}")
-        self.plant = plant
+    def __init__(self, controller: Controller, plant: Plant | str) -> None:
+        plant = as_plant(plant)
+        self.plant = plant.key
         self.controller_name = controller.name
-        x = sp.Matrix(CHAINED_STATES)
-        by_name = {s.name: s for s in CHAINED_STATES}
-        chained = chained_form((2, 2, 1))
-        F = chained.G.xreplace({s: by_name[s.name] for s in chained.states})
-        u_sym = sp.Matrix(sp.symbols("_u1:5", real=True))
-        events: list[_Event] = []
-        if plant == "chained":
-            state = tuple(CHAINED_STATES)
-            x_of_state = x
-            velocity = F * u_sym
-            self.state_units = ("m", "", "m", "", "m", "")
-        elif plant == "power":
-            T = chained_to_power((2, 2, 1))
-            P = power_form((2, 2, 1))
-            state = tuple(P.states)
-            x_of_state = T.inverse_map.xreplace(dict(zip(T.power.states, state)))
-            velocity = P.G * u_sym
-            self.state_units = ("m", "", "", "", "m", "m")
-        else:
-            T = auv_chained()
-            state = tuple(T.states)
-            x_of_state = T.map
-            velocity = T.system.G * T.beta_inverse * u_sym
-            _, _, _, phi, theta, psi = state
-            events += [
-                _Event(sp.cos(theta), "cos(theta) = 0 (gimbal lock: the AUV model is undefined)"),
-                _Event(sp.cos(psi), "cos(psi) = 0 (the chained coordinates are undefined)"),
-                _Event(1 + T.rotation.trace(), "1 + trace R = 0 (x6 is undefined)"),
-            ]
-            self.state_units = ("m", "m", "m", "rad", "rad", "rad")
+        model = plant.model()
+        state = model.states
+        self.state_units = model.state_units
+        events = [_Event(e.expression, e.description) for e in model.events]
         self.plant_states = tuple(str(s) for s in state)
         xi = controller.compensator_symbols
         self.compensator_states = tuple(str(s) for s in xi)
         self.state_names = (*self.plant_states, *self.compensator_states)
         u_law, xi_dot = controller.law()
-        substitution = dict(zip(CHAINED_STATES, x_of_state))
+        substitution = dict(zip(CHAINED_STATES, model.chained_state))
         u = u_law.xreplace(substitution)
         xi_dot = xi_dot.xreplace(substitution)
         for e in controller.events():
             events.append(_Event(e.expression.xreplace(substitution), e.description))
-        rhs = (
-            sp.Matrix.vstack(velocity.xreplace(dict(zip(u_sym, u))), xi_dot)
-            if xi
-            else velocity.xreplace(dict(zip(u_sym, u)))
-        )
+        velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
+        rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
         self.gain_symbols = tuple(controller.gain_values())
         arguments = (TIME, *state, *xi, *_SIGNAL_SYMBOLS, *self.gain_symbols)
         self._rhs: CompiledMatrix = compile_matrix(rhs, arguments)
         self._inputs: CompiledMatrix = compile_matrix(u, arguments)
-        self._chained: CompiledMatrix = compile_matrix(x_of_state, arguments)
+        self._chained: CompiledMatrix = compile_matrix(model.chained_state, arguments)
         self.events = tuple(events)
         self._events: CompiledMatrix | None = (
             compile_matrix(sp.Matrix([e.expression for e in events]), arguments) if events else None
@@ -185,98 +159,82 @@ class ClosedLoop:
 _COMPILED: dict[tuple, ClosedLoop] = {}
 
 
-def closed_loop(controller: Controller, plant: str) -> ClosedLoop:
-    """The compiled closed loop of ``controller`` on ``plant`` (compiled once per structure).
+def closed_loop(controller: Controller, plant: Plant | str) -> ClosedLoop:
+    """The numpy-compiled closed loop of ``controller`` on ``plant`` (the scipy reference path), cached.
 
     Controllers that differ only in their gains share one compiled closed loop.
     """
-    if plant not in PLANTS:
-        raise ValueError(f"plant must be one of {PLANTS}; got {plant!r}")
-    key = (*_controller_key(controller), plant)
+    plant = as_plant(plant)
+    key = (*_controller_key(controller), plant.key)
     if key not in _COMPILED:
         _COMPILED[key] = ClosedLoop(controller, plant)
     return _COMPILED[key]
 
 
-# ---------------------------------------------------------------------------------------------- results
-@dataclass
-class ClosedLoopResult:
-    """One closed-loop run.
+# ------------------------------------------------------------------------------------------ common setup
+def _check_run(controller, t_final, reference, reference_parameters, event_margin, rtol, atol) -> float:
+    t_final = float(t_final)
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
+    for name, value in (("event_margin", event_margin), ("rtol", rtol), ("atol", atol)):
+        if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive finite number; got {value!r}")
+    if controller.needs_reference and reference is None:
+        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
+    return t_final
 
-    Attributes
-    ----------
-    time : (T,) array
-    states : (T, n + k) array
-        Plant states then compensator states (names in ``state_names``).
-    chained_states, chained_inputs : (T, 6), (T, 4)
-        x and u in the chained coordinates.
-    original_states, original_inputs : (T, 6), (T, 4) or None
-        q and v of the AUV (None when a state left the chained map's domain).
-    reference_chained_states, reference_chained_inputs, reference_original_states,
-    reference_original_inputs : arrays or None
-        The reference at the output times (the origin for point stabilization).
-    chained_error, original_error : (T, 6)
-        ``x - x_d`` and ``q - q_d`` with angle errors wrapped to (-pi, pi].
-    output_error : (T, 4) or None
-        ``z - z_d`` of the linearizing outputs (dynamic extension).
-    status, message : str
-        ``"completed"`` or ``"singular"`` and what happened (time and cause of a stop).
-    """
 
-    controller: Controller
-    plant: str
-    state_names: tuple[str, ...]
-    time: np.ndarray
-    states: np.ndarray
-    chained_states: np.ndarray
-    chained_inputs: np.ndarray
-    original_states: np.ndarray | None
-    original_inputs: np.ndarray | None
-    reference_chained_states: np.ndarray | None
-    reference_chained_inputs: np.ndarray | None
-    reference_original_states: np.ndarray | None
-    reference_original_inputs: np.ndarray | None
-    chained_error: np.ndarray
-    original_error: np.ndarray | None
-    output_error: np.ndarray | None
-    status: str
-    message: str
-    parameters: dict = field(default_factory=dict)
+def _output_times(timepts, t_final: float) -> np.ndarray:
+    if timepts is None:
+        return np.linspace(0.0, t_final, round(50 * t_final) + 1)
+    times = np.asarray(timepts, dtype=float)
+    if times.ndim != 1 or times.size == 0:
+        raise ValueError(f"timepts must be a non-empty 1-d array of times; got shape {times.shape}")
+    if not np.all(np.isfinite(times)):
+        raise ValueError("timepts must be finite (it holds NaN or inf)")
+    if np.any(np.diff(times) <= 0):
+        raise ValueError("timepts must be strictly increasing")
+    if times[0] < 0 or times[-1] > t_final * (1 + 1e-12):
+        raise ValueError(f"timepts must lie in [0, t_final = {t_final:g}]; got [{times[0]:g}, {times[-1]:g}]")
+    return np.ascontiguousarray(np.minimum(times, t_final))
 
-    @property
-    def completed(self) -> bool:
-        return self.status == "completed"
 
-    def norm_at(self, which: str, times: Sequence[float]) -> list[float]:
-        """``||error||`` of ``which`` ("chained_error", "original_error", "output_error", ...) at times."""
-        values = getattr(self, which)
-        if values is None:
-            raise ValueError(f"this run has no {which}")
-        norms = np.linalg.norm(values, axis=-1)
-        out = []
-        for t in times:
-            if t > self.time[-1] + 1e-9:
-                raise ValueError(f"t = {t} is past the end of the run ({self.time[-1]:.4g} s)")
-            out.append(float(np.interp(t, self.time, norms)))
-        return out
+def _use_compiled(solver: str, method: str, reference) -> bool:
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {SOLVERS}; got {solver!r}")
+    possible = method == "DOP853" and (reference is None or reference.is_symbolic)
+    if solver == "compiled" and not possible:
+        why = "only DOP853 is compiled" if method != "DOP853" else "a reference given by callables"
+        raise ValueError(f"solver='compiled' is not available here ({why}); use solver='scipy'")
+    return solver != "scipy" and possible
 
-    def to_response(self):
-        """A :class:`control.TimeResponseData` with the plant and compensator states as states, the
-        chained inputs as inputs and the chained error as outputs."""
-        import control
 
-        return control.TimeResponseData(
-            self.time,
-            self.chained_error.T,
-            self.states.T,
-            self.chained_inputs.T,
-            output_labels=[f"e_x{i}" for i in range(1, 7)],
-            state_labels=list(self.state_names),
-            input_labels=[f"u{i}" for i in range(1, 5)],
-            title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
+def _plant_state(initial_state, n_plant: int, plant_key: str, names) -> np.ndarray:
+    s0 = np.asarray(initial_state, dtype=float)
+    if s0.ndim != 1 or s0.shape[0] != n_plant:
+        raise ValueError(
+            f"the {plant_key} plant has {n_plant} states ({', '.join(names)}); "
+            f"got an initial state of shape {s0.shape}"
         )
+    if not np.all(np.isfinite(s0)):
+        raise ValueError(f"the initial state must be finite; got {s0.tolist()}")
+    return s0
 
 
+def _with_compensator(s0, controller, n_compensator: int, initial_compensator, signals0) -> np.ndarray:
+    if not n_compensator:
+        return s0
+    if initial_compensator is None:
+        initial_compensator = controller.initial_compensator(signals0)
+    xi0 = np.asarray(initial_compensator, dtype=float)
+    if xi0.shape != (n_compensator,) or not np.all(np.isfinite(xi0)):
+        raise ValueError(
+            f"initial_compensator must be {n_compensator} finite numbers; got {np.asarray(initial_compensator)!r}"
+        )
+    return np.concatenate([s0, xi0])
+
+
+# ------------------------------------------------------------------------------------- the scipy path
 def _gains(controller: Controller, loop: ClosedLoop) -> np.ndarray:
     values = controller.gain_values()
     return np.array([values[s] for s in loop.gain_symbols], dtype=float)
@@ -289,7 +247,7 @@ def _reference_signals(reference: FlatReference | None, parameters: Mapping | No
     return reference.signal_function(parameters)
 
 
-def _post_process(loop, controller, reference, parameters, time, states, gains, status, message):
+def _post_process(loop, controller, reference, parameters, time, states, gains, status, message, event_time):
     from .forms import auv_chained
 
     signals = _reference_signals(reference, parameters)(time)
@@ -329,12 +287,18 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
     if loop.n_compensator and reference is not None:
         z = x[:, [0, 2, 4, 5]]
         output_error = z - signals[:, 10:14]
+    inputs = v if loop.plant == "original" and v is not None else u
     return ClosedLoopResult(
-        controller=controller,
-        plant=loop.plant,
-        state_names=loop.state_names,
         time=time,
         states=states,
+        inputs=inputs,
+        status=status,
+        message=message,
+        event_time=event_time,
+        state_names=loop.state_names,
+        input_names=("v", "wx", "wy", "wz") if loop.plant == "original" else ("u1", "u2", "u3", "u4"),
+        controller=controller,
+        plant=loop.plant,
         chained_states=x,
         chained_inputs=u,
         original_states=q,
@@ -346,30 +310,7 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
         chained_error=chained_error,
         original_error=original_error,
         output_error=output_error,
-        status=status,
-        message=message,
     )
-
-
-def _initial_state(loop, controller, reference, parameters, initial_state, initial_compensator):
-    s0 = np.asarray(initial_state, dtype=float)
-    if s0.shape[-1] != loop.n_plant:
-        raise ValueError(
-            f"the {loop.plant} plant has {loop.n_plant} states ({', '.join(loop.plant_states)}); "
-            f"got an initial state of shape {s0.shape}"
-        )
-    if not np.all(np.isfinite(s0)):
-        raise ValueError("the initial state must be finite")
-    if loop.n_compensator:
-        if initial_compensator is None:
-            initial_compensator = controller.initial_compensator(
-                _reference_signals(reference, parameters)(0.0)
-            )
-        xi0 = np.broadcast_to(
-            np.asarray(initial_compensator, dtype=float), (*s0.shape[:-1], loop.n_compensator)
-        )
-        s0 = np.concatenate([s0, xi0], axis=-1)
-    return s0
 
 
 def _check_start(loop, args0, margin, s0):
@@ -377,102 +318,28 @@ def _check_start(loop, args0, margin, s0):
     if values is None:
         return None
     values = np.atleast_2d(values)
-    bad = np.abs(values) <= margin
+    bad = ~(np.abs(values) > margin)
     if np.any(bad):
-        row, k = np.argwhere(bad)[0]
+        row, k = (int(i) for i in np.argwhere(bad)[0])
         where = f" (row {row})" if np.ndim(s0) > 1 else ""
         raise SingularConfigurationError(
             f"the initial state{where} is singular for this closed loop: {loop.events[k].description}",
             reason=loop.events[k].description,
-            row=int(row) if np.ndim(s0) > 1 else None,
+            row=row if np.ndim(s0) > 1 else None,
         )
     return np.sign(values)
 
 
-def _prepare(
-    controller, plant, initial_state, t_final, reference, parameters, initial_compensator, timepts, margin
-):
-    """Validate a run and set it up: loop, initial state, gains, signals, event sides, output times."""
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
-    if controller.needs_reference and reference is None:
-        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
-    if reference is not None:
-        reference.check_horizon(t_final, parameters=parameters)
+def _simulate_scipy(
+    controller, plant, initial_state, t_final, reference, reference_parameters, initial_compensator,
+    timepts, rtol, atol, method, event_margin, divergence_bound,
+) -> ClosedLoopResult:  # fmt: skip
     loop = closed_loop(controller, plant)
-    s0 = _initial_state(loop, controller, reference, parameters, initial_state, initial_compensator)
+    signals = _reference_signals(reference, reference_parameters)
+    s0 = _plant_state(initial_state, loop.n_plant, loop.plant, loop.plant_states)
+    s0 = _with_compensator(s0, controller, loop.n_compensator, initial_compensator, signals(0.0))
     gains = _gains(controller, loop)
-    signals = _reference_signals(reference, parameters)
-    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), margin, s0)
-    if timepts is None:
-        timepts = np.linspace(0.0, t_final, round(50 * t_final) + 1)
-    return loop, s0, gains, signals, sides, np.asarray(timepts, dtype=float)
-
-
-def simulate_closed_loop(
-    controller: Controller,
-    plant: str,
-    initial_state: Sequence[float],
-    t_final: float,
-    *,
-    reference: FlatReference | None = None,
-    reference_parameters: Mapping | None = None,
-    initial_compensator: Sequence[float] | None = None,
-    timepts: Sequence[float] | None = None,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    method: str = "DOP853",
-    event_margin: float = DEFAULT_EVENT_MARGIN,
-    divergence_bound: float = 1e6,
-) -> ClosedLoopResult:
-    """Simulate ``controller`` on ``plant`` from ``initial_state`` (in the plant's coordinates).
-
-    Parameters
-    ----------
-    controller : Controller
-    plant : {"chained", "original", "power"}
-    initial_state : (6,) array
-        x(0) for the chained plant, q(0) = (x, y, z, phi, theta, psi) for the original plant,
-        (y1, y2, y3, y4, z1, z2) for the power plant.
-    t_final : float
-        Horizon in seconds.
-    reference : FlatReference, optional
-        Required by the tracking controllers; its horizon is checked (``x_d1' != 0``).
-    reference_parameters : mapping, optional
-        Values for the reference's parameters (for example ``{"a": 1.0, "omega": 3.14}``).
-    initial_compensator : (k,) array, optional
-        Compensator state at t = 0 (default: the controller's choice, e.g. seed (4.32)).
-    timepts : array, optional
-        Output times (default 50 per second).
-    rtol, atol, method : integrator settings (:func:`scipy.integrate.solve_ivp`)
-    event_margin : float
-        A run stops where a singular quantity reaches ``+-event_margin``.
-    divergence_bound : float
-        A run stops (status ``"diverged"``) when a state's magnitude reaches this bound.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from nonholonomic.controllers import ApproximateLinearization
-    >>> from nonholonomic.trajectories import sinusoid
-    >>> run = simulate_closed_loop(ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 10.0,
-    ...                            reference=sinusoid())
-    >>> run.status, bool(np.linalg.norm(run.chained_error[-1]) < 1e-5)
-    ('completed', True)
-    """
-    loop, s0, gains, signals, sides, timepts = _prepare(
-        controller,
-        plant,
-        initial_state,
-        t_final,
-        reference,
-        reference_parameters,
-        initial_compensator,
-        timepts,
-        event_margin,
-    )
-    if s0.ndim != 1:
-        raise ValueError("simulate_closed_loop takes one initial state; use simulate_batch for many")
+    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), event_margin, s0)
 
     def rhs(t, s):
         return loop.derivative(loop.arguments(t, s, signals(t), gains))
@@ -507,75 +374,160 @@ def simulate_closed_loop(
         sol = solve_ivp(
             rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events
         )
-    time, states = sol.t, sol.y.T
-    status, message = "completed", f"completed the horizon of {t_final:g} s"
+    time, states = sol.t, sol.y.T.reshape(len(sol.t), loop.n)
+    status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
     if not sol.success:  # the integrator gave up: finite-time escape or extreme stiffness
-        status = "diverged"
-        message = f"diverged: the integrator gave up after t = {time[-1]:.5g} s ({sol.message})"
+        status = Status.DIVERGED
+        message = f"diverged: the integrator gave up after t = {time[-1] if len(time) else 0.0:.5g} s ({sol.message})"
     elif sol.status == 1:
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
         t_stop = float(sol.t_events[k][0])
+        event_time = t_stop
         if k == len(events) - 1:
-            status = "diverged"
+            status = Status.DIVERGED
             message = f"diverged: |state| reached {divergence_bound:g} at t = {t_stop:.5g} s"
         else:
-            status = "singular"
-            message = f"stopped at t = {t_stop:.5g} s: {loop.events[k].description}"
+            description = loop.events[k].description
+            status = Status.REFERENCE_STOPPED if description.startswith("u_d1 = 0") else Status.SINGULAR
+            message = f"stopped at t = {t_stop:.5g} s: {description}"
         keep = time < t_stop
         time = np.append(time[keep], t_stop)
         states = np.vstack([states[keep], sol.y_events[k][0]])
-    result = _post_process(
-        loop, controller, reference, reference_parameters, time, states, gains, status, message
+    return _post_process(
+        loop, controller, reference, reference_parameters, time, states, gains, status, message, event_time
     )
+
+
+# ------------------------------------------------------------------------------------------ public API
+def simulate_closed_loop(
+    controller: Controller,
+    plant: Plant | str,
+    initial_state: Sequence[float],
+    t_final: float,
+    *,
+    reference: FlatReference | None = None,
+    reference_parameters: Mapping | None = None,
+    initial_compensator: Sequence[float] | None = None,
+    timepts: Sequence[float] | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    method: str = "DOP853",
+    event_margin: float = DEFAULT_EVENT_MARGIN,
+    divergence_bound: float = 1e6,
+    solver: str = "auto",
+    max_steps: int | None = None,
+) -> ClosedLoopResult:
+    """Simulate ``controller`` on ``plant`` from ``initial_state`` (in the plant's coordinates).
+
+    Parameters
+    ----------
+    controller : Controller
+    plant : Plant or {"chained", "original", "power"}
+        See :mod:`nonholonomic.sim.plants`.
+    initial_state : (6,) array
+        x(0) for the chained plant, q(0) = (x, y, z, phi, theta, psi) for the original plant,
+        (y1, y2, y3, y4, z1, z2) for the power plant.
+    t_final : float
+        Horizon in seconds.
+    reference : FlatReference, optional
+        Required by the tracking controllers; its horizon is checked (``x_d1' != 0``).
+    reference_parameters : mapping, optional
+        Values for the reference's parameters (for example ``{"a": 1.0, "omega": 3.14}``).
+    initial_compensator : (k,) array, optional
+        Compensator state at t = 0 (default: the controller's choice, e.g. seed (4.32)).
+    timepts : array, optional
+        Output times, strictly increasing in [0, t_final] (default 50 per second).
+    rtol, atol : float
+        Tolerances of the DOP853 step control (scipy's error norm).
+    method : str
+        ``"DOP853"`` (compiled), or any :func:`scipy.integrate.solve_ivp` method (scipy path).
+    event_margin : float
+        A run stops where a singular quantity reaches ``+-event_margin``.
+    divergence_bound : float
+        A run stops (status ``"diverged"``) when a state's magnitude reaches this bound.
+    solver : {"auto", "compiled", "scipy"}
+        See :data:`SOLVERS`; "auto" compiles whenever the reference is symbolic and method is DOP853.
+    max_steps : int, optional
+        Step-count limit of the compiled integrator (default 2,000,000); a run that reaches it stops with
+        status ``"step limit"``.
+
+    Returns
+    -------
+    ClosedLoopResult
+        ``status`` is a :class:`~nonholonomic.sim.Status`: completed, singular (a singularity of the
+        plant or of the law), reference stopped (u_d1 = 0), diverged, non-finite or step limit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.controllers import ApproximateLinearization
+    >>> from nonholonomic.trajectories import sinusoid
+    >>> run = simulate_closed_loop(ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 10.0,
+    ...                            reference=sinusoid())
+    >>> run.status, bool(np.linalg.norm(run.chained_error[-1]) < 1e-5)
+    (<Status.COMPLETED: 'completed'>, True)
+
+    A NaN parameter stops the run at once instead of hanging the integrator:
+
+    >>> simulate_closed_loop(ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 1.0,
+    ...                      reference=sinusoid(), reference_parameters={"a": np.nan}).status
+    <Status.NONFINITE: 'non-finite'>
+    """
+    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
+
+    plant = as_plant(plant)
+    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
+    if max_steps < 1:
+        raise ValueError(f"max_steps must be a positive integer; got {max_steps!r}")
+    if not (np.isfinite(divergence_bound) and divergence_bound > 0):
+        raise ValueError(f"divergence_bound must be a positive finite number; got {divergence_bound!r}")
+    compiled = _use_compiled(solver, method, reference)
+    _check_run(controller, t_final, reference, reference_parameters, event_margin, rtol, atol)
+    t_final = float(t_final)
+    if reference is not None and not compiled:
+        reference.check_horizon(t_final, parameters=reference_parameters)
+    times = _output_times(timepts, t_final)
+    if compiled:
+        from .sim.closed_loop_kernels import compiled_closed_loop
+        from .sim.closed_loop_run import initial_signals, run_one
+
+        loop = compiled_closed_loop(controller, plant, reference)
+        p = loop.parameter_vector(controller, reference, reference_parameters)
+        if reference is not None and np.all(np.isfinite(p)):
+            reference.check_horizon(t_final, parameters=reference_parameters)
+        s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
+        s0 = _with_compensator(
+            s0, controller, loop.n - loop.n_plant, initial_compensator, initial_signals(loop, p[None, :])[0]
+        )
+        result = run_one(
+            loop, controller, plant, s0, p, t_final, times, has_reference=reference is not None,
+            rtol=float(rtol), atol=float(atol), margin=float(event_margin), bound=float(divergence_bound),
+            max_steps=max_steps,
+        )  # fmt: skip
+    else:
+        result = _simulate_scipy(
+            controller, plant, initial_state, t_final, reference, reference_parameters, initial_compensator,
+            times, rtol, atol, method, event_margin, divergence_bound,
+        )  # fmt: skip
     result.parameters = {
         "controller": repr(controller),
-        "plant": plant,
+        "plant": plant.key,
         "initial_state": np.asarray(initial_state, dtype=float).tolist(),
-        "initial_compensator": s0[loop.n_plant :].tolist(),
-        "t_final": float(t_final),
+        "initial_compensator": result.states[0, 6:].tolist(),
+        "t_final": t_final,
         "rtol": rtol,
         "atol": atol,
         "method": method,
+        "solver": "compiled" if compiled else "scipy",
         "reference": None if reference is None else repr(reference),
         "reference_parameters": dict(reference_parameters or {}),
     }
     return result
 
 
-@dataclass
-class BatchResult:
-    """Many runs of one closed loop (see :func:`simulate_batch`).
-
-    Attributes
-    ----------
-    time : (T,) array
-    states : (N, T, n + k) array
-        Runs that met a singularity are frozen from the first output time after it.
-    status : (N,) array of str
-        ``"completed"`` or ``"singular"``.
-    stop_time : (N,) array
-        Output time at which a run was frozen (``nan`` for completed runs).
-    chained_error : (N, T, 6) array
-        ``x - x_d`` of every run.
-    chained_inputs : (N, T, 4) array
-        The chained inputs u of every run.
-    stop_reason : (N,) array of str
-        For a frozen run, the singularity it met (the description of the first event crossed); "" otherwise.
-    """
-
-    time: np.ndarray
-    states: np.ndarray
-    status: np.ndarray
-    stop_time: np.ndarray
-    chained_error: np.ndarray
-    state_names: tuple[str, ...]
-    chained_inputs: np.ndarray | None = None
-    stop_reason: np.ndarray | None = None
-
-
 def simulate_batch(
-    controller: Controller,
-    plant: str,
+    controller: Controller | Sequence[Controller],
+    plant: Plant | str,
     initial_states: np.ndarray,
     t_final: float,
     *,
@@ -587,12 +539,28 @@ def simulate_batch(
     atol: float = 1e-10,
     method: str = "DOP853",
     event_margin: float = DEFAULT_EVENT_MARGIN,
+    divergence_bound: float = 1e6,
+    solver: str = "auto",
+    max_steps: int | None = None,
+    outputs: bool = True,
 ) -> BatchResult:
-    """Simulate many initial conditions at once: one vectorized system of N x (n + k) states.
+    """Simulate many runs of one closed-loop structure: initial conditions, gains, reference parameters.
 
-    The closed-loop right-hand side is evaluated for all runs in one compiled call.  A run whose state
-    reaches a singularity (``|d| <= event_margin`` for a singular quantity d) is frozen there and marked
-    ``"singular"``; the others continue.
+    The rows run in parallel on all cores (compiled DOP853, each row with its own step control).  A row
+    that meets a singularity, diverges or meets a non-finite derivative stops with its own status and
+    message; the others are unaffected.
+
+    Parameters
+    ----------
+    controller : Controller or sequence of Controller
+        One controller, or one per row (same structure, different gains).
+    initial_states : (N, n) or (n,) array
+        Plant states; one row is broadcast to every row of the other arguments.
+    reference_parameters : mapping, optional
+        A number or N numbers (one per row) for each parameter of the reference.
+    outputs : bool
+        Also compute ``chained_error`` and ``chained_inputs`` (N, T, ...) (default True).
+    Other parameters are those of :func:`simulate_closed_loop`.
 
     Examples
     --------
@@ -601,20 +569,91 @@ def simulate_batch(
     >>> from nonholonomic.trajectories import sinusoid
     >>> x0 = np.array([[1, np.pi, 2, 0, 3, 0], [0.5, np.pi, 0.1, 0.2, 1.5, 0.1]])
     >>> batch = simulate_batch(ApproximateLinearization(), "chained", x0, 10.0, reference=sinusoid())
-    >>> batch.states.shape, list(batch.status)
+    >>> batch.states.shape, [str(s) for s in batch.status]
     ((2, 501, 6), ['completed', 'completed'])
+
+    Gains per row, and a reference parameter per row:
+
+    >>> ctrls = [ApproximateLinearization(poles=[p] * 6) for p in (-1.0, -2.0, -3.0)]
+    >>> batch = simulate_batch(ctrls, "chained", x0[0], 5.0, reference=sinusoid(),
+    ...                        reference_parameters={"a": [0.5, 1.0, 1.5]})
+    >>> bool(np.all(batch.completed)), batch.states.shape[0]
+    (True, 3)
     """
-    loop, S0, gains, signals, sides, timepts = _prepare(
-        controller,
-        plant,
-        np.atleast_2d(initial_states),
-        t_final,
-        reference,
-        reference_parameters,
-        initial_compensator,
-        timepts,
-        event_margin,
-    )
+    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
+
+    plant = as_plant(plant)
+    controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
+    if not controllers:
+        raise ValueError("give at least one controller")
+    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
+    compiled = _use_compiled(solver, method, reference)
+    scalar_parameters = {
+        k: v for k, v in (reference_parameters or {}).items() if np.ndim(v) == 0
+    }
+    _check_run(controllers[0], t_final, reference, reference_parameters, event_margin, rtol, atol)
+    t_final = float(t_final)
+    times = _output_times(timepts, t_final)
+    S = np.atleast_2d(np.asarray(initial_states, dtype=float))
+    if not compiled:
+        if len(controllers) > 1 or len(scalar_parameters) != len(reference_parameters or {}):
+            raise ValueError("per-row gains and parameters need the compiled solver (solver='auto')")
+        return _batch_scipy(
+            controllers[0], plant, S, t_final, reference, reference_parameters, initial_compensator, times,
+            rtol, atol, method, event_margin,
+        )  # fmt: skip
+    from .sim.closed_loop_kernels import compiled_closed_loop
+    from .sim.closed_loop_run import initial_signals, parameter_rows, run_batch
+
+    loop = compiled_closed_loop(controllers[0], plant, reference)
+    N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
+    if S.shape[0] not in (1, N):
+        raise ValueError(f"initial_states has {S.shape[0]} rows; the other arguments have {N}")
+    if S.ndim != 2 or S.shape[1] != loop.n_plant:
+        raise ValueError(
+            f"the {plant.key} plant has {loop.n_plant} states; got initial_states of shape {np.shape(initial_states)}"
+        )
+    if not np.all(np.isfinite(S)):
+        bad = int(np.argwhere(~np.all(np.isfinite(S), axis=1))[0][0])
+        raise ValueError(f"initial_states must be finite (row {bad} is not)")
+    S = np.array(np.broadcast_to(S, (N, loop.n_plant)))
+    P = parameter_rows(loop, controllers, reference, reference_parameters, N)
+    if reference is not None:
+        for row in {0, N - 1}:
+            values = dict(zip(loop.reference_parameter_names, P[row, len(loop.gain_names) :]))
+            reference.check_horizon(t_final, parameters=values)
+    n_compensator = loop.n - loop.n_plant
+    if n_compensator:
+        signals0 = initial_signals(loop, P)
+        xi = np.array([
+            _with_compensator(np.zeros(0), controllers[min(r, len(controllers) - 1)], n_compensator,
+                              initial_compensator, signals0[r])
+            for r in range(N)
+        ])  # fmt: skip
+        S = np.concatenate([S, xi], axis=1)
+    return run_batch(
+        loop, np.ascontiguousarray(S), P, t_final, times, has_reference=reference is not None,
+        rtol=float(rtol), atol=float(atol), margin=float(event_margin), bound=float(divergence_bound),
+        max_steps=max_steps, outputs=outputs,
+    )  # fmt: skip
+
+
+def _batch_scipy(
+    controller, plant, S0, t_final, reference, reference_parameters, initial_compensator, timepts,
+    rtol, atol, method, event_margin,
+) -> BatchResult:  # fmt: skip
+    """The reference path: one vectorized system of N x (n + k) states on :func:`solve_ivp`."""
+    loop = closed_loop(controller, plant)
+    signals = _reference_signals(reference, reference_parameters)
+    if reference is not None:
+        reference.check_horizon(t_final, parameters=reference_parameters)
+    if S0.shape[-1] != loop.n_plant:
+        raise ValueError(f"the {loop.plant} plant has {loop.n_plant} states; got shape {S0.shape}")
+    if loop.n_compensator:
+        xi = _with_compensator(np.zeros(0), controller, loop.n_compensator, initial_compensator, signals(0.0))
+        S0 = np.concatenate([S0, np.broadcast_to(xi, (S0.shape[0], loop.n_compensator))], axis=1)
+    gains = _gains(controller, loop)
+    sides = _check_start(loop, loop.arguments(0.0, S0, signals(0.0), gains), event_margin, S0)
     N, n = S0.shape
 
     def rhs(t, flat):
@@ -630,8 +669,9 @@ def simulate_batch(
     if not sol.success:
         raise RuntimeError(f"integration failed: {sol.message}")
     states = sol.y.T.reshape(len(sol.t), N, n).transpose(1, 0, 2)
-    status = np.full(N, "completed", dtype=object)
+    status = np.full(N, Status.COMPLETED, dtype=object)
     reason = np.full(N, "", dtype=object)
+    message = np.full(N, f"completed the horizon of {t_final:g} s", dtype=object)
     stop_time = np.full(N, np.nan)
     sig = signals(sol.t)
     if sides is not None:
@@ -640,10 +680,16 @@ def simulate_batch(
         crossed = np.any(each, axis=-1)
         for row in np.nonzero(crossed.any(axis=1))[0]:
             first = int(np.argmax(crossed[row]))
-            status[row] = "singular"
+            status[row] = Status.SINGULAR
             stop_time[row] = sol.t[first]
             reason[row] = loop.events[int(np.argmax(each[row, first]))].description
+            message[row] = f"stopped at t = {sol.t[first]:.5g} s: {reason[row]}"
     args = loop.arguments(sol.t[None, :], states, sig[None], gains)
     x = loop.chained(args)
     xd = sig[None, :, 0:6] if reference is not None else 0.0
-    return BatchResult(sol.t, states, status, stop_time, x - xd, loop.state_names, loop.inputs(args), reason)
+    u = loop.inputs(args)
+    return BatchResult(
+        time=sol.t, states=states, status=status, stop_time=stop_time, chained_error=x - xd,
+        state_names=loop.state_names, chained_inputs=u, stop_reason=reason, message=message, inputs=u,
+        input_names=("u1", "u2", "u3", "u4"),
+    )  # fmt: skip

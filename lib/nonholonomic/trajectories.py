@@ -152,6 +152,19 @@ class FlatReference:
         return (tuple(sp.srepr(e) for e in self.outputs), tuple(sp.srepr(p) for p in self.parameters))
 
     @property
+    def structure_key(self) -> tuple:
+        """What determines the reference's expressions (parameter values aside): its compiled code's key.
+
+        Raises
+        ------
+        TypeError
+            For a reference given by callables (it has no expressions to compile).
+        """
+        if not self.is_symbolic:
+            raise TypeError("a reference given by callables has no symbolic form to compile")
+        return self._key
+
+    @property
     def signal_expressions(self) -> sp.Matrix:
         """The 22 signals (see :data:`SIGNAL_NAMES`) as sympy expressions of ``t``."""
         if not self.is_symbolic:

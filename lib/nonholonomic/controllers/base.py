@@ -37,6 +37,15 @@ class Controller:
     needs_reference = True
 
     @property
+    def structure_key(self) -> tuple:
+        """What determines the law's *expressions* (gains aside): the key of its compiled closed loops.
+
+        Controllers with equal keys share compiled code; a subclass whose law changes with an option
+        (a variant, a saturation) includes that option.
+        """
+        return (type(self).__module__, type(self).__qualname__)
+
+    @property
     def compensator_symbols(self) -> tuple[sp.Symbol, ...]:
         return tuple(sp.Symbol(n, real=True) for n in self.compensator_states)
 

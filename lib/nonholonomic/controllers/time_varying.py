@@ -85,6 +85,11 @@ class PowerFormStabilizer(Controller):
         self.variant = variant
         self.saturation = saturation
 
+    @property
+    def structure_key(self) -> tuple:
+        """The law's expressions depend on the variant and on whether it saturates (not on the levels)."""
+        return (*super().structure_key, self.variant, self.saturation is not None)
+
     def gain_values(self) -> dict[sp.Symbol, float]:
         values = {_C[0]: self.c1, _C[1]: self.c2}
         if self.saturation is not None:

@@ -1,0 +1,103 @@
+"""The on-disk cache of generated, numba-compiled kernels.
+
+Generated modules are written to the user's cache directory (``$NONHOLONOMIC_CACHE_DIR``, else
+``$XDG_CACHE_HOME/nonholonomic``, else ``~/.cache/nonholonomic``) under the hash of their source, and numba
+caches their machine code beside them (``cache=True``).  A second kernel or process that asks for the same
+structure finds it through a small JSON entry keyed by a *structure key* - the library's source
+fingerprint plus what determines the generated code (controller structure, plant, reference) - and loads
+the compiled module without redoing any symbolic work.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from functools import cache
+from pathlib import Path
+from types import ModuleType
+
+from .codegen import source_hash
+
+__all__ = ["cache_dir", "library_fingerprint", "load_or_build"]
+
+
+def cache_dir() -> Path:
+    """Where generated kernels live (created on first use).
+
+    Examples
+    --------
+    >>> cache_dir().name in ("nonholonomic", os.environ.get("NONHOLONOMIC_CACHE_DIR", "").rsplit("/", 1)[-1])
+    True
+    """
+    explicit = os.environ.get("NONHOLONOMIC_CACHE_DIR")
+    if explicit:
+        root = Path(explicit)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        root = Path(base) / "nonholonomic"
+    root.mkdir(parents=True, exist_ok=True)
+    return root
+
+
+@cache
+def library_fingerprint() -> str:
+    """A hash of the library's own source files: any change of a derivation invalidates the cache."""
+    package = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(str(path.relative_to(package)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=path.suffix)
+    with os.fdopen(handle, "w", encoding="utf-8") as stream:
+        stream.write(text)
+    os.replace(temporary, path)
+
+
+_LOADED: dict[str, ModuleType] = {}
+
+
+def _import(path: Path) -> ModuleType:
+    name = f"nonholonomic_generated_{path.stem}"
+    if name in _LOADED:
+        return _LOADED[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _LOADED[name] = module
+    return module
+
+
+def load_or_build(structure_key: str, build: Callable[[], tuple[str, dict]]) -> tuple[ModuleType, dict]:
+    """The compiled module and its layout for ``structure_key``, building them with ``build`` if needed.
+
+    ``build()`` returns ``(source, layout)``: the generated module's source and a JSON-serialisable
+    description of its kernels (argument and output names).  The source is written under its own hash, so
+    two structures that generate the same code share one compiled module.
+    """
+    root = cache_dir()
+    key = hashlib.sha256(f"{library_fingerprint()}|{structure_key}".encode()).hexdigest()[:24]
+    entry = root / f"key-{key}.json"
+    if entry.exists():
+        try:
+            record = json.loads(entry.read_text(encoding="utf-8"))
+            path = root / record["module"]
+            if path.exists():
+                return _import(path), record["layout"]
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged entry is rebuilt below
+    source, layout = build()
+    path = root / f"kernels_{source_hash(source)}.py"
+    if not path.exists():
+        _atomic_write(path, source)
+    _atomic_write(entry, json.dumps({"module": path.name, "layout": layout, "key": structure_key}))
+    return _import(path), layout

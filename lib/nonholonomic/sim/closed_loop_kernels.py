@@ -1,0 +1,249 @@
+"""Generated, compiled closed loops: law o input map o plant, with the reference signals included.
+
+:func:`compiled_closed_loop` returns a :class:`CompiledClosedLoop` for a controller, a plant and a
+reference (or the origin).  On first use it composes the controller's law (sympy, on the chained state)
+with the plant and with the reference's signal expressions, generates three scalar kernels (see
+:mod:`nonholonomic.sim.codegen`) and compiles them with numba:
+
+* ``rhs(t, y, p, out)``: the closed-loop derivative (plant and compensator states);
+* ``events(t, y, p, out)``: the signed singular quantities of the plant and of the law;
+* ``observe(t, y, p, out)``: everything a result reports, in the layout :data:`OBSERVATIONS`.
+
+``p`` holds the controller's gains (saturation levels included) and then the reference's parameters, by
+name, so new gains or a new amplitude never recompile.  Kernels are cached on disk; a fresh process that
+asks for the same structure loads them without any symbolic work.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+import sympy as sp
+
+from .cache import load_or_build
+from .codegen import kernel_source, module_source
+
+__all__ = ["OBSERVATIONS", "CompiledClosedLoop", "compiled_closed_loop", "structure_key"]
+
+#: Blocks of the ``observe`` kernel's output, in order: name and width.
+OBSERVATIONS: tuple[tuple[str, int], ...] = (
+    ("chained_state", 6),  # x
+    ("chained_input", 4),  # u
+    ("signals", 22),  # the reference signals (zeros for point stabilization)
+    ("original_state", 6),  # q (phi not wrapped)
+    ("original_input", 4),  # v = beta(q)^-1 u
+    ("domain", 3),  # cos psi, cos theta, 1 + trace R at q
+    ("reference_original_state", 6),  # q_d
+    ("reference_original_input", 4),  # v_d
+    ("reference_domain", 3),  # the same margins at q_d
+)
+
+
+def _slices() -> dict[str, slice]:
+    out, start = {}, 0
+    for name, width in OBSERVATIONS:
+        out[name] = slice(start, start + width)
+        start += width
+    return out
+
+
+OBSERVATION_SLICES: dict[str, slice] = _slices()
+N_OBSERVATIONS = sum(width for _, width in OBSERVATIONS)
+
+
+def structure_key(controller, plant, reference) -> str:
+    """What determines the generated code: controller structure, plant and reference expressions."""
+    ref = "origin" if reference is None else repr(reference.structure_key)
+    return f"closed-loop|{controller.structure_key!r}|{plant.key}|{ref}"
+
+
+@dataclass(frozen=True)
+class CompiledClosedLoop:
+    """The compiled kernels of one closed-loop structure and their layout.
+
+    Attributes
+    ----------
+    rhs, events, observe : numba functions ``(t, y, p, out) -> None``
+    state_names : tuple of str
+        Plant states, then compensator states.
+    n_plant : int
+    parameter_names : tuple of str
+        Gains (by symbol name), then the reference's parameters.
+    event_descriptions, event_kinds : tuple of str
+        One per event; kinds are ``"plant"``, ``"law"`` or ``"reference"``.
+    """
+
+    rhs: object
+    events: object
+    observe: object
+    state_names: tuple[str, ...]
+    n_plant: int
+    parameter_names: tuple[str, ...]
+    gain_names: tuple[str, ...]
+    reference_parameter_names: tuple[str, ...]
+    event_descriptions: tuple[str, ...]
+    event_kinds: tuple[str, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of closed-loop states."""
+        return len(self.state_names)
+
+    @property
+    def n_events(self) -> int:
+        return len(self.event_descriptions)
+
+    def parameter_vector(self, controller, reference, reference_parameters: Mapping | None) -> np.ndarray:
+        """``p``: the controller's gains and the reference's parameters, in the kernels' order."""
+        gains = {s.name: float(v) for s, v in controller.gain_values().items()}
+        missing = [g for g in self.gain_names if g not in gains]
+        if missing:  # pragma: no cover - the structure key rules this out
+            raise ValueError(f"the controller has no gains {missing} expected by its compiled closed loop")
+        values = [gains[g] for g in self.gain_names]
+        if self.reference_parameter_names:
+            ref = {str(k): float(v) for k, v in reference.parameters.items()}
+            for key, value in (reference_parameters or {}).items():
+                name = str(key)
+                if name not in ref:
+                    raise ValueError(
+                        f"{reference.name} has no parameter {name!r}; its parameters are {sorted(ref)}"
+                    )
+                ref[name] = float(value)
+            values += [ref[name] for name in self.reference_parameter_names]
+        elif reference_parameters:
+            names = [str(k) for k in reference_parameters]
+            where = "point stabilization has no reference" if reference is None else reference.name
+            raise ValueError(f"{where}: no parameters {names} to set")
+        return np.array(values, dtype=float)
+
+
+def _event_kind(description: str) -> str:
+    return "reference" if description.startswith("u_d1 = 0") else "law"
+
+
+def _generate(controller, plant, reference) -> tuple[str, dict]:
+    from ..controllers.base import CHAINED_STATES, SIGNALS
+    from ..forms import auv_chained
+    from ..trajectories import SIGNAL_NAMES, TIME
+
+    model = plant.model()
+    T = auv_chained()
+    signal_symbols = [SIGNALS[name] for name in SIGNAL_NAMES]
+    if reference is None:
+        signal_values = sp.zeros(len(SIGNAL_NAMES), 1)
+        reference_parameters: tuple[sp.Symbol, ...] = ()
+    else:
+        signal_values = reference.signal_expressions
+        reference_parameters = tuple(reference.parameters)
+    to_reference = dict(zip(signal_symbols, signal_values))
+
+    u_law, xi_dot = controller.law()
+    xi = controller.compensator_symbols
+    at_plant = dict(zip(CHAINED_STATES, model.chained_state))
+    u = u_law.xreplace(at_plant).xreplace(to_reference)
+    xi_dot = xi_dot.xreplace(at_plant).xreplace(to_reference)
+    velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
+    rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
+
+    events = [(e.expression, e.description, "plant") for e in model.events]
+    for e in controller.events():
+        expression = e.expression.xreplace(at_plant).xreplace(to_reference)
+        if expression.free_symbols:
+            events.append((expression, e.description, _event_kind(e.description)))
+    event_matrix = sp.Matrix([e[0] for e in events]) if events else sp.zeros(0, 1)
+
+    q = model.original_state
+    q_of = dict(zip(T.states, q))
+    beta_inverse = T.beta_inverse
+    v = beta_inverse.xreplace(q_of) * u
+    guards = sp.Matrix([sp.cos(T.states[5]), sp.cos(T.states[4]), 1 + T.rotation.trace()])
+    xd = sp.Matrix(signal_values[0:6])
+    ud = sp.Matrix(signal_values[6:10])
+    inverse = T.inverse_map.xreplace(dict(zip(T.chained_states, xd)))
+    qd_of = dict(zip(T.states, inverse))
+    vd = beta_inverse.xreplace(qd_of) * ud
+    observe = sp.Matrix.vstack(
+        model.chained_state.xreplace({}),
+        u,
+        sp.Matrix(signal_values),
+        q,
+        v,
+        guards.xreplace(q_of),
+        inverse,
+        vd,
+        guards.xreplace(qd_of),
+    )
+    gain_symbols = tuple(controller.gain_values())
+    parameters = (*gain_symbols, *reference_parameters)
+    states = (*model.states, *xi)
+    kernels = {
+        "rhs": kernel_source("rhs", rhs, time=TIME, states=states, parameters=parameters),
+        "events": kernel_source("events", event_matrix, time=TIME, states=states, parameters=parameters),
+        "observe": kernel_source("observe", observe, time=TIME, states=states, parameters=parameters),
+    }
+    source = module_source(
+        kernels,
+        header=f"Generated by nonholonomic: {controller.name} on the {plant.key} plant "
+        f"({'origin' if reference is None else reference.name}). Do not edit.",
+    )
+    layout = {
+        "state_names": [str(s) for s in states],
+        "n_plant": len(model.states),
+        "gain_names": [s.name for s in gain_symbols],
+        "reference_parameter_names": [str(s) for s in reference_parameters],
+        "event_descriptions": [e[1] for e in events],
+        "event_kinds": [e[2] for e in events],
+    }
+    return source, layout
+
+
+@cache
+def _compiled(key: str, controller_factory, plant, reference_factory) -> CompiledClosedLoop:
+    module, layout = load_or_build(key, lambda: _generate(controller_factory(), plant, reference_factory()))
+    return CompiledClosedLoop(
+        rhs=module.rhs,
+        events=module.events,
+        observe=module.observe,
+        state_names=tuple(layout["state_names"]),
+        n_plant=int(layout["n_plant"]),
+        parameter_names=(*layout["gain_names"], *layout["reference_parameter_names"]),
+        gain_names=tuple(layout["gain_names"]),
+        reference_parameter_names=tuple(layout["reference_parameter_names"]),
+        event_descriptions=tuple(layout["event_descriptions"]),
+        event_kinds=tuple(layout["event_kinds"]),
+    )
+
+
+class _Holder:
+    """Hashable by key only, so that the cache above is keyed by structure, not by object identity."""
+
+    def __init__(self, key: str, value) -> None:
+        self.key, self.value = key, value
+
+    def __call__(self):
+        return self.value
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Holder) and other.key == self.key
+
+
+def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
+    """The compiled closed loop of ``controller`` on ``plant`` tracking ``reference`` (None: the origin).
+
+    Controllers with the same structure (gains aside) and references with the same expressions
+    (parameter values aside) share one compiled closed loop.
+    """
+    key = structure_key(controller, plant, reference)
+    ref_key = "origin" if reference is None else repr(reference.structure_key)
+    return _compiled(
+        key,
+        _Holder(repr(controller.structure_key), controller),
+        plant,
+        _Holder(ref_key, reference),
+    )

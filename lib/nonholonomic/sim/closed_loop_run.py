@@ -1,0 +1,354 @@
+"""Running compiled closed loops: one run or a batch, and turning the integrator's output into results."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import SingularConfigurationError
+from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
+from .result import BatchResult, ClosedLoopResult, Status
+
+__all__ = ["DEFAULT_MAX_STEPS", "run_batch", "run_one", "status_and_message"]
+
+#: Accepted plus rejected steps after which a run is stopped as a runaway.
+DEFAULT_MAX_STEPS = 2_000_000
+#: Margins (cos psi, cos theta, 1 + trace R) below this make q or v unavailable in a result.
+_DOMAIN_TOLERANCE = 1e-6
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    wrapped = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
+    return np.where(wrapped == -np.pi, np.pi, wrapped)
+
+
+def status_and_message(
+    code: int,
+    t_stop: float,
+    event: int,
+    loop: CompiledClosedLoop,
+    t_final: float,
+    *,
+    bound: float,
+    max_steps: int,
+    y_stop: np.ndarray,
+) -> tuple[Status, str]:
+    """The :class:`Status` and message of an integrator return code."""
+    from . import dop853
+
+    if code == dop853.COMPLETED:
+        return Status.COMPLETED, f"completed the horizon of {t_final:g} s"
+    if code == dop853.EVENT:
+        kind = loop.event_kinds[event]
+        status = Status.REFERENCE_STOPPED if kind == "reference" else Status.SINGULAR
+        return status, f"stopped at t = {t_stop:.5g} s: {loop.event_descriptions[event]}"
+    if code == dop853.DIVERGED:
+        return Status.DIVERGED, f"diverged: |state| reached {bound:g} at t = {t_stop:.5g} s"
+    state = ", ".join(f"{n} = {v:.6g}" for n, v in zip(loop.state_names, y_stop))
+    if code == dop853.NONFINITE:
+        return Status.NONFINITE, (
+            f"stopped at t = {t_stop:.5g} s: the closed-loop derivative is not finite (NaN or inf) "
+            f"at or just after the state ({state}); check the parameters and gains"
+        )
+    if code == dop853.STEP_LIMIT:
+        return Status.STEP_LIMIT, (
+            f"stopped at t = {t_stop:.5g} s after {max_steps} steps (the step limit; raise max_steps "
+            "if the run is meant to be this long)"
+        )
+    return Status.DIVERGED, (
+        f"diverged: the step size fell below round-off at t = {t_stop:.5g} s (finite-time escape or "
+        f"extreme stiffness) at the state ({state})"
+    )
+
+
+def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: float) -> np.ndarray:
+    """Signs of the singular quantities at the start; refuse a start within the margin."""
+    from . import dop853
+
+    N = s0.shape[0]
+    if loop.n_events == 0:
+        return np.ones((N, 1))
+    values = np.empty((N, loop.n_events))
+    dop853.evaluate_rows(loop.events, 0.0, s0, P, values)
+    bad = ~(np.abs(values) > margin)
+    if np.any(bad):
+        row, k = (int(i) for i in np.argwhere(bad)[0])
+        where = f" (row {row})" if N > 1 else ""
+        raise SingularConfigurationError(
+            f"the initial state{where} is singular for this closed loop: {loop.event_descriptions[k]} "
+            f"(the value {values[row, k]:.3g} is within the event margin {margin:g})",
+            reason=loop.event_descriptions[k],
+            row=row if N > 1 else None,
+        )
+    return np.ascontiguousarray(np.sign(values))
+
+
+def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
+    """The 22 reference signals at t = 0 for each row of P (for the compensators' initial states)."""
+    from . import dop853
+
+    N = P.shape[0]
+    out = np.empty((N, N_OBSERVATIONS))
+    dop853.evaluate_rows(loop.observe, 0.0, np.zeros((N, loop.n)), P, out)
+    return out[:, OBSERVATION_SLICES["signals"]]
+
+
+def _observations(loop: CompiledClosedLoop, time: np.ndarray, states: np.ndarray, p: np.ndarray) -> dict:
+    from . import dop853
+
+    out = np.empty((len(time), N_OBSERVATIONS))
+    dop853.evaluate_along(
+        loop.observe, np.ascontiguousarray(time), np.ascontiguousarray(states), np.ascontiguousarray(p), out
+    )
+    return {name: out[:, s] for name, s in OBSERVATION_SLICES.items()}
+
+
+def run_one(
+    loop: CompiledClosedLoop,
+    controller,
+    plant,
+    s0: np.ndarray,
+    p: np.ndarray,
+    t_final: float,
+    timepts: np.ndarray,
+    *,
+    has_reference: bool,
+    rtol: float,
+    atol: float,
+    margin: float,
+    bound: float,
+    max_steps: int,
+    max_step: float = np.inf,
+) -> ClosedLoopResult:
+    """Integrate one closed-loop run with the compiled DOP853 and assemble its result."""
+    from . import dop853
+
+    s0 = np.ascontiguousarray(s0, dtype=float)
+    sides = _sides(loop, s0[None, :], p[None, :], margin)[0]
+    y_out = np.empty((len(timepts), loop.n))
+    y_stop = np.empty(loop.n)
+    code, n_out, t_stop, event, _ = dop853.integrate(
+        loop.rhs,
+        loop.events,
+        loop.n_events,
+        s0,
+        p,
+        0.0,
+        float(t_final),
+        timepts,
+        rtol,
+        atol,
+        max_step,
+        0.0,
+        np.ascontiguousarray(sides, dtype=float),
+        margin,
+        bound,
+        max_steps,
+        y_out,
+        y_stop,
+    )
+    time, states = timepts[:n_out], y_out[:n_out]
+    if code != dop853.COMPLETED and (n_out == 0 or t_stop > time[-1]):
+        time = np.append(time, t_stop)
+        states = np.vstack([states, y_stop])
+    status, message = status_and_message(
+        code, t_stop, event, loop, t_final, bound=bound, max_steps=max_steps, y_stop=y_stop
+    )
+    return assemble(loop, controller, plant, time, states, p, status, message, has_reference=has_reference,
+                    event_time=None if code == dop853.COMPLETED else float(t_stop))
+
+
+def assemble(
+    loop: CompiledClosedLoop,
+    controller,
+    plant,
+    time: np.ndarray,
+    states: np.ndarray,
+    p: np.ndarray,
+    status: Status,
+    message: str,
+    *,
+    has_reference: bool,
+    event_time: float | None,
+) -> ClosedLoopResult:
+    """A :class:`ClosedLoopResult` from output times and states (all outputs from the observe kernel)."""
+    finite = np.all(np.isfinite(states))
+    if finite and len(time):
+        obs = _observations(loop, time, states, p)
+    else:  # keep NaN out of the kernels; report what is known
+        obs = {name: np.full((len(time), s.stop - s.start), np.nan) for name, s in OBSERVATION_SLICES.items()}
+    x, u, signals = obs["chained_state"], obs["chained_input"], obs["signals"]
+    inside = bool(np.all(obs["domain"] > _DOMAIN_TOLERANCE))
+    q = v = None
+    if plant.key == "original":
+        q = states[:, :6].copy()
+        v = obs["original_input"] if inside else None
+    elif inside:
+        q = obs["original_state"].copy()
+        q[:, 3] = _wrap(q[:, 3])
+        v = obs["original_input"]
+    xd = ud = qd = vd = None
+    if has_reference:
+        xd, ud = signals[:, 0:6], signals[:, 6:10]
+        if bool(np.all(obs["reference_domain"] > _DOMAIN_TOLERANCE)):
+            qd = obs["reference_original_state"].copy()
+            qd[:, 3] = _wrap(qd[:, 3])
+            vd = obs["reference_original_input"]
+    chained_error = x - (xd if xd is not None else 0.0)
+    original_error = None
+    if q is not None and (qd is not None or not has_reference):
+        original_error = q - (qd if qd is not None else 0.0)
+        original_error[:, 3:] = _wrap(original_error[:, 3:])
+    output_error = None
+    if loop.n > loop.n_plant and has_reference:
+        output_error = x[:, [0, 2, 4, 5]] - signals[:, 10:14]
+    inputs = v if plant.key == "original" and v is not None else u
+    return ClosedLoopResult(
+        time=time,
+        states=states,
+        inputs=inputs,
+        status=status,
+        message=message,
+        event_time=event_time,
+        state_names=loop.state_names,
+        input_names=("v", "wx", "wy", "wz") if plant.key == "original" else ("u1", "u2", "u3", "u4"),
+        controller=controller,
+        plant=plant.key,
+        chained_states=x,
+        chained_inputs=u,
+        original_states=q,
+        original_inputs=v,
+        reference_chained_states=xd,
+        reference_chained_inputs=ud,
+        reference_original_states=qd,
+        reference_original_inputs=vd,
+        chained_error=chained_error,
+        original_error=original_error,
+        output_error=output_error,
+    )
+
+
+def run_batch(
+    loop: CompiledClosedLoop,
+    S0: np.ndarray,
+    P: np.ndarray,
+    t_final: float,
+    timepts: np.ndarray,
+    *,
+    has_reference: bool,
+    rtol: float,
+    atol: float,
+    margin: float,
+    bound: float,
+    max_steps: int,
+    max_step: float = np.inf,
+    outputs: bool = True,
+) -> BatchResult:
+    """Integrate every row of ``S0`` (parameters ``P[row]``) in parallel; one row's failure is its own."""
+    from . import dop853
+
+    N, n = S0.shape
+    S0 = np.ascontiguousarray(S0, dtype=float)
+    P = np.ascontiguousarray(P, dtype=float)
+    sides = _sides(loop, S0, P, margin)
+    T = len(timepts)
+    Y = np.empty((N, T, n))
+    Y_stop = np.empty((N, n))
+    code = np.empty(N, dtype=np.int64)
+    n_out = np.empty(N, dtype=np.int64)
+    t_stop = np.empty(N)
+    event = np.empty(N, dtype=np.int64)
+    steps = np.empty(N, dtype=np.int64)
+    dop853.integrate_batch(
+        loop.rhs, loop.events, loop.n_events, S0, P, 0.0, float(t_final), timepts, rtol, atol, max_step, 0.0,
+        sides, margin, bound, max_steps, Y, Y_stop, code, n_out, t_stop, event, steps,
+    )  # fmt: skip
+    status = np.empty(N, dtype=object)
+    message = np.empty(N, dtype=object)
+    reason = np.empty(N, dtype=object)
+    stop_time = np.full(N, np.nan)
+    for row in range(N):
+        if n_out[row] < T:  # frozen at the state where the run ended
+            Y[row, n_out[row] :] = Y_stop[row]
+        status[row], message[row] = status_and_message(
+            int(code[row]), float(t_stop[row]), int(event[row]), loop, t_final,
+            bound=bound, max_steps=max_steps, y_stop=Y_stop[row],
+        )  # fmt: skip
+        if code[row] != dop853.COMPLETED:
+            stop_time[row] = t_stop[row]
+            reason[row] = (
+                loop.event_descriptions[event[row]]
+                if code[row] == dop853.EVENT
+                else message[row].split(": ", 1)[-1]
+            )
+        else:
+            reason[row] = ""
+    error = inputs = None
+    if outputs:
+        columns = np.array(
+            [*range(0, 6), *range(6, 10), *range(10, 16)], dtype=np.int64
+        )  # x, u, x_d (the first signals)
+        values = np.empty((N, T, len(columns)))
+        finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
+        Yf = np.where(finite_rows[:, None, None], Y, 0.0)
+        dop853.observe_rows(loop.observe, N_OBSERVATIONS, timepts, np.ascontiguousarray(Yf), P, columns, values)
+        values[~finite_rows] = np.nan
+        x, inputs, xd = values[..., 0:6], values[..., 6:10], values[..., 10:16]
+        error = x - xd if has_reference else x
+    return BatchResult(
+        time=timepts,
+        states=Y,
+        status=status,
+        stop_time=stop_time,
+        chained_error=error,
+        state_names=loop.state_names,
+        chained_inputs=inputs,
+        stop_reason=reason,
+        message=message,
+        inputs=inputs,
+        input_names=("u1", "u2", "u3", "u4"),
+        extras={"steps": steps},
+    )
+
+
+def parameter_rows(
+    loop: CompiledClosedLoop,
+    controllers: Sequence,
+    reference,
+    reference_parameters: Mapping | None,
+    N: int,
+) -> np.ndarray:
+    """``P`` (N, n_p): per-row gains (one controller, or one per row) and reference parameters.
+
+    ``reference_parameters`` maps names to a number or to N numbers (one per row).
+    """
+    if len(controllers) not in (1, N):
+        raise ValueError(f"give one controller or one per row ({N}); got {len(controllers)}")
+    keys = {repr(c.structure_key) for c in controllers}
+    if len(keys) > 1:
+        raise ValueError(
+            "every controller of a batch must have the same structure (only gains may differ); got "
+            + ", ".join(sorted(keys))
+        )
+    scalars = {}
+    arrays = {}
+    for name, value in (reference_parameters or {}).items():
+        a = np.asarray(value, dtype=float)
+        if a.ndim == 0:
+            scalars[name] = float(a)
+        elif a.shape == (N,):
+            arrays[name] = a
+        else:
+            raise ValueError(
+                f"reference_parameters[{name!r}] must be a number or {N} numbers (one per row); "
+                f"got shape {a.shape}"
+            )
+    base = [loop.parameter_vector(c, reference, scalars) for c in controllers]
+    P = np.array(base if len(base) == N else base * N, dtype=float)
+    for name, values in arrays.items():
+        probe = loop.parameter_vector(controllers[0], reference, {name: 0.0, **scalars})
+        del probe  # validates the name
+        j = loop.parameter_names.index(name)
+        P[:, j] = values
+    return np.ascontiguousarray(P)

@@ -1,0 +1,528 @@
+"""A compiled Dormand-Prince 8(5,3) integrator with dense output and terminal events (numba).
+
+The method is scipy's ``DOP853`` step for step: the coefficient tables are read from
+:mod:`scipy.integrate._ivp.dop853_coefficients`, the error norm is scipy's (the 5th- and 3rd-order
+estimates blended as in Hairer's DOP853), and the step-size control is scipy's (safety 0.9, factors in
+[0.2, 10], exponent -1/8, no growth after a rejection, the empirical first step of Hairer, Norsett and
+Wanner, Sec. II.4).  Output times are served from the 7th-degree dense output of the step that contains
+them, so results agree with :func:`scipy.integrate.solve_ivp` (``method="DOP853"``, ``t_eval``) to
+round-off of the order of the tolerances.
+
+What this integrator adds, and why it never hangs:
+
+* **Terminal events** ``side_k * g_k(t, y) - margin <= 0``: a run stops where the signed singular quantity
+  ``g_k`` (its sign at the start is ``side_k``) reaches the margin on its own side; the time is located by
+  bisection on the dense output to round-off.
+* **Divergence**: ``max_i |y_i|`` reaching ``bound`` stops the run (located the same way).
+* **Non-finite derivatives**: a step whose stages are not finite is rejected and shortened; if the step
+  falls below round-off the run stops with status ``NONFINITE`` at the last good state.  A non-finite
+  derivative at the start stops it at once.
+* **A step-count limit** (accepted plus rejected steps) ends runaway runs.
+
+The right-hand side and the event function are first-class numba functions of the fixed signature
+``(t, y, p, out) -> None`` (see :mod:`nonholonomic.sim.codegen`), so this module is compiled once, cached
+on disk by numba, and serves every generated closed loop.  :func:`integrate_batch` runs many rows (each
+with its own initial state and parameter vector) in parallel with ``numba.prange``; a row that fails never
+affects the others.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import types
+from scipy.integrate._ivp import dop853_coefficients as _coefficients
+
+__all__ = [
+    "COMPLETED",
+    "DIVERGED",
+    "EVENT",
+    "NONFINITE",
+    "STEP_LIMIT",
+    "TOO_SMALL",
+    "integrate",
+    "integrate_batch",
+]
+
+#: Status codes returned by :func:`integrate` (mapped to :class:`nonholonomic.sim.Status`).
+COMPLETED, EVENT, DIVERGED, NONFINITE, STEP_LIMIT, TOO_SMALL = 0, 1, 2, 3, 4, 5
+
+_N_STAGES = _coefficients.N_STAGES  # 12
+_N_EXTENDED = _coefficients.N_STAGES_EXTENDED  # 16
+_POWER = _coefficients.INTERPOLATOR_POWER  # 7
+_A = np.ascontiguousarray(_coefficients.A, dtype=np.float64)
+_B = np.ascontiguousarray(_coefficients.B, dtype=np.float64)
+_C = np.ascontiguousarray(_coefficients.C, dtype=np.float64)
+_E3 = np.ascontiguousarray(_coefficients.E3, dtype=np.float64)
+_E5 = np.ascontiguousarray(_coefficients.E5, dtype=np.float64)
+_D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
+
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_EXPONENT = -1.0 / 8.0  # -1 / (error estimator order 7 + 1)
+_EPS = np.finfo(float).eps
+
+_f8 = types.float64
+_vec = types.float64[::1]
+_mat = types.float64[:, ::1]
+KERNEL = types.FunctionType(types.void(_f8, _vec, _vec, _vec))
+_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+
+@numba.njit(**_OPTIONS)
+def _all_finite(a: np.ndarray) -> bool:
+    for v in a:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@numba.njit(**_OPTIONS)
+def _rms(a, scale):
+    s = 0.0
+    for i in range(a.size):
+        s += (a[i] / scale[i]) ** 2
+    return math.sqrt(s / a.size)
+
+
+@numba.njit(**_OPTIONS)
+def _initial_step(rhs, t0, y0, f0, p, t_final, max_step, rtol, atol, tmp, f1):
+    n = y0.size
+    interval = abs(t_final - t0)
+    if interval == 0.0:
+        return 0.0
+    scale = np.empty(n)
+    for i in range(n):
+        scale[i] = atol + abs(y0[i]) * rtol
+    d0 = _rms(y0, scale)
+    d1 = _rms(f0, scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        tmp[i] = y0[i] + h0 * f0[i]
+    rhs(t0 + h0, tmp, p, f1)
+    s = 0.0
+    for i in range(n):
+        s += ((f1[i] - f0[i]) / scale[i]) ** 2
+    d2 = math.sqrt(s / n) / h0
+    if not math.isfinite(d2):
+        return h0  # the derivative is not finite near t0: start small, the step loop decides
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval, max_step)
+
+
+@numba.njit(**_OPTIONS)
+def _stage_state(K, s, y, h, tmp):
+    n = y.size
+    for i in range(n):
+        acc = 0.0
+        for j in range(s):
+            acc += K[j, i] * _A[s, j]
+        tmp[i] = y[i] + acc * h
+
+
+@numba.njit(**_OPTIONS)
+def _rk_step(rhs, t, y, f, h, p, K, y_new, tmp):
+    """One DOP853 step; K[12] receives f(t + h, y_new)."""
+    n = y.size
+    for i in range(n):
+        K[0, i] = f[i]
+    for s in range(1, _N_STAGES):
+        _stage_state(K, s, y, h, tmp)
+        rhs(t + _C[s] * h, tmp, p, K[s])
+    for i in range(n):
+        acc = 0.0
+        for j in range(_N_STAGES):
+            acc += K[j, i] * _B[j]
+        y_new[i] = y[i] + h * acc
+    rhs(t + h, y_new, p, K[_N_STAGES])
+
+
+@numba.njit(**_OPTIONS)
+def _error_norm(K, h, y, y_new, rtol, atol):
+    n = y.size
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(_N_STAGES + 1):
+            a5 += K[j, i] * _E5[j]
+            a3 += K[j, i] * _E3[j]
+        a5 /= scale
+        a3 /= scale
+        e5 += a5 * a5
+        e3 += a3 * a3
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@numba.njit(**_OPTIONS)
+def _dense_coefficients(rhs, t_old, h, y_old, y, f, p, K, F, tmp):
+    """The interpolant of the last step (scipy's DOP853 dense output): three more stages."""
+    n = y.size
+    for s in range(_N_STAGES + 1, _N_EXTENDED):
+        _stage_state(K, s, y_old, h, tmp)
+        rhs(t_old + _C[s] * h, tmp, p, K[s])
+    for i in range(n):
+        dy = y[i] - y_old[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (f[i] + K[0, i])
+    for k in range(_POWER - 3):
+        for i in range(n):
+            acc = 0.0
+            for j in range(_N_EXTENDED):
+                acc += _D[k, j] * K[j, i]
+            F[3 + k, i] = h * acc
+
+
+@numba.njit(**_OPTIONS)
+def _dense_eval(t, t_old, h, y_old, F, out):
+    x = (t - t_old) / h
+    n = y_old.size
+    for i in range(n):
+        v = 0.0
+        for r in range(_POWER):
+            v += F[_POWER - 1 - r, i]
+            if r % 2 == 0:
+                v *= x
+            else:
+                v *= 1.0 - x
+        out[i] = v + y_old[i]
+
+
+@numba.njit(**_OPTIONS)
+def _margin_values(events, n_events, t, y, p, sides, margin, g, out):
+    """``side_k g_k - margin`` (events) and ``bound``-style values are positive while the run is safe."""
+    if n_events > 0:
+        events(t, y, p, g)
+        for k in range(n_events):
+            out[k] = sides[k] * g[k] - margin
+
+
+@numba.njit(**_OPTIONS)
+def _max_abs(y):
+    m = 0.0
+    for v in y:
+        a = abs(v)
+        if a > m or a != a:
+            m = a
+    return m
+
+
+@numba.njit(**_OPTIONS)
+def _locate(events, n_events, which, t_old, t_new, h, y_old, F, p, sides, margin, bound, tmp, g, values):
+    """Bisection on the dense output for the crossing of event ``which`` (``n_events``: divergence)."""
+    lo = t_old
+    hi = t_new
+    for _ in range(200):
+        if hi - lo <= 4.0 * _EPS * max(abs(lo), abs(hi), 1.0):
+            break
+        mid = 0.5 * (lo + hi)
+        _dense_eval(mid, t_old, h, y_old, F, tmp)
+        if which < n_events:
+            _margin_values(events, n_events, mid, tmp, p, sides, margin, g, values)
+            v = values[which]
+        else:
+            v = bound - _max_abs(tmp)
+        if v > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+_INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, types.int64))(
+    KERNEL,  # rhs
+    KERNEL,  # events
+    types.int64,  # number of events
+    _vec,  # y0
+    _vec,  # p
+    _f8,  # t0
+    _f8,  # t_final
+    _vec,  # t_eval (sorted, inside [t0, t_final])
+    _f8,  # rtol
+    _f8,  # atol
+    _f8,  # max_step
+    _f8,  # first_step (0: choose)
+    _vec,  # sides of the events (+1 or -1)
+    _f8,  # margin
+    _f8,  # divergence bound
+    types.int64,  # step limit
+    _mat,  # y_out (len(t_eval), n)
+    _vec,  # y_stop (n): the state where the run ended
+)
+
+
+@numba.njit(_INTEGRATE_SIGNATURE, **_OPTIONS)
+def integrate(
+    rhs,
+    events,
+    n_events,
+    y0,
+    p,
+    t0,
+    t_final,
+    t_eval,
+    rtol,
+    atol,
+    max_step,
+    first_step,
+    sides,
+    margin,
+    bound,
+    max_steps,
+    y_out,
+    y_stop,
+):
+    """Integrate ``y' = rhs(t, y, p)`` from ``t0`` to ``t_final``.
+
+    Returns ``(status, n_out, t_stop, event_index, n_steps)``: the status code, the number of rows of
+    ``y_out`` written (output times up to the end of the run), the time at which the run ended, the
+    index of the event that stopped it (``n_events`` for divergence, -1 otherwise) and the number of
+    attempted steps.  ``y_stop`` receives the state at ``t_stop``.
+    """
+    n = y0.size
+    n_eval = t_eval.size
+    K = np.empty((_N_EXTENDED, n))
+    F = np.empty((_POWER, n))
+    y = y0.copy()
+    y_new = np.empty(n)
+    f = np.empty(n)
+    tmp = np.empty(n)
+    f1 = np.empty(n)
+    g = np.empty(max(n_events, 1))
+    h_old_vals = np.empty(max(n_events, 1))
+    h_new_vals = np.empty(max(n_events, 1))
+    scratch = np.empty(max(n_events, 1))
+    t = t0
+    h = 0.0
+    t_new = t0
+    i_eval = 0
+    n_out = 0
+    n_steps = 0
+    rhs(t, y, p, f)
+    if not _all_finite(f):
+        y_stop[:] = y
+        return NONFINITE, n_out, t, -1, n_steps
+    _margin_values(events, n_events, t, y, p, sides, margin, g, h_old_vals)
+    # output times at the start
+    while i_eval < n_eval and t_eval[i_eval] <= t:
+        y_out[n_out, :] = y
+        n_out += 1
+        i_eval += 1
+    if first_step > 0.0:
+        h_abs = min(first_step, abs(t_final - t0))
+    else:
+        h_abs = _initial_step(rhs, t, y, f, p, t_final, max_step, rtol, atol, tmp, f1)
+    while t < t_final:
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        nonfinite = False
+        while True:
+            if h_abs < min_step:
+                y_stop[:] = y
+                return (NONFINITE if nonfinite else TOO_SMALL), n_out, t, -1, n_steps
+            n_steps += 1
+            if n_steps > max_steps:
+                y_stop[:] = y
+                return STEP_LIMIT, n_out, t, -1, n_steps
+            t_new = t + h_abs
+            if t_new > t_final:
+                t_new = t_final
+            h = t_new - t
+            h_abs = abs(h)
+            _rk_step(rhs, t, y, f, h, p, K, y_new, tmp)
+            error = _error_norm(K, h, y, y_new, rtol, atol)
+            if not math.isfinite(error) or not _all_finite(K[_N_STAGES]):
+                nonfinite = True
+                h_abs *= _MIN_FACTOR
+                rejected = True
+                continue
+            nonfinite = False
+            if error < 1.0:
+                if error == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
+            rejected = True
+        # the step [t, t_new] is accepted; K[12] = f(t_new, y_new)
+        dense_ready = False
+        stop_which = -1
+        t_stop = t_new
+        if n_events > 0:
+            _margin_values(events, n_events, t_new, y_new, p, sides, margin, g, h_new_vals)
+            for k in range(n_events):
+                if h_old_vals[k] >= 0.0 and h_new_vals[k] <= 0.0:
+                    if not dense_ready:
+                        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                        dense_ready = True
+                    root = _locate(events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch)
+                    if stop_which < 0 or root < t_stop:
+                        stop_which = k
+                        t_stop = root
+        if _max_abs(y_new) >= bound:
+            if not dense_ready:
+                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                dense_ready = True
+            root = _locate(
+                events, n_events, n_events, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
+            )
+            if stop_which < 0 or root < t_stop:
+                stop_which = n_events
+                t_stop = root
+        if stop_which >= 0:
+            while i_eval < n_eval and t_eval[i_eval] <= t_stop:
+                _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
+                n_out += 1
+                i_eval += 1
+            _dense_eval(t_stop, t, h, y, F, y_stop)
+            status = EVENT if stop_which < n_events else DIVERGED
+            return status, n_out, t_stop, stop_which, n_steps
+        if i_eval < n_eval and t_eval[i_eval] <= t_new:
+            if not dense_ready:
+                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                dense_ready = True
+            while i_eval < n_eval and t_eval[i_eval] <= t_new:
+                _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
+                n_out += 1
+                i_eval += 1
+        t = t_new
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = K[_N_STAGES, i]
+        for k in range(n_events):
+            h_old_vals[k] = h_new_vals[k]
+    y_stop[:] = y
+    return COMPLETED, n_out, t, -1, n_steps
+
+
+_BATCH_SIGNATURE = types.void(
+    KERNEL,  # rhs
+    KERNEL,  # events
+    types.int64,  # number of events
+    _mat,  # Y0 (N, n)
+    _mat,  # P (N, n_p)
+    _f8,  # t0
+    _f8,  # t_final
+    _vec,  # t_eval
+    _f8,  # rtol
+    _f8,  # atol
+    _f8,  # max_step
+    _f8,  # first_step
+    _mat,  # sides (N, n_events or 1)
+    _f8,  # margin
+    _f8,  # bound
+    types.int64,  # step limit
+    types.float64[:, :, ::1],  # Y_out (N, T, n)
+    _mat,  # Y_stop (N, n)
+    types.int64[::1],  # status (N)
+    types.int64[::1],  # n_out (N)
+    _vec,  # t_stop (N)
+    types.int64[::1],  # event index (N)
+    types.int64[::1],  # steps (N)
+)
+
+
+@numba.njit(_BATCH_SIGNATURE, parallel=True, **_OPTIONS)
+def integrate_batch(
+    rhs,
+    events,
+    n_events,
+    Y0,
+    P,
+    t0,
+    t_final,
+    t_eval,
+    rtol,
+    atol,
+    max_step,
+    first_step,
+    sides,
+    margin,
+    bound,
+    max_steps,
+    Y_out,
+    Y_stop,
+    status,
+    n_out,
+    t_stop,
+    event_index,
+    steps,
+):
+    """:func:`integrate` for every row of ``Y0`` (with parameters ``P[row]``), rows in parallel."""
+    for row in numba.prange(Y0.shape[0]):
+        s, m, ts, k, ns = integrate(
+            rhs,
+            events,
+            n_events,
+            Y0[row],
+            P[row],
+            t0,
+            t_final,
+            t_eval,
+            rtol,
+            atol,
+            max_step,
+            first_step,
+            sides[row],
+            margin,
+            bound,
+            max_steps,
+            Y_out[row],
+            Y_stop[row],
+        )
+        status[row] = s
+        n_out[row] = m
+        t_stop[row] = ts
+        event_index[row] = k
+        steps[row] = ns
+
+
+@numba.njit(types.void(KERNEL, _vec, _mat, _vec, _mat), **_OPTIONS)
+def evaluate_along(kernel, t, Y, p, out):
+    """``out[i] = kernel(t[i], Y[i], p)`` for every output time (post-processing a run)."""
+    for i in range(t.size):
+        kernel(t[i], Y[i], p, out[i])
+
+
+@numba.njit(types.void(KERNEL, _f8, _mat, _mat, _mat), parallel=True, **_OPTIONS)
+def evaluate_rows(kernel, t, Y, P, out):
+    """``out[r] = kernel(t, Y[r], P[r])`` for every row (event sides, initial signals of a batch)."""
+    for r in numba.prange(Y.shape[0]):
+        kernel(t, Y[r], P[r], out[r])
+
+
+@numba.njit(
+    types.void(
+        KERNEL, types.int64, _vec, types.float64[:, :, ::1], _mat, types.int64[::1], types.float64[:, :, ::1]
+    ),
+    parallel=True,
+    **_OPTIONS,
+)
+def observe_rows(kernel, n_outputs, t, Y, P, columns, out):
+    """``out[r, i] = kernel(t[i], Y[r, i], P[r])[columns]`` for every row and output time."""
+    for r in numba.prange(Y.shape[0]):
+        scratch = np.empty(n_outputs)
+        for i in range(t.size):
+            kernel(t[i], Y[r, i], P[r], scratch)
+            for j in range(columns.size):
+                out[r, i, j] = scratch[columns[j]]

@@ -1,0 +1,252 @@
+"""One result type for every run: open loop, closed loop, and batches of either.
+
+A :class:`Result` holds the output times, states and inputs, a :class:`Status`, a message that says what
+happened (naming the time and the cause of a stop) and the event time.  :class:`BatchResult` holds many
+runs of one system on a common time grid, with a status, message and event time per row; ``batch.row(i)``
+is a plain :class:`Result`.  ``to_response()`` converts either to :class:`control.TimeResponseData`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+__all__ = ["BatchResult", "ClosedLoopResult", "Result", "Status"]
+
+
+class Status(str, Enum):
+    """How a run ended.  Members compare equal to their values (``Status.COMPLETED == "completed"``).
+
+    Examples
+    --------
+    >>> Status.SINGULAR == "singular", str(Status.NONFINITE)
+    (True, 'non-finite')
+    """
+
+    COMPLETED = "completed"  #: reached the horizon
+    SINGULAR = "singular"  #: reached the margin of a singular configuration of the plant or the law
+    DIVERGED = "diverged"  #: a state reached the divergence bound, or the step size fell below round-off
+    NONFINITE = "non-finite"  #: the derivative was not finite (NaN or inf) and no smaller step helped
+    REFERENCE_STOPPED = "reference stopped"  #: the reference's speed reached zero (u_d1 = 0)
+    STEP_LIMIT = "step limit"  #: the step-count limit ended a runaway run
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+@dataclass
+class Result:
+    """One run.
+
+    Attributes
+    ----------
+    time : (T,) array
+        Output times; a run that stopped early ends with the stop time.
+    states : (T, n) array
+    inputs : (T, m) array
+        The inputs applied to the plant.
+    status : Status
+    message : str
+        What happened, with the time and cause of a stop.
+    event_time : float or None
+        When the run stopped early (None if it completed).
+    state_names, input_names : tuple of str
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    status: Status
+    message: str
+    event_time: float | None = None
+    state_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+
+    @property
+    def completed(self) -> bool:
+        """True if the run reached its horizon."""
+        return self.status == Status.COMPLETED
+
+    def _response_outputs(self) -> tuple[np.ndarray, list[str]]:
+        return self.states, list(self.state_names)
+
+    def to_response(self):
+        """The run as :class:`control.TimeResponseData` (states as outputs unless a subclass says otherwise)."""
+        import control
+
+        outputs, output_labels = self._response_outputs()
+        return control.TimeResponseData(
+            self.time,
+            np.asarray(outputs).T,
+            np.asarray(self.states).T,
+            np.asarray(self.inputs).T,
+            output_labels=output_labels,
+            state_labels=list(self.state_names),
+            input_labels=list(self.input_names),
+            title=self.message,
+        )
+
+
+@dataclass
+class BatchResult:
+    """Many runs on one time grid (see :func:`nonholonomic.closed_loop.simulate_batch`).
+
+    Attributes
+    ----------
+    time : (T,) array
+    states : (N, T, n) array
+        A row that stopped early keeps its last state (the state at the stop) from then on.
+    inputs : (N, T, m) array or None
+    status : (N,) object array of Status
+    message : (N,) object array of str
+    event_time : (N,) array
+        Stop time of each row (``nan`` for completed rows).
+    chained_error : (N, T, 6) array or None
+        ``x - x_d`` of every run (closed loops).
+    chained_inputs : (N, T, 4) array or None
+    stop_reason : (N,) object array of str
+        The cause of each stop ("" for completed rows).
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    status: np.ndarray
+    stop_time: np.ndarray
+    chained_error: np.ndarray | None
+    state_names: tuple[str, ...]
+    chained_inputs: np.ndarray | None = None
+    stop_reason: np.ndarray | None = None
+    message: np.ndarray | None = None
+    inputs: np.ndarray | None = None
+    input_names: tuple[str, ...] = ()
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def event_time(self) -> np.ndarray:
+        """Stop time of each row (``nan`` for completed rows); the same as ``stop_time``."""
+        return self.stop_time
+
+    @property
+    def completed(self) -> np.ndarray:
+        """Boolean mask of the rows that reached the horizon."""
+        return np.array([s == Status.COMPLETED for s in self.status], dtype=bool)
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    def row(self, i: int) -> Result:
+        """Row ``i`` as a :class:`Result` (output times up to its stop)."""
+        i = int(i)
+        if not -len(self) <= i < len(self):
+            raise IndexError(f"the batch has {len(self)} rows; got row {i}")
+        keep = np.ones(len(self.time), dtype=bool)
+        t_stop = self.stop_time[i]
+        if np.isfinite(t_stop):
+            keep = self.time <= t_stop
+        inputs = self.inputs if self.inputs is not None else self.chained_inputs
+        return Result(
+            time=self.time[keep],
+            states=self.states[i][keep],
+            inputs=np.empty((int(keep.sum()), 0)) if inputs is None else inputs[i][keep],
+            status=self.status[i],
+            message="" if self.message is None else str(self.message[i]),
+            event_time=None if not np.isfinite(t_stop) else float(t_stop),
+            state_names=self.state_names,
+            input_names=self.input_names,
+        )
+
+    def to_response(self):
+        """All rows as one :class:`control.TimeResponseData` with traces (states as outputs)."""
+        import control
+
+        inputs = self.inputs if self.inputs is not None else self.chained_inputs
+        states = np.transpose(self.states, (2, 0, 1))  # (n, N, T)
+        u = None if inputs is None else np.transpose(inputs, (2, 0, 1))
+        return control.TimeResponseData(
+            self.time,
+            states,
+            states,
+            u,
+            output_labels=list(self.state_names),
+            state_labels=list(self.state_names),
+            input_labels=list(self.input_names) if u is not None and self.input_names else None,
+            multi_trace=True,
+            title=f"batch of {len(self)} runs",
+        )
+
+
+@dataclass(kw_only=True)
+class ClosedLoopResult(Result):
+    """One closed-loop run (see :func:`nonholonomic.closed_loop.simulate_closed_loop`).
+
+    Besides the fields of :class:`Result` (``states``: plant then compensator states; ``inputs``: the
+    inputs applied to the plant, v for the original plant and u otherwise):
+
+    Attributes
+    ----------
+    controller : Controller
+    plant : str
+        The plant's key.
+    chained_states, chained_inputs : (T, 6), (T, 4)
+        x and u in the chained coordinates.
+    original_states, original_inputs : (T, 6), (T, 4) or None
+        q and v of the AUV (None when a state left the chained map's domain).
+    reference_chained_states, reference_chained_inputs, reference_original_states,
+    reference_original_inputs : arrays or None
+        The reference at the output times (None for point stabilization).
+    chained_error, original_error : (T, 6)
+        ``x - x_d`` and ``q - q_d`` with angle errors wrapped to (-pi, pi].
+    output_error : (T, 4) or None
+        ``z - z_d`` of the linearizing outputs (dynamic extension).
+    parameters : dict
+        What was run (for reports).
+    """
+
+    controller: object
+    plant: str
+    chained_states: np.ndarray
+    chained_inputs: np.ndarray
+    original_states: np.ndarray | None
+    original_inputs: np.ndarray | None
+    reference_chained_states: np.ndarray | None
+    reference_chained_inputs: np.ndarray | None
+    reference_original_states: np.ndarray | None
+    reference_original_inputs: np.ndarray | None
+    chained_error: np.ndarray
+    original_error: np.ndarray | None
+    output_error: np.ndarray | None
+    parameters: dict = field(default_factory=dict)
+
+    def norm_at(self, which: str, times) -> list[float]:
+        """``||error||`` of ``which`` ("chained_error", "original_error", "output_error", ...) at times."""
+        values = getattr(self, which)
+        if values is None:
+            raise ValueError(f"this run has no {which}")
+        norms = np.linalg.norm(values, axis=-1)
+        out = []
+        for t in times:
+            if t > self.time[-1] + 1e-9:
+                raise ValueError(f"t = {t} is past the end of the run ({self.time[-1]:.4g} s)")
+            out.append(float(np.interp(t, self.time, norms)))
+        return out
+
+    def to_response(self):
+        """A :class:`control.TimeResponseData` with the plant and compensator states as states, the
+        chained inputs as inputs and the chained error as outputs."""
+        import control
+
+        return control.TimeResponseData(
+            self.time,
+            self.chained_error.T,
+            self.states.T,
+            self.chained_inputs.T,
+            output_labels=[f"e_x{i}" for i in range(1, 7)],
+            state_labels=list(self.state_names),
+            input_labels=[f"u{i}" for i in range(1, 5)],
+            title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
+        )
