@@ -17,9 +17,13 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from .errors import SingularConfigurationError
+from .sim.result import Result, Status
 from .system import DriftlessSystem
 
-__all__ = ["SimulationResult", "bracket_motion", "flow", "simulate"]
+__all__ = ["SOLVERS", "SimulationResult", "bracket_motion", "flow", "simulate"]
+
+#: See :func:`simulate`.
+SOLVERS = ("auto", "compiled", "scipy")
 
 #: Default distance to the singular set at which a simulation stops: ``|d(q)| = 1e-3``.
 DEFAULT_EVENT_MARGIN = 1e-3
@@ -27,9 +31,9 @@ DEFAULT_EVENT_MARGIN = 1e-3
 InputLaw = Callable[[float, np.ndarray], np.ndarray]
 
 
-@dataclass
-class SimulationResult:
-    """Result of :func:`simulate`.
+@dataclass(kw_only=True)
+class SimulationResult(Result):
+    """Result of :func:`simulate`: a :class:`~nonholonomic.sim.Result` that knows its system.
 
     Attributes
     ----------
@@ -37,23 +41,14 @@ class SimulationResult:
     time : ndarray, shape (T,)
     states : ndarray, shape (T, n)
     inputs : ndarray, shape (T, m)
-    status : str
-        ``"completed"`` or ``"singular"`` (stopped by a singularity event).
+    status : Status
+        ``"completed"``, ``"singular"`` (stopped by a singularity event), ``"diverged"``, ``"non-finite"`` or
+        ``"step limit"``.
     message : str
         What happened, naming the time and the cause when the run stopped early.
     """
 
     system: DriftlessSystem
-    time: np.ndarray
-    states: np.ndarray
-    inputs: np.ndarray
-    status: str
-    message: str
-
-    @property
-    def completed(self) -> bool:
-        """True if the run reached the final time."""
-        return self.status == "completed"
 
     def to_response(self):
         """The result as :class:`control.TimeResponseData` (states as outputs)."""
@@ -99,6 +94,8 @@ def simulate(
     max_step: float = np.inf,
     event_margin: float = DEFAULT_EVENT_MARGIN,
     parameters: Mapping | None = None,
+    solver: str = "auto",
+    max_steps: int | None = None,
 ) -> SimulationResult:
     """Integrate ``q' = G(q) v`` from ``initial_state`` over ``[0, t_final]``.
 
@@ -108,8 +105,10 @@ def simulate(
     initial_state : array_like, shape (n,)
     t_final : float
         Horizon in seconds (positive).
-    inputs : callable ``(t, q) -> v`` or array_like of shape (m,)
-        The input law (open loop or feedback) or a constant input.
+    inputs : array_like of shape (m,), sympy column, or callable ``(t, q) -> v``
+        A constant input or a sympy column in ``t`` (:data:`nonholonomic.trajectories.TIME`), the states
+        and the parameters (both compiled), or any Python input law (open loop or feedback; integrated by
+        scipy).
     timepts : array_like, optional
         Output times (default: 401 points on ``[0, t_final]``).
     rtol, atol, max_step : float
@@ -118,6 +117,12 @@ def simulate(
         The run stops when a singular factor satisfies ``|d(q)| = event_margin``.
     parameters : mapping, optional
         Parameter values overriding the system's defaults.
+    solver : {"auto", "compiled", "scipy"}
+        "auto" compiles constant and symbolic inputs (generated numba kernels on the compiled DOP853 of
+        :mod:`nonholonomic.sim.dop853`) and integrates a Python callable with scipy; "scipy" is the
+        reference path (:func:`scipy.integrate.solve_ivp`, DOP853).
+    max_steps : int, optional
+        Step-count limit of the compiled integrator (default 2,000,000).
 
     Returns
     -------
@@ -131,22 +136,44 @@ def simulate(
     >>> import numpy as np
     >>> from nonholonomic.models import auv
     >>> result = simulate(auv(), np.zeros(6), 5.0, [1.0, 0.0, 1.0, 0.0])
-    >>> result.status
+    >>> str(result.status)
     'singular'
     >>> print(result.message)
     stopped at t = 1.5698 s: the vector fields are undefined where cos(theta) = 0 (|cos(theta)| reached 0.001)
     """
+    if solver not in SOLVERS:
+        raise ValueError(f"simulate: solver must be one of {SOLVERS}; got {solver!r}")
+    t_final = float(t_final)
     if not (np.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
+    if not (np.isfinite(event_margin) and event_margin > 0):
+        raise ValueError(f"simulate: event_margin must be a positive finite number; got {event_margin!r}")
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"simulate: {name} must be a positive finite number; got {value!r}")
+    if not max_step > 0:
+        raise ValueError(f"simulate: max_step must be positive; got {max_step!r}")
     q0 = system.check_configuration(initial_state, parameters=parameters)
     if q0.ndim != 1:
         raise ValueError(f"initial_state must have shape ({system.n},); got {q0.shape}")
-    law = _input_law(inputs, system.m)
     if timepts is None:
         timepts = np.linspace(0.0, t_final, 401)
     timepts = np.asarray(timepts, dtype=float)
-    if timepts.ndim != 1 or timepts[0] < 0 or timepts[-1] > t_final or np.any(np.diff(timepts) <= 0):
+    if timepts.ndim != 1 or timepts.size == 0 or not np.all(np.isfinite(timepts)):
+        raise ValueError("simulate: timepts must be a non-empty 1-d array of finite times")
+    if timepts[0] < 0 or timepts[-1] > t_final or np.any(np.diff(timepts) <= 0):
         raise ValueError("timepts must be increasing and lie in [0, t_final]")
+    symbolic = isinstance(inputs, sp.MatrixBase)
+    if symbolic or not callable(inputs):
+        if solver != "scipy":
+            return _simulate_compiled(
+                system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters, max_steps
+            )
+        if symbolic:
+            inputs = _lambdified_inputs(system, inputs, parameters)
+    elif solver == "compiled":
+        raise ValueError("simulate: solver='compiled' needs constant or sympy inputs, not a Python callable")
+    law = _input_law(inputs, system.m)
 
     def velocity(t, q):
         try:
@@ -217,7 +244,112 @@ def simulate(
         time = np.append(time[time < t_stop], t_stop)
         states = np.vstack([states[: len(time) - 1], sol.y_events[k][0]])
     controls = np.array([law(t, q) for t, q in zip(time, states)], dtype=float).reshape(len(time), system.m)
-    return SimulationResult(system, time, states, controls, status, message)
+    return SimulationResult(
+        time=time,
+        states=states,
+        inputs=controls,
+        status=Status(status),
+        message=message,
+        event_time=float(time[-1]) if status != "completed" else None,
+        state_names=system.state_names,
+        input_names=tuple(system.inputs),
+        system=system,
+    )
+
+
+def _lambdified_inputs(system: DriftlessSystem, inputs: sp.MatrixBase, parameters: Mapping | None):
+    from .sim.open_loop import compiled_open_loop
+    from .trajectories import TIME
+
+    compiled_open_loop(system, inputs)  # validates the column
+    values = system.parameter_vector(parameters, where="simulate")
+    f = sp.lambdify((TIME, *system.states, *system.parameters), list(inputs), modules="numpy")
+    return lambda t, q: np.array(f(t, *q, *values), dtype=float)
+
+
+def _simulate_compiled(
+    system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters, max_steps
+) -> SimulationResult:
+    from .sim import dop853
+    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
+    from .sim.open_loop import compiled_open_loop
+
+    symbolic = isinstance(inputs, sp.MatrixBase)
+    loop = compiled_open_loop(system, inputs if symbolic else None)
+    values = system.parameter_vector(parameters, where="simulate")
+    if symbolic:
+        p = values
+    else:
+        v = np.asarray(inputs, dtype=float)
+        if v.shape != (system.m,):
+            raise ValueError(f"constant inputs must have shape ({system.m},); got {v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"constant inputs must be finite; got {v.tolist()}")
+        p = np.concatenate([v, values])
+    p = np.ascontiguousarray(p, dtype=float)
+    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
+    sides = np.ones(max(loop.n_events, 1))
+    if loop.n_events:
+        d0 = np.empty(loop.n_events)
+        loop.events(0.0, q0, p, d0)
+        close = ~(np.abs(d0) > event_margin)
+        if np.any(close):
+            k = int(np.argmax(close))
+            sing = system.singularities[k]
+            raise SingularConfigurationError(
+                f"{system.name}: the initial state is within the event margin {event_margin:g} of the "
+                f"singular set {sing.description} ({loop.event_expressions[k]} = {d0[k]:.3g}); start further "
+                "away or lower event_margin",
+                states=sing.states,
+                reason=sing.description,
+            )
+        sides = np.sign(d0)
+    y_out = np.empty((len(timepts), system.n))
+    y_stop = np.empty(system.n)
+    q0 = np.ascontiguousarray(q0, dtype=float)
+    code, n_out, t_stop, event, _ = dop853.integrate(
+        loop.rhs, loop.events, loop.n_events, q0, p, 0.0, t_final, np.ascontiguousarray(timepts), float(rtol),
+        float(atol), float(max_step), 0.0, np.ascontiguousarray(sides, dtype=float), float(event_margin),
+        np.inf, max_steps, y_out, y_stop,
+    )  # fmt: skip
+    time, states = timepts[:n_out], y_out[:n_out]
+    if code != dop853.COMPLETED and (n_out == 0 or t_stop > time[-1]):
+        time = np.append(time, t_stop)
+        states = np.vstack([states, y_stop])
+    state = ", ".join(f"{n} = {x:.6g}" for n, x in zip(system.state_names, y_stop))
+    if code == dop853.COMPLETED:
+        status, message = Status.COMPLETED, f"completed the horizon of {t_final:g} s"
+    elif code == dop853.EVENT:
+        status = Status.SINGULAR
+        message = (
+            f"stopped at t = {t_stop:.5g} s: the vector fields are undefined where "
+            f"{loop.event_descriptions[event]} (|{loop.event_expressions[event]}| reached {event_margin:g})"
+        )
+    elif code == dop853.NONFINITE:
+        status = Status.NONFINITE
+        message = f"stopped at t = {t_stop:.5g} s: the derivative is not finite (NaN or inf) near ({state})"
+    elif code == dop853.STEP_LIMIT:
+        status = Status.STEP_LIMIT
+        message = f"stopped at t = {t_stop:.5g} s after {max_steps} steps (the step limit)"
+    else:
+        status = Status.DIVERGED
+        message = f"diverged: the step size fell below round-off at t = {t_stop:.5g} s near ({state})"
+    controls = np.empty((len(time), system.m))
+    if len(time) and np.all(np.isfinite(states)):
+        dop853.evaluate_along(loop.observe, np.ascontiguousarray(time), np.ascontiguousarray(states), p, controls)
+    else:
+        controls[:] = np.nan
+    return SimulationResult(
+        time=time,
+        states=states,
+        inputs=controls,
+        status=status,
+        message=message,
+        event_time=None if code == dop853.COMPLETED else float(t_stop),
+        state_names=system.state_names,
+        input_names=tuple(system.inputs),
+        system=system,
+    )
 
 
 def flow(

@@ -488,6 +488,18 @@ class DriftlessSystem:
         self._check_parameters_valid(values, where=where, name="parameters")
         return np.array([values[p] for p in self.parameters], dtype=float)
 
+    def parameter_vector(self, parameters: Mapping | None = None, *, where: str | None = None) -> np.ndarray:
+        """The values of :attr:`parameters` in order: the defaults updated by ``parameters`` (by symbol or
+        name), each checked like at construction.
+
+        Examples
+        --------
+        >>> from nonholonomic.models import kinematic_car
+        >>> kinematic_car(wheelbase=2.0).parameter_vector({"l": 3.0})
+        array([3.])
+        """
+        return self._parameter_values(parameters, where)
+
     def _checked_array(self, values, size: int, what: str, names: Sequence[str], where: str, name: str):
         """A float array whose last axis has ``size`` finite entries, or an :class:`ArgumentError`."""
         return check_array(values, name, where=where, shape=(..., size), labels=names)
