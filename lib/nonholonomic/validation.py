@@ -375,7 +375,13 @@ def check_tolerance(value, name: str, *, where: str, allow_none: bool = False, d
 
 
 def check_integer(
-    value, name: str, *, where: str, minimum: int | None = None, maximum: int | None = None
+    value,
+    name: str,
+    *,
+    where: str,
+    minimum: int | None = None,
+    maximum: int | None = None,
+    expected: str | None = None,
 ) -> int:
     """An integer (Python or numpy; a float only when it is integral), within bounds.
 
@@ -396,7 +402,7 @@ def check_integer(
     elif maximum is not None:
         bounds = f" <= {maximum}"
     kind = {0: "a non-negative integer", 1: "a positive integer"}.get(minimum if maximum is None else None)
-    expected = kind or f"an integer{bounds}"
+    expected = expected or kind or f"an integer{bounds}"
     if isinstance(value, (bool, np.bool_)):
         raise ArgumentError(where, name, expected, value)
     if isinstance(value, (numbers.Integral, np.integer)):

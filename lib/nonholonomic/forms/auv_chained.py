@@ -67,6 +67,7 @@ from ..models import auv, rotation_matrix
 from ..numeric import compile_matrix
 from ..symbolic import is_zero, trig_reduce
 from ..system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
+from ..validation import check_bool, check_finite_result, check_tolerance
 from .chained import ChainedSystem, as_rows, chained_form, finish, pair_rows, refuse
 
 __all__ = ["AUVChainedTransform", "auv_chained"]
@@ -133,10 +134,7 @@ class AUVChainedTransform:
     """
 
     def __init__(self, tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> None:
-        tolerance = float(tolerance)
-        if not (np.isfinite(tolerance) and tolerance > 0):
-            raise ValueError(f"the tolerance must be a positive finite number; got {tolerance!r}")
-        self.tolerance = tolerance
+        self.tolerance = check_tolerance(tolerance, "tolerance", where="AUVChainedTransform")
         self.system: DriftlessSystem = auv()
         self.chained: ChainedSystem = chained_form((2, 2, 1), name="auv chained form")
         q = self.system.states
@@ -245,7 +243,8 @@ class AUVChainedTransform:
     def to_chained(self, q) -> np.ndarray:
         """Chained coordinates x = Phi(q) (seed eq. (3.23)) of one state (6,) or a batch (N, 6)."""
         rows, single = self._checked(q, "auv_chained.to_chained")
-        return finish(self._map(rows)[..., 0], single)
+        out = check_finite_result(self._map(rows)[..., 0], where="auv_chained.to_chained", arguments="q")
+        return finish(out, single)
 
     def from_chained(self, x, *, wrap: bool = True) -> np.ndarray:
         """The AUV state q = Phi^{-1}(x) (closed form; see the module docstring).
@@ -256,6 +255,7 @@ class AUVChainedTransform:
         large that its preimage is within the tolerance of the boundary of D.
         """
         name = "auv_chained.from_chained"
+        wrap = check_bool(wrap, "wrap", where=name)
         rows, single = as_rows(x, 6, name=name, what="x")
         psi = np.arctan(rows[:, 1])
         theta = -np.arctan(rows[:, 3] * np.cos(psi))
@@ -280,7 +280,7 @@ class AUVChainedTransform:
     def jacobian_at(self, q) -> np.ndarray:
         """``d x/d q`` at one state (6, 6) or a batch (N, 6, 6)."""
         rows, single = self._checked(q, "auv_chained.jacobian_at")
-        out = self._jacobian(rows)
+        out = check_finite_result(self._jacobian(rows), where="auv_chained.jacobian_at", arguments="q")
         return out[0] if single else out
 
     def inputs_to_chained(self, q, v) -> np.ndarray:
@@ -294,9 +294,10 @@ class AUVChainedTransform:
     def _apply(self, matrix, q, w, name: str, what: str) -> np.ndarray:
         rows, single_q = self._checked(q, name)
         inputs, single_w = as_rows(w, 4, name=name, what=what)
-        rows, inputs = pair_rows(rows, inputs, name=name)
-        out = np.einsum("nij,nj->ni", matrix(rows), inputs)
-        return finish(out, single_q and single_w)
+        rows, inputs = pair_rows(rows, inputs, name=name, what=what)
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = np.einsum("nij,nj->ni", matrix(rows), inputs)
+        return finish(check_finite_result(out, where=name, arguments=f"q, {what}"), single_q and single_w)
 
     @cached_property
     def singular_conditions(self) -> tuple[str, ...]:
@@ -311,7 +312,6 @@ class AUVChainedTransform:
         return "AUVChainedTransform(auv -> chained(2,2,1), seed eq. (3.23)-(3.25))"
 
 
-@cache
 def auv_chained(tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> AUVChainedTransform:
     """The AUV's chained-form transformation (seed eq. (3.23)-(3.25)), built once and cached.
 
@@ -325,4 +325,9 @@ def auv_chained(tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> AUVChainedTran
     >>> T.to_chained([0.0, 0.0, 0.0, 0.5, 0.0, 0.0]).round(6) + 0.0  # pure roll: x6 = tan(phi/2)
     array([0.      , 0.      , 0.      , 0.      , 0.      , 0.255342])
     """
+    return _auv_chained(check_tolerance(tolerance, "tolerance", where="auv_chained"))
+
+
+@cache
+def _auv_chained(tolerance: float) -> AUVChainedTransform:
     return AUVChainedTransform(tolerance)

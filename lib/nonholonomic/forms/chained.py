@@ -28,8 +28,9 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from ..errors import SingularConfigurationError
+from ..errors import ArgumentError, ArgumentIndexError, ArgumentTypeError, SingularConfigurationError
 from ..system import DriftlessSystem
+from ..validation import check_array, check_integer
 
 __all__ = ["ChainStructure", "ChainedSystem", "chain_structure", "chained_form"]
 
@@ -87,12 +88,15 @@ class ChainStructure:
 
     def position(self, index: int) -> tuple[int, int] | None:
         """``(chain, level)`` of state ``index`` (0-based, level 0 = top); None for the generator."""
+        index = check_integer(index, "index", where="ChainStructure.position")
         for j, chain in enumerate(self.chains):
             if index in chain:
                 return j, chain.index(index)
         if index == 0:
             return None
-        raise IndexError(f"state index {index} out of range 0..{self.n - 1}")
+        raise ArgumentIndexError(
+            "ChainStructure.position", "index", f"a state index in 0..{self.n - 1}", index
+        )
 
 
 def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
@@ -105,17 +109,28 @@ def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
     ValueError
         If it is empty or a length is smaller than 1.
     """
+    where = "chain_structure"
     if isinstance(chain_lengths, (str, bytes)) or not isinstance(chain_lengths, Sequence):
-        raise TypeError(f"chain_lengths must be a sequence of positive integers; got {chain_lengths!r}")
+        raise ArgumentTypeError(where, "chain_lengths", "a sequence of positive integers", chain_lengths)
     lengths = []
-    for length in chain_lengths:
-        if isinstance(length, bool) or not isinstance(length, (int, np.integer)):
-            raise TypeError(f"chain lengths must be integers; got {length!r}")
+    for i, length in enumerate(chain_lengths):
+        if isinstance(length, (bool, np.bool_)) or not isinstance(length, (int, np.integer)):
+            raise ArgumentTypeError(where, f"chain_lengths[{i}]", "an integer (a chain length)", length)
         if length < 1:
-            raise ValueError(f"every chain has at least one state (its top); got length {length}")
+            raise ArgumentError(
+                where,
+                f"chain_lengths[{i}]",
+                "at least 1 (every chain has at least one state, its top)",
+                length,
+            )
         lengths.append(int(length))
     if not lengths:
-        raise ValueError("a chained form needs at least one chain besides the generator")
+        raise ArgumentError(
+            where,
+            "chain_lengths",
+            "a non-empty sequence (a chained form needs at least one chain besides the generator)",
+            chain_lengths,
+        )
     return ChainStructure(tuple(lengths))
 
 
@@ -164,6 +179,8 @@ def chained_form(chain_lengths: Sequence[int], *, name: str | None = None) -> Ch
     array([1., 0., 1., 0., 2., 3.])
     """
     structure = chain_structure(chain_lengths)
+    if name is not None and not isinstance(name, str):
+        raise ArgumentTypeError("chained_form", "name", "a string", name)
     x = sp.symbols(structure.state_names, real=True)
     g1 = sp.zeros(structure.n, 1)
     g1[0] = 1
@@ -191,28 +208,31 @@ def as_rows(values, size: int, *, name: str, what: str) -> tuple[np.ndarray, boo
     """``values`` as a float array of shape (N, size) and whether it was a single row.
 
     Accepts shape ``(size,)`` (one) or ``(N, size)`` (a batch); anything else, or a
-    non-finite entry, is a ``ValueError`` naming ``name`` (the map) and ``what`` (the argument).
+    non-finite entry, is an :class:`~nonholonomic.errors.ArgumentError` naming ``name`` (the map)
+    and ``what`` (the argument).
     """
-    try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: {what} must be numeric; got {values!r}") from exc
-    if array.ndim not in (1, 2) or array.shape[-1] != size:
-        raise ValueError(
-            f"{name}: {what} must have shape ({size},) or (N, {size}); got an array of shape {array.shape}"
+    array = check_array(values, what, where=name, shape=(..., size), ndim=(1, 2), allow_empty=True)
+    if array.ndim == 1 and array.size == 0:
+        raise ArgumentError(
+            name, what, f"an array of shape ({size},) or (N, {size})", received_text="shape (0,)"
         )
-    if not np.all(np.isfinite(array)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
-        raise ValueError(f"{name}: {what} has a non-finite entry at index {bad}")
     single = array.ndim == 1
     return array.reshape(-1, size), single
 
 
-def pair_rows(a: np.ndarray, b: np.ndarray, *, name: str) -> tuple[np.ndarray, np.ndarray]:
+def pair_rows(
+    a: np.ndarray, b: np.ndarray, *, name: str, what: str = "the inputs"
+) -> tuple[np.ndarray, np.ndarray]:
     """Broadcast two (N, .) row batches against each other (N equal, or one of them 1)."""
     na, nb = a.shape[0], b.shape[0]
     if na != nb and 1 not in (na, nb):
-        raise ValueError(f"{name}: a batch of {na} states cannot be paired with a batch of {nb} inputs")
+        raise ArgumentError(
+            name,
+            what,
+            f"one row, or one row per state ({na})",
+            received_text=f"a batch of {nb}",
+            detail=f"a batch of {na} states cannot be paired with a batch of {nb} inputs",
+        )
     count = max(na, nb)
     return np.broadcast_to(a, (count, a.shape[1])), np.broadcast_to(b, (count, b.shape[1]))
 
@@ -243,8 +263,11 @@ def refuse(
     row, k = (int(i) for i in np.argwhere(bad)[0])
     text, states = conditions[k]
     where = "" if single else f" in row {row}"
+    quantity = (
+        text.split(" > ")[0].split(" < ")[0].split(" != ")[0].strip()
+    )  # "1 + trace(R) > 0" -> "1 + trace(R)"
     raise SingularConfigurationError(
-        f"{name}: outside the domain{where}: {text} fails ({text.split(' ')[0]} = {values[row, k]:.6g}, "
+        f"{name}: outside the domain{where}: {text} fails ({quantity} = {values[row, k]:.6g}, "
         f"tolerance {tolerance:g}); {domain}",
         states=states,
         reason=f"{text} fails",

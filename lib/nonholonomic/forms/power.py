@@ -39,8 +39,10 @@ from math import factorial
 import numpy as np
 import sympy as sp
 
+from ..errors import ArgumentError
 from ..numeric import compile_matrix
 from ..system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
+from ..validation import check_finite_result, check_integer, check_tolerance
 from .auv_chained import AUVChainedTransform, auv_chained
 from .chained import ChainedSystem, ChainStructure, as_rows, chain_structure, chained_form, finish, pair_rows
 
@@ -129,7 +131,6 @@ def power_form(chain_lengths: Sequence[int], *, name: str | None = None) -> Powe
     return system
 
 
-@cache
 def power_coefficients(k: int) -> tuple[sp.Rational, ...]:
     """The coefficients c_0..c_k of ``z^k = sum_n c_n x_1^(k-n) x^n``, derived (not assumed).
 
@@ -144,9 +145,13 @@ def power_coefficients(k: int) -> tuple[sp.Rational, ...]:
     >>> power_coefficients(3)
     (1/6, -1/2, 1, -1)
     """
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise ValueError(f"the level k must be a positive integer; got {k!r}")
-    k = int(k)
+    if isinstance(k, (float, np.floating)):  # a level is a count: 2.0 is refused like 2.5
+        raise ArgumentError("power_coefficients", "k", "a positive integer (the level)", k)
+    return _power_coefficients(check_integer(k, "k", where="power_coefficients", minimum=1))
+
+
+@cache
+def _power_coefficients(k: int) -> tuple[sp.Rational, ...]:
     c = sp.symbols(f"c0:{k + 1}")
     x1, u1, uj = sp.symbols("x1 u1 uj")
     chain = sp.symbols(f"xc0:{k + 1}")
@@ -218,13 +223,19 @@ class ChainedToPower:
 
     def to_power(self, x) -> np.ndarray:
         """Power coordinates of chained states (one (n,) or a batch (N, n))."""
-        rows, single = as_rows(x, self.structure.n, name=f"{self._name}.to_power", what="x")
-        return finish(self._map(rows)[..., 0], single)
+        name = f"{self._name}.to_power"
+        rows, single = as_rows(x, self.structure.n, name=name, what="x")
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = self._map(rows)[..., 0]
+        return finish(check_finite_result(out, where=name, arguments="x"), single)
 
     def from_power(self, p) -> np.ndarray:
         """Chained states of power coordinates (one (n,) or a batch (N, n))."""
-        rows, single = as_rows(p, self.structure.n, name=f"{self._name}.from_power", what="p")
-        return finish(self._inverse(rows)[..., 0], single)
+        name = f"{self._name}.from_power"
+        rows, single = as_rows(p, self.structure.n, name=name, what="p")
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = self._inverse(rows)[..., 0]
+        return finish(check_finite_result(out, where=name, arguments="p"), single)
 
     def inputs_to_power(self, x, u) -> np.ndarray:
         """The power form's inputs: the chained inputs themselves (``y' = u`` for the tops)."""
@@ -238,7 +249,7 @@ class ChainedToPower:
         name = f"{self._name}.{method}"
         rows, single_x = as_rows(state, self.structure.n, name=name, what="the state")
         inputs, single_u = as_rows(u, self.structure.m, name=name, what="u")
-        _, inputs = pair_rows(rows, inputs, name=name)
+        _, inputs = pair_rows(rows, inputs, name=name, what="u")
         return finish(inputs, single_x and single_u)
 
     def __repr__(self) -> str:
@@ -321,7 +332,11 @@ class AUVPowerTransform:
         return "AUVPowerTransform(auv -> chained(2,2,1) -> power(2,2,1))"
 
 
-@cache
 def auv_power(tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> AUVPowerTransform:
     """The AUV's power form (seed §4.5.2) as the composition AUV -> chained -> power (cached)."""
+    return _auv_power(check_tolerance(tolerance, "tolerance", where="auv_power"))
+
+
+@cache
+def _auv_power(tolerance: float) -> AUVPowerTransform:
     return AUVPowerTransform(tolerance)

@@ -19,8 +19,10 @@ from functools import cache
 import sympy as sp
 
 from ..constraints import from_constraints
+from ..errors import ArgumentError, ArgumentTypeError
 from ..symbolic import trig_reduce
 from ..system import DriftlessSystem
+from ..validation import check_expression, check_matrix
 
 __all__ = ["auv", "euler_rate_matrix", "rotation_matrix", "skew", "vee"]
 
@@ -39,13 +41,21 @@ def skew(w) -> sp.Matrix:
     [ c,  0, -a],
     [-b,  a,  0]])
     """
-    a, b, c = w
+    if (
+        isinstance(w, (str, bytes))
+        or not hasattr(w, "__len__")
+        or (isinstance(w, sp.Basic) and not isinstance(w, sp.MatrixBase))
+    ):
+        raise ArgumentTypeError("skew", "w", "a vector of 3 entries", w)
+    if len(w) != 3:
+        raise ArgumentError("skew", "w", "a vector of 3 entries", w)
+    a, b, c = (check_expression(e, f"w[{i}]", where="skew") for i, e in enumerate(w))
     return sp.Matrix([[0, -c, b], [c, 0, -a], [-b, a, 0]])
 
 
 def vee(S: sp.Matrix) -> sp.Matrix:
     """Inverse of :func:`skew`: the vector w of a skew-symmetric matrix S(w)."""
-    S = sp.Matrix(S)
+    S = check_matrix(S, "S", where="vee", shape=(3, 3))
     return sp.Matrix([S[2, 1], S[0, 2], S[1, 0]])
 
 
@@ -63,9 +73,9 @@ def rotation_matrix(phi=None, theta=None, psi=None) -> sp.Matrix:
     >>> R[2, 0]
     -sin(theta)
     """
-    phi = _STATES[3] if phi is None else phi
-    theta = _STATES[4] if theta is None else theta
-    psi = _STATES[5] if psi is None else psi
+    phi = _STATES[3] if phi is None else check_expression(phi, "phi", where="rotation_matrix")
+    theta = _STATES[4] if theta is None else check_expression(theta, "theta", where="rotation_matrix")
+    psi = _STATES[5] if psi is None else check_expression(psi, "psi", where="rotation_matrix")
     c, s = sp.cos, sp.sin
     Rx = sp.Matrix([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]])
     Ry = sp.Matrix([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])

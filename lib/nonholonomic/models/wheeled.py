@@ -6,6 +6,7 @@ import sympy as sp
 
 from ..constraints import from_constraints
 from ..system import DriftlessSystem
+from ..validation import check_scalar
 
 __all__ = ["kinematic_car", "unicycle"]
 
@@ -61,9 +62,13 @@ def kinematic_car(wheelbase: float = 1.0) -> DriftlessSystem:
     >>> car.singularities
     (Singularity('cos(phi) = 0'),)
     """
-    wheelbase = float(wheelbase)
-    if not wheelbase > 0:
-        raise ValueError(f"the wheelbase must be positive; got {wheelbase}")
+    wheelbase = check_scalar(
+        wheelbase,
+        "wheelbase",
+        where="kinematic_car",
+        positive=True,
+        expected="positive (a finite length in metres)",
+    )
     x, y, theta, phi = sp.symbols("x y theta phi", real=True)
     l = sp.Symbol("l", positive=True)
     C = sp.Matrix(
