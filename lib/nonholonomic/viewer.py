@@ -583,9 +583,10 @@ class _Scene:
         """What the frame shows, in words: time, position, attitude, distance to the reference."""
         traj = self.traj
         q = traj.states[index]
+        roll, pitch, yaw = np.round(np.degrees(q[3:6])) + 0.0  # + 0.0: no "-0"
         text = (
             f"t = {traj.time[index]:.2f} s · p = ({q[0]:.2f}, {q[1]:.2f}, {q[2]:.2f}) m · roll "
-            f"{np.degrees(q[3]):.0f}°, pitch {np.degrees(q[4]):.0f}°, yaw {np.degrees(q[5]):.0f}°"
+            f"{roll:.0f}°, pitch {pitch:.0f}°, yaw {yaw:.0f}°"
         )
         if traj.reference is not None:
             distance = np.linalg.norm(q[:3] - traj.reference[index, :3])
