@@ -9,7 +9,7 @@ import sympy as sp
 
 import nonholonomic as nh
 import nonholonomic.pictures as pictures
-import nonholonomic.viewer  # noqa: F401  (nh.viewer below)
+import nonholonomic.viewer  # nh.viewer below
 
 
 @pytest.fixture(autouse=True)
