@@ -25,7 +25,18 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
+from .errors import ArgumentError, ArgumentTypeError, InadmissibleReferenceError
 from .numeric import compile_matrix
+from .validation import (
+    check_array,
+    check_callable,
+    check_expression,
+    check_final_time,
+    check_integer,
+    check_parameter_value,
+    check_parameters,
+    check_scalar,
+)
 
 __all__ = [
     "SIGNAL_NAMES",
@@ -55,8 +66,9 @@ _EXPRESSIONS: dict[tuple, sp.Matrix] = {}
 _COMPILED: dict[tuple, object] = {}
 
 
-class ReferenceError(ValueError):
-    """A reference that is not admissible (for example x_d1' = 0 somewhere in the horizon)."""
+#: A reference that is not admissible (for example x_d1' = 0 somewhere in the horizon); the name
+#: kept for :class:`nonholonomic.errors.InadmissibleReferenceError`.
+ReferenceError = InadmissibleReferenceError  # the public name this module always had
 
 
 def _signal_expressions(outputs: Sequence[sp.Expr]) -> sp.Matrix:
@@ -77,9 +89,11 @@ class FlatReference:
     Parameters
     ----------
     x1, x3, x5, x6 : sympy expressions of :data:`TIME`
-        The flat outputs; they may contain parameter symbols.
-    parameters : mapping of sympy.Symbol to float, optional
-        Parameters and their default values (for example the amplitude and frequency).
+        The flat outputs; they may contain parameter symbols.  Time must be :data:`TIME` (the
+        symbol ``t`` with ``real=True``): a different symbol named ``t`` is refused.
+    parameters : mapping of sympy.Symbol (or its name) to float, optional
+        Parameters and their default values (for example the amplitude and frequency); values are
+        checked against the symbols' assumptions (a ``positive=True`` symbol refuses 0).
     name : str, optional
 
     Examples
@@ -103,16 +117,43 @@ class FlatReference:
         parameters: Mapping[sp.Symbol, float] | None = None,
         name: str = "reference",
     ) -> None:
-        outputs = tuple(sp.sympify(e) for e in (x1, x3, x5, x6))
-        self.parameters = {p: float(v) for p, v in (parameters or {}).items()}
+        where = "FlatReference"
+        labels = ("x1", "x3", "x5", "x6")
+        outputs = tuple(check_expression(e, label, where=where) for label, e in zip(labels, (x1, x3, x5, x6)))
+        symbols = {s.name: s for e in outputs for s in e.free_symbols if isinstance(s, sp.Symbol)}
+        if parameters is not None and not isinstance(parameters, Mapping):
+            raise ArgumentTypeError(
+                where, "parameters", "a mapping of parameter symbols to numbers", parameters
+            )
+        self.parameters = {}
+        for key, value in (parameters or {}).items():
+            if isinstance(key, str):
+                key = symbols.get(key, sp.Symbol(key))
+            if not isinstance(key, sp.Symbol) or key == TIME:
+                raise ArgumentTypeError(where, "parameters", "keyed by parameter symbols (not t)", key)
+            self.parameters[key] = check_parameter_value(value, key, f"parameters[{key.name!r}]", where=where)
         allowed = {TIME, *self.parameters}
-        for label, e in zip(("x1", "x3", "x5", "x6"), outputs):
+        for label, e in zip(labels, outputs):
             stray = e.free_symbols - allowed
-            if stray:
-                raise ValueError(
-                    f"flat output {label} depends on {sorted(map(str, stray))}, "
-                    "which are neither t nor parameters"
+            impostor = [s for s in stray if getattr(s, "name", None) == TIME.name]
+            if impostor:
+                raise ArgumentError(
+                    where,
+                    label,
+                    "an expression of nonholonomic.trajectories.TIME (t with real=True)",
+                    e,
+                    detail="it uses a different symbol named t; derivatives by TIME would be zero",
                 )
+            if stray:
+                raise ArgumentError(
+                    where,
+                    label,
+                    "an expression of t and the parameters",
+                    received_text=f"flat output {label} depends on {sorted(map(str, stray))}, "
+                    "which are neither t nor parameters",
+                )
+        if not isinstance(name, str):
+            raise ArgumentTypeError(where, "name", "a string", name)
         self.outputs = outputs
         self.name = name
         self._callables: Sequence[Callable] | None = None
@@ -122,6 +163,10 @@ class FlatReference:
         cls, outputs: Sequence[Callable[[np.ndarray], tuple]], *, name: str = "reference"
     ) -> FlatReference:
         """A reference from four callables ``f(t) -> (value, first derivative, second derivative)``.
+
+        Each callable must return exactly three arrays (or numbers) broadcastable to the shape
+        of ``t``, all finite; anything else is refused when the reference is evaluated, with an
+        error naming the callable (``outputs[1]`` for x3).
 
         Examples
         --------
@@ -135,8 +180,13 @@ class FlatReference:
         >>> ref.chained_inputs([np.pi / 2]).round(6)
         array([[ 1., -1.,  0.,  0.]])
         """
-        if len(outputs) != 4 or not all(callable(f) for f in outputs):
-            raise TypeError("give four callables for the flat outputs (x1, x3, x5, x6)")
+        where = "FlatReference.from_callables"
+        if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence) or len(outputs) != 4:
+            raise ArgumentTypeError(
+                where, "outputs", "four callables for the flat outputs (x1, x3, x5, x6)", outputs
+            )
+        for i, f in enumerate(outputs):
+            check_callable(f, f"outputs[{i}]", where=where, expected="a callable t -> (value, d/dt, d2/dt2)")
         ref = cls(sp.Integer(0), sp.Integer(0), sp.Integer(0), sp.Integer(0), name=name)
         ref._callables = tuple(outputs)
         return ref
@@ -182,23 +232,33 @@ class FlatReference:
             _COMPILED[key] = compile_matrix(self.signal_expressions, (TIME, *self.parameters))
         return _COMPILED[key]
 
-    def _parameter_vector(self, parameters: Mapping | None) -> np.ndarray:
-        values = dict(self.parameters)
-        for key, value in (parameters or {}).items():
-            match = [p for p in self.parameters if p == key or str(p) == str(key)]
-            if not match:
-                raise ValueError(f"{self.name} has no parameter {key!r}")
-            values[match[0]] = float(value)
+    def _parameter_vector(self, parameters: Mapping | None, where: str | None = None) -> np.ndarray:
+        values = check_parameters(parameters, self.parameters, where=where or self.name, owner=self.name)
         return np.array([values[p] for p in self.parameters], dtype=float)
 
     # ------------------------------------------------------------------ numeric evaluation
+    def _no_parameters(self, parameters, where: str) -> None:
+        if parameters is not None and not isinstance(parameters, Mapping):
+            raise ArgumentTypeError(where, "parameters", "a mapping (or None)", parameters)
+        if parameters:
+            raise ArgumentError(
+                where,
+                "parameters",
+                "empty (a reference given by callables takes no parameters)",
+                parameters,
+            )
+
     def signal_function(self, parameters: Mapping | None = None) -> Callable[[float], np.ndarray]:
-        """A fast function ``t -> signals`` with the parameters resolved once (for integrators)."""
+        """A fast function ``t -> signals`` with the parameters resolved once (for integrators).
+
+        The parameters are checked here, once; the returned function does no checking (it runs in
+        integration loops).
+        """
+        where = f"{self.name}.signal_function"
         if not self.is_symbolic:
-            if parameters:
-                raise ValueError("a reference given by callables takes no parameters")
+            self._no_parameters(parameters, where)
             return self.signals
-        p = self._parameter_vector(parameters)
+        p = self._parameter_vector(parameters, where)
         compiled = self._compiled
 
         def evaluate(t):
@@ -210,27 +270,73 @@ class FlatReference:
 
         return evaluate
 
+    def _callable_values(self, t: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        columns = []
+        for i, f in enumerate(self._callables):
+            name = f"outputs[{i}]"
+            value = f(t)
+            if not isinstance(value, (tuple, list)) or len(value) != 3:
+                count = len(value) if isinstance(value, (tuple, list)) else "not a tuple"
+                raise ArgumentError(
+                    where,
+                    name,
+                    "a callable returning (value, first derivative, second derivative)",
+                    received_text=f"a callable returning {count}"
+                    + (" values" if isinstance(count, int) else ""),
+                )
+            parts = [
+                check_array(v, f"{name}(t)[{k}]", where=where, allow_empty=True) for k, v in enumerate(value)
+            ]
+            try:
+                parts = np.broadcast_arrays(*parts, t)[:3]
+            except ValueError:
+                raise ArgumentError(
+                    where,
+                    name,
+                    f"a callable returning arrays broadcastable to the shape of t {t.shape}",
+                    received_text=f"shapes {[p.shape for p in parts]}",
+                ) from None
+            columns.append(parts)
+        z = np.stack([c[0] for c in columns], axis=-1)
+        dz = np.stack([c[1] for c in columns], axis=-1)
+        ddz = np.stack([c[2] for c in columns], axis=-1)
+        return z, dz, ddz
+
     def signals(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
-        """The signal vector at times ``t`` (scalar -> (22,), array (T,) -> (T, 22))."""
-        t = np.asarray(t, dtype=float)
+        """The signal vector at times ``t`` (scalar -> (22,), array (T,) -> (T, 22)).
+
+        Raises
+        ------
+        ArgumentError
+            For times that are not finite real numbers, bad parameter values or (for a reference
+            given by callables) callables that return something other than three finite arrays.
+        InadmissibleReferenceError
+            At a time where the reference is undefined (``x_d1' = 0``, where x_d2 and x_d4 divide
+            by it).
+        """
+        where = f"{self.name}.signals"
+        t = check_array(t, "t", where=where, allow_empty=True)
         if self.is_symbolic:
-            return self.signal_function(parameters)(t)
-        if parameters:
-            raise ValueError("a reference given by callables takes no parameters")
-        values = [
-            np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in f(t)), t)[:3] for f in self._callables
-        ]
-        z = np.stack([v[0] for v in values], axis=-1)
-        dz = np.stack([v[1] for v in values], axis=-1)
-        ddz = np.stack([v[2] for v in values], axis=-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x2 = dz[..., 1] / dz[..., 0]
-            x4 = dz[..., 2] / dz[..., 0]
-            u2 = (dz[..., 0] * ddz[..., 1] - dz[..., 1] * ddz[..., 0]) / dz[..., 0] ** 2
-            u3 = (dz[..., 0] * ddz[..., 2] - dz[..., 2] * ddz[..., 0]) / dz[..., 0] ** 2
-        states = np.stack([z[..., 0], x2, z[..., 1], x4, z[..., 2], z[..., 3]], axis=-1)
-        inputs = np.stack([dz[..., 0], u2, u3, dz[..., 3]], axis=-1)
-        return np.concatenate([states, inputs, z, dz, ddz], axis=-1)
+            out = self.signal_function(parameters)(t)
+        else:
+            self._no_parameters(parameters, where)
+            z, dz, ddz = self._callable_values(t, where)
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                x2 = dz[..., 1] / dz[..., 0]
+                x4 = dz[..., 2] / dz[..., 0]
+                u2 = (dz[..., 0] * ddz[..., 1] - dz[..., 1] * ddz[..., 0]) / dz[..., 0] ** 2
+                u3 = (dz[..., 0] * ddz[..., 2] - dz[..., 2] * ddz[..., 0]) / dz[..., 0] ** 2
+            states = np.stack([z[..., 0], x2, z[..., 1], x4, z[..., 2], z[..., 3]], axis=-1)
+            inputs = np.stack([dz[..., 0], u2, u3, dz[..., 3]], axis=-1)
+            out = np.concatenate([states, inputs, z, dz, ddz], axis=-1)
+        if not np.all(np.isfinite(out)):
+            index = np.argwhere(~np.all(np.isfinite(out), axis=-1).reshape(np.shape(t)))
+            when = float(t[tuple(index[0])]) if t.ndim else float(t)
+            raise InadmissibleReferenceError(
+                f"{where}: the reference is undefined at t = {when:.6g} s (a signal is not finite; "
+                "x_d2 and x_d4 divide by x_d1', which must not vanish)"
+            )
+        return out
 
     def chained_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """x_d(t) of seed eq. (4.2), shape (T, 6)."""
@@ -258,10 +364,18 @@ class FlatReference:
     ) -> None:
         """Refuse a reference with ``x_d1' = 0`` somewhere in ``[0, t_final]`` (u_d1 = 0 is singular).
 
+        The speed ``s = x_d1'`` is sampled at ``samples`` times; between samples, every sign
+        change of s is bracketed and its root located (Brent's method), and so is every sign
+        change of its derivative ``x_d1''``, where s has a local extremum: a speed that *touches*
+        zero between two samples without changing sign is found there.
+
         Raises
         ------
         ReferenceError
-            Naming the first time at which ``|x_d1'| < 1e-6`` (exact root from sympy when available).
+            (:class:`~nonholonomic.errors.InadmissibleReferenceError`) naming the first time at
+            which ``|x_d1'| < 1e-6``.
+        ArgumentError
+            For a horizon that is not a positive finite number, a bad ``samples`` or bad parameters.
 
         Examples
         --------
@@ -270,27 +384,80 @@ class FlatReference:
         >>> ref.check_horizon(3.0)
         Traceback (most recent call last):
         ...
-        nonholonomic.trajectories.ReferenceError: reference: x_d1' = 0 at t = 1.5708 s ...
+        nonholonomic.errors.InadmissibleReferenceError: reference: x_d1' = 0 at t = 1.5708 s ...
+
+        A speed that touches zero between two samples without changing sign is found too:
+
+        >>> touch = FlatReference(TIME**3 / 3 - TIME**2 / 2 + TIME / 4, TIME, sp.Integer(0), sp.Integer(0))
+        >>> touch.check_horizon(1.0, samples=4)  # x_d1' = (t - 1/2)^2: zero at t = 0.5, between samples
+        Traceback (most recent call last):
+        ...
+        nonholonomic.errors.InadmissibleReferenceError: reference: x_d1' = 0 at t = 0.5 s ...
         """
-        if not (np.isfinite(t_final) and t_final > 0):
-            raise ValueError(f"the horizon must be positive; got {t_final!r}")
-        times = np.linspace(0.0, t_final, samples)
-        speed = self.signals(times, parameters=parameters)[:, 6]
-        bad = ~np.isfinite(speed) | (np.abs(speed) < STOP_TOLERANCE)
-        sign_change = np.nonzero(np.sign(speed[:-1]) * np.sign(speed[1:]) < 0)[0]
-        candidates = []
-        if np.any(bad):
-            candidates.append(times[np.argmax(bad)])
-        if sign_change.size:
-            k = sign_change[0]
-            t0, t1, s0, s1 = times[k], times[k + 1], speed[k], speed[k + 1]
-            candidates.append(t0 - s0 * (t1 - t0) / (s1 - s0))
-        if candidates:
-            when = min(candidates)
-            raise ReferenceError(
+        where = f"{self.name}.check_horizon"
+        t_final = check_final_time(t_final, "t_final", where=where)
+        samples = check_integer(samples, "samples", where=where, minimum=2)
+        when = self._first_stop(t_final, parameters, samples, where)
+        if when is not None:
+            raise InadmissibleReferenceError(
                 f"{self.name}: x_d1' = 0 at t = {when:.5g} s (u_d1 = 0 is singular); the chained "
                 "reference (4.2)-(4.3) is undefined there - choose a reference whose x_d1 keeps moving"
             )
+
+    def _speed(self, parameters, where: str) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """``t -> (x_d1'(t), x_d1''(t))`` without the finiteness check of :meth:`signals`."""
+        if self.is_symbolic:
+            function = self.signal_function(parameters)
+        else:
+            self._no_parameters(parameters, where)
+
+            def function(t):
+                _, dz, ddz = self._callable_values(np.asarray(t, dtype=float), where)
+                return np.concatenate([np.zeros((*dz.shape[:-1], 14)), dz, ddz], axis=-1)
+
+        index_speed = SIGNAL_NAMES.index("zd1_dot")
+        index_rate = SIGNAL_NAMES.index("zd1_ddot")
+
+        def speed(t):
+            with np.errstate(all="ignore"):
+                values = function(t)
+            return values[..., index_speed], values[..., index_rate]
+
+        return speed
+
+    def _first_stop(self, t_final: float, parameters, samples: int, where: str) -> float | None:
+        """The first time in [0, t_final] where |x_d1'| < STOP_TOLERANCE (or is not finite), or None."""
+        from scipy.optimize import brentq
+
+        speed = self._speed(parameters, where)
+        times = np.linspace(0.0, t_final, samples)
+        s, ds = speed(times)
+        candidates = []
+        bad = ~np.isfinite(s) | (np.abs(s) < STOP_TOLERANCE)
+        if np.any(bad):
+            candidates.append(float(times[np.argmax(bad)]))
+        limit = candidates[0] if candidates else np.inf
+
+        def scalar(k):
+            return lambda t: float(speed(np.array([t]))[k][0])
+
+        # a sign change of the speed: a root between two samples
+        for k in np.nonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)[0]:
+            if times[k] >= limit:
+                break
+            candidates.append(brentq(scalar(0), times[k], times[k + 1], xtol=1e-12))
+            break  # the first sign change is the first root of this kind
+        # a sign change of the acceleration: an extremum of the speed, which may touch zero
+        finite = np.isfinite(ds)
+        for k in np.nonzero(finite[:-1] & finite[1:] & (np.sign(ds[:-1]) * np.sign(ds[1:]) < 0))[0]:
+            if times[k] >= min(candidates, default=np.inf):
+                break
+            t_ext = brentq(scalar(1), times[k], times[k + 1], xtol=1e-12)
+            value = scalar(0)(t_ext)
+            if not (np.isfinite(value) and abs(value) >= STOP_TOLERANCE):
+                candidates.append(t_ext)
+                break
+        return min(candidates) if candidates else None
 
     def __repr__(self) -> str:
         kind = "symbolic" if self.is_symbolic else "callables"
@@ -311,8 +478,8 @@ def sinusoid(a: float = 1.0, omega: float = np.pi) -> FlatReference:
     >>> ref.chained_inputs([0.5], parameters={"a": 2.0}).round(6)  # u_d2 = -a omega^2 sin(omega t)
     array([[  1.      , -19.739209,   0.      ,   0.      ]])
     """
-    if not (np.isfinite(a) and np.isfinite(omega)):
-        raise ValueError("a and omega must be finite")
+    a = check_scalar(a, "a", where="sinusoid")
+    omega = check_scalar(omega, "omega", where="sinusoid")
     A, W = sp.symbols("a omega", real=True)
     t = TIME
     return FlatReference(
