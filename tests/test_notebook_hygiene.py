@@ -1,7 +1,8 @@
-"""Committed notebooks: no outputs, the python3 kernel, the book's anatomy and working links."""
+"""Committed notebooks: no outputs, the python3 kernel, the book's anatomy and working links, one mode."""
 
 from __future__ import annotations
 
+import ast
 import json
 import re
 from pathlib import Path
@@ -47,6 +48,40 @@ def test_notebook_follows_the_anatomy(path):
     position = cells.index(code[-1])
     heading = "".join(cells[position - 1]["source"]) if position else ""
     assert re.search(r"^#+\s*Checks", heading, re.M), "the checks cell follows a '## Checks' heading"
+    text = "\n".join("".join(c["source"]) for c in cells[:position] if c["cell_type"] == "markdown")
+    assert re.search(r"^##\s+Summary", text, re.M), "the notebook ends with a '## Summary' of what it shows"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_checks_cell_is_tagged_collapsed_and_explains_every_failure(path):
+    cells = load(path)["cells"]
+    checks = [c for c in cells if c["cell_type"] == "code"][-1]
+    metadata = checks.get("metadata", {})
+    assert "checks" in metadata.get("tags", []), f"{path.name}: the last code cell must be tagged 'checks'"
+    assert metadata.get("jupyter", {}).get("source_hidden") is True, (
+        f"{path.name}: the checks cell's source must be collapsed (metadata jupyter.source_hidden = true)"
+    )
+    source = "".join(checks["source"])
+    tree = ast.parse(source)
+    bare = [node.lineno for node in ast.walk(tree) if isinstance(node, ast.Assert) and node.msg is None]
+    assert not bare, f"{path.name}: every assert in the checks cell needs a message; lines {bare} have none"
+    guards = [
+        node for node in ast.walk(tree)
+        if isinstance(node, ast.Call) and ast.unparse(node.func).endswith("require_defaults")
+    ]
+    if guards:
+        first = tree.body[0]
+        assert isinstance(first, ast.Expr) and first.value is guards[0], (
+            f"{path.name}: nh.book.require_defaults(globals(), ...) must open the checks cell"
+        )
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_there_is_one_mode(path):
+    """The tested book is the read book: no notebook reads a test switch."""
+    code = "\n".join("".join(c["source"]) for c in load(path)["cells"] if c["cell_type"] == "code")
+    for switch in ("test_mode", "NONHOLONOMIC_TEST_MODE", "nh.config"):
+        assert switch not in code, f"{path.name} reads a test switch ({switch}); there is one mode"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
