@@ -20,7 +20,9 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
-from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles
+from ..errors import ArgumentError
+from ..validation import check_array
+from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles, check_poles
 
 __all__ = ["ApproximateLinearization"]
 
@@ -46,35 +48,48 @@ class ApproximateLinearization(Controller):
     >>> ApproximateLinearization(poles=[-1, -2, -3, -1, -1, 0.5])
     Traceback (most recent call last):
     ...
-    ValueError: every pole must have a negative real part for stability; got [(0.5+0j)]
+    nonholonomic.errors.ArgumentError: ApproximateLinearization: poles must be in the open left ...
+    >>> ApproximateLinearization(poles=[-1e300] * 6)  # the gains would overflow to inf and nan
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: ApproximateLinearization: poles must give finite Hurwitz gains ...
     """
 
     name = "approximate linearization"
 
     def __init__(self, poles: Sequence[complex] | None = None, *, gains: Sequence[float] | None = None):
+        where = "ApproximateLinearization"
         if poles is not None and gains is not None:
-            raise ValueError("give poles or gains, not both")
+            raise ArgumentError(where, "poles, gains", "given one at a time (give poles or gains, not both)")
         if gains is not None:
-            k = np.asarray(gains, dtype=float)
-            if k.shape != (6,) or not np.all(np.isfinite(k)):
-                raise ValueError(f"gains must be 6 finite numbers (k1..k6); got {gains!r}")
-            if not (k[0] > 0 and k[5] > 0 and np.all(k[1:5] > 0)):
-                raise ValueError(
-                    "the chains are Hurwitz only if k1, k6 > 0 and k2, k3, k4, k5 > 0; got " + str(k.tolist())
+            k = check_array(
+                gains, "gains", where=where, shape=(6,), labels=("k1", "k2", "k3", "k4", "k5", "k6")
+            )
+            if not np.all(k > 0):
+                raise ArgumentError(
+                    where,
+                    "gains",
+                    "positive (the chains are Hurwitz only if k1, k6 > 0 and k2, k3, k4, k5 > 0)",
+                    k.tolist(),
                 )
-            self.poles = self._poles_from_gains(k)
+            with np.errstate(all="ignore"):
+                poles_k = self._poles_from_gains(k)
+            if not np.all(np.isfinite(poles_k)):
+                raise ArgumentError(
+                    where, "gains", "small enough for finite poles (below about 1e150)", k.tolist()
+                )
+            self.poles = poles_k
             self.gains = k
         else:
-            p = np.asarray([-2.0] * 6 if poles is None else poles, dtype=complex)
-            if p.shape != (6,):
-                raise ValueError(f"give 6 poles (x1 | x2, x3 | x4, x5 | x6); got {p.size}")
+            layout = " (x1 | x2, x3 | x4, x5 | x6)"
+            p = check_poles([-2.0] * 6 if poles is None else poles, 6, where=where, layout=layout)
             self.poles = p
             self.gains = np.concatenate(
                 [
-                    chain_gains_from_poles(p[0:1], integrators=1),
-                    chain_gains_from_poles(p[1:3], integrators=2),
-                    chain_gains_from_poles(p[3:5], integrators=2),
-                    chain_gains_from_poles(p[5:6], integrators=1),
+                    chain_gains_from_poles(p[0:1], integrators=1, where=where),
+                    chain_gains_from_poles(p[1:3], integrators=2, where=where),
+                    chain_gains_from_poles(p[3:5], integrators=2, where=where),
+                    chain_gains_from_poles(p[5:6], integrators=1, where=where),
                 ]
             )
 

@@ -7,9 +7,18 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ..errors import ArgumentError
 from ..trajectories import SIGNAL_NAMES, TIME
+from ..validation import check_hurwitz, check_integer
 
-__all__ = ["CHAINED_STATES", "SIGNALS", "Controller", "ControllerEvent", "chain_gains_from_poles"]
+__all__ = [
+    "CHAINED_STATES",
+    "SIGNALS",
+    "Controller",
+    "ControllerEvent",
+    "chain_gains_from_poles",
+    "check_poles",
+]
 
 #: Symbols of the chained state x1..x6 used in the laws.
 CHAINED_STATES: tuple[sp.Symbol, ...] = sp.symbols("x1:7", real=True)
@@ -70,18 +79,49 @@ class Controller:
         return np.zeros(len(self.compensator_states))
 
 
-def chain_gains_from_poles(poles, *, integrators: int) -> np.ndarray:
+def check_poles(poles, count: int, name: str = "poles", *, where: str, layout: str = "") -> np.ndarray:
+    """``count`` finite complex poles as an array (strings, None and NaN refused).
+
+    Examples
+    --------
+    >>> check_poles([-2, -2], 2, where="f")
+    array([-2.+0.j, -2.+0.j])
+    >>> check_poles(["a", "b"], 2, where="f")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: f: poles must be 2 finite complex numbers; got ['a', 'b']
+    """
+    expected = f"{count} finite complex numbers{layout}"
+    if poles is None or isinstance(poles, (str, bytes, dict, set)):
+        raise ArgumentError(where, name, expected, poles)
+    try:
+        p = np.atleast_1d(np.asarray(poles))
+        if p.dtype.kind not in "iufc" or p.ndim != 1:
+            raise TypeError
+        p = p.astype(complex)
+    except (TypeError, ValueError):
+        raise ArgumentError(where, name, expected, poles) from None
+    if p.size != count:
+        raise ArgumentError(where, name, expected, received_text=f"{p.size} (give {count} poles{layout})")
+    if not np.all(np.isfinite(p)):
+        raise ArgumentError(where, name, expected, poles)
+    return p
+
+
+def chain_gains_from_poles(poles, *, integrators: int, where: str = "chain_gains_from_poles") -> np.ndarray:
     """Gains placing the poles of a chain of ``integrators`` integrators (python-control).
 
     The chain ``w_1' = v, w_k' = w_{k-1}`` in companion form, with ``v = -K w``; the closed-loop
     characteristic polynomial is ``prod (s - p_i)``.  Uses :func:`control.acker`, which accepts
     repeated poles (:func:`control.place` refuses a pole repeated more than rank(B) = 1 times).
+    The gains are checked finite and Hurwitz: poles so large that the coefficients overflow (about
+    ``|p| > 1e150``) are refused, never turned into ``nan`` gains.
 
     Raises
     ------
-    ValueError
-        For a pole with non-negative real part, complex poles without their conjugate, or the
-        wrong number of poles.
+    ArgumentError
+        For a pole with non-negative real part, complex poles without their conjugate, the
+        wrong number of poles, or gains that are not finite and Hurwitz.
 
     Examples
     --------
@@ -89,22 +129,33 @@ def chain_gains_from_poles(poles, *, integrators: int) -> np.ndarray:
     array([4., 4.])
     >>> chain_gains_from_poles([-1 + 1j, -1 - 1j], integrators=2)
     array([2., 2.])
+    >>> chain_gains_from_poles([-1e300, -1e300], integrators=2)
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: chain_gains_from_poles: poles must give finite Hurwitz gains ...
     """
     import control
 
-    poles = np.atleast_1d(np.asarray(poles, dtype=complex))
-    if poles.size != integrators:
-        raise ValueError(f"a chain of {integrators} integrators needs {integrators} poles; got {poles.size}")
-    if not np.all(np.isfinite(poles)):
-        raise ValueError("poles must be finite")
+    integrators = check_integer(integrators, "integrators", where=where, minimum=1)
+    poles = check_poles(poles, integrators, where=where)
     if np.any(poles.real >= 0):
-        raise ValueError(f"every pole must have a negative real part for stability; got {poles.tolist()}")
+        bad = [complex(p) for p in poles if p.real >= 0]
+        raise ArgumentError(
+            where,
+            "poles",
+            "in the open left half-plane (every pole must have a negative real part for stability)",
+            bad,
+        )
     if not np.allclose(np.sort_complex(poles), np.sort_complex(poles.conj())):
-        raise ValueError(
-            f"complex poles must come with their conjugates within a chain; got {poles.tolist()}"
+        raise ArgumentError(
+            where,
+            "poles",
+            "real or in conjugate pairs (complex poles must come with their conjugates within a chain)",
+            [complex(p) for p in poles],
         )
     A = np.eye(integrators, k=-1)
     B = np.zeros((integrators, 1))
     B[0, 0] = 1.0
-    K = np.real_if_close(control.acker(A, B, poles)).astype(float).ravel()
-    return K
+    with np.errstate(all="ignore"):
+        K = np.real_if_close(control.acker(A, B, poles)).astype(float).ravel()
+    return check_hurwitz(K, "poles", where=where, received=[complex(p) for p in poles])

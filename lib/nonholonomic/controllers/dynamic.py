@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
-from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles
+from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles, check_poles
 
 __all__ = ["DynamicExtension"]
 
@@ -53,10 +53,10 @@ class DynamicExtension(Controller):
     compensator_states = ("zeta1", "zeta2")
 
     def __init__(self, poles: Sequence[complex] | None = None) -> None:
-        p = np.asarray([-2.0] * 8 if poles is None else poles, dtype=complex)
-        if p.shape != (8,):
-            raise ValueError(f"give 8 poles, two per output (z1 | z2 | z3 | z4); got {p.size}")
-        gains = [chain_gains_from_poles(p[2 * i : 2 * i + 2], integrators=2) for i in range(4)]
+        where = "DynamicExtension"
+        layout = ", two per output (z1 | z2 | z3 | z4)"
+        p = check_poles([-2.0] * 8 if poles is None else poles, 8, where=where, layout=layout)
+        gains = [chain_gains_from_poles(p[2 * i : 2 * i + 2], integrators=2, where=where) for i in range(4)]
         self.poles = p
         self.kv = np.array([g[0] for g in gains])
         self.kp = np.array([g[1] for g in gains])

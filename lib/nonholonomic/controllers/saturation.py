@@ -19,6 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ..errors import ArgumentError
+from ..validation import check_array, check_positive
+
 __all__ = ["Saturation", "smooth_saturation"]
 
 
@@ -38,15 +41,21 @@ def smooth_saturation(s, eps, delta):
     >>> bool(np.all(np.abs(smooth_saturation(np.linspace(-100, 100, 11), 0.001, 0.5)) < 0.5))
     True
     """
+    where = "smooth_saturation"
     symbolic_levels = isinstance(eps, sp.Basic) or isinstance(delta, sp.Basic)
-    if not symbolic_levels and not (0 < eps < delta and np.isfinite(delta)):
-        raise ValueError(f"a saturation needs 0 < eps < delta; got eps={eps}, delta={delta}")
+    if not symbolic_levels:
+        eps = check_positive(eps, "eps", where=where)
+        delta = check_positive(delta, "delta", where=where)
+        if not eps < delta:
+            raise ArgumentError(
+                where, "delta", f"larger than eps = {eps:g} (a saturation needs 0 < eps < delta)", delta
+            )
     width = delta - eps
     if isinstance(s, sp.Basic) or symbolic_levels:
         m = sp.Max(sp.Abs(s) - eps, 0)
         r = m / width
         return s - sp.sign(s) * m + sp.sign(s) * width * r / (1 + r**4) ** sp.Rational(1, 4)
-    s = np.asarray(s, dtype=float)
+    s = check_array(s, "s", where=where, allow_empty=True)
     r = np.maximum(np.abs(s) - eps, 0.0) / width
     return np.where(np.abs(s) <= eps, s, np.sign(s) * (eps + width * r / (1 + r**4) ** 0.25))
 
@@ -67,6 +76,14 @@ class Saturation:
     eps: float = 0.001
 
     def __post_init__(self) -> None:
+        where = "Saturation"
+        for name in ("eps", "rho", "z1", "z2"):
+            object.__setattr__(self, name, check_positive(getattr(self, name), name, where=where))
         for name in ("rho", "z1", "z2"):
-            if not getattr(self, name) > self.eps > 0:
-                raise ValueError(f"saturation bound {name} must exceed the linear zone eps = {self.eps}")
+            if not getattr(self, name) > self.eps:
+                raise ArgumentError(
+                    where,
+                    name,
+                    f"larger than eps = {self.eps:g} (bound {name} must exceed the linear zone eps)",
+                    getattr(self, name),
+                )

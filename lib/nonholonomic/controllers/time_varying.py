@@ -18,9 +18,9 @@ a driftless system can achieve (seed ref. [3]).
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
+from ..validation import check_choice, check_instance, check_positive
 from .base import CHAINED_STATES, Controller
 from .saturation import Saturation, smooth_saturation
 
@@ -63,7 +63,7 @@ class PowerFormStabilizer(Controller):
     >>> PowerFormStabilizer(c1=-1.0)
     Traceback (most recent call last):
     ...
-    ValueError: c1 and c2 must be positive; got c1=-1.0, c2=2.0
+    nonholonomic.errors.ArgumentError: PowerFormStabilizer: c1 must be a positive finite number; got -1.0
     """
 
     name = "time-varying power-form stabilizer"
@@ -77,12 +77,14 @@ class PowerFormStabilizer(Controller):
         variant: str = "seed",
         saturation: Saturation | None = None,
     ) -> None:
-        if not (c1 > 0 and c2 > 0 and np.isfinite(c1) and np.isfinite(c2)):
-            raise ValueError(f"c1 and c2 must be positive; got c1={c1}, c2={c2}")
-        if variant not in VARIANTS:
-            raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
-        self.c1, self.c2 = float(c1), float(c2)
-        self.variant = variant
+        where = "PowerFormStabilizer"
+        self.c1 = check_positive(c1, "c1", where=where)
+        self.c2 = check_positive(c2, "c2", where=where)
+        self.variant = check_choice(variant, "variant", where=where, choices=VARIANTS)
+        if saturation is not None:
+            check_instance(
+                saturation, "saturation", where=where, types=Saturation, expected="a Saturation or None"
+            )
         self.saturation = saturation
 
     @property
