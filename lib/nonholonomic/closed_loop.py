@@ -23,7 +23,7 @@ system), freezing any run that reaches a singularity.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
@@ -177,7 +177,8 @@ def _check_run(controller, t_final, reference, reference_parameters, event_margi
     if not (np.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
     for name, value in (("event_margin", event_margin), ("rtol", rtol), ("atol", atol)):
-        if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value) and value > 0):
+        number = isinstance(value, (int, float, np.floating, np.integer))
+        if not (number and np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a positive finite number; got {value!r}")
     if controller.needs_reference and reference is None:
         raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
@@ -229,7 +230,8 @@ def _with_compensator(s0, controller, n_compensator: int, initial_compensator, s
     xi0 = np.asarray(initial_compensator, dtype=float)
     if xi0.shape != (n_compensator,) or not np.all(np.isfinite(xi0)):
         raise ValueError(
-            f"initial_compensator must be {n_compensator} finite numbers; got {np.asarray(initial_compensator)!r}"
+            f"initial_compensator must be {n_compensator} finite numbers; "
+            f"got {np.asarray(initial_compensator)!r}"
         )
     return np.concatenate([s0, xi0])
 
@@ -378,7 +380,8 @@ def _simulate_scipy(
     status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
     if not sol.success:  # the integrator gave up: finite-time escape or extreme stiffness
         status = Status.DIVERGED
-        message = f"diverged: the integrator gave up after t = {time[-1] if len(time) else 0.0:.5g} s ({sol.message})"
+        last = time[-1] if len(time) else 0.0
+        message = f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})"
     elif sol.status == 1:
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
         t_stop = float(sol.t_events[k][0])
@@ -611,7 +614,8 @@ def simulate_batch(
         raise ValueError(f"initial_states has {S.shape[0]} rows; the other arguments have {N}")
     if S.ndim != 2 or S.shape[1] != loop.n_plant:
         raise ValueError(
-            f"the {plant.key} plant has {loop.n_plant} states; got initial_states of shape {np.shape(initial_states)}"
+            f"the {plant.key} plant has {loop.n_plant} states; "
+            f"got initial_states of shape {np.shape(initial_states)}"
         )
     if not np.all(np.isfinite(S)):
         bad = int(np.argwhere(~np.all(np.isfinite(S), axis=1))[0][0])

@@ -167,7 +167,8 @@ def simulate(
     if symbolic or not callable(inputs):
         if solver != "scipy":
             return _simulate_compiled(
-                system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters, max_steps
+                system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters,
+                max_steps,
             )
         if symbolic:
             inputs = _lambdified_inputs(system, inputs, parameters)
@@ -336,7 +337,8 @@ def _simulate_compiled(
         message = f"diverged: the step size fell below round-off at t = {t_stop:.5g} s near ({state})"
     controls = np.empty((len(time), system.m))
     if len(time) and np.all(np.isfinite(states)):
-        dop853.evaluate_along(loop.observe, np.ascontiguousarray(time), np.ascontiguousarray(states), p, controls)
+        time, states = np.ascontiguousarray(time), np.ascontiguousarray(states)
+        dop853.evaluate_along(loop.observe, time, states, p, controls)
     else:
         controls[:] = np.nan
     return SimulationResult(

@@ -64,13 +64,13 @@ def status_and_message(
 
 def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: float) -> np.ndarray:
     """Signs of the singular quantities at the start; refuse a start within the margin."""
-    from . import dop853
+    from . import dop853_batch
 
     N = s0.shape[0]
     if loop.n_events == 0:
         return np.ones((N, 1))
     values = np.empty((N, loop.n_events))
-    dop853.evaluate_rows(loop.events, 0.0, s0, P, values)
+    dop853_batch.evaluate_rows(loop.events, 0.0, s0, P, values)
     bad = ~(np.abs(values) > margin)
     if np.any(bad):
         row, k = (int(i) for i in np.argwhere(bad)[0])
@@ -86,11 +86,11 @@ def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: floa
 
 def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
     """The 22 reference signals at t = 0 for each row of P (for the compensators' initial states)."""
-    from . import dop853
+    from . import dop853_batch
 
     N = P.shape[0]
     out = np.empty((N, N_OBSERVATIONS))
-    dop853.evaluate_rows(loop.observe, 0.0, np.zeros((N, loop.n)), P, out)
+    dop853_batch.evaluate_rows(loop.observe, 0.0, np.zeros((N, loop.n)), P, out)
     return out[:, OBSERVATION_SLICES["signals"]]
 
 
@@ -246,7 +246,7 @@ def run_batch(
     outputs: bool = True,
 ) -> BatchResult:
     """Integrate every row of ``S0`` (parameters ``P[row]``) in parallel; one row's failure is its own."""
-    from . import dop853
+    from . import dop853, dop853_batch
 
     N, n = S0.shape
     S0 = np.ascontiguousarray(S0, dtype=float)
@@ -260,7 +260,7 @@ def run_batch(
     t_stop = np.empty(N)
     event = np.empty(N, dtype=np.int64)
     steps = np.empty(N, dtype=np.int64)
-    dop853.integrate_batch(
+    dop853_batch.integrate_batch(
         loop.rhs, loop.events, loop.n_events, S0, P, 0.0, float(t_final), timepts, rtol, atol, max_step, 0.0,
         sides, margin, bound, max_steps, Y, Y_stop, code, n_out, t_stop, event, steps,
     )  # fmt: skip
@@ -292,7 +292,8 @@ def run_batch(
         values = np.empty((N, T, len(columns)))
         finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
         Yf = np.where(finite_rows[:, None, None], Y, 0.0)
-        dop853.observe_rows(loop.observe, N_OBSERVATIONS, timepts, np.ascontiguousarray(Yf), P, columns, values)
+        Yf = np.ascontiguousarray(Yf)
+        dop853_batch.observe_rows(loop.observe, N_OBSERVATIONS, timepts, Yf, P, columns, values)
         values[~finite_rows] = np.nan
         x, inputs, xd = values[..., 0:6], values[..., 6:10], values[..., 10:16]
         error = x - xd if has_reference else x

@@ -21,9 +21,8 @@ What this integrator adds, and why it never hangs:
 
 The right-hand side and the event function are first-class numba functions of the fixed signature
 ``(t, y, p, out) -> None`` (see :mod:`nonholonomic.sim.codegen`), so this module is compiled once, cached
-on disk by numba, and serves every generated closed loop.  :func:`integrate_batch` runs many rows (each
-with its own initial state and parameter vector) in parallel with ``numba.prange``; a row that fails never
-affects the others.
+on disk by numba, and serves every generated closed loop.  :mod:`nonholonomic.sim.dop853_batch` runs many rows
+(each with its own initial state and parameter vector) in parallel with ``numba.prange``.
 """
 
 from __future__ import annotations
@@ -42,8 +41,8 @@ __all__ = [
     "NONFINITE",
     "STEP_LIMIT",
     "TOO_SMALL",
+    "evaluate_along",
     "integrate",
-    "integrate_batch",
 ]
 
 #: Status codes returned by :func:`integrate` (mapped to :class:`nonholonomic.sim.Status`).
@@ -375,7 +374,9 @@ def integrate(
                     if not dense_ready:
                         _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
                         dense_ready = True
-                    root = _locate(events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch)
+                    root = _locate(
+                        events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
+                    )
                     if stop_which < 0 or root < t_stop:
                         stop_which = k
                         t_stop = root
@@ -415,114 +416,8 @@ def integrate(
     return COMPLETED, n_out, t, -1, n_steps
 
 
-_BATCH_SIGNATURE = types.void(
-    KERNEL,  # rhs
-    KERNEL,  # events
-    types.int64,  # number of events
-    _mat,  # Y0 (N, n)
-    _mat,  # P (N, n_p)
-    _f8,  # t0
-    _f8,  # t_final
-    _vec,  # t_eval
-    _f8,  # rtol
-    _f8,  # atol
-    _f8,  # max_step
-    _f8,  # first_step
-    _mat,  # sides (N, n_events or 1)
-    _f8,  # margin
-    _f8,  # bound
-    types.int64,  # step limit
-    types.float64[:, :, ::1],  # Y_out (N, T, n)
-    _mat,  # Y_stop (N, n)
-    types.int64[::1],  # status (N)
-    types.int64[::1],  # n_out (N)
-    _vec,  # t_stop (N)
-    types.int64[::1],  # event index (N)
-    types.int64[::1],  # steps (N)
-)
-
-
-@numba.njit(_BATCH_SIGNATURE, parallel=True, **_OPTIONS)
-def integrate_batch(
-    rhs,
-    events,
-    n_events,
-    Y0,
-    P,
-    t0,
-    t_final,
-    t_eval,
-    rtol,
-    atol,
-    max_step,
-    first_step,
-    sides,
-    margin,
-    bound,
-    max_steps,
-    Y_out,
-    Y_stop,
-    status,
-    n_out,
-    t_stop,
-    event_index,
-    steps,
-):
-    """:func:`integrate` for every row of ``Y0`` (with parameters ``P[row]``), rows in parallel."""
-    for row in numba.prange(Y0.shape[0]):
-        s, m, ts, k, ns = integrate(
-            rhs,
-            events,
-            n_events,
-            Y0[row],
-            P[row],
-            t0,
-            t_final,
-            t_eval,
-            rtol,
-            atol,
-            max_step,
-            first_step,
-            sides[row],
-            margin,
-            bound,
-            max_steps,
-            Y_out[row],
-            Y_stop[row],
-        )
-        status[row] = s
-        n_out[row] = m
-        t_stop[row] = ts
-        event_index[row] = k
-        steps[row] = ns
-
-
 @numba.njit(types.void(KERNEL, _vec, _mat, _vec, _mat), **_OPTIONS)
 def evaluate_along(kernel, t, Y, p, out):
     """``out[i] = kernel(t[i], Y[i], p)`` for every output time (post-processing a run)."""
     for i in range(t.size):
         kernel(t[i], Y[i], p, out[i])
-
-
-@numba.njit(types.void(KERNEL, _f8, _mat, _mat, _mat), parallel=True, **_OPTIONS)
-def evaluate_rows(kernel, t, Y, P, out):
-    """``out[r] = kernel(t, Y[r], P[r])`` for every row (event sides, initial signals of a batch)."""
-    for r in numba.prange(Y.shape[0]):
-        kernel(t, Y[r], P[r], out[r])
-
-
-@numba.njit(
-    types.void(
-        KERNEL, types.int64, _vec, types.float64[:, :, ::1], _mat, types.int64[::1], types.float64[:, :, ::1]
-    ),
-    parallel=True,
-    **_OPTIONS,
-)
-def observe_rows(kernel, n_outputs, t, Y, P, columns, out):
-    """``out[r, i] = kernel(t[i], Y[r, i], P[r])[columns]`` for every row and output time."""
-    for r in numba.prange(Y.shape[0]):
-        scratch = np.empty(n_outputs)
-        for i in range(t.size):
-            kernel(t[i], Y[r, i], P[r], scratch)
-            for j in range(columns.size):
-                out[r, i, j] = scratch[columns[j]]

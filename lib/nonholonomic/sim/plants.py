@@ -30,7 +30,7 @@ class PlantEvent:
 
 @dataclass(frozen=True)
 class PlantModel:
-    """The symbolic plant, in the chained symbols ``x1..x6`` of :data:`~nonholonomic.controllers.CHAINED_STATES`.
+    """The symbolic plant, written in the chained symbols ``x1..x6`` (``CHAINED_STATES``).
 
     Attributes
     ----------

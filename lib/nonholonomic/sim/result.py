@@ -76,7 +76,7 @@ class Result:
         return self.states, list(self.state_names)
 
     def to_response(self):
-        """The run as :class:`control.TimeResponseData` (states as outputs unless a subclass says otherwise)."""
+        """The run as :class:`control.TimeResponseData` (states as outputs, unless a subclass says)."""
         import control
 
         outputs, output_labels = self._response_outputs()

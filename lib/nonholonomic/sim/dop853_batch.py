@@ -1,0 +1,122 @@
+"""Batches on all cores: :func:`integrate` of :mod:`nonholonomic.sim.dop853` for many rows at once.
+
+Kept apart from the single-run integrator so that a process that never runs a batch never compiles (or
+loads) the parallel code.  Each row has its own initial state, parameter vector and step control; a row
+that fails (singular, diverged, non-finite, step limit) never affects the others.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import types
+
+from .dop853 import _OPTIONS, KERNEL, _f8, _mat, _vec, integrate
+
+__all__ = ["evaluate_rows", "integrate_batch", "observe_rows"]
+
+
+_BATCH_SIGNATURE = types.void(
+    KERNEL,  # rhs
+    KERNEL,  # events
+    types.int64,  # number of events
+    _mat,  # Y0 (N, n)
+    _mat,  # P (N, n_p)
+    _f8,  # t0
+    _f8,  # t_final
+    _vec,  # t_eval
+    _f8,  # rtol
+    _f8,  # atol
+    _f8,  # max_step
+    _f8,  # first_step
+    _mat,  # sides (N, n_events or 1)
+    _f8,  # margin
+    _f8,  # bound
+    types.int64,  # step limit
+    types.float64[:, :, ::1],  # Y_out (N, T, n)
+    _mat,  # Y_stop (N, n)
+    types.int64[::1],  # status (N)
+    types.int64[::1],  # n_out (N)
+    _vec,  # t_stop (N)
+    types.int64[::1],  # event index (N)
+    types.int64[::1],  # steps (N)
+)
+
+
+@numba.njit(_BATCH_SIGNATURE, parallel=True, **_OPTIONS)
+def integrate_batch(
+    rhs,
+    events,
+    n_events,
+    Y0,
+    P,
+    t0,
+    t_final,
+    t_eval,
+    rtol,
+    atol,
+    max_step,
+    first_step,
+    sides,
+    margin,
+    bound,
+    max_steps,
+    Y_out,
+    Y_stop,
+    status,
+    n_out,
+    t_stop,
+    event_index,
+    steps,
+):
+    """:func:`integrate` for every row of ``Y0`` (with parameters ``P[row]``), rows in parallel."""
+    for row in numba.prange(Y0.shape[0]):
+        s, m, ts, k, ns = integrate(
+            rhs,
+            events,
+            n_events,
+            Y0[row],
+            P[row],
+            t0,
+            t_final,
+            t_eval,
+            rtol,
+            atol,
+            max_step,
+            first_step,
+            sides[row],
+            margin,
+            bound,
+            max_steps,
+            Y_out[row],
+            Y_stop[row],
+        )
+        status[row] = s
+        n_out[row] = m
+        t_stop[row] = ts
+        event_index[row] = k
+        steps[row] = ns
+
+
+@numba.njit(types.void(KERNEL, _f8, _mat, _mat, _mat), parallel=True, **_OPTIONS)
+def evaluate_rows(kernel, t, Y, P, out):
+    """``out[r] = kernel(t, Y[r], P[r])`` for every row (event sides, initial signals of a batch)."""
+    for r in numba.prange(Y.shape[0]):
+        kernel(t, Y[r], P[r], out[r])
+
+
+@numba.njit(
+    types.void(
+        KERNEL, types.int64, _vec, types.float64[:, :, ::1], _mat, types.int64[::1], types.float64[:, :, ::1]
+    ),
+    parallel=True,
+    **_OPTIONS,
+)
+def observe_rows(kernel, n_outputs, t, Y, P, columns, out):
+    """``out[r, i] = kernel(t[i], Y[r, i], P[r])[columns]`` for every row and output time."""
+    for r in numba.prange(Y.shape[0]):
+        scratch = np.empty(n_outputs)
+        for i in range(t.size):
+            kernel(t[i], Y[r, i], P[r], scratch)
+            for j in range(columns.size):
+                out[r, i, j] = scratch[columns[j]]

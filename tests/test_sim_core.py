@@ -1,0 +1,250 @@
+"""The compiled simulation core: generated code, the compiled DOP853, events, batches, the disk cache."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import nonholonomic as nh
+from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop
+from nonholonomic.controllers import ApproximateLinearization, DynamicExtension
+from nonholonomic.sim import Status
+from nonholonomic.sim.codegen import kernel_source, module_source
+from nonholonomic.simulation import simulate
+from nonholonomic.trajectories import TIME, sinusoid
+
+
+def relative_gap(a: np.ndarray, b: np.ndarray, scale: np.ndarray | None = None) -> float:
+    """max |a - b| relative to the size of the signal (1 + max |scale|, by default ``b`` itself)."""
+    assert a.shape == b.shape, (a.shape, b.shape)
+    scale = b if scale is None else scale
+    return float(np.max(np.abs(a - b)) / (1.0 + np.max(np.abs(scale))))
+
+
+# ---------------------------------------------------------------------------------------------- codegen
+_x, _y, _k = sp.symbols("x y k", real=True)
+_EXPRESSIONS = [
+    _x * _y / (1 + _k**2) ** 4,  # an integer power in a denominator (printed as a product)
+    sp.sin(_x) ** 2 / (_y**2 + 1) ** 3 - sp.cos(_k * _x) ** -2,
+    sp.Max(sp.Abs(_x) - _k**2, 0) * sp.sign(_y),
+    (1 + _x**4) ** sp.Rational(1, 4) + sp.sqrt(1 + _y**2) - sp.atan(_x / (1 + _k**2)),
+    sp.tan(_x / 3) * sp.sec(_y / 3) + sp.Rational(2, 3) * _x**3,
+]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.floats(-3, 3, allow_nan=False),
+    st.floats(-3, 3, allow_nan=False),
+    st.floats(-2, 2, allow_nan=False),
+)
+def test_generated_code_evaluates_like_sympy(x, y, k):
+    source = kernel_source("f", sp.Matrix(_EXPRESSIONS), time=None, states=[_x, _y], parameters=[_k])
+    namespace: dict = {"math": math}
+    exec(source, namespace)
+    out = np.empty(len(_EXPRESSIONS))
+    namespace["f"](0.0, np.array([x, y]), np.array([k]), out)
+    expected = [float(e.subs({_x: x, _y: y, _k: k}).evalf()) for e in _EXPRESSIONS]
+    np.testing.assert_allclose(out, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_generated_code_refuses_stray_symbols():
+    with pytest.raises(ValueError, match="free symbols"):
+        kernel_source("f", sp.Matrix([_x + _y]), time=None, states=[_x], parameters=[])
+    assert "numba.njit" in module_source({"f": "def f(t, y, p, out):\n    pass"}, header="test")
+
+
+# ------------------------------------------------------------------------------- parity with the scipy path
+@pytest.mark.parametrize(
+    ("scenario", "plant", "horizon"),
+    [
+        ("a", "chained", 20.0),
+        ("a", "original", 20.0),
+        ("b", "chained", 20.0),
+        ("b", "original", 20.0),
+        ("c", "power", 100.0),
+        ("c", "chained", 100.0),
+        ("c", "original", 100.0),
+    ],
+)
+def test_compiled_closed_loop_matches_scipy(scenario, plant, horizon):
+    sc = getattr(nh.scenarios, f"scenario_{scenario}")(t_final=horizon)
+    fast = sc.run(plant)
+    reference = sc.run(plant, solver="scipy")
+    assert fast.parameters["solver"] == "compiled" and reference.parameters["solver"] == "scipy"
+    assert fast.status == reference.status == Status.COMPLETED
+    np.testing.assert_array_equal(fast.time, reference.time)
+    assert relative_gap(fast.states, reference.states) < 1e-8
+    assert relative_gap(fast.chained_inputs, reference.chained_inputs) < 1e-7
+    # errors are small differences of large signals, measured against the size of the chained state; on
+    # the original plant the two paths round the (differently arranged) right-hand side differently, the
+    # step-size sequences part, and the results differ by the local error the tolerances allow (~rtol)
+    assert relative_gap(fast.chained_error, reference.chained_error, reference.chained_states) < 3e-8
+    if reference.original_states is not None:
+        assert relative_gap(fast.original_states, reference.original_states) < 1e-8
+        assert relative_gap(fast.original_inputs, reference.original_inputs) < 1e-7
+
+
+@pytest.mark.parametrize(
+    ("model", "q0", "v"),
+    [
+        ("unicycle", [0.0, 0.0, 0.3], [1.0, 0.5]),
+        ("car", [0.0, 0.0, 0.1, 0.2], [1.0, 0.3]),
+        ("auv", [0.0, 0.0, 0.0, 0.1, 0.2, 0.3], [1.0, 0.1, 0.05, 0.2]),
+    ],
+)
+def test_compiled_open_loop_matches_scipy(model, q0, v):
+    system = {"unicycle": nh.models.unicycle, "car": nh.models.kinematic_car, "auv": nh.models.auv}[model]()
+    fast = simulate(system, q0, 10.0, v)
+    reference = simulate(system, q0, 10.0, v, solver="scipy")
+    assert fast.status == reference.status
+    np.testing.assert_allclose(fast.time, reference.time, rtol=0, atol=1e-9)
+    assert relative_gap(fast.states, reference.states) < 1e-8
+    np.testing.assert_allclose(fast.inputs, reference.inputs)
+
+
+def test_symbolic_inputs_are_compiled_and_match_scipy():
+    u = sp.Matrix([1 + 0 * TIME, sp.sin(TIME)])
+    fast = simulate(nh.models.unicycle(), [0, 0, 0], 10.0, u)
+    reference = simulate(nh.models.unicycle(), [0, 0, 0], 10.0, u, solver="scipy")
+    assert relative_gap(fast.states, reference.states) < 1e-10
+    np.testing.assert_allclose(fast.inputs[:, 1], np.sin(fast.time), atol=1e-12)
+
+
+def test_singularity_event_time_matches_scipy():
+    car = nh.models.kinematic_car(1.0)
+    fast = simulate(car, [0, 0, 0, 0.2], 10.0, [1.0, 0.8])
+    reference = simulate(car, [0, 0, 0, 0.2], 10.0, [1.0, 0.8], solver="scipy")
+    assert fast.status == reference.status == Status.SINGULAR
+    assert abs(fast.event_time - reference.time[-1]) < 1e-9
+    assert abs(abs(np.cos(fast.states[-1, 3])) - 1e-3) < 1e-9  # stopped on the margin, |cos phi| = 1e-3
+
+
+# ------------------------------------------------------------------------------------- runs never hang
+def test_nan_parameter_stops_with_status_nonfinite():
+    run = simulate_closed_loop(
+        ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 5.0,
+        reference=sinusoid(), reference_parameters={"a": float("nan")},
+    )  # fmt: skip
+    assert run.status == Status.NONFINITE and run.event_time == 0.0
+    assert "not finite" in run.message and "x1 = 1" in run.message
+
+
+def test_step_limit_ends_a_run():
+    run = nh.scenarios.scenario_a().run("chained", max_steps=20)
+    assert run.status == Status.STEP_LIMIT and "20 steps" in run.message
+    assert run.time[-1] < 20.0
+
+
+def test_divergence_stop():
+    sc = nh.scenarios.scenario_c(variant="seed", saturation=None, t_final=50.0)
+    run = sc.run("power", divergence_bound=1e3)
+    assert run.status == Status.DIVERGED and np.max(np.abs(run.states[-1])) == pytest.approx(1e3, rel=1e-6)
+
+
+def test_law_singularity_stops_the_dynamic_extension():
+    sc = nh.scenarios.scenario_b(offset=(3.0, 0, 2, 0, 2, 0), t_final=10.0)
+    fast, reference = sc.run("chained"), sc.run("chained", solver="scipy")
+    assert fast.status == reference.status == Status.SINGULAR and "zeta1" in fast.message
+    assert abs(fast.event_time - reference.time[-1]) < 1e-7
+
+
+# -------------------------------------------------------------------------------------------- batches
+def test_batch_rows_equal_single_runs_and_fail_alone():
+    x0 = np.array([[1, np.pi, 2, 0, 3, 0], [0.5, np.pi, 0.1, 0.2, 1.5, 0.1], [1, np.pi, 2, 0, 3, 0]])
+    batch = simulate_batch(
+        ApproximateLinearization(), "chained", x0, 10.0, reference=sinusoid(),
+        reference_parameters={"a": [1.0, 1.0, float("nan")]},
+    )  # fmt: skip
+    assert [str(s) for s in batch.status] == ["completed", "completed", "non-finite"]
+    for row in (0, 1):
+        single = simulate_closed_loop(
+            ApproximateLinearization(), "chained", x0[row], 10.0, reference=sinusoid()
+        )
+        np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(batch.chained_error[row], single.chained_error, rtol=0, atol=1e-12)
+        assert batch.row(row).status == Status.COMPLETED
+    assert np.isnan(batch.event_time[0]) and batch.event_time[2] == 0.0
+    assert "not finite" in batch.message[2]
+
+
+def test_batch_over_gains_and_parameters():
+    ctrls = [DynamicExtension(poles=[p] * 8) for p in (-1.0, -2.0)]
+    sc = nh.scenarios.scenario_b(t_final=8.0)
+    x0 = sc.initial_state_for("original")
+    batch = simulate_batch(
+        ctrls, "original", x0, 8.0, reference=sc.reference, reference_parameters={"a": [1.0, 0.5]},
+        initial_compensator=sc.initial_compensator,
+    )  # fmt: skip
+    for row, (ctrl, a) in enumerate(zip(ctrls, (1.0, 0.5))):
+        single = simulate_closed_loop(
+            ctrl, "original", x0, 8.0, reference=sc.reference, reference_parameters={"a": a},
+            initial_compensator=sc.initial_compensator,
+        )  # fmt: skip
+        np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-10)
+
+
+def test_batch_refuses_mixed_structures():
+    from nonholonomic.controllers import PowerFormStabilizer
+
+    with pytest.raises(ValueError, match="same structure"):
+        simulate_batch(
+            [PowerFormStabilizer(), PowerFormStabilizer(variant="corrected")], "power", np.ones(6), 1.0
+        )
+
+
+# ------------------------------------------------------------------------------------------ result type
+def test_results_share_one_type_and_convert_to_python_control():
+    import control
+
+    run = nh.scenarios.scenario_a(t_final=2.0).run("original")
+    assert isinstance(run, nh.sim.Result) and run.completed and run.event_time is None
+    assert run.inputs.shape == (len(run.time), 4) and run.input_names == ("v", "wx", "wy", "wz")
+    response = run.to_response()
+    assert isinstance(response, control.TimeResponseData) and response.states.shape[0] == 6
+    open_loop = simulate(nh.models.unicycle(), [0, 0, 0], 1.0, [1.0, 0.0])
+    assert isinstance(open_loop, nh.sim.Result)
+    batch = simulate_batch(ApproximateLinearization(), "chained", np.ones((2, 6)), 1.0, reference=sinusoid())
+    assert isinstance(batch.row(1), nh.sim.Result)
+    assert batch.to_response().ntraces == 2
+
+
+def test_status_values_compare_as_strings():
+    assert Status.COMPLETED == "completed" and f"{Status.REFERENCE_STOPPED}" == "reference stopped"
+
+
+# ------------------------------------------------------------------------------------------- disk cache
+def test_a_fresh_process_reuses_the_compiled_kernels(tmp_path):
+    env = {**os.environ, "NONHOLONOMIC_CACHE_DIR": str(tmp_path)}
+    first = textwrap.dedent(
+        """
+        import nonholonomic as nh
+        assert nh.scenarios.scenario_a(t_final=1.0).run("chained").completed
+        """
+    )
+    second = textwrap.dedent(
+        """
+        import nonholonomic.sim.closed_loop_kernels as k
+        def refuse(*args):
+            raise AssertionError("the kernels were generated again instead of loaded from the cache")
+        k._generate = refuse
+        import nonholonomic as nh
+        assert nh.scenarios.scenario_a(t_final=1.0).run("chained").completed
+        print("reused")
+        """
+    )
+    subprocess.run([sys.executable, "-c", first], env=env, check=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-c", second], env=env, check=True, timeout=600, capture_output=True
+    )
+    assert b"reused" in out.stdout
+    assert list(tmp_path.glob("kernels_*.py")) and list(tmp_path.glob("key-*.json"))
