@@ -14,6 +14,9 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
+from .errors import ArgumentError, ArgumentTypeError
+from .validation import check_array, check_matrix
+
 __all__ = ["CompiledMatrix", "compile_matrix"]
 
 
@@ -25,7 +28,13 @@ class CompiledMatrix:
     matrix : sympy.Matrix
         The expression to compile (any shape ``(r, c)``).
     symbols : sequence of sympy.Symbol
-        The arguments, in the order their values appear on the last axis of the input.
+        The arguments, in the order their values appear on the last axis of the input; every
+        symbol of ``matrix`` must be among them.
+
+    Calling it with values that are not real numbers, or whose last axis has the wrong length,
+    raises :class:`~nonholonomic.errors.ArgumentError`.  Non-finite values are evaluated (they
+    propagate as in numpy): this is the low-level engine, and the library's public functions
+    check their arguments before they get here.
 
     Examples
     --------
@@ -40,20 +49,39 @@ class CompiledMatrix:
     """
 
     def __init__(self, matrix: sp.Matrix, symbols: Sequence[sp.Symbol]) -> None:
-        self.matrix = sp.Matrix(matrix)
+        where = "compile_matrix"
+        self.matrix = check_matrix(matrix, "matrix", where=where)
+        if isinstance(symbols, (str, bytes, sp.Basic)) or not isinstance(symbols, Sequence):
+            raise ArgumentTypeError(where, "symbols", "a sequence of sympy Symbols", symbols)
+        for i, s in enumerate(symbols):
+            if not isinstance(s, sp.Symbol):
+                raise ArgumentTypeError(where, f"symbols[{i}]", "a sympy Symbol", s)
         self.symbols = tuple(symbols)
+        self._labels = tuple(s.name for s in self.symbols)
+        names = set(self._labels)
+        stray = sorted(s.name for s in self.matrix.free_symbols if getattr(s, "name", None) not in names)
+        if stray:
+            raise ArgumentError(
+                where,
+                "symbols",
+                "every symbol the matrix depends on",
+                received_text=f"symbols without {', '.join(stray)}",
+            )
         self.shape = self.matrix.shape
         entries = list(self.matrix)
         self._constant = [not e.free_symbols for e in entries]
         self._function = sp.lambdify(self.symbols, entries, modules="numpy", cse=True)
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
-        values = np.asarray(values, dtype=float)
-        if values.ndim == 0 or values.shape[-1] != len(self.symbols):
-            raise ValueError(
-                f"expected values with last axis of length {len(self.symbols)} "
-                f"({', '.join(map(str, self.symbols))}), got shape {values.shape}"
-            )
+        values = check_array(
+            values,
+            "values",
+            where="CompiledMatrix",
+            shape=(..., len(self.symbols)),
+            labels=self._labels,
+            finite=False,  # nan and inf propagate: callers decide what a non-finite argument means
+            allow_empty=True,
+        )
         if values.ndim == 1:  # one point: every entry is a scalar (the hot path of integrators)
             with np.errstate(all="ignore"):
                 return np.array(self._function(*values), dtype=float).reshape(self.shape)

@@ -10,11 +10,14 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from .validation import check_expression, check_matrix
+
 __all__ = ["denominator_factors", "is_zero", "to_sin_cos", "trig_reduce"]
 
 
 def to_sin_cos(expr: sp.Expr) -> sp.Expr:
     """Rewrite tan, cot, sec and csc through sin and cos so that denominators show."""
+    expr = check_expression(expr, "expr", where="to_sin_cos")
     expr = expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
     expr = expr.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
     expr = expr.replace(sp.sec, lambda a: 1 / sp.cos(a))
@@ -37,7 +40,7 @@ def trig_reduce(expr) -> sp.Expr:
     >>> trig_reduce(sp.tan(a) * sp.cos(a))
     sin(a)
     """
-    expr = sp.expand_trig(to_sin_cos(sp.sympify(expr)))
+    expr = sp.expand_trig(to_sin_cos(check_expression(expr, "expr", where="trig_reduce")))
     angles = sorted({f.args[0] for f in expr.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
     if not angles:
         return sp.factor(expr)
@@ -80,7 +83,7 @@ def is_zero(expr) -> bool:
     >>> is_zero(sp.sin(t))
     False
     """
-    expr = sp.sympify(expr)
+    expr = check_expression(expr, "expr", where="is_zero")
     if expr == 0:
         return True
     symbols = sorted(expr.free_symbols, key=str)
@@ -112,7 +115,7 @@ def denominator_factors(matrix: sp.Matrix) -> list[sp.Expr]:
     []
     """
     factors: list[sp.Expr] = []
-    for entry in sp.Matrix(matrix):
+    for entry in check_matrix(matrix, "matrix", where="denominator_factors"):
         _, den = sp.fraction(sp.together(to_sin_cos(sp.sympify(entry))))
         _, pieces = sp.factor_list(den)
         for base, _power in pieces:

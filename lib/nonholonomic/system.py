@@ -398,7 +398,7 @@ class DriftlessSystem:
         """Number of inputs (vector fields)."""
         return len(self.fields)
 
-    @property
+    @cached_property
     def state_names(self) -> tuple[str, ...]:
         """The states as strings, in order."""
         return tuple(str(s) for s in self.states)

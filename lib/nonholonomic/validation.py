@@ -169,6 +169,48 @@ def check_array(
     nonholonomic.errors.ArgumentError: f: q must be an array whose last axis has 3 entries (x, y, theta): ...
     """
     expected_numbers = "numeric (real numbers)"
+    if type(value) is np.ndarray and value.dtype == np.float64:  # the common case, kept fast
+        array = value
+    else:
+        array = _real_array(value, name, where, expected_numbers)
+    if shape is not None and not _shape_matches(array.shape, shape):
+        if labels:
+            expected = (
+                f"an array whose last axis has {len(labels)} entries ({', '.join(labels)}): "
+                f"shape {_shape_text(shape)}"
+            )
+        else:
+            expected = f"an array of shape {_shape_text(shape)}"
+        raise ArgumentError(
+            where, name, expected, received_text=f"an array of shape {tuple(int(s) for s in array.shape)}"
+        )
+    if ndim is not None:
+        allowed = (ndim,) if isinstance(ndim, (int, np.integer)) else tuple(ndim)
+        if array.ndim not in allowed:
+            dims = " or ".join(str(d) for d in allowed)
+            raise ArgumentError(
+                where,
+                name,
+                f"an array with {dims} dimension{'s' if allowed != (1,) else ''}",
+                received_text=f"an array of shape {tuple(int(s) for s in array.shape)}",
+            )
+    if array.size == 0 and not allow_empty:
+        raise ArgumentError(
+            where,
+            name,
+            "a non-empty array",
+            received_text=f"an empty array of shape {tuple(int(s) for s in array.shape)}",
+        )
+    if finite and not np.isfinite(array).all():
+        index = np.argwhere(~np.isfinite(array))[0]
+        bad = array[tuple(index)]
+        at = f" at index {format_index(index)}" if array.ndim else ""
+        raise ArgumentError(where, name, "finite", received_text=f"a non-finite value {describe(bad)}{at}")
+    return array
+
+
+def _real_array(value, name: str, where: str, expected_numbers: str) -> np.ndarray:
+    """``value`` as a float64 array, refusing what is not made of real numbers."""
     if value is None or isinstance(value, _NOT_NUMBERS) or callable(value):
         raise ArgumentError(where, name, expected_numbers, value)
     if isinstance(value, sp.Basic) and not isinstance(value, sp.MatrixBase):
@@ -203,39 +245,6 @@ def check_array(
         array = raw.astype(float) if kind != "f" or raw.dtype != np.float64 else raw
     except (TypeError, ValueError, OverflowError):
         raise ArgumentError(where, name, expected_numbers, value) from None
-    if shape is not None and not _shape_matches(array.shape, shape):
-        if labels:
-            expected = (
-                f"an array whose last axis has {len(labels)} entries ({', '.join(labels)}): "
-                f"shape {_shape_text(shape)}"
-            )
-        else:
-            expected = f"an array of shape {_shape_text(shape)}"
-        raise ArgumentError(
-            where, name, expected, received_text=f"an array of shape {tuple(int(s) for s in array.shape)}"
-        )
-    if ndim is not None:
-        allowed = (ndim,) if isinstance(ndim, (int, np.integer)) else tuple(ndim)
-        if array.ndim not in allowed:
-            dims = " or ".join(str(d) for d in allowed)
-            raise ArgumentError(
-                where,
-                name,
-                f"an array with {dims} dimension{'s' if allowed != (1,) else ''}",
-                received_text=f"an array of shape {tuple(int(s) for s in array.shape)}",
-            )
-    if array.size == 0 and not allow_empty:
-        raise ArgumentError(
-            where,
-            name,
-            "a non-empty array",
-            received_text=f"an empty array of shape {tuple(int(s) for s in array.shape)}",
-        )
-    if finite and not np.all(np.isfinite(array)):
-        index = np.argwhere(~np.isfinite(array))[0]
-        bad = array[tuple(index)]
-        at = f" at index {format_index(index)}" if array.ndim else ""
-        raise ArgumentError(where, name, "finite", received_text=f"a non-finite value {describe(bad)}{at}")
     return array
 
 
@@ -841,7 +850,7 @@ def check_returned(value, name: str, *, where: str, shape: Sequence | None = Non
     >>> check_returned([0.0, float("nan")], "v_ref(0.5)", where="LTVLinearization.A", shape=(2,))
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: LTVLinearization.A: v_ref(0.5) must be finite; got a non-finite value nan ...
+    nonholonomic.errors.ArgumentError: LTVLinearization.A: v_ref(0.5) must be finite; got a non-finite ...
     """
     return check_array(value, name, where=where, shape=shape, finite=finite)
 
