@@ -623,7 +623,8 @@ def simulate_batch(
     S = np.array(np.broadcast_to(S, (N, loop.n_plant)))
     P = parameter_rows(loop, controllers, reference, reference_parameters, N)
     if reference is not None:
-        for row in {0, N - 1}:
+        rows = [r for r in (0, N - 1) if np.all(np.isfinite(P[r]))]  # a non-finite row fails on its own
+        for row in sorted(set(rows)):
             values = dict(zip(loop.reference_parameter_names, P[row, len(loop.gain_names) :]))
             reference.check_horizon(t_final, parameters=values)
     n_compensator = loop.n - loop.n_plant
