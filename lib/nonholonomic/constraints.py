@@ -34,8 +34,16 @@ def _generic_rank(matrix: sp.Matrix, symbols: Sequence[sp.Symbol], parameters: M
     f = compile_matrix(matrix.subs(parameters), free)
     rng = np.random.default_rng(2024)
     points = rng.uniform(-1.4, 1.4, size=(6, len(free)))
-    ranks = [np.linalg.matrix_rank(M) for M in f(points) if np.all(np.isfinite(M))]
+    ranks = [np.linalg.matrix_rank(_scaled(M)) for M in f(points) if np.all(np.isfinite(M))]
     return max(ranks) if ranks else 0
+
+
+def _scaled(M: np.ndarray) -> np.ndarray:
+    """Rows, then columns, scaled to unit length (zeros kept): same rank, no entry hides the others."""
+    for axis in (1, 0):
+        norms = np.linalg.norm(M, axis=axis, keepdims=True)
+        M = np.divide(M, norms, out=np.zeros_like(M), where=norms > 0)
+    return M
 
 
 def _clear_denominators(vector: sp.Matrix) -> sp.Matrix:

@@ -58,7 +58,7 @@ __all__ = [
 DEFAULT_RANK_TOLERANCE = 1e-9
 
 _SAMPLES = 6  # random configurations used for generic ranks and zero tests
-_MAX_EVALUATIONS = 200_000  # right-hand-side evaluations of one Gramian integration (a bound, not a hang)
+_MAX_EVALUATIONS = 20_000  # right-hand-side evaluations of one Gramian integration (a bound, not a hang)
 
 
 @dataclass(frozen=True)
@@ -555,7 +555,7 @@ def ltv_gramian(
                 "A, B",
                 f"moderate enough to integrate on [{t0:g}, {t1:g}] within {_MAX_EVALUATIONS} evaluations",
                 received_text=f"data that stalled the integration at s = {s:.6g}",
-                detail="the Gramian equations are too stiff for this window",
+                detail="the Gramian equations are too stiff or the window too long; split the window",
             )
         As = check_returned(A(s), f"A({s:g})", where=where, shape=(n, n))
         Bs = check_returned(B(s), f"B({s:g})", where=where)

@@ -40,10 +40,36 @@ import sympy as sp
 from sympy.polys.matrices import DomainMatrix
 
 from .controllability import DEFAULT_RANK_TOLERANCE, kalman_rank, ltv_gramian
-from .errors import SingularConfigurationError
+from .errors import ArgumentError, ArgumentTypeError, SingularConfigurationError
 from .numeric import compile_matrix
 from .symbolic import denominator_factors, is_zero, to_sin_cos, trig_reduce
 from .system import DriftlessSystem
+from .validation import (
+    check_array,
+    check_callable,
+    check_instance,
+    check_integer,
+    check_matrix,
+    check_returned,
+    check_scalar,
+    check_time_grid,
+    check_tolerance,
+)
+
+
+def _system(system, where: str) -> DriftlessSystem:
+    return check_instance(system, "system", where=where, types=DriftlessSystem)
+
+
+def _blocks(blocks, where: str, what: str) -> int:
+    return check_integer(
+        blocks,
+        "blocks",
+        where=where,
+        minimum=1,
+        expected=f"a positive integer ({what} needs at least one block)",
+    )
+
 
 __all__ = [
     "LTVLinearization",
@@ -73,6 +99,7 @@ def reference_symbols(system: DriftlessSystem) -> tuple[tuple[sp.Symbol, ...], t
     >>> reference_symbols(unicycle())
     ((x_d, y_d, theta_d), (v_d1, v_d2))
     """
+    _system(system, "reference_symbols")
     states = tuple(sp.Symbol(f"{name}_d", real=True) for name in system.state_names)
     inputs = tuple(sp.Symbol(f"v_d{i + 1}", real=True) for i in range(system.m))
     return states, inputs
@@ -89,9 +116,11 @@ def to_reference(system: DriftlessSystem, M) -> sp.Matrix:
     >>> to_reference(uni, uni.G * sp.Matrix(uni.input_symbols)).T
     Matrix([[v_d1*cos(theta_d), v_d1*sin(theta_d), v_d2]])
     """
+    _system(system, "to_reference")
+    M = check_matrix(M, "M", where="to_reference")
     q_d, v_d = reference_symbols(system)
     mapping = dict(zip(system.states, q_d)) | dict(zip(system.input_symbols, v_d))
-    return sp.Matrix(M).xreplace(mapping)
+    return M.xreplace(mapping)
 
 
 def symbolic_matrices(system: DriftlessSystem) -> tuple[sp.Matrix, sp.Matrix]:
@@ -109,6 +138,7 @@ def symbolic_matrices(system: DriftlessSystem) -> tuple[sp.Matrix, sp.Matrix]:
     [0, 0,  v_d1*cos(theta_d)],
     [0, 0,                  0]])
     """
+    _system(system, "symbolic_matrices")
     A, B = system.linearization_matrices()
     A = A.applyfunc(lambda e: trig_reduce(e) if e != 0 else e)
     return to_reference(system, A), to_reference(system, B)
@@ -133,13 +163,14 @@ def kalman_matrix(A: sp.Matrix, B: sp.Matrix, blocks: int | None = None) -> sp.M
     [0, 1],
     [1, 0]])
     """
-    A = sp.Matrix(A)
-    B = sp.Matrix(B)
-    if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0]:
-        raise ValueError(f"A must be square and B have as many rows; got {A.shape} and {B.shape}")
-    k = A.shape[0] if blocks is None else int(blocks)
-    if k < 1:
-        raise ValueError("the Kalman matrix needs at least one block")
+    where = "linearization.kalman_matrix"
+    A = check_matrix(A, "A", where=where, square=True)
+    B = check_matrix(B, "B", where=where, column=False)
+    if B.shape[0] != A.shape[0]:
+        raise ArgumentError(
+            where, "B", f"a matrix with as many rows as A ({A.shape[0]})", received_text=f"shape {B.shape}"
+        )
+    k = A.shape[0] if blocks is None else _blocks(blocks, where, "the Kalman matrix")
     columns = [B]
     for _ in range(k - 1):
         columns.append((A * columns[-1]).applyfunc(_simplify_entry))
@@ -168,12 +199,12 @@ def silverman_matrix(system: DriftlessSystem, blocks: int = 2) -> sp.Matrix:
     [sin(theta_d), 0, -v_d2*cos(theta_d),  v_d1*cos(theta_d)],
     [           0, 1,                  0,                  0]])
     """
-    if int(blocks) < 1:
-        raise ValueError("the Silverman matrix needs at least one block")
+    _system(system, "silverman_matrix")
+    blocks = _blocks(blocks, "silverman_matrix", "the Silverman matrix")
     A, B = system.linearization_matrices()
     velocity = system.vector_field
     columns = [B]
-    for _ in range(int(blocks) - 1):
+    for _ in range(blocks - 1):
         M = columns[-1]
         rate = sp.zeros(*M.shape)
         for l, q_l in enumerate(system.states):
@@ -194,6 +225,7 @@ def default_blocks(system: DriftlessSystem) -> int:
     constant inputs because ``M_(k+1) = -ad_f M_k`` and an ``ad_f``-invariant span stays
     invariant), so starting from rank m it is reached within ``n - m + 1`` blocks.
     """
+    _system(system, "default_blocks")
     return system.n - system.m + 1
 
 
@@ -278,8 +310,14 @@ class RankCondition:
 
     def holds(self, q, v, *, tol: float = 1e-9) -> bool:
         """Whether the condition holds at a reference state ``q`` and input ``v`` (numeric)."""
-        args = np.concatenate([np.asarray(q, dtype=float), np.asarray(v, dtype=float)])
-        values = self._factors_compiled(args)[:, 0]
+        where = "RankCondition.holds"
+        system = self.system
+        q = check_array(q, "q", where=where, shape=(system.n,), labels=system.state_names)
+        v = check_array(v, "v", where=where, shape=(system.m,), labels=system.inputs)
+        tol = check_tolerance(tol, "tol", where=where)
+        args = np.concatenate([q, v])
+        with np.errstate(all="ignore"):
+            values = self._factors_compiled(args)[:, 0]
         return bool(np.all(np.abs(values) > tol))
 
 
@@ -430,15 +468,29 @@ def _rank_condition(
     system, kind, numeric, symbolic_blocks, denominators, fixed, samples, seed
 ) -> RankCondition:
     """Shared analysis: ``numeric`` evaluates the whole matrix, ``symbolic_blocks(k)`` gives k blocks."""
+    where = "silverman_condition" if kind == "Silverman-Meadows" else "frozen_kalman_condition"
+    _system(system, where)
+    samples = check_integer(samples, "samples", where=where, minimum=1)
+    seed = check_integer(seed, "seed", where=where, minimum=0)
     m = system.m
     q_d, v_d = reference_symbols(system)
     by_name = {str(s): s for s in (*q_d, *v_d)}
     resolved = {}
+    if fixed is not None and not isinstance(fixed, Mapping):
+        raise ArgumentTypeError(where, "fixed", "a mapping of reference symbols (or names) to numbers", fixed)
     for key, value in dict(fixed or {}).items():
+        if not isinstance(key, (str, sp.Symbol)):
+            raise ArgumentTypeError(where, "fixed", "keyed by reference symbols or their names", key)
         symbol = by_name.get(str(key))
         if symbol is None:
-            raise ValueError(f"{key!r} is not a reference symbol; use one of {sorted(by_name)}")
-        resolved[symbol] = float(value)
+            raise ArgumentError(
+                where,
+                "fixed",
+                f"keyed by reference symbols ({', '.join(sorted(by_name))})",
+                str(key),
+                detail=f"{str(key)!r} is not a reference symbol",
+            )
+        resolved[symbol] = check_scalar(value, f"fixed[{str(key)!r}]", where=where)
     rng = np.random.default_rng(seed)
     evaluator = _Evaluator(system, numeric, resolved, rng, samples)
     pts = evaluator.points()
@@ -447,6 +499,15 @@ def _rank_condition(
     blocks = next(k for k in range(1, total + 1) if evaluator.generic_rank(pts, slice(0, k * m)) == rank)
 
     restricted = symbolic_blocks(blocks).subs(resolved)
+    values = evaluator.compiled(pts)
+    base_rank = evaluator.generic_rank(pts, slice(0, m))
+    if resolved and (not np.all(np.isfinite(values)) or np.abs(values).max() > 1e150 or rank < base_rank):
+        raise ArgumentError(
+            where,
+            "fixed",
+            "moderate values (the matrices overflow or lose their numeric rank at these references)",
+            {str(k): v for k, v in resolved.items()},
+        )
     rows, chosen, minor, determinant = _simplest_minor(evaluator, restricted, pts[0], rank, blocks, m)
     reference = set(q_d) | set(v_d)
     numerator, denominator = sp.fraction(sp.together(determinant))
@@ -515,6 +576,7 @@ def frozen_kalman_condition(
     >>> condition.conditions(), condition.exact
     (['v_d1 != 0'], True)
     """
+    _system(system, "frozen_kalman_condition")
     A, B = symbolic_matrices(system)
     A_num, B_num = _compiled_in_reference(system, A), _compiled_in_reference(system, B)
     total = default_blocks(system)
@@ -558,7 +620,12 @@ def silverman_condition(
 
     A turning unicycle is LTV-controllable even at rest; one that does not turn needs speed.
     """
-    k = default_blocks(system) if blocks is None else int(blocks)
+    _system(system, "silverman_condition")
+    k = (
+        default_blocks(system)
+        if blocks is None
+        else _blocks(blocks, "silverman_condition", "the Silverman matrix")
+    )
     full = silverman_matrix(system, k)
     numeric = _compiled_in_reference(system, full)
     m = system.m
@@ -576,9 +643,12 @@ def silverman_condition(
 
 # ----------------------------------------------------------------------------- numeric side
 def _check_reference(function, name: str, size: int) -> Callable[[float], np.ndarray]:
-    if not callable(function):
-        raise TypeError(f"{name} must be a callable of time t returning an array of shape ({size},)")
-    return function
+    return check_callable(
+        function,
+        name,
+        where="along_reference",
+        expected=f"a callable of time t returning an array of shape ({size},)",
+    )
 
 
 class LTVLinearization:
@@ -602,27 +672,44 @@ class LTVLinearization:
         *,
         parameters: Mapping | None = None,
     ) -> None:
-        if not isinstance(system, DriftlessSystem):
-            raise TypeError(f"system must be a DriftlessSystem; got {type(system).__name__}")
+        check_instance(system, "system", where="along_reference", types=DriftlessSystem)
         self.system = system
         self.q_ref = _check_reference(q_ref, "q_ref", system.n)
         self.v_ref = _check_reference(v_ref, "v_ref", system.m)
+        system._parameter_values(parameters, "along_reference")  # refused now, not at the first call
         self.parameters = dict(parameters or {})
 
-    def _reference(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        q = np.asarray(self.q_ref(t), dtype=float)
-        v = np.asarray(self.v_ref(t), dtype=float)
-        if q.shape != (self.system.n,):
-            raise ValueError(f"q_ref({t:g}) has shape {q.shape}; expected ({self.system.n},)")
-        if v.shape != (self.system.m,):
-            raise ValueError(f"v_ref({t:g}) has shape {v.shape}; expected ({self.system.m},)")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"v_ref({t:g}) is not finite: {v}")
-        return q, v
+    def _reference(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:
+        t = check_scalar(t, "t", where=where)
+        out = []
+        for name, function, size, labels in (
+            ("q_ref", self.q_ref, self.system.n, self.system.state_names),
+            ("v_ref", self.v_ref, self.system.m, self.system.inputs),
+        ):
+            value = check_returned(function(t), f"{name}({t:g})", where=where)
+            if value.shape != (size,):
+                raise ArgumentError(
+                    where,
+                    name,
+                    f"a callable returning an array of shape ({size},) ({', '.join(labels)})",
+                    received_text=f"{name}({t:g}) has shape {value.shape}",
+                )
+            out.append(value)
+        return out[0], out[1]
 
-    def matrices(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+    def matrices(
+        self, t: float, *, where: str = "LTVLinearization.matrices"
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``(A(t), B(t))``; raises :class:`SingularConfigurationError` where the reference is singular."""
-        q, v = self._reference(t)
+        last = self.__dict__.get("_last")
+        if last is not None and type(t) is float and last[0] == t:  # A(t) then B(t): one evaluation
+            return last[1]
+        result = self._matrices(t, where)
+        self.__dict__["_last"] = (t, result) if type(t) is float else None
+        return result
+
+    def _matrices(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:
+        q, v = self._reference(t, where)
         try:
             return self.system.linearize(q, v, parameters=self.parameters)
         except SingularConfigurationError as error:
@@ -635,23 +722,24 @@ class LTVLinearization:
 
     def A(self, t: float) -> np.ndarray:
         """A(t) = d(G v)/dq at the reference (n x n)."""
-        return self.matrices(t)[0]
+        return self.matrices(t, where="LTVLinearization.A")[0]
 
     def B(self, t: float) -> np.ndarray:
         """B(t) = G(q_ref(t)) (n x m)."""
-        return self.matrices(t)[1]
+        return self.matrices(t, where="LTVLinearization.B")[1]
 
     def __iter__(self):
         return iter((self.A, self.B))
 
     def frozen_kalman_rank(self, t: float, *, tol: float | None = None) -> int:
         """Rank of ``[B, AB, ..., A^(n-1) B]`` with A and B frozen at time t (seed §3.2.2)."""
-        A, B = self.matrices(t)
+        A, B = self.matrices(t, where="LTVLinearization.frozen_kalman_rank")
         return kalman_rank(A, B, tol=tol)
 
     def frozen_kalman_ranks(self, times: Sequence[float], *, tol: float | None = None) -> np.ndarray:
         """:meth:`frozen_kalman_rank` at each time."""
-        return np.array([self.frozen_kalman_rank(t, tol=tol) for t in times], dtype=int)
+        times = check_array(times, "times", where="LTVLinearization.frozen_kalman_ranks", ndim=(0, 1))
+        return np.array([self.frozen_kalman_rank(t, tol=tol) for t in np.atleast_1d(times)], dtype=int)
 
     def gramian(self, t0: float, t1: float, **kwargs) -> np.ndarray:
         """The controllability Gramian on ``[t0, t1]`` (:func:`~nonholonomic.controllability.ltv_gramian`)."""
@@ -663,8 +751,11 @@ class LTVLinearization:
         Returns an array of shape ``(len(starts), n)``; column 0 is the smallest eigenvalue, which
         is positive exactly when the linearization is controllable on that window.
         """
-        if not window > 0:
-            raise ValueError(f"the window must be positive; got {window!r}")
+        where = "LTVLinearization.sliding_gramian_eigenvalues"
+        window = check_scalar(
+            window, "window", where=where, positive=True, expected="positive (a finite length in seconds)"
+        )
+        starts = check_array(starts, "starts", where=where, ndim=1)
         return np.array([np.linalg.eigvalsh(self.gramian(t, t + window, **kwargs)) for t in starts])
 
     def __repr__(self) -> str:
@@ -742,15 +833,33 @@ def reference_from_simulation(
     """
     from scipy.interpolate import CubicSpline
 
-    time = np.asarray(result.time, dtype=float)
+    where = "reference_from_simulation"
+    if not all(hasattr(result, a) for a in ("time", "states", "inputs")):
+        raise ArgumentTypeError(
+            where,
+            "result",
+            "a simulated run (with time, states and inputs), for example from simulate()",
+            result,
+        )
+    if inputs is not None:
+        check_callable(inputs, "inputs", where=where, expected="a callable of time t (or None)")
+    time = check_time_grid(result.time, "result.time", where=where, start=None, min_size=1)
     if time.size < 4:
-        raise ValueError(f"a reference needs at least 4 simulated time points; got {time.size}")
+        raise ArgumentError(
+            where,
+            "result",
+            "a run of at least 4 simulated time points",
+            received_text=f"{time.size} (a reference needs at least 4 simulated time points)",
+        )
+    states_values = check_array(result.states, "result.states", where=where, shape=(time.size, None))
+    input_values = check_array(result.inputs, "result.inputs", where=where, shape=(time.size, None))
     t0, t1 = float(time[0]), float(time[-1])
     slack = 1e-9 * max(1.0, abs(t1))
-    states = CubicSpline(time, result.states, axis=0)
-    recorded = CubicSpline(time, result.inputs, axis=0)
+    states = CubicSpline(time, states_values, axis=0)
+    recorded = CubicSpline(time, input_values, axis=0)
 
     def inside(t: float) -> float:
+        t = check_scalar(t, "t", where="reference_from_simulation: q_ref/v_ref")
         if not (t0 - slack <= t <= t1 + slack):
             raise ValueError(f"t = {t:g} s is outside the simulated interval [{t0:g}, {t1:g}] s")
         return min(max(float(t), t0), t1)
@@ -760,6 +869,8 @@ def reference_from_simulation(
 
     def v_ref(t: float) -> np.ndarray:
         t = inside(t)
-        return np.asarray(inputs(t), dtype=float) if inputs is not None else recorded(t)
+        if inputs is None:
+            return recorded(t)
+        return check_returned(inputs(t), f"inputs({t:g})", where="reference_from_simulation: v_ref")
 
     return q_ref, v_ref

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from ..validation import check_array, check_positive
 
 __all__ = ["Saturation", "smooth_saturation"]
@@ -51,13 +51,20 @@ def smooth_saturation(s, eps, delta):
                 where, "delta", f"larger than eps = {eps:g} (a saturation needs 0 < eps < delta)", delta
             )
     width = delta - eps
+    if symbolic_levels and not isinstance(s, sp.Basic):
+        raise ArgumentTypeError(
+            where, "s", "a sympy expression when eps or delta is symbolic (numbers need numeric levels)", s
+        )
     if isinstance(s, sp.Basic) or symbolic_levels:
         m = sp.Max(sp.Abs(s) - eps, 0)
         r = m / width
         return s - sp.sign(s) * m + sp.sign(s) * width * r / (1 + r**4) ** sp.Rational(1, 4)
     s = check_array(s, "s", where=where, allow_empty=True)
     r = np.maximum(np.abs(s) - eps, 0.0) / width
-    return np.where(np.abs(s) <= eps, s, np.sign(s) * (eps + width * r / (1 + r**4) ** 0.25))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        # g(r) = r / (1 + r^4)^(1/4), written (1 + r^-4)^(-1/4) for r > 1 so that a huge r gives 1
+        g = np.where(r > 1.0, (1.0 + np.reciprocal(np.maximum(r, 1.0)) ** 4) ** -0.25, r / (1 + r**4) ** 0.25)
+    return np.where(np.abs(s) <= eps, s, np.sign(s) * (eps + width * g))
 
 
 @dataclass(frozen=True)
