@@ -23,21 +23,31 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     assert any(line.startswith("[A]") for line in lines)
     assert any(line.startswith("[B]") for line in lines)
     assert any(line.startswith("[C]") for line in lines)
-    for number in FIGURES:
-        path = out / figure_file_name(number)
-        assert path.exists() and path.stat().st_size > 5000, f"figure {number} missing or empty"
+    for name in [figure_file_name(number) for number in FIGURES] + ["fig4_C_arrival.png"]:
+        path = out / name
+        assert path.exists() and path.stat().st_size > 5000, f"figure {name} missing or empty"
     summary = json.loads((out / "summary.json").read_text())
     a, b, c = (summary["scenarios"][k] for k in "ABC")
+    fast = summary["scenarios"]["C_faster_saturation"]
     assert a["times"] == [0, 1, 2, 5, 10, 20]
-    assert c["times"] == [0, 1, 2, 5, 10, 20, 50, 100, 200]
+    assert c["times"] == [0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 1500, 2000, 2500]
     for s in (a, b):
         assert len(s["chained_error"]) == len(s["times"]) == len(s["original_error"])
         assert s["chained_error"][-1] < 1e-6 * s["chained_error"][0]  # converged
         assert s["seed_as_printed_converged"] is True
         assert {"gains", "poles", "initial_state"} <= set(s["parameters"])
     assert len(b["output_error"]) == len(b["times"])
-    assert len(c["power_state_norm"]) == len(c["times"])
-    assert c["power_state_norm"][-1] < c["power_state_norm"][2]  # decreasing after the transient
+    # scenario C parks: the power-state norm ends at or below 10 % of its start, the position within 5 cm
+    for entry in (c, fast):
+        norms = entry["power_state_norm"]
+        assert len(norms) == len(entry["times"]) == len(entry["original_error"])
+        assert entry["parked"] is True and norms[-1] <= 0.1 * norms[0], norms
+        assert entry["status"] == {"power": "completed", "original": "completed"}
+        law = entry["tail_law"]
+        assert abs(law["slope"] - law["predicted"]) < 0.05 * law["predicted"], law
+    assert 1500 < c["arrival_time"] < 1750, c["arrival_time"]  # the seed's levels: about 1,620 s
+    assert 400 < fast["arrival_time"] < 600, fast["arrival_time"]  # the faster levels: about 500 s
+    assert fast["parameters"]["saturation"] == {"rho": 0.5, "z1": 0.5, "z2": 0.5, "eps": 0.001}
     assert c["seed_as_printed"]["smooth (4.39)"]["status"] == "diverged"
     assert c["seed_as_printed_converged"] is False
     assert c["local_decay_fit"]["better"] == "algebraic"

@@ -1,9 +1,12 @@
-"""Convergence-rate diagnostics: is a decay exponential or algebraic?
+"""Convergence diagnostics: when does a signal settle, and is its decay exponential or algebraic?
 
-:func:`fit_decay` fits ``log|e|`` against ``t`` (exponential: ``|e| ~ exp(-lambda t)``) and against
-``log t`` (algebraic: ``|e| ~ t^(-p)``) over a window and reports both slopes with their coefficients
-of determination.  Smooth time-varying feedback of a driftless system cannot be exponentially stabilizing
-in the usual sense; its decay is algebraic (seed ref. [3]), which the fit makes visible.
+:func:`settling_time` is the time from which a magnitude stays below a level; :func:`period_envelope`
+is the largest magnitude over each period of an oscillation (what a figure of a fast oscillation over a
+long run shows as a band). :func:`fit_decay` fits ``log|e|`` against ``t`` (exponential:
+``|e| ~ exp(-lambda t)``) and against ``log t`` (algebraic: ``|e| ~ t^(-p)``) over a window and reports
+both slopes with their coefficients of determination.  Smooth time-varying feedback of a driftless
+system cannot be exponentially stabilizing in the usual sense; its decay is algebraic (seed ref. [3]),
+which the fit makes visible.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["DecayFit", "fit_decay"]
+__all__ = ["DecayFit", "fit_decay", "period_envelope", "settling_time"]
 
 
 @dataclass(frozen=True)
@@ -91,3 +94,58 @@ def fit_decay(time, values, *, window: tuple[float, float] | None = None) -> Dec
     rate, r2_exp = _r2(t[keep], log_v)
     exponent, r2_alg = _r2(np.log(t[keep]), log_v)
     return DecayFit((t0, t1), -rate, r2_exp, -exponent, r2_alg)
+
+
+def settling_time(time, values, level: float) -> float | None:
+    """The time from which ``|values|`` stays at or below ``level``; None if the last sample is above it.
+
+    Parameters
+    ----------
+    time : (T,) array
+    values : (T,) or (T, k) array
+        Magnitudes or signed signals; with several columns, the largest magnitude per time counts.
+    level : float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 101)
+    >>> settling_time(t, np.exp(-t), 0.01)
+    4.7
+    >>> settling_time(t, np.cos(t), 0.5) is None
+    True
+    >>> settling_time(t, 0.0 * t, 0.5)
+    0.0
+    """
+    t = np.asarray(time, dtype=float)
+    v = np.abs(np.asarray(values, dtype=float)).reshape(len(t), -1).max(axis=1)
+    above = np.nonzero(~(v <= level))[0]  # NaN counts as above
+    if above.size == 0:
+        return float(t[0])
+    if above[-1] == len(t) - 1:
+        return None
+    return float(t[above[-1] + 1])
+
+
+def period_envelope(time, values, period: float = 2 * np.pi) -> tuple[np.ndarray, np.ndarray]:
+    """The largest ``|values|`` over each whole period ``[k T, (k + 1) T)``, and the periods' midpoints.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 4 * np.pi, 2001)
+    >>> middle, peak = period_envelope(t, np.exp(-t / 10) * np.sin(t))
+    >>> np.round(middle / np.pi, 3).tolist(), bool(peak[0] > peak[1] > 0.2)
+    ([1.0, 3.0], True)
+    """
+    t = np.asarray(time, dtype=float)
+    v = np.abs(np.asarray(values, dtype=float)).reshape(len(t), -1).max(axis=1)
+    if period <= 0:
+        raise ValueError(f"the period must be positive; got {period}")
+    index = np.floor((t - t[0]) / period + 1e-12).astype(int)
+    whole = int(np.floor((t[-1] - t[0]) / period + 1e-12))
+    keep = index < max(whole, 1)
+    peak = np.zeros(max(whole, 1))
+    np.maximum.at(peak, index[keep], v[keep])
+    middle = t[0] + (np.arange(len(peak)) + 0.5) * period
+    return middle, peak

@@ -1,9 +1,19 @@
 """The seed's figures 4.1-4.34, drawn from closed-loop results.
 
 Each figure number maps to a :class:`FigureSpec`: which scenario it belongs to (A: figures 4.1-4.12,
-B: 4.13-4.24, C: 4.25-4.34), what it shows, and a function that draws it on one axes.  The seed's
-colour legend (x1 blue, x2 green, ...) is replaced by the book's colour-blind-safe palette and explicit
-legends; "actual" is dashed and "desired" solid, as in the seed.
+B: 4.13-4.24, C: 4.25-4.34), what it shows, and a function that lists its curves.  The seed's colour
+legend (x1 blue, x2 green, ...) is replaced by the book's colour-blind-safe palette; "actual" is dashed
+and "desired" solid, as in the seed.  Three rules the seed's figures do not follow:
+
+* **The transient is readable.**  A tracking figure (A, B) shows the time window in which its error
+  is above 1 % of its peak (:func:`focus_window`), and its title says which part of the run that is and
+  how small the error stays afterwards.  A point-stabilization figure (C) spans the whole horizon on a
+  time axis that is linear up to 1 s and logarithmic after it, marks the arrival
+  (:func:`arrival_time`) and says the horizon in its title.
+* **Legends never cover data**: they sit outside the axes, one entry per colour and one per line style.
+* **No curve is hidden under another without saying so**: a curve equal to one drawn before it (within
+  a millionth of the figure's range) is drawn dotted over it, and its legend entry says which one it
+  equals.
 
 Examples
 --------
@@ -11,6 +21,8 @@ Examples
 (['4.1', '4.10', '4.11'], 34)
 >>> FIGURES["4.5"].caption
 'tracking errors in x, y, z'
+>>> figure_file_name("4.5")
+'fig4_05.png'
 """
 
 from __future__ import annotations
@@ -20,27 +32,65 @@ from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
 
 from .closed_loop import ClosedLoopResult
-from .plotting import BOOK_COLORS, book_style
+from .diagnostics import period_envelope, settling_time
+from .plotting import BOOK_COLORS, HIDDEN_STYLE, book_style, coinciding_columns, legend_outside
 
-__all__ = ["FIGURES", "FigureSpec", "draw_figure", "figure_file_name", "make_figure"]
+__all__ = [
+    "ARRIVAL_TOLERANCE",
+    "FIGURES",
+    "Curve",
+    "FigureSpec",
+    "angle_targets",
+    "arrival_time",
+    "draw_arrival",
+    "draw_figure",
+    "figure_file_name",
+    "focus_window",
+    "make_arrival_figure",
+    "make_figure",
+    "transient_end",
+]
+
+#: A point-stabilization run has arrived when its position stays within this distance [m] of the target.
+ARRIVAL_TOLERANCE = 0.05
 
 _CHAINED = [f"x{i}" for i in range(1, 7)]
 _INPUTS_U = [f"u{i}" for i in range(1, 5)]
 _POSITION = ["x", "y", "z"]
 _ANGLES = [("psi", 5), ("theta", 4), ("phi", 3)]  # the seed plots psi, theta, phi in this order
+_INPUT_FIGURES = {f"4.{k}" for k in (9, 10, 11, 12, 21, 22, 23, 24)}
 _V = [("v1 = v", "m/s"), ("v2 = wx", "rad/s"), ("v3 = wy", "rad/s"), ("v4 = wz", "rad/s")]
 
 
 @dataclass(frozen=True)
+class Curve:
+    """One line of a figure: its label, values (one per time), colour, line style and kind.
+
+    Curves of the same ``kind`` ("error", "desired", "actual", "signal") are compared with each other:
+    one equal to an earlier one is drawn dotted over it and labelled as equal.
+    """
+
+    label: str
+    values: np.ndarray
+    color: str
+    style: str = "-"
+    kind: str = "signal"
+
+
+@dataclass(frozen=True)
 class FigureSpec:
-    """One of the seed's figures."""
+    """One of the seed's figures: its scenario, caption, y label and the curves it draws."""
 
     number: str
     scenario: str
     caption: str
-    draw: Callable[[plt.Axes, ClosedLoopResult], None]
+    ylabel: str
+    curves: Callable[[ClosedLoopResult], list[Curve]]
+    compact_legend: bool = False  # one entry per colour plus one per style (actual/desired figures)
+    gap: Callable[[ClosedLoopResult], np.ndarray] | None = None  # what "small after the window" measures
 
 
 def _need(values, what: str):
@@ -49,111 +99,194 @@ def _need(values, what: str):
     return values
 
 
-def _lines(ax, t, values, labels, style="-", prefix=""):
-    for k, label in enumerate(labels):
-        ax.plot(t, values[:, k], style, color=BOOK_COLORS[k % len(BOOK_COLORS)], label=f"{prefix}{label}")
+def _color(k: int) -> str:
+    return BOOK_COLORS[k % len(BOOK_COLORS)]
 
 
-def _errors_chained(ax, r):
-    _lines(ax, r.time, r.chained_error, [f"{n} - {n}d" for n in _CHAINED])
-    ax.set_ylabel("chained-state error [m, -]")
+def _errors(values, labels) -> list[Curve]:
+    return [Curve(label, values[:, k], _color(k), "-", "error") for k, label in enumerate(labels)]
 
 
-def _errors_inputs(ax, r):
-    _lines(ax, r.time, r.chained_inputs - r.reference_chained_inputs, [f"{n} - {n}d" for n in _INPUTS_U])
-    ax.set_ylabel("chained-input error [m/s, 1/s]")
+def _actual_desired(actual, desired, labels) -> list[Curve]:
+    curves = [
+        Curve(f"{label} desired", desired[:, k], _color(k), "-", "desired") for k, label in enumerate(labels)
+    ]
+    curves += [
+        Curve(f"{label} actual", actual[:, k], _color(k), "--", "actual") for k, label in enumerate(labels)
+    ]
+    return curves
 
 
-def _actual_desired(ax, t, actual, desired, labels):
-    for k, label in enumerate(labels):
-        color = BOOK_COLORS[k % len(BOOK_COLORS)]
-        ax.plot(t, desired[:, k], "-", color=color, label=f"{label} desired")
-        ax.plot(t, actual[:, k], "--", color=color, label=f"{label} actual")
+def _angle_columns() -> list[int]:
+    return [i for _, i in _ANGLES]
 
 
-def _states_chained(ax, r):
-    _actual_desired(ax, r.time, r.chained_states, r.reference_chained_states, _CHAINED)
-    ax.set_ylabel("chained states [m, -]")
+def _input_curves(k: int, with_reference: bool):
+    label, _ = _V[k]
 
-
-def _inputs_chained(ax, r):
-    _actual_desired(ax, r.time, r.chained_inputs, r.reference_chained_inputs, _INPUTS_U)
-    ax.set_ylabel("chained inputs [m/s, 1/s]")
-
-
-def _errors_position(ax, r):
-    e = _need(r.original_error, "original error")
-    _lines(ax, r.time, e[:, :3], [f"{n} - {n}d" for n in _POSITION])
-    ax.set_ylabel("position error [m]")
-
-
-def _errors_angles(ax, r):
-    e = _need(r.original_error, "original error")
-    _lines(ax, r.time, e[:, [i for _, i in _ANGLES]], [f"{n} - {n}d" for n, _ in _ANGLES])
-    ax.set_ylabel("orientation error [rad]")
-
-
-def _position(ax, r):
-    q = _need(r.original_states, "original states")
-    _actual_desired(ax, r.time, q[:, :3], _need(r.reference_original_states, "reference")[:, :3], _POSITION)
-    ax.set_ylabel("position [m]")
-
-
-def _angles(ax, r):
-    q = _need(r.original_states, "original states")
-    idx = [i for _, i in _ANGLES]
-    qd = _need(r.reference_original_states, "reference")
-    _actual_desired(ax, r.time, q[:, idx], qd[:, idx], [n for n, _ in _ANGLES])
-    ax.set_ylabel("orientation [rad]")
-
-
-def _input(k: int, with_reference: bool):
-    label, unit = _V[k]
-
-    def draw(ax, r):
+    def curves(r):
         v = _need(r.original_inputs, "original inputs")
+        out = []
         if with_reference and r.reference_original_inputs is not None:
-            ax.plot(
-                r.time, r.reference_original_inputs[:, k], "-", color=BOOK_COLORS[1], label=f"{label} desired"
+            out.append(
+                Curve(f"{label} desired", r.reference_original_inputs[:, k], BOOK_COLORS[1], "-", "desired")
             )
-        ax.plot(
-            r.time, v[:, k], "--" if with_reference else "-", color=BOOK_COLORS[0], label=f"{label} actual"
+        out.append(
+            Curve(
+                f"{label} actual" if with_reference else label,
+                v[:, k],
+                BOOK_COLORS[0],
+                "--" if with_reference else "-",
+                "actual",
+            )
         )
-        ax.set_ylabel(f"{label} [{unit}]")
+        return out
 
-    return draw
+    return curves
 
 
-def _point_state(index: int, name: str, unit: str):
-    def draw(ax, r):
+def _input_gap(k: int):
+    def gap(r):
+        return _need(r.original_inputs, "original inputs")[:, k] - r.reference_original_inputs[:, k]
+
+    return gap
+
+
+def angle_targets(angles) -> np.ndarray:
+    """The multiple of 2 pi at which each angle column of ``angles`` (time along axis 0) ends.
+
+    The AUV plant integrates its angles continuously, so a run that brings the attitude to rest at the
+    origin may end at 2 pi k (the same attitude). Point-stabilization figures draw that target.
+
+    Examples
+    --------
+    >>> angle_targets(np.array([[2.7, 0.1], [6.2, 0.0]])) / np.pi
+    array([2., 0.])
+    """
+    angles = np.asarray(angles, dtype=float)
+    return 2 * np.pi * np.round(angles[-1] / (2 * np.pi))
+
+
+def _point_state(index: int, name: str):
+    def curves(r):
         q = _need(r.original_states, "original states")
-        values = q[:, index]
-        if index >= 3:  # an angle integrated on the AUV may end at 2 pi k: plot it relative to that target
-            values = values - 2 * np.pi * np.round(values[-1] / (2 * np.pi))
-        ax.plot(r.time, values, "-", color=BOOK_COLORS[0], label=name)
-        ax.axhline(0.0, color="#777777", lw=0.8, label="target 0")
-        ax.set_ylabel(f"{name} [{unit}]")
+        return [Curve(name, q[:, index], BOOK_COLORS[0], "-", "signal")]
 
-    return draw
+    return curves
 
 
 def _build() -> dict[str, FigureSpec]:
     specs: dict[str, FigureSpec] = {}
 
-    def add(number, scenario, caption, draw):
-        specs[number] = FigureSpec(number, scenario, caption, draw)
+    def add(number, scenario, caption, ylabel, curves, **options):
+        specs[number] = FigureSpec(number, scenario, caption, ylabel, curves, **options)
+
+    def chained_errors(r):
+        return _errors(r.chained_error, [f"{n} - {n}d" for n in _CHAINED])
+
+    def input_errors(r):
+        return _errors(r.chained_inputs - r.reference_chained_inputs, [f"{n} - {n}d" for n in _INPUTS_U])
+
+    def position_errors(r):
+        return _errors(_need(r.original_error, "original error")[:, :3], [f"{n} - {n}d" for n in _POSITION])
+
+    def angle_errors(r):
+        e = _need(r.original_error, "original error")[:, _angle_columns()]
+        return _errors(e, [f"{n} - {n}d" for n, _ in _ANGLES])
+
+    def states(r):
+        return _actual_desired(r.chained_states, r.reference_chained_states, _CHAINED)
+
+    def inputs(r):
+        return _actual_desired(r.chained_inputs, r.reference_chained_inputs, _INPUTS_U)
+
+    def position(r):
+        q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
+        return _actual_desired(q[:, :3], qd[:, :3], _POSITION)
+
+    def angles(r):
+        q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
+        return _actual_desired(q[:, _angle_columns()], qd[:, _angle_columns()], [n for n, _ in _ANGLES])
 
     for base, key in ((0, "A"), (12, "B")):
-        add(f"4.{base + 1}", key, "tracking errors in the chained states", _errors_chained)
-        add(f"4.{base + 2}", key, "tracking errors in the chained inputs", _errors_inputs)
-        add(f"4.{base + 3}", key, "actual and desired chained states", _states_chained)
-        add(f"4.{base + 4}", key, "actual and desired chained inputs", _inputs_chained)
-        add(f"4.{base + 5}", key, "tracking errors in x, y, z", _errors_position)
-        add(f"4.{base + 6}", key, "tracking errors in psi, theta, phi", _errors_angles)
-        add(f"4.{base + 7}", key, "actual and desired x, y, z", _position)
-        add(f"4.{base + 8}", key, "actual and desired psi, theta, phi", _angles)
+        add(
+            f"4.{base + 1}",
+            key,
+            "tracking errors in the chained states",
+            "chained-state error [m, -]",
+            chained_errors,
+            gap=lambda r: r.chained_error,
+        )
+        add(
+            f"4.{base + 2}",
+            key,
+            "tracking errors in the chained inputs",
+            "chained-input error [m/s, 1/s]",
+            input_errors,
+            gap=lambda r: r.chained_inputs - r.reference_chained_inputs,
+        )
+        add(
+            f"4.{base + 3}",
+            key,
+            "actual and desired chained states",
+            "chained states [m, -]",
+            states,
+            compact_legend=True,
+            gap=lambda r: r.chained_error,
+        )
+        add(
+            f"4.{base + 4}",
+            key,
+            "actual and desired chained inputs",
+            "chained inputs [m/s, 1/s]",
+            inputs,
+            compact_legend=True,
+            gap=lambda r: r.chained_inputs - r.reference_chained_inputs,
+        )
+        add(
+            f"4.{base + 5}",
+            key,
+            "tracking errors in x, y, z",
+            "position error [m]",
+            position_errors,
+            gap=lambda r: r.original_error[:, :3],
+        )
+        add(
+            f"4.{base + 6}",
+            key,
+            "tracking errors in psi, theta, phi",
+            "orientation error [rad]",
+            angle_errors,
+            gap=lambda r: r.original_error[:, 3:],
+        )
+        add(
+            f"4.{base + 7}",
+            key,
+            "actual and desired x, y, z",
+            "position [m]",
+            position,
+            compact_legend=True,
+            gap=lambda r: r.original_error[:, :3],
+        )
+        add(
+            f"4.{base + 8}",
+            key,
+            "actual and desired psi, theta, phi",
+            "orientation [rad]",
+            angles,
+            compact_legend=True,
+            gap=lambda r: r.original_error[:, 3:],
+        )
         for k in range(4):
-            add(f"4.{base + 9 + k}", key, f"input v{k + 1}", _input(k, True))
+            label, unit = _V[k]
+            add(
+                f"4.{base + 9 + k}",
+                key,
+                f"input v{k + 1}",
+                f"{label} [{unit}]",
+                _input_curves(k, True),
+                gap=_input_gap(k),
+            )
     names = [
         (0, "x", "m"),
         (1, "y", "m"),
@@ -163,9 +296,16 @@ def _build() -> dict[str, FigureSpec]:
         (3, "phi", "rad"),
     ]
     for k, (index, name, unit) in enumerate(names):
-        add(f"4.{25 + k}", "C", f"point stabilization: {name}", _point_state(index, name, unit))
+        add(f"4.{25 + k}", "C", f"point stabilization: {name}", f"{name} [{unit}]", _point_state(index, name))
     for k in range(4):
-        add(f"4.{31 + k}", "C", f"point stabilization: input v{k + 1}", _input(k, False))
+        label, unit = _V[k]
+        add(
+            f"4.{31 + k}",
+            "C",
+            f"point stabilization: input v{k + 1}",
+            f"{label} [{unit}]",
+            _input_curves(k, False),
+        )
     return specs
 
 
@@ -178,21 +318,228 @@ def figure_file_name(number: str) -> str:
     return f"fig{chapter}_{int(index):02d}.png"
 
 
-def draw_figure(number: str, result: ClosedLoopResult, ax: plt.Axes, *, title_prefix: str = "") -> None:
-    """Draw figure ``number`` of the seed for ``result`` on ``ax``, with title, labels and legend."""
+def transient_end(result: ClosedLoopResult, *, fraction: float = 1e-2) -> float:
+    """The time after which ``||x - x_d||`` (chained) stays below ``fraction`` of its peak.
+
+    Examples
+    --------
+    >>> from nonholonomic.scenarios import scenario_a
+    >>> run = scenario_a(t_final=10.0).run("chained")
+    >>> 4.0 < transient_end(run) < 5.0
+    True
+    """
+    norm = np.linalg.norm(result.chained_error, axis=1)
+    above = np.nonzero(norm > fraction * norm.max())[0]
+    if above.size == 0:
+        return float(result.time[0])
+    return float(result.time[min(above[-1] + 1, len(result.time) - 1)])
+
+
+def focus_window(
+    result: ClosedLoopResult, *, fraction: float = 1e-2, factor: float = 1.5
+) -> tuple[float, float]:
+    """The time window a tracking figure shows: from the start to ``factor`` times :func:`transient_end`,
+    rounded up to a whole second and cut at the end of the run.
+
+    Examples
+    --------
+    >>> from nonholonomic.scenarios import scenario_a
+    >>> focus_window(scenario_a(t_final=20.0).run("chained"))
+    (0.0, 7.0)
+    """
+    t0, t_final = float(result.time[0]), float(result.time[-1])
+    end = max(1.0, float(np.ceil(factor * (transient_end(result, fraction=fraction) - t0) - 1e-9)))
+    return t0, min(t_final, t0 + end)
+
+
+def arrival_time(result: ClosedLoopResult, *, tolerance: float = ARRIVAL_TOLERANCE) -> float | None:
+    """The time from which the AUV's position stays within ``tolerance`` [m] of the origin (None if never).
+
+    Examples
+    --------
+    >>> from nonholonomic.scenarios import scenario_c
+    >>> arrival_time(scenario_c(t_final=50.0).run("original")) is None
+    True
+    """
+    q = _need(result.original_states, "original states")
+    return settling_time(result.time, np.linalg.norm(q[:, :3], axis=1), tolerance)
+
+
+def _draw_curves(ax, t, curves: list[Curve], keep) -> list:
+    """Draw the curves on ``ax`` (rows ``keep``); a curve equal to an earlier one of its kind is drawn
+    dotted over it. Returns the legend handles of the coincidences."""
+    if not curves:
+        return []
+    values = np.column_stack([c.values[keep] for c in curves])
+    equal_to = coinciding_columns(values, groups=[c.kind for c in curves])
+    notes = []
+    for k, curve in enumerate(curves):
+        earlier = equal_to[k]
+        if earlier is None:
+            ax.plot(t[keep], values[:, k], curve.style, color=curve.color, label=curve.label)
+        else:
+            label = f"{curve.label} = {curves[earlier].label} (dotted over it)"
+            (line,) = ax.plot(
+                t[keep], values[:, k], linestyle=HIDDEN_STYLE, lw=2.2, color=curve.color, label=label
+            )
+            notes.append(line)
+    return notes
+
+
+def _compact_handles(curves: list[Curve], notes: list) -> list:
+    names, handles = [], []
+    for curve in curves:
+        name = curve.label.rsplit(" ", 1)[0]
+        if name not in names:
+            names.append(name)
+            handles.append(Line2D([], [], color=curve.color, lw=2, label=name))
+    handles.append(Line2D([], [], color="#444444", ls="-", label="desired"))
+    handles.append(Line2D([], [], color="#444444", ls="--", label="actual"))
+    return handles + notes
+
+
+def _format_small(value: float) -> str:
+    return f"{value:.0e}" if value > 0 else "0"
+
+
+def draw_figure(
+    number: str,
+    result: ClosedLoopResult,
+    ax: plt.Axes,
+    *,
+    title_prefix: str = "",
+    window: tuple[float, float] | None = None,
+) -> None:
+    """Draw figure ``number`` of the seed for ``result`` on ``ax``, with title, labels and legend.
+
+    Tracking figures (4.1-4.24) show ``window`` (default :func:`focus_window`) and say in the title what
+    the rest of the run holds; point-stabilization figures (4.25-4.34) show the whole run on a time
+    axis linear to 1 s and logarithmic after, with the target and the arrival marked.
+    """
     if number not in FIGURES:
         raise KeyError(f"the seed has figures 4.1-4.34; got {number!r}")
     spec = FIGURES[number]
+    t = np.asarray(result.time, dtype=float)
+    t_final = float(t[-1])
     with plt.rc_context(book_style()):
-        spec.draw(ax, result)
-        ax.set_xlabel("time [s]")
-        ax.set_title(f"{title_prefix}Figure {number}: {spec.caption}")
-        ax.legend(loc="best", fontsize="small", ncol=2)
+        curves = spec.curves(result)
+        if spec.scenario == "C":
+            keep = np.ones(len(t), dtype=bool)
+            notes = _draw_curves(ax, t, curves, keep)
+            _decorate_point_stabilization(ax, number, result, curves)
+            detail = f"{t_final:g} s run"
+        else:
+            t0, t1 = focus_window(result) if window is None else window
+            keep = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+            notes = _draw_curves(ax, t, curves, keep)
+            ax.set_xlim(t0, t1)
+            detail = (
+                f"first {t1 - t0:g} s of {t_final:g} s" if t0 == t[0] else f"{t0:g}-{t1:g} s of {t_final:g} s"
+            )
+            after = t > t1
+            if spec.gap is not None and after.any():
+                gap = np.abs(np.asarray(spec.gap(result), dtype=float).reshape(len(t), -1)[after]).max()
+                what = (
+                    "every |actual - desired|"
+                    if spec.compact_legend or spec.number in _INPUT_FIGURES
+                    else "every |error|"
+                )
+                detail += f"; afterwards {what} < {_format_small(gap)}"
+            ax.set_xlabel("time [s]")
+        ax.set_ylabel(spec.ylabel)
+        ax.set_title(f"{title_prefix}Figure {number}: {spec.caption}\n({detail})", fontsize="medium")
+        legend_outside(ax, _compact_handles(curves, notes) if spec.compact_legend else None)
 
 
-def make_figure(number: str, result: ClosedLoopResult, *, figsize=(7.0, 3.6)) -> plt.Figure:
+def _decorate_point_stabilization(ax, number: str, result: ClosedLoopResult, curves: list[Curve]) -> None:
+    ax.set_xscale("symlog", linthresh=1.0, linscale=0.5)
+    ax.set_xlim(0.0, float(result.time[-1]))
+    ax.set_xlabel("time [s] (linear to 1 s, logarithmic after)")
+    index = int(number.split(".")[1])
+    target = 0.0
+    if 28 <= index <= 30:  # angles: the target is the multiple of 2 pi at which the run ends
+        target = float(angle_targets(curves[0].values[:, None])[0])
+    label = "target 0" if target == 0 else f"target {target / np.pi:.0f} pi (the attitude 0)"
+    ax.axhline(target, color="#777777", lw=0.9, label=label)
+    if result.original_states is not None:
+        arrival = arrival_time(result)
+        if arrival is not None:
+            ax.axvline(
+                arrival,
+                color="k",
+                ls=":",
+                lw=1.2,
+                label=f"|position| < {ARRIVAL_TOLERANCE * 100:g} cm from t = {arrival:,.0f} s",
+            )
+
+
+def make_figure(number: str, result: ClosedLoopResult, *, figsize=(8.5, 3.8), **options) -> plt.Figure:
     """A new figure with :func:`draw_figure` (the caller closes it)."""
     with plt.rc_context(book_style()):
         fig, ax = plt.subplots(figsize=figsize)
-        draw_figure(number, result, ax)
+        draw_figure(number, result, ax, **options)
+    return fig
+
+
+def _power_norm_z(result: ClosedLoopResult) -> np.ndarray:
+    from .forms import chained_to_power
+
+    power = chained_to_power((2, 2, 1)).to_power(result.chained_states)
+    return np.linalg.norm(power[:, 4:6], axis=1)
+
+
+def draw_arrival(axes, runs, *, c: float = 2.0) -> None:
+    """The point-stabilization runs ``runs`` (label -> result on the AUV) in two views that make the arrival
+    and the decay law readable.
+
+    Left: the distance to the target, as its largest value over each period 2 pi of the law's oscillation,
+    on logarithmic axes, with the arrival tolerance (:data:`ARRIVAL_TOLERANCE`) and each run's arrival
+    time. Right: ``1 / |z|^2`` of the power coordinates ``z = (z1, z2)`` on linear axes, with a line of
+    slope ``c / 2`` through each run's end: where the curve runs parallel to it, the decay is the
+    algebraic law ``|z| ~ (c t / 2)^(-1/2)`` of the unsaturated law; before that the saturations set a
+    constant rate.
+    """
+    left, right = axes
+    handles = []
+    for k, (label, run) in enumerate(runs.items()):
+        color = _color(k)
+        distance = np.linalg.norm(_need(run.original_states, "original states")[:, :3], axis=1)
+        middle, peak = period_envelope(run.time, distance)
+        arrival = arrival_time(run)
+        text = "never within 5 cm" if arrival is None else f"within 5 cm from {arrival:,.0f} s"
+        (line,) = left.loglog(middle, peak, color=color, label=f"{label}: {text}")
+        handles.append(line)
+        if arrival is not None:
+            left.axvline(arrival, color=color, ls=":", lw=1.2)
+        inverse_square = 1.0 / _power_norm_z(run) ** 2
+        right.plot(run.time, inverse_square, color=color)
+        t = run.time
+        guide = inverse_square[-1] + c / 2 * (t - t[-1])
+        shown = guide > 0
+        (slope,) = right.plot(
+            t[shown], guide[shown], "--", color="k", lw=0.9, label=f"slope c/2 = {c / 2:g} 1/(m^2 s)"
+        )
+    handles.append(
+        left.axhline(
+            ARRIVAL_TOLERANCE,
+            color="#777777",
+            lw=0.9,
+            label=f"{ARRIVAL_TOLERANCE * 100:g} cm from the target",
+        )
+    )
+    handles.append(slope)
+    left.set_xlabel("time [s]")
+    left.set_ylabel("distance to the target [m]\n(largest over each period 2 pi)")
+    left.set_title("arrival: the distance to the target")
+    right.set_xlabel("time [s]")
+    right.set_ylabel("1 / |z|^2 [1/m^2]")
+    right.set_title("decay law: 1/|z|^2 grows at c/2 once unsaturated")
+    left.figure.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
+
+
+def make_arrival_figure(runs, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
+    """A new figure with :func:`draw_arrival` (the caller closes it)."""
+    with plt.rc_context(book_style()):
+        fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
+        draw_arrival(axes, runs, **options)
     return fig

@@ -14,10 +14,21 @@ import numpy as np
 
 from .system import DriftlessSystem
 
-__all__ = ["BOOK_COLORS", "book_style", "plot_planar_path", "plot_signals"]
+__all__ = [
+    "BOOK_COLORS",
+    "HIDDEN_STYLE",
+    "book_style",
+    "coinciding_columns",
+    "legend_outside",
+    "plot_planar_path",
+    "plot_signals",
+]
 
 #: Okabe-Ito colours (readable for colour-blind readers, on white).
 BOOK_COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+
+#: The line style of a curve drawn over an equal one (dotted, so that both colours show).
+HIDDEN_STYLE = (0, (1.2, 2.4))
 
 
 def book_style() -> dict:
@@ -47,6 +58,66 @@ def book_style() -> dict:
     }
 
 
+def coinciding_columns(values, *, groups: Sequence | None = None, rtol: float = 1e-6) -> list[int | None]:
+    """For each column of ``values``, the index of an earlier column it equals, or None.
+
+    Two columns are equal when they differ nowhere by more than ``rtol`` times the largest magnitude in
+    ``values`` (non-finite entries must sit at the same places). With ``groups`` (one label per column)
+    only columns of the same group are compared. Figures use it to say which curves lie on top of others.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 1, 5)
+    >>> coinciding_columns(np.c_[t, t**2, t, 0 * t, 0 * t])
+    [None, None, 0, None, 3]
+    >>> coinciding_columns(np.c_[t, t], groups=["desired", "actual"])
+    [None, None]
+    """
+    values = np.asarray(values, dtype=float)
+    values = values.reshape(len(values), -1)
+    finite = np.isfinite(values)
+    scale = float(np.max(np.abs(values[finite]))) if finite.any() else 0.0
+    tolerance = rtol * max(scale, 1e-300)
+    groups = [None] * values.shape[1] if groups is None else list(groups)
+    if len(groups) != values.shape[1]:
+        raise ValueError(f"{len(groups)} group labels for {values.shape[1]} columns")
+    out: list[int | None] = []
+    for k in range(values.shape[1]):
+        match = None
+        for j in range(k):
+            if out[j] is not None or groups[j] != groups[k]:
+                continue
+            same_places = np.array_equal(finite[:, j], finite[:, k])
+            both = finite[:, j] & finite[:, k]
+            if same_places and (
+                not both.any() or np.max(np.abs(values[both, j] - values[both, k])) <= tolerance
+            ):
+                match = j
+                break
+        out.append(match)
+    return out
+
+
+def legend_outside(ax, handles=None, **options):
+    """A legend to the right of the axes (it never covers data); ``options`` go to ``ax.legend``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> _ = ax.plot([0, 1], [0, 1], label="a")
+    >>> legend_outside(ax).get_bbox_to_anchor() is not None
+    True
+    >>> plt.close(fig)
+    """
+    settings = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
+    settings.update(options)
+    if handles is not None:
+        return ax.legend(handles=handles, **settings)
+    return ax.legend(**settings)
+
+
 def plot_signals(
     time: np.ndarray,
     values: np.ndarray,
@@ -58,7 +129,10 @@ def plot_signals(
     title: str | None = None,
     linestyle: str = "-",
 ):
-    """Plot signals (columns of ``values``) against time with a legend and units.
+    """Plot signals (columns of ``values``) against time with a legend outside the axes and units.
+
+    A signal equal to an earlier one (:func:`coinciding_columns`) is drawn dotted over it, and its legend
+    entry says which one it equals.
 
     Examples
     --------
@@ -74,15 +148,27 @@ def plot_signals(
     with plt.rc_context(book_style()):
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 3.2))
-        for k, name in enumerate(names):
-            label = system.label(name) if system is not None else name
-            ax.plot(time, values[:, k], linestyle, label=label)
+        labels = [system.label(name) if system is not None else name for name in names]
+        equal_to = coinciding_columns(values)
+        for k, label in enumerate(labels):
+            color = BOOK_COLORS[k % len(BOOK_COLORS)]
+            if equal_to[k] is None:
+                ax.plot(time, values[:, k], linestyle, color=color, label=label)
+            else:
+                ax.plot(
+                    time,
+                    values[:, k],
+                    linestyle=HIDDEN_STYLE,
+                    lw=2.2,
+                    color=color,
+                    label=f"{label} = {labels[equal_to[k]]} (dotted over it)",
+                )
         ax.set_xlabel("time [s]")
         if ylabel is not None:
             ax.set_ylabel(ylabel)
         if title:
             ax.set_title(title)
-        ax.legend(loc="best")
+        legend_outside(ax)
     return ax
 
 

@@ -1,20 +1,32 @@
 """``python -m nonholonomic reproduce``: the seed's Chapter 4 without Jupyter.
 
 Runs scenarios A, B and C (see :mod:`nonholonomic.scenarios`) on the chained and on the original AUV
-plant, writes every figure 4.1-4.34 as ``fig4_NN.png`` and a ``summary.json`` of this shape::
+plant, writes every figure 4.1-4.34 as ``fig4_NN.png``, the arrival of scenario C as
+``fig4_C_arrival.png`` and a ``summary.json`` of this shape::
 
     {"scenarios": {
       "A": {"times": [0, 1, 2, 5, 10, 20], "chained_error": [...], "original_error": [...],
             "parameters": {...}, "seed_as_printed_converged": true|false, ...},
       "B": {"times": [...], "output_error": [...], "chained_error": [...], "original_error": [...], ...},
-      "C": {"times": [0, 1, 2, 5, 10, 20, 50, 100, 200], "power_state_norm": [...],
-            "original_error": [...], "decay_fit": {...}, "seed_as_printed": {...}, ...}}}
+      "C": {"times": [0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 1500, 2000, 2500],
+            "power_state_norm": [...], "original_error": [...], "parked": true, "arrival_time": 1624.2,
+            "tail_law": {...}, "decay_fit": {...}, "seed_as_printed": {...}, ...},
+      "C_faster_saturation": {... the same keys for scenario C with FASTER_SATURATION ...}}}
 
 * ``chained_error`` is ``||x - x_d||`` over the six chained states (from the run on the chained plant);
 * ``original_error`` is ``||q - q_d||`` over (x, y, z, phi, theta, psi) with angle errors wrapped to
   (-pi, pi] (from the run on the original AUV plant; for C, q_d is the origin);
 * ``output_error`` is ``||z - z_d||`` of the linearizing outputs (x1, x3, x5, x6);
-* ``parameters`` holds the gains, poles and initial states used.
+* ``parameters`` holds the gains, poles and initial states used;
+* for C, ``parked`` says whether ``power_state_norm`` ends at or below 10 % of its start, ``arrival_time``
+  is the time [s] from which the position stays within 5 cm of the target (None if it does not), and
+  ``tail_law`` the slope of ``1/|z|^2`` after the arrival (the averaged unsaturated law predicts
+  ``c / 2``).
+
+Scenario C runs 2,500 s with the seed's saturation levels, which is long enough to park (the arrival is at
+about 1,620 s); ``C_faster_saturation`` runs the same start with
+:data:`~nonholonomic.scenarios.FASTER_SATURATION`, which arrives at about 500 s (its description says why
+these levels and not larger ones).
 
 For A and B the seed's law with its printed gains *is* the library's (poles at -2 give k1 = k6 = 2,
 k2..k5 = 4, k_v = k_p = 4), so ``seed_as_printed_converged`` reports whether that run converged.  For C
@@ -33,11 +45,12 @@ import numpy as np
 
 from .closed_loop import ClosedLoopResult
 from .diagnostics import fit_decay
-from .scenarios import Scenario, scenario_a, scenario_b, scenario_c
+from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c
 
 __all__ = ["main", "reproduce"]
 
 CONVERGED = 1e-6  # a run has converged when its final error is below this fraction of the initial
+PARKED = 0.1  # a point-stabilization run has parked when its power-state norm ends below this fraction
 
 
 def _converged(run: ClosedLoopResult, which: str = "chained_error") -> bool:
@@ -62,7 +75,7 @@ def _tracking_summary(scenario: Scenario, chained: ClosedLoopResult, original: C
         "original_error": _norms(original, "original_error", times),
         "parameters": scenario.parameters(),
         "seed_as_printed_converged": _converged(chained),
-        "status": {"chained": chained.status, "original": original.status},
+        "status": {"chained": str(chained.status), "original": str(original.status)},
         "chained_vs_original_max_difference": float(
             np.abs(chained.chained_states - original.chained_states).max()
         ),
@@ -86,36 +99,48 @@ def _local_decay() -> dict:
     return {
         "law": "smooth corrected (4.39), no saturation",
         "initial_state": start.tolist(),
-        "status": run.status,
+        "status": str(run.status),
         "signal": "||(z1, z2)||",
         **fit.as_dict(),
         "theory": "algebraic, |z| ~ t^(-1/2) (averaged z' ~ -(c/4) |z|^2 z)",
     }
 
 
-def _point_summary(book: Scenario, power: ClosedLoopResult, original: ClosedLoopResult, seeds: dict) -> dict:
-    times = list(book.summary_times)
+def _point_summary(scenario: Scenario, power: ClosedLoopResult, original: ClosedLoopResult) -> dict:
+    from .figures import arrival_time
+
+    times = list(scenario.summary_times)
     norms = np.linalg.norm(power.states, axis=1)
-    fit = fit_decay(power.time, norms, window=(book.t_final / 2, book.t_final))
+    arrival = arrival_time(original)
+    tail_start = arrival if arrival is not None else scenario.t_final / 2
+    fit = fit_decay(power.time, norms, window=(tail_start, scenario.t_final))
+    tail = power.time >= tail_start
+    inverse_square = 1.0 / np.sum(power.states[tail, 4:6] ** 2, axis=1)
+    c = float(scenario.controller.c2)
     return {
-        "title": book.title,
+        "title": scenario.title,
         "times": times,
         "power_state_norm": [float(np.interp(t, power.time, norms)) for t in times],
         "original_error": _norms(original, "original_error", times),
+        "parked": bool(power.completed and norms[-1] <= PARKED * norms[0]),
+        "arrival_time": arrival,
+        "tail_law": {
+            "signal": "1/|z|^2 (power coordinates z1, z2)",
+            "window": [float(tail_start), float(scenario.t_final)],
+            "slope": float(np.polyfit(power.time[tail], inverse_square, 1)[0]),
+            "predicted": c / 2,
+            "meaning": "|z| ~ (c t / 2)^(-1/2): algebraic, the averaged unsaturated law",
+        },
         "decay_fit": {
             **fit.as_dict(),
             "signal": "||power state||",
-            "note": "within 200 s the saturations are active: the decrease is slow and nearly linear, "
-            "not the asymptotic regime; see local_decay_fit",
+            "note": "after the arrival; the saturated phase before it decreases |z_j| at a constant rate",
         },
-        "local_decay_fit": _local_decay(),
-        "parameters": book.parameters(),
-        "status": {"power": power.status, "original": original.status},
+        "parameters": scenario.parameters(),
+        "status": {"power": str(power.status), "original": str(original.status)},
         "power_vs_original_max_difference": float(
             np.abs(power.chained_states - original.chained_states).max()
         ),
-        "seed_as_printed_converged": False if not seeds else all(s["converged"] for s in seeds.values()),
-        "seed_as_printed": seeds,
     }
 
 
@@ -129,7 +154,7 @@ def _seed_runs(times) -> dict:
         run = scenario.run("power")
         norms = np.linalg.norm(run.states, axis=1)
         runs[label] = {
-            "status": run.status,
+            "status": str(run.status),
             "message": run.message,
             "power_state_norm": [
                 float(np.interp(t, run.time, norms)) if t <= run.time[-1] else None for t in times
@@ -139,6 +164,11 @@ def _seed_runs(times) -> dict:
     return runs
 
 
+def _levels(scenario: Scenario) -> str:
+    sat = scenario.controller.saturation
+    return f"({sat.rho:g}, {sat.z1:g}, {sat.z2:g})"
+
+
 def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> dict:
     """Run scenarios A, B, C, write the figures and ``summary.json`` into ``out``; return the summary."""
     import matplotlib
@@ -146,7 +176,7 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .figures import FIGURES, figure_file_name, make_figure
+    from .figures import FIGURES, figure_file_name, make_arrival_figure, make_figure
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -174,20 +204,44 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
     original = book.run("original")
     originals["C"] = original
     seeds = _seed_runs(book.summary_times)
-    summary["scenarios"]["C"] = _point_summary(book, power, original, seeds)
-    norm_c = summary["scenarios"]["C"]["power_state_norm"]
-    seed_status = ", ".join(f"{k}: {v['status']}" for k, v in seeds.items())
-    say(
-        f"[C] {book.title}: {power.message}; |power state| {norm_c[0]:.3g} -> {norm_c[-1]:.3g}; "
-        f"seed as printed: {seed_status} "
-        f"({_time.perf_counter() - start:.1f} s)"
+    summary["scenarios"]["C"] = c_summary = _point_summary(book, power, original)
+    c_summary["local_decay_fit"] = _local_decay()
+    c_summary["seed_as_printed_converged"] = (
+        False if not seeds else all(s["converged"] for s in seeds.values())
     )
+    c_summary["seed_as_printed"] = seeds
+    faster = scenario_c(saturation=FASTER_SATURATION)
+    faster_original = faster.run("original")
+    summary["scenarios"]["C_faster_saturation"] = fast_summary = _point_summary(
+        faster, faster.run("power"), faster_original
+    )
+    seed_status = ", ".join(f"{k}: {v['status']}" for k, v in seeds.items())
+    for label, entry in (("C", c_summary), ("C, faster saturation", fast_summary)):
+        norm = entry["power_state_norm"]
+        arrival = "never" if entry["arrival_time"] is None else f"{entry['arrival_time']:.0f} s"
+        say(
+            f"[{label}] {book.t_final:g} s: |power state| {norm[0]:.3g} -> {norm[-1]:.3g} "
+            f"({'parked' if entry['parked'] else 'NOT parked'}); within 5 cm from {arrival}"
+        )
+    say(f"[C] seed as printed: {seed_status} ({_time.perf_counter() - start:.1f} s)")
     start = _time.perf_counter()
     for number, spec in FIGURES.items():
         fig = make_figure(number, originals[spec.scenario])
         fig.savefig(out / figure_file_name(number), dpi=110)
         plt.close(fig)
-    say(f"[figures] wrote {len(FIGURES)} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
+    fig = make_arrival_figure(
+        {
+            f"seed's levels {_levels(book)}": original,
+            f"faster levels {_levels(faster)}": faster_original,
+        }
+    )
+    fig.suptitle(
+        f"Scenario C on the AUV over {book.t_final:g} s, saturation bounds (delta_rho, delta_z1, delta_z2) "
+        "as given: the arrival and the decay law"
+    )
+    fig.savefig(out / "fig4_C_arrival.png", dpi=110)
+    plt.close(fig)
+    say(f"[figures] wrote {len(FIGURES) + 1} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
     (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
     say(f"[summary] {out / 'summary.json'}")
     return summary

@@ -8,7 +8,9 @@
 * **C** (seed §4.5.4): power-form stabilization with c1 = c2 = 2 from ``y(0) = (-5, -2, -7, -5)``,
   ``z1(0) = z2(0) = 1``.  The *seed* variant is the law as printed; the book presents the *corrected*
   variant (see :mod:`nonholonomic.controllers.time_varying`), saturated with the levels of §4.5.4
-  (:class:`~nonholonomic.controllers.Saturation`).
+  (:data:`SEED_SATURATION`), over 2,500 s: long enough to park (the position stays within 5 cm of the
+  target from about 1,620 s on).  :data:`FASTER_SATURATION` is a set of levels that parks in about
+  500 s (see its description).
 
 A :class:`Scenario` keeps its initial state in chained (A, B) or power (C) coordinates and maps it into
 the coordinates of whichever plant is simulated.
@@ -16,8 +18,8 @@ the coordinates of whichever plant is simulated.
 Examples
 --------
 >>> run = scenario_a(t_final=5.0).run("chained")
->>> run.status
-'completed'
+>>> print(run.status)
+completed
 """
 
 from __future__ import annotations
@@ -36,10 +38,22 @@ from .controllers import (
 )
 from .trajectories import FlatReference, sinusoid
 
-__all__ = ["SEED_SATURATION", "Scenario", "scenario_a", "scenario_b", "scenario_c"]
+__all__ = ["FASTER_SATURATION", "SEED_SATURATION", "Scenario", "scenario_a", "scenario_b", "scenario_c"]
 
 #: The saturation levels of seed §4.5.4, in the library's reading (see :class:`Saturation`).
 SEED_SATURATION = Saturation()
+
+#: Levels that park scenario C about three times sooner than the seed's (arrival within 5 cm at about
+#: 500 s instead of 1,620 s).  While saturated, the averaged law moves z_j at c_j delta_rho delta_j / 4,
+#: so the seed's delta_z2 = 0.1 makes depth five times slower than the lateral channel (delta_z1 = 0.5).
+#: Here both channels get 0.5, and delta_rho = 0.5 doubles the oscillation that drives them.  The price is
+#: in the attitude and surge oscillations, whose amplitudes the bounds set: pitch within about
+#: 0.62 rad (35 deg, the chart ends at 90 deg) and surge within about 0.64 m/s after the first 10 s.
+#: Larger bounds buy little: the last centimetres follow the unsaturated, algebraic law whatever the
+#: bounds (with all three at 1 the arrival is at about 410 s, with pitch oscillations of 55 deg).
+FASTER_SATURATION = Saturation(rho=0.5, z1=0.5, z2=0.5, eps=0.001)
+
+_C_SUMMARY_TIMES = (0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 1500, 2000, 2500)
 
 
 @dataclass(frozen=True)
@@ -60,6 +74,10 @@ class Scenario:
     initial_compensator : tuple or None
     summary_times : tuple of float
         The times reported in ``summary.json``.
+    time_grid : {"uniform", "log"}
+        The output times :meth:`run` uses when none are given: 50 per second ("uniform"), or 100 per
+        second over the first 10 s and 4 per second after that ("log", for long runs shown on a
+        logarithmic time axis).
     """
 
     key: str
@@ -72,6 +90,7 @@ class Scenario:
     reference_parameters: dict = field(default_factory=dict)
     initial_compensator: tuple[float, ...] | None = None
     summary_times: tuple[float, ...] = (0, 1, 2, 5, 10, 20)
+    time_grid: str = "uniform"
 
     def initial_state_for(self, plant: str) -> np.ndarray:
         """The initial state in the coordinates of ``plant`` ("chained", "original" or "power")."""
@@ -92,8 +111,25 @@ class Scenario:
         """A copy with some fields changed (for sweeps and widgets)."""
         return replace(self, **changes)
 
+    def times(self) -> np.ndarray:
+        """The output times of :meth:`run` when none are given (see ``time_grid``).
+
+        Examples
+        --------
+        >>> grid = scenario_c(t_final=100.0).times()
+        >>> float(grid[1]), float(grid[-1]), len(grid)
+        (0.01, 100.0, 1361)
+        """
+        if self.time_grid == "log":
+            fine = np.linspace(0.0, min(10.0, self.t_final), int(100 * min(10.0, self.t_final)) + 1)
+            coarse = np.linspace(10.0, self.t_final, int(4 * (self.t_final - 10.0)) + 1)
+            return np.unique(np.concatenate([fine, coarse[1:] if self.t_final > 10.0 else []]))
+        return np.linspace(0.0, self.t_final, round(50 * self.t_final) + 1)
+
     def run(self, plant: str = "chained", **options) -> ClosedLoopResult:
-        """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.closed_loop.simulate_closed_loop`."""
+        """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.closed_loop.simulate_closed_loop`
+        (the output times default to :meth:`times`)."""
+        options.setdefault("timepts", self.times())
         return simulate_closed_loop(
             self.controller,
             plant,
@@ -195,9 +231,9 @@ def scenario_c(
     saturation: Saturation | None = SEED_SATURATION,
     y0: tuple[float, float, float, float] = (-5.0, -2.0, -7.0, -5.0),
     z0: tuple[float, float] = (1.0, 1.0),
-    t_final: float = 200.0,
+    t_final: float = 2500.0,
 ) -> Scenario:
-    """Scenario C: time-varying point stabilization in power form (seed §4.5.4)."""
+    """Scenario C: time-varying point stabilization in power form (seed §4.5.4), over 2,500 s by default."""
     return Scenario(
         key="C",
         title=f"time-varying point stabilization, {variant} law (seed §4.5.4)",
@@ -205,5 +241,6 @@ def scenario_c(
         initial_state=(*map(float, y0), *map(float, z0)),
         coordinates="power",
         t_final=t_final,
-        summary_times=(0, 1, 2, 5, 10, 20, 50, 100, 200),
+        summary_times=(*(t for t in _C_SUMMARY_TIMES if t < t_final), t_final),
+        time_grid="log",
     )
