@@ -42,17 +42,18 @@ nbconvert prefers ``text/html`` to ``image/png``: the page shows the player.  Ju
 widget view first and shows the live widget.
 
 The drawing stack was chosen by measurement.  :func:`measure` (``python -m nonholonomic.viewer``)
-reprints the numbers; on the book's 2-core machine, with scenario A on the AUV, 87 frames, 10 x 4.6 in
-at 80 dpi, while two other notebooks were running (median CPU time per frame): moving the artists
-1 ms, blitting the frame 15-20 ms, JPEG encoding for the widget 4-5 ms (PNG would take 15-20 ms): about
-25 ms a frame, 35 ms wall-clock under load, so the widget plays its default 10 frames per second with
-room to spare (the Play interval is raised to twice the measured frame time if a frame ever takes longer
-than half of it).  Redrawing the whole 3-D figure instead of blitting took 200-350 ms a frame (text and
-tick layout), and matplotlib's FuncAnimation + ``to_jshtml`` about 1 s a frame (it redraws through
-``savefig``).  The HTML player of the same run: about 3 s to make, 4-5 MB.  A WebGL widget (pythreejs or
-k3d) draws faster in the browser, but needs WebGL in headless Chromium (the browser tests start it with
-``--disable-gpu``), a JupyterLab extension of its own, and its HTML export loads its JavaScript from a
-CDN: it fails the offline HTML edition, so it is not used.
+reprints the numbers; on the book's 2-core machine, with scenario A on the AUV (87 frames, 10 x 4.6 in
+at 80 dpi), median per frame: moving the artists 1 ms; the widget's whole frame (move, blit, JPEG for
+the image widget) 25-30 ms of CPU, 25-35 ms wall-clock with one other job running and 50-100 ms with
+four (load 5-6 on 2 cores).  So the widget plays its default 10 frames per second with room to spare
+on a quiet machine; its Play interval is raised to twice the measured frame time when a frame takes
+longer than half of it.  PNG instead of JPEG costs 15-20 ms more a frame.  Redrawing the whole 3-D
+figure instead of blitting took 200-350 ms a frame (text and tick layout; constrained layout alone a
+third of it), and matplotlib's FuncAnimation + ``to_jshtml`` about 1 s a frame (it redraws through
+``savefig``).  The HTML player of the same run takes 2-3.5 s to make and weighs 4-5 MB.  A WebGL widget
+(pythreejs or k3d) would draw faster in the browser, but it needs WebGL in headless Chromium (the
+browser tests start it with ``--disable-gpu``), a JupyterLab extension of its own, and its HTML export
+loads its JavaScript from a CDN: it fails the offline HTML edition, so it is not used.
 
 Usage
 -----
@@ -946,7 +947,7 @@ def measure(run=None, repeats: int = 40) -> dict:
         run = scenario_a(t_final=12.0).run("original")
     v = show(run)
     scene = v._scene
-    moves, draws, pngs, jpegs = [], [], [], []
+    moves, draws, pngs, jpegs, frame_wall, frame_cpu = [], [], [], [], [], []
     for k in range(repeats):
         i = int(v.frames[k % len(v.frames)])
         t0 = _time.perf_counter()
@@ -962,6 +963,10 @@ def measure(run=None, repeats: int = 40) -> dict:
         draws.append(t2 - t1)
         pngs.append(t3 - t2)
         jpegs.append(t4 - t3)
+        w0, c0 = _time.perf_counter(), _time.process_time()
+        v.set_frame(k % len(v.frames))  # the widget's whole path: move, blit, JPEG
+        frame_wall.append(_time.perf_counter() - w0)
+        frame_cpu.append(_time.process_time() - c0)
     t0 = _time.perf_counter()
     html = v.to_html()
     t_html = _time.perf_counter() - t0
@@ -972,8 +977,10 @@ def measure(run=None, repeats: int = 40) -> dict:
     return {
         "move the artists [ms]": ms(moves),
         "draw (blit) [ms]": ms(draws),
-        "draw + PNG, one widget frame [ms]": ms(pngs),
+        "draw + PNG [ms]": ms(pngs),
         "draw + JPEG, one HTML frame [ms]": ms(jpegs),
+        "one widget frame, wall [ms]": ms(frame_wall),
+        "one widget frame, CPU [ms]": ms(frame_cpu),
         "frames": len(v.frames),
         "animation_html [s]": t_html,
         "animation_html [MB]": len(html) / 1e6,
