@@ -31,8 +31,15 @@ def _stub(exercise_id: str, preamble: str = "", kind: str = "your answer") -> st
 
 
 def _solution(exercise_id: str, code: str) -> str:
+    """The solution as a cell: inside a function, so that it leaves the notebook's variables alone."""
+    import textwrap
+
+    name = "solution_" + exercise_id.replace(".", "_").replace("-", "_")
+    body = textwrap.indent(code.strip(), "    ")
     return (
-        f'# Exercise {exercise_id}: a solution\n{code.strip()}\nnh.exercises.check("{exercise_id}", answer)'
+        f"# Exercise {exercise_id}: a solution (in a function: it leaves the notebook's variables alone)\n"
+        f"def {name}():\n{body}\n    return answer\n\n\n"
+        f'answer = {name}()\nnh.exercises.check("{exercise_id}", answer)'
     )
 
 
