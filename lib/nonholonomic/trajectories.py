@@ -197,7 +197,7 @@ class FlatReference:
         """True for a reference given by sympy expressions."""
         return self._callables is None
 
-    @property
+    @cached_property
     def _key(self) -> tuple:
         return (tuple(sp.srepr(e) for e in self.outputs), tuple(sp.srepr(p) for p in self.parameters))
 

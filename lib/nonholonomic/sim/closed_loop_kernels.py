@@ -56,8 +56,11 @@ N_OBSERVATIONS = sum(width for _, width in OBSERVATIONS)
 
 def structure_key(controller, plant, reference) -> str:
     """What determines the generated code: controller structure, plant and reference expressions."""
-    ref = "origin" if reference is None else repr(reference.structure_key)
-    return f"closed-loop|{controller.structure_key!r}|{plant.key}|{ref}"
+    return f"closed-loop|{controller.structure_key!r}|{plant.key}|{_reference_key(reference)}"
+
+
+def _reference_key(reference) -> str:
+    return "origin" if reference is None else repr(reference.structure_key)
 
 
 @dataclass(frozen=True)
@@ -202,11 +205,13 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
 
 @cache
 def _compiled(key: str, controller_factory, plant, reference_factory) -> CompiledClosedLoop:
+    from .dop853 import Kernel
+
     module, layout = load_or_build(key, lambda: _generate(controller_factory(), plant, reference_factory()))
     return CompiledClosedLoop(
-        rhs=module.rhs,
-        events=module.events,
-        observe=module.observe,
+        rhs=Kernel(module.rhs),
+        events=Kernel(module.events),
+        observe=Kernel(module.observe),
         state_names=tuple(layout["state_names"]),
         n_plant=int(layout["n_plant"]),
         parameter_names=(*layout["gain_names"], *layout["reference_parameter_names"]),
@@ -239,8 +244,8 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
     Controllers with the same structure (gains aside) and references with the same expressions
     (parameter values aside) share one compiled closed loop.
     """
-    key = structure_key(controller, plant, reference)
-    ref_key = "origin" if reference is None else repr(reference.structure_key)
+    ref_key = _reference_key(reference)
+    key = f"closed-loop|{controller.structure_key!r}|{plant.key}|{ref_key}"
     return _compiled(
         key,
         _Holder(repr(controller.structure_key), controller),

@@ -62,15 +62,24 @@ def status_and_message(
     )
 
 
-def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: float) -> np.ndarray:
-    """Signs of the singular quantities at the start; refuse a start within the margin."""
+def _evaluate_rows(kernel, Y: np.ndarray, P: np.ndarray, out: np.ndarray) -> None:
+    """``out[r] = kernel(0, Y[r], P[r])``: directly for a few rows (a thread pool costs milliseconds)."""
+    if Y.shape[0] <= 256:
+        for r in range(Y.shape[0]):
+            kernel(0.0, Y[r], P[r], out[r])
+        return
     from . import dop853_batch
 
+    dop853_batch.evaluate_rows(kernel, 0.0, np.ascontiguousarray(Y), np.ascontiguousarray(P), out)
+
+
+def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: float) -> np.ndarray:
+    """Signs of the singular quantities at the start; refuse a start within the margin."""
     N = s0.shape[0]
     if loop.n_events == 0:
         return np.ones((N, 1))
     values = np.empty((N, loop.n_events))
-    dop853_batch.evaluate_rows(loop.events, 0.0, s0, P, values)
+    _evaluate_rows(loop.events, s0, P, values)
     bad = ~(np.abs(values) > margin)
     if np.any(bad):
         row, k = (int(i) for i in np.argwhere(bad)[0])
@@ -86,11 +95,9 @@ def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: floa
 
 def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
     """The 22 reference signals at t = 0 for each row of P (for the compensators' initial states)."""
-    from . import dop853_batch
-
     N = P.shape[0]
     out = np.empty((N, N_OBSERVATIONS))
-    dop853_batch.evaluate_rows(loop.observe, 0.0, np.zeros((N, loop.n)), P, out)
+    _evaluate_rows(loop.observe, np.zeros((N, loop.n)), P, out)
     return out[:, OBSERVATION_SLICES["signals"]]
 
 

@@ -421,3 +421,27 @@ def evaluate_along(kernel, t, Y, p, out):
     """``out[i] = kernel(t[i], Y[i], p)`` for every output time (post-processing a run)."""
     for i in range(t.size):
         kernel(t[i], Y[i], p, out[i])
+
+
+class Kernel(types.WrapperAddressProtocol):
+    """A generated kernel ``(t, y, p, out) -> None`` that numba functions take as a first-class function.
+
+    The machine address is looked up once (passing the numba dispatcher itself would look it up at every
+    call); calling the object from Python calls the compiled kernel.
+    """
+
+    def __init__(self, dispatcher) -> None:
+        from numba.experimental.function_type import _get_wrapper_address
+
+        self.dispatcher = dispatcher
+        self._signature = KERNEL.signature
+        self._address = _get_wrapper_address(dispatcher, self._signature)
+
+    def __wrapper_address__(self) -> int:
+        return self._address
+
+    def signature(self):
+        return self._signature
+
+    def __call__(self, t, y, p, out) -> None:
+        self.dispatcher(t, y, p, out)

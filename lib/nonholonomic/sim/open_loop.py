@@ -80,11 +80,13 @@ def _generate(system, inputs: sp.Matrix | None) -> tuple[str, dict]:
 @cache
 def _compiled(key: str, holder) -> CompiledOpenLoop:
     system, inputs = holder.value
+    from .dop853 import Kernel
+
     module, layout = load_or_build(key, lambda: _generate(system, inputs))
     return CompiledOpenLoop(
-        rhs=module.rhs,
-        events=module.events,
-        observe=module.observe,
+        rhs=Kernel(module.rhs),
+        events=Kernel(module.events),
+        observe=Kernel(module.observe),
         n=int(layout["n"]),
         m=int(layout["m"]),
         constant_inputs=bool(layout["constant_inputs"]),
