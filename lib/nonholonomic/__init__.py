@@ -27,38 +27,15 @@ Modules, in the order of the book's one-way flow (each imports only from those b
   :mod:`~nonholonomic.errors`, :mod:`~nonholonomic.errata` (the seed's errors, checked live)
 """
 
-from . import (
-    book,
-    closed_loop,
-    config,
-    constraints,
-    controllability,
-    controllers,
-    diagnostics,
-    errata,
-    figures,
-    forms,
-    lie,
-    linearization,
-    models,
-    numeric,
-    plotting,
-    scenarios,
-    simulation,
-    symbolic,
-    trajectories,
-    widgets,
-)
-from .errors import SingularConfigurationError
-from .system import DriftlessSystem, Singularity
+import importlib
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-__all__ = [
+#: Submodules, imported on first use (``import nonholonomic`` loads neither matplotlib nor ipywidgets,
+#: nor numba nor sympy, until a submodule that needs them is touched).
+_SUBMODULES = (
     "book",
-    "DriftlessSystem",
-    "SingularConfigurationError",
-    "Singularity",
     "closed_loop",
     "config",
     "constraints",
@@ -66,16 +43,52 @@ __all__ = [
     "controllers",
     "diagnostics",
     "errata",
+    "errors",
+    "exercises",
     "figures",
     "forms",
     "lie",
     "linearization",
     "models",
     "numeric",
+    "pictures",
     "plotting",
     "scenarios",
+    "sim",
     "simulation",
     "symbolic",
     "trajectories",
+    "validation",
+    "viewer",
     "widgets",
-]
+)
+#: Names re-exported at the top level, and the submodule that defines each.
+_NAMES = {
+    "DriftlessSystem": "system",
+    "Singularity": "system",
+    "SingularConfigurationError": "errors",
+}
+
+__all__ = sorted([*_SUBMODULES, *_NAMES])
+
+
+def __getattr__(name: str):
+    if name in _SUBMODULES:
+        module = importlib.import_module(f".{name}", __name__)
+        globals()[name] = module
+        return module
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'nonholonomic' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
+    from . import closed_loop, controllers, forms, models, scenarios, sim, simulation  # noqa: F401
+    from .errors import SingularConfigurationError  # noqa: F401
+    from .system import DriftlessSystem, Singularity  # noqa: F401
