@@ -41,8 +41,9 @@ def _generic_rank(matrix: sp.Matrix, symbols: Sequence[sp.Symbol], parameters: M
 def _scaled(M: np.ndarray) -> np.ndarray:
     """Rows, then columns, scaled to unit length (zeros kept): same rank, no entry hides the others."""
     for axis in (1, 0):
-        norms = np.linalg.norm(M, axis=axis, keepdims=True)
-        M = np.divide(M, norms, out=np.zeros_like(M), where=norms > 0)
+        for norms in (np.abs(M).max(axis=axis, keepdims=True), None):  # max first: no overflow in the norm
+            norms = np.linalg.norm(M, axis=axis, keepdims=True) if norms is None else norms
+            M = np.divide(M, norms, out=np.zeros_like(M), where=norms > 0)
     return M
 
 

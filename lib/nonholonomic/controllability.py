@@ -39,6 +39,7 @@ from .validation import (
 )
 
 __all__ = [
+    "DEFAULT_MAX_EVALUATIONS",
     "DEFAULT_RANK_TOLERANCE",
     "Accessibility",
     "BracketField",
@@ -58,7 +59,9 @@ __all__ = [
 DEFAULT_RANK_TOLERANCE = 1e-9
 
 _SAMPLES = 6  # random configurations used for generic ranks and zero tests
-_MAX_EVALUATIONS = 20_000  # right-hand-side evaluations of one Gramian integration (a bound, not a hang)
+#: Default bound on the right-hand-side evaluations of one Gramian integration (a 3 s window along the
+#: AUV's sinusoid takes about 1,000).
+DEFAULT_MAX_EVALUATIONS = 20_000
 
 
 @dataclass(frozen=True)
@@ -84,13 +87,17 @@ def _numeric_rank(M: np.ndarray, tol: float = DEFAULT_RANK_TOLERANCE) -> int:
     """Rank by SVD after scaling every non-zero column to unit length.
 
     Scaling does not change the rank but keeps a large bracket (near a singular set) from hiding
-    the others below a relative tolerance.
+    the others below a relative tolerance.  Columns are divided by their largest entry before
+    their norm is taken, so that huge entries do not overflow.
     """
-    norms = np.linalg.norm(M, axis=0)
-    keep = norms > tol
+    peak = np.abs(M).max(axis=0) if M.size else np.zeros(M.shape[-1])
+    scaled = np.divide(M, peak, out=np.zeros_like(M), where=peak > 0)
+    unit = np.linalg.norm(scaled, axis=0)
+    with np.errstate(over="ignore"):
+        keep = (unit > 0) & (peak * unit > tol)
     if not np.any(keep):
         return 0
-    s = np.linalg.svd(M[:, keep] / norms[keep], compute_uv=False)
+    s = np.linalg.svd(scaled[:, keep] / unit[keep], compute_uv=False)
     return int(np.sum(s > tol * max(1.0, s[0])))
 
 
@@ -517,12 +524,26 @@ def ltv_gramian(
     *,
     rtol: float = 1e-9,
     atol: float = 1e-12,
+    max_evaluations: int = DEFAULT_MAX_EVALUATIONS,
 ) -> np.ndarray:
     """Controllability Gramian of x' = A(t) x + B(t) u over [t0, t1].
 
     ``W = integral_{t0}^{t1} Phi(t0, s) B(s) B(s)^T Phi(t0, s)^T ds``, computed by integrating
     ``d/ds Phi(t0, s) = -Phi(t0, s) A(s)`` alongside W.  The LTV system is controllable on the
     window if and only if W is nonsingular (seed §2.6.3).
+
+    Parameters
+    ----------
+    A, B : callable
+        ``t -> A(t)`` of shape (n, n) and ``t -> B(t)`` of shape (n, m) (or (n,)); their values
+        are checked (finite, right shape) at every evaluation.
+    t0, t1 : float
+        The window, ``t1 > t0``.
+    rtol, atol : float
+        Integrator tolerances (DOP853).
+    max_evaluations : int
+        Bound on the evaluations of A and B: a window too long or data too stiff to integrate is
+        refused after this many (default :data:`DEFAULT_MAX_EVALUATIONS`), never left running.
 
     Examples
     --------
@@ -540,6 +561,7 @@ def ltv_gramian(
     if not t1 > t0:
         raise ArgumentError(where, "t1", f"later than t0 = {t0:g} (the window must have t1 > t0)", t1)
     rtol = check_tolerance(rtol, "rtol", where=where)
+    limit = check_integer(max_evaluations, "max_evaluations", where=where, minimum=1)
     atol = check_tolerance(atol, "atol", where=where)
     A0 = check_returned(A(t0), f"A({t0:g})", where=where, shape=(None, None))
     n = A0.shape[0]
@@ -549,11 +571,11 @@ def ltv_gramian(
 
     def rhs(s, y):
         calls[0] += 1
-        if calls[0] > _MAX_EVALUATIONS:
+        if calls[0] > limit:
             raise ArgumentError(
                 where,
                 "A, B",
-                f"moderate enough to integrate on [{t0:g}, {t1:g}] within {_MAX_EVALUATIONS} evaluations",
+                f"moderate enough to integrate on [{t0:g}, {t1:g}] within {limit} evaluations",
                 received_text=f"data that stalled the integration at s = {s:.6g}",
                 detail="the Gramian equations are too stiff or the window too long; split the window",
             )

@@ -702,10 +702,11 @@ class LTVLinearization:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(A(t), B(t))``; raises :class:`SingularConfigurationError` where the reference is singular."""
         last = self.__dict__.get("_last")
-        if last is not None and type(t) is float and last[0] == t:  # A(t) then B(t): one evaluation
+        scalar = isinstance(t, (float, int)) and not isinstance(t, bool)
+        if last is not None and scalar and last[0] == t:  # A(t) then B(t): one evaluation
             return last[1]
         result = self._matrices(t, where)
-        self.__dict__["_last"] = (t, result) if type(t) is float else None
+        self.__dict__["_last"] = (t, result) if scalar else None
         return result
 
     def _matrices(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:

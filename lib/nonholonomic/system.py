@@ -711,14 +711,14 @@ class DriftlessSystem:
             raise ArgumentError(
                 where, "q, v", "batches of matching sizes", received_text=f"shapes {q.shape} and {v.shape}"
             ) from None
-        q = np.broadcast_to(q, (*batch, self.n))
-        v = np.broadcast_to(v, (*batch, self.m))
-        p = self._parameter_values(parameters, where)
-        args = np.concatenate([q, v, np.broadcast_to(p, (*batch, p.size))], axis=-1)
+        if q.shape[:-1] != batch:
+            q = np.broadcast_to(q, (*batch, self.n))
+            qp = np.broadcast_to(qp, (*batch, qp.shape[-1]))
+        if v.shape[:-1] != batch:
+            v = np.broadcast_to(v, (*batch, self.m))
+        args = np.concatenate([q, v, qp[..., self.n :]], axis=-1)
         A = check_finite_result(self._A_compiled(args), where=where, arguments="q, v")
-        B = check_finite_result(
-            self._G_compiled(self._with_parameters(q, parameters, where)), where=where, arguments="q"
-        )
+        B = check_finite_result(self._G_compiled(qp), where=where, arguments="q")
         return A, B
 
     def sample_states(self, rng: np.random.Generator, count: int, *, margin: float = 0.05) -> np.ndarray:

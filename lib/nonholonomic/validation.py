@@ -92,6 +92,8 @@ def _shape_text(shape: Sequence) -> str:
 
 
 def _shape_matches(actual: tuple[int, ...], shape: Sequence) -> bool:
+    if len(shape) == 2 and shape[0] is Ellipsis:  # (..., k): the common case, kept fast
+        return len(actual) >= 1 and (shape[1] is None or actual[-1] == shape[1])
     shape = tuple(shape)
     if shape and shape[0] is Ellipsis:
         rest = shape[1:]
