@@ -238,7 +238,7 @@ $(x, y)$ displacement along the left normal $(-\sin\theta_0, \cos\theta_0)$ (a n
         "`nh.simulation.bracket_motion(uni, i, j, eps, q0)` runs $g_i, g_j, -g_i, -g_j$ (0-based indices).",
         "Compare with $\\varepsilon^2[g_2, g_1] = -\\varepsilon^2[g_1, g_2]$.",
     ],
-    stub="uni = nh.models.unicycle()\nq0 = np.array([0.0, 0.0, 0.3])",
+    stub="unicycle = nh.models.unicycle()\nq_loop = np.array([0.0, 0.0, 0.3])  # q0 of the exercise",
     kind="a number in metres",
     solution="""uni = nh.models.unicycle()
 q0 = np.array([0.0, 0.0, 0.3])
