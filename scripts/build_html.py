@@ -1,6 +1,6 @@
 """Build the static HTML edition of the book from the notebooks the test run executed (no execution here).
 
-Usage:  .venv/bin/python scripts/build_html.py [--executed build/executed] [--out build/html]
+Usage:  .venv/bin/python scripts/build_html.py [--executed build/executed] [--out build/html] [--jobs 2]
 
 The book is executed once per run: nbmake runs every notebook as a reader would (``make test``, or
 ``make html`` without the other tests) and the plugin in ``conftest.py`` keeps each execution in
@@ -24,6 +24,7 @@ import json
 import re
 import shutil
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -172,7 +173,7 @@ only in JupyterLab (<code>make lab</code>). Formulas are typeset by a local copy
 """
 
 
-def build(out: Path, executed: Path) -> list[Path]:
+def build(out: Path, executed: Path, jobs: int = 2) -> list[Path]:
     """Convert the executions in ``executed`` to the edition in ``out``; return the pages written."""
     import jupyter_server_mathjax
 
@@ -183,9 +184,12 @@ def build(out: Path, executed: Path) -> list[Path]:
         shutil.copytree(mathjax, out / "mathjax")
     pages = [(name.replace(".ipynb", ".html"), title_of(nb, name)) for name, nb, _ in loaded]
     written, manifest = [], {}
-    for position, (name, nb, record) in enumerate(loaded):
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:  # nbconvert takes seconds per page
+        bodies = list(pool.map(export, [nb for _, nb, _ in loaded], [pages] * len(loaded), range(len(loaded)),
+                               [out] * len(loaded)))
+    for position, (name, _, record) in enumerate(loaded):
         page = out / pages[position][0]
-        page.write_text(export(nb, pages, position, out), encoding="utf-8")
+        page.write_text(bodies[position], encoding="utf-8")
         written.append(page)
         manifest[name] = {"page": page.name, **record}
         print(f"{name}: executed in {record.get('seconds', float('nan')):.1f} s -> {page}", flush=True)
@@ -201,9 +205,10 @@ def main() -> int:
     parser.add_argument(
         "--executed", default=str(ROOT / "build" / "executed"), help="the notebooks the test run executed"
     )
+    parser.add_argument("--jobs", type=int, default=2, help="pages converted in parallel")
     args = parser.parse_args()
     try:
-        build(Path(args.out), Path(args.executed))
+        build(Path(args.out), Path(args.executed), args.jobs)
     except EditionError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1

@@ -3,8 +3,8 @@
 The server runs on 127.0.0.1 with a free port, no token or password, its own temporary Jupyter
 config, data and runtime directories, JupyterLab settings and workspaces, and a temporary copy
 of ``notebooks/`` (autosave never touches the repository).  Its kernels run the notebooks exactly
-as a reader's do (there is no test mode).  Announcements, update checks and the PyPI extension manager are switched off, so neither the
-server nor the page goes to the network.
+as a reader's do (there is no test mode).  Announcements, update checks and the PyPI extension
+manager are switched off, so neither the server nor the page goes to the network.
 
 The browser is Debian's ``chromium`` driven by the Python ``playwright`` package; no browser is
 ever downloaded (no ``playwright install``).  Without ``chromium`` or ``playwright`` the tests are

@@ -25,16 +25,18 @@ import pytest
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[2] / "notebooks"
 
-#: The notebooks whose explorers are driven in the browser.
+#: The notebooks whose explorers are driven in the browser, run in full (there is no test mode): one
+#: with a geometry explorer (a dropdown and a slider) and one whose explorer simulates a closed loop
+#: per move.  nbmake executes every notebook in the same run; only these need a browser.
 NOTEBOOKS = [
+    "02.02-Chow-Theorem-and-Lie-Brackets.ipynb",
     "04.02-Approximate-Linearization-Tracking.ipynb",
-    "04.04-Time-Varying-Point-Stabilization.ipynb",
 ]
 if os.environ.get("NONHOLONOMIC_UI_NOTEBOOKS"):
     NOTEBOOKS = [name.strip() for name in os.environ["NONHOLONOMIC_UI_NOTEBOOKS"].split(",") if name.strip()]
 
 OPEN_TIMEOUT_MS = 90_000  # page load and kernel start
-RUN_ALL_TIMEOUT_MS = 170_000  # a notebook takes < 60 s in test mode; the machine may be shared
+RUN_ALL_TIMEOUT_MS = 300_000  # nbmake's limit per cell; a whole notebook takes far less, even when shared
 REDRAW_TIMEOUT_MS = 2_000  # the bound for a slider move to show a new figure
 QUIET_MS = 2_000  # an explorer is settled when its figure has not changed for this long
 SETTLE_TIMEOUT_MS = 60_000
