@@ -50,7 +50,9 @@ K = (2.0, 4.0, 4.0, 4.0, 4.0, 2.0)  # the seed's gains (six poles at -2)
 def handwritten_rhs(t, q, out):
     """Scenario A's closed loop on the original AUV, written by hand with the math module."""
     x, y, z, phi, theta, psi = q[0], q[1], q[2], q[3], q[4], q[5]
-    cf, sf, ct, st, cp, sp_ = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp_ = math.cos(psi), math.sin(psi)
     r11, r21, r31 = cp * ct, sp_ * ct, -st
     r12, r22, r32 = cp * st * sf - sp_ * cf, sp_ * st * sf + cp * cf, ct * sf
     r13, r23, r33 = cp * st * cf + sp_ * sf, sp_ * st * cf - cp * sf, ct * cf
@@ -145,7 +147,8 @@ def single_runs(repeats: int) -> dict:
         ("hand-written math on solve_ivp", handwritten_scipy, lambda r: r),
         ("hand-written numba + compiled DOP853", handwritten_numba, lambda r: r),
         ("python-control, hand-written rhs", python_control, lambda r: r),
-        ("library, solver='scipy'", lambda: scenario.run("original", solver="scipy", **options), lambda r: r.states),
+        ("library, solver='scipy'", lambda: scenario.run("original", solver="scipy", **options),
+         lambda r: r.states),
     ):
         n = repeats if "python-control" not in label and "scipy" not in label else max(3, repeats // 2)
         seconds, result = median_time(fn, n)
@@ -180,7 +183,9 @@ def batch_run(count: int) -> dict:
     check = [0, count // 2, count - 1]
     gap = 0.0
     for row in check:
-        single = simulate_closed_loop(scenario.controller, "chained", X0[row], T_FINAL, solver="scipy", **options)
+        single = simulate_closed_loop(
+            scenario.controller, "chained", X0[row], T_FINAL, solver="scipy", **options
+        )
         gap = max(gap, float(np.max(np.abs(batch.states[row] - single.states))))
     return {
         "count": count,
@@ -192,18 +197,29 @@ def batch_run(count: int) -> dict:
 
 
 def explorer_update(repeats: int) -> dict:
+    """An explorer as notebook 04.02 builds one: sliders for the poles and the offset, the error on a log
+    axis; ``draw`` builds the artists once and ``update`` re-simulates and sets their data."""
     import ipywidgets as widgets
     import matplotlib
 
     matplotlib.use("Agg")
+    timepts = np.linspace(0, T_FINAL, 401)
+
+    def simulate(pole, offset):
+        s = scenario_a(poles=[pole] * 6, offset=tuple(offset * np.array([1, 0, 2, 0, 2, 0])), t_final=T_FINAL)
+        run = s.run("chained", timepts=timepts)
+        return np.linalg.norm(run.chained_error, axis=1)
 
     def draw(fig, axes, pole, offset):
-        s = scenario_a(poles=[pole] * 6, offset=tuple(offset * np.array([1, 0, 2, 0, 2, 0])), t_final=T_FINAL)
-        run = s.run("chained", timepts=np.linspace(0, T_FINAL, 401))
-        axes[0].semilogy(run.time, np.linalg.norm(run.chained_error, axis=1), label="||x - x_d||")
+        (line,) = axes[0].semilogy(timepts, simulate(pole, offset), label="||x - x_d||")
+        axes[0].set_ylim(1e-10, 1e2)
         axes[0].set_xlabel("time [s]")
         axes[0].set_ylabel("chained error")
-        axes[0].legend()
+        axes[0].legend(loc="upper right")
+        return line
+
+    def update(line, pole, offset):
+        line.set_ydata(simulate(pole, offset))
 
     explorer = nh.widgets.Explorer(
         draw,
@@ -211,14 +227,22 @@ def explorer_update(repeats: int) -> dict:
             "pole": widgets.FloatSlider(value=-2.0, min=-5.0, max=-0.5, step=0.05),
             "offset": widgets.FloatSlider(value=1.0, min=0.0, max=3.0, step=0.05),
         },
+        update=update,
     )
-    times = []
+    times, simulate_times = [], []
     for v in np.linspace(-4.5, -1.0, repeats + 1)[1:]:
         start = time.perf_counter()
         explorer.set(pole=float(round(v, 2)))
         explorer.image()
         times.append(time.perf_counter() - start)
-    return {"median_update_seconds": statistics.median(times), "updates": len(times)}
+        start = time.perf_counter()
+        simulate(float(round(v, 2)), 1.0)
+        simulate_times.append(time.perf_counter() - start)
+    return {
+        "median_update_seconds": statistics.median(times),
+        "median_simulate_seconds": statistics.median(simulate_times),
+        "updates": len(times),
+    }
 
 
 def main() -> None:
@@ -235,8 +259,9 @@ def main() -> None:
         "batch": batch_run(args.batch),
         "explorer": explorer_update(max(args.repeats, 9)),
     }
-    print(f"Scenario A on the AUV, 20 s, DOP853, rtol {RTOL:g}, atol {ATOL:g}, 1,001 output times ({machine})")
-    print(f"| path | time | ratio to the library | max difference to the scipy reference |")
+    print(f"Scenario A on the AUV, 20 s, DOP853, rtol {RTOL:g}, atol {ATOL:g}, 1,001 output times")
+    print(f"({machine}, {results['date']})")
+    print("| path | time | ratio to the library | max difference to the scipy reference |")
     print("|---|---|---|---|")
     for label, row in results["single"].items():
         print(
@@ -246,10 +271,14 @@ def main() -> None:
     b = results["batch"]
     print(
         f"batch: {b['count']:,} initial conditions on the chained plant in {b['seconds']:.2f} s "
-        f"({b['threads']} threads), {b['completed']:,} completed, max difference {b['max_difference_to_scipy_reference (3 rows)']:.1e}"
+        f"({b['threads']} threads), {b['completed']:,} completed, "
+        f"max difference {b['max_difference_to_scipy_reference (3 rows)']:.1e}"
     )
     e = results["explorer"]
-    print(f"explorer update (simulate + redraw to PNG): median {e['median_update_seconds'] * 1e3:.0f} ms")
+    print(
+        f"explorer update (simulate + redraw to PNG): median {e['median_update_seconds'] * 1e3:.0f} ms "
+        f"(of which simulating {e['median_simulate_seconds'] * 1e3:.1f} ms)"
+    )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(results, f, indent=2)

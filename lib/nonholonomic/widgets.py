@@ -1,9 +1,15 @@
 """Live explorers for the notebooks: sliders that redraw one figure in place.
 
 An :class:`Explorer` owns one matplotlib figure and a set of ipywidgets controls.  Whenever a
-control changes, the figure is cleared and redrawn by the notebook's ``draw`` function and the
-output area is replaced (``clear_output(wait=True)``), so the reader sees one figure that
-follows the sliders.  It works with the default inline backend (no ipympl needed).  Its display
+control changes, the figure is redrawn and the output area is replaced (``clear_output(wait=True)``),
+so the reader sees one figure that follows the sliders.  Two ways to redraw:
+
+* ``draw`` alone: the axes are cleared and ``draw`` rebuilds the picture (simple, and fine for light
+  figures);
+* ``draw`` and ``update``: ``draw`` builds the artists once and returns them; every later change calls
+  ``update(artists, **values)``, which only sets new data on them.  The layout is computed once and then
+  frozen, so a redraw costs one render of the figure and nothing else (what makes an explorer feel live).
+  It works with the default inline backend (no ipympl needed).  Its display
 bundle also carries the current figure as ``image/png``, so a static HTML export shows the figure the
 explorer drew when the notebook ran.
 """
@@ -58,6 +64,9 @@ class Explorer:
         A heading shown above the controls.
     subplot_kw : dict, optional
         Passed to :func:`matplotlib.pyplot.subplots` (for example ``{"projection": "3d"}``).
+    update : callable ``(artists, **values) -> None``, optional
+        Updates the artists that ``draw`` returned (``line.set_data`` and the like) instead of rebuilding
+        the figure; see the module docstring.
 
     Examples
     --------
@@ -72,6 +81,20 @@ class Explorer:
     {'k': 2.0}
     >>> ex.image() != before
     True
+
+    Updating artists in place:
+
+    >>> def build(fig, axes, k):
+    ...     (line,) = axes[0].plot([0, 1], [0, k])
+    ...     axes[0].set_ylim(0, 2)
+    ...     return line
+    >>> def update(line, k):
+    ...     line.set_ydata([0, k])
+    >>> live = Explorer(build, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0)}, update=update)
+    >>> first = live.image()
+    >>> live.set(k=0.5)
+    >>> live.image() != first
+    True
     """
 
     def __init__(
@@ -84,8 +107,12 @@ class Explorer:
         figsize: tuple[float, float] = (8.0, 4.0),
         title: str | None = None,
         subplot_kw: dict | None = None,
+        update: Callable[..., None] | None = None,
     ) -> None:
         self.draw = draw
+        self.update = update
+        self._artists = None
+        self._built = False
         self.controls = dict(controls)
         for control in self.controls.values():
             _snap_to_step(control)
@@ -121,11 +148,18 @@ class Explorer:
             self.controls[name].value = value
 
     def redraw(self) -> None:
-        """Clear the axes, call ``draw`` with the current values and refresh the output."""
+        """Redraw with the current values (``update`` in place if given, else clear and ``draw``)."""
         with plt.rc_context(book_style()):
-            for ax in self.axes:
-                ax.clear()
-            self.draw(self.figure, self.axes, **self.values())
+            if self.update is not None and self._built:
+                self.update(self._artists, **self.values())
+            else:
+                for ax in self.axes:
+                    ax.clear()
+                self._artists = self.draw(self.figure, self.axes, **self.values())
+                if self.update is not None:
+                    self.figure.canvas.draw()  # lay the figure out once, then keep that layout
+                    self.figure.set_layout_engine("none")
+                    self._built = True
         if get_ipython() is None:  # plain Python (doctests, scripts): nothing to display into
             return
         with self.output, plt.rc_context(book_style()):  # ticks and grid are made at render time
