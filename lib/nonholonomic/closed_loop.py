@@ -34,7 +34,7 @@ from .errors import SingularConfigurationError
 from .numeric import CompiledMatrix, compile_matrix
 from .sim.plants import Plant, as_plant
 from .sim.result import BatchResult, ClosedLoopResult, Status
-from .trajectories import SIGNAL_NAMES, TIME, FlatReference
+from .trajectories import SIGNAL_NAMES, TIME, FlatReference, signal_block
 
 __all__ = [
     "PLANTS",
@@ -271,7 +271,7 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
         except SingularConfigurationError:
             v = None
     if reference is not None:
-        xd, ud = signals[:, 0:6], signals[:, 6:10]
+        xd, ud = signal_block(signals, "xd"), signal_block(signals, "ud")
         try:
             qd = transform.from_chained(xd)
             vd = transform.inputs_from_chained(qd, ud)
@@ -288,7 +288,7 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
     output_error = None
     if loop.n_compensator and reference is not None:
         z = x[:, [0, 2, 4, 5]]
-        output_error = z - signals[:, 10:14]
+        output_error = z - signal_block(signals, "zd")
     inputs = v if loop.plant == "original" and v is not None else u
     return ClosedLoopResult(
         time=time,
@@ -691,7 +691,7 @@ def _batch_scipy(
             message[row] = f"stopped at t = {sol.t[first]:.5g} s: {reason[row]}"
     args = loop.arguments(sol.t[None, :], states, sig[None], gains)
     x = loop.chained(args)
-    xd = sig[None, :, 0:6] if reference is not None else 0.0
+    xd = signal_block(sig[None], "xd") if reference is not None else 0.0
     u = loop.inputs(args)
     return BatchResult(
         time=sol.t, states=states, status=status, stop_time=stop_time, chained_error=x - xd,

@@ -39,10 +39,12 @@ from .validation import (
 )
 
 __all__ = [
+    "SIGNAL_BLOCKS",
     "SIGNAL_NAMES",
     "TIME",
     "FlatReference",
     "ReferenceError",
+    "signal_block",
     "sinusoid",
 ]
 
@@ -57,6 +59,30 @@ SIGNAL_NAMES: tuple[str, ...] = (
     *(f"zd{i}_dot" for i in range(1, 5)),
     *(f"zd{i}_ddot" for i in range(1, 5)),
 )
+
+#: The named blocks of the signal vector: ``signals[..., SIGNAL_BLOCKS["ud"]]`` is u_d, and so on.
+SIGNAL_BLOCKS: dict[str, slice] = {
+    "xd": slice(0, 6),  # the chained reference state x_d (seed eq. (4.2))
+    "ud": slice(6, 10),  # the chained reference input u_d (seed eq. (4.3))
+    "zd": slice(10, 14),  # the flat outputs z_d = (x_d1, x_d3, x_d5, x_d6)
+    "zd_dot": slice(14, 18),  # their first derivatives
+    "zd_ddot": slice(18, 22),  # their second derivatives
+}
+
+
+def signal_block(signals, name: str):
+    """The block ``name`` (a key of :data:`SIGNAL_BLOCKS`) of a signal vector or array of them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> signal_block(np.arange(22.0), "ud")
+    array([6., 7., 8., 9.])
+    """
+    if name not in SIGNAL_BLOCKS:
+        raise ValueError(f"signal_block: no block {name!r}; the blocks are {sorted(SIGNAL_BLOCKS)}")
+    return signals[..., SIGNAL_BLOCKS[name]]
+
 
 #: ``|x1'|`` below this value counts as a stop of the reference (u_d1 = 0 is singular).
 STOP_TOLERANCE = 1e-6
@@ -340,11 +366,11 @@ class FlatReference:
 
     def chained_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """x_d(t) of seed eq. (4.2), shape (T, 6)."""
-        return np.atleast_2d(self.signals(t, parameters=parameters))[..., 0:6]
+        return signal_block(np.atleast_2d(self.signals(t, parameters=parameters)), "xd")
 
     def chained_inputs(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """u_d(t) of seed eq. (4.3), shape (T, 4)."""
-        return np.atleast_2d(self.signals(t, parameters=parameters))[..., 6:10]
+        return signal_block(np.atleast_2d(self.signals(t, parameters=parameters)), "ud")
 
     def original_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """q_d(t) = (x, y, z, phi, theta, psi) through the inverse chained map (seed eq. (4.4))."""

@@ -130,7 +130,7 @@ def _event_kind(description: str) -> str:
 def _generate(controller, plant, reference) -> tuple[str, dict]:
     from ..controllers.base import CHAINED_STATES, SIGNALS
     from ..forms import auv_chained
-    from ..trajectories import SIGNAL_NAMES, TIME
+    from ..trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
 
     model = plant.model()
     T = auv_chained()
@@ -163,8 +163,8 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
     beta_inverse = T.beta_inverse
     v = beta_inverse.xreplace(q_of) * u
     guards = sp.Matrix([sp.cos(T.states[5]), sp.cos(T.states[4]), 1 + T.rotation.trace()])
-    xd = sp.Matrix(signal_values[0:6])
-    ud = sp.Matrix(signal_values[6:10])
+    xd = sp.Matrix(signal_values[SIGNAL_BLOCKS["xd"]])
+    ud = sp.Matrix(signal_values[SIGNAL_BLOCKS["ud"]])
     inverse = T.inverse_map.xreplace(dict(zip(T.chained_states, xd)))
     qd_of = dict(zip(T.states, inverse))
     vd = beta_inverse.xreplace(qd_of) * ud

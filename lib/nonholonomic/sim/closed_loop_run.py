@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import SingularConfigurationError
+from ..trajectories import SIGNAL_BLOCKS, signal_block
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
 
@@ -197,7 +198,7 @@ def assemble(
         v = obs["original_input"]
     xd = ud = qd = vd = None
     if has_reference:
-        xd, ud = signals[:, 0:6], signals[:, 6:10]
+        xd, ud = signal_block(signals, "xd"), signal_block(signals, "ud")
         if bool(np.all(obs["reference_domain"] > _DOMAIN_TOLERANCE)):
             qd = obs["reference_original_state"].copy()
             qd[:, 3] = _wrap(qd[:, 3])
@@ -209,7 +210,7 @@ def assemble(
         original_error[:, 3:] = _wrap(original_error[:, 3:])
     output_error = None
     if loop.n > loop.n_plant and has_reference:
-        output_error = x[:, [0, 2, 4, 5]] - signals[:, 10:14]
+        output_error = x[:, [0, 2, 4, 5]] - signal_block(signals, "zd")
     inputs = v if plant.key == "original" and v is not None else u
     return ClosedLoopResult(
         time=time,
@@ -293,9 +294,11 @@ def run_batch(
             reason[row] = ""
     error = inputs = None
     if outputs:
-        columns = np.array(
-            [*range(0, 6), *range(6, 10), *range(10, 16)], dtype=np.int64
-        )  # x, u, x_d (the first signals)
+        x_at, u_at = OBSERVATION_SLICES["chained_state"], OBSERVATION_SLICES["chained_input"]
+        offset, xd = OBSERVATION_SLICES["signals"].start, SIGNAL_BLOCKS["xd"]
+        xd_at = range(offset + xd.start, offset + xd.stop)
+        columns = [*range(x_at.start, x_at.stop), *range(u_at.start, u_at.stop), *xd_at]
+        columns = np.array(columns, dtype=np.int64)
         values = np.empty((N, T, len(columns)))
         finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
         Yf = np.where(finite_rows[:, None, None], Y, 0.0)
