@@ -33,6 +33,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 lab: $(STAMP)
+	$(BIN)/python -m nonholonomic.sim.warmup
 	$(BIN)/jupyter lab --notebook-dir=notebooks --ip=127.0.0.1 --port=$(PORT) \
 	  $(if $(filter 0,$(shell id -u)),--allow-root)
 
@@ -41,6 +42,7 @@ lab: $(STAMP)
 # checked.  The book is never executed twice.
 test: $(STAMP)
 	rm -rf build/executed build/html
+	$(BIN)/python -m nonholonomic.sim.warmup
 	$(BIN)/python -m pytest -n $(JOBS) --ignore=tests/test_html_edition.py
 	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
 	$(BIN)/python -m pytest -o addopts="-p no:cacheprovider" tests/test_html_edition.py
