@@ -178,7 +178,10 @@ def test_a_closed_loop_tracking_run_brings_its_reference():
 
 
 def test_a_point_stabilization_run_has_the_origin_as_target():
-    run = nh.scenarios.scenario_c(t_final=2.0).run("power", timepts=np.linspace(0.0, 2.0, 41))
+    scenario = nh.scenarios.scenario_c(t_final=2.0)
+    run = nh.closed_loop.simulate_closed_loop(
+        scenario.controller, "power", scenario.initial_state_for("power"), 2.0, timepts=np.linspace(0, 2, 41)
+    )
     traj = viewer.trajectory(run)
     assert np.allclose(traj.reference, 0.0) and traj.reference_label.startswith("target")
     assert "target" in viewer.show(run, every=20).readout()
