@@ -38,6 +38,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
+import tempfile
 import time as _time
 from pathlib import Path
 
@@ -45,9 +48,10 @@ import numpy as np
 
 from .closed_loop import ClosedLoopResult
 from .diagnostics import fit_decay
+from .errors import ArgumentError, ArgumentTypeError, NonholonomicError
 from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c
 
-__all__ = ["main", "reproduce"]
+__all__ = ["main", "prepare_output", "reproduce", "save_figure"]
 
 CONVERGED = 1e-6  # a run has converged when its final error is below this fraction of the initial
 PARKED = 0.1  # a point-stabilization run has parked when its power-state norm ends below this fraction
@@ -178,8 +182,7 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
 
     from .figures import FIGURES, figure_file_name, make_arrival_figure, make_figure
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_output(out)
 
     def say(text: str) -> None:
         if not quiet:
@@ -224,10 +227,14 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
             f"({'parked' if entry['parked'] else 'NOT parked'}); within 5 cm from {arrival}"
         )
     say(f"[C] seed as printed: {seed_status} ({_time.perf_counter() - start:.1f} s)")
+    # the summary first: a figure that fails to write never costs the numbers
+    summary_path = out / "summary.json"
+    summary_path.write_text(json.dumps(summary, indent=2), encoding="utf-8")
     start = _time.perf_counter()
+    failed: list[str] = []
     for number, spec in FIGURES.items():
         fig = make_figure(number, originals[spec.scenario])
-        fig.savefig(out / figure_file_name(number), dpi=110)
+        save_figure(fig, out / figure_file_name(number), failed)
         plt.close(fig)
     fig = make_arrival_figure(
         {
@@ -239,16 +246,75 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
         f"Scenario C on the AUV over {book.t_final:g} s, saturation bounds (delta_rho, delta_z1, delta_z2) "
         "as given: the arrival and the decay law"
     )
-    fig.savefig(out / "fig4_C_arrival.png", dpi=110)
+    save_figure(fig, out / "fig4_C_arrival.png", failed)
     plt.close(fig)
-    say(f"[figures] wrote {len(FIGURES) + 1} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
-    (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
-    say(f"[summary] {out / 'summary.json'}")
+    written = len(FIGURES) + 1 - len(failed)
+    say(f"[figures] wrote {written} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
+    say(f"[summary] {summary_path}")
+    if failed:
+        raise OSError(
+            f"{len(failed)} figure(s) could not be written ({'; '.join(failed)}); {summary_path} was written"
+        )
     return summary
 
 
+def prepare_output(out) -> Path:
+    """The output folder, created if needed and checked writable *before* anything is simulated.
+
+    Raises
+    ------
+    ArgumentError
+        If ``out`` is an existing file, cannot be created, or is not writable (the message says why).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> prepare_output(folder / "out").is_dir()
+    True
+    >>> (folder / "file").write_text("x")
+    1
+    >>> prepare_output(folder / "file")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: reproduce: --out must be a folder ...; got ... (an existing file)
+    """
+    where = "reproduce"
+    if not isinstance(out, (str, os.PathLike)) or not str(out):
+        raise ArgumentTypeError(where, "--out", "a folder path", out)
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise ArgumentError(
+            where, "--out", "a folder (or a path where one can be made)", f"{path}", detail="an existing file"
+        )
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
+            pass
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise ArgumentError(
+            where, "--out", "a folder that can be created and written", f"{path}", detail=reason
+        ) from None
+    return path
+
+
+def save_figure(fig, path: Path, failed: list[str]) -> None:
+    """Save ``fig`` to ``path``; on failure record ``"name: reason"`` in ``failed`` and carry on."""
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as error:
+        failed.append(f"{Path(path).name}: {error.strerror or error}")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Command-line entry point (``python -m nonholonomic``)."""
+    """Command-line entry point (``python -m nonholonomic``).
+
+    ``--out`` is checked before anything is simulated; an error (an ``--out`` that is an existing file
+    or cannot be written, a figure that cannot be saved) is printed as one line on stderr, without a
+    traceback, and the exit status is 2.  ``summary.json`` is written before the figures, so a figure
+    that fails to write never costs the summary.
+    """
     parser = argparse.ArgumentParser(prog="python -m nonholonomic", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
     rep = commands.add_parser(
@@ -258,5 +324,12 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("--quiet", action="store_true", help="no progress lines")
     args = parser.parse_args(argv)
     if args.command == "reproduce":
-        reproduce(args.out, quiet=args.quiet)
+        try:
+            reproduce(args.out, quiet=args.quiet)
+        except (NonholonomicError, OSError) as error:  # one line, no traceback (bugs keep theirs)
+            print(f"{parser.prog} reproduce: error: {error}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"{parser.prog} reproduce: interrupted", file=sys.stderr)
+            return 130
     return 0
