@@ -492,12 +492,13 @@ def simulate_closed_loop(
     times = _output_times(timepts, t_final)
     if compiled:
         from .sim.closed_loop_kernels import compiled_closed_loop
-        from .sim.closed_loop_run import initial_signals, run_one
+        from .sim.closed_loop_run import initial_signals, reference_signals, run_one
 
         loop = compiled_closed_loop(controller, plant, reference)
         p = loop.parameter_vector(controller, reference, reference_parameters)
         if reference is not None and np.all(np.isfinite(p)):
-            reference.check_horizon(t_final, parameters=reference_parameters)
+            signals = reference_signals(loop, p)
+            reference.check_horizon(t_final, parameters=reference_parameters, signals=signals)
         s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
         s0 = _with_compensator(
             s0, controller, loop.n - loop.n_plant, initial_compensator, initial_signals(loop, p[None, :])[0]
@@ -606,7 +607,7 @@ def simulate_batch(
             rtol, atol, method, event_margin,
         )  # fmt: skip
     from .sim.closed_loop_kernels import compiled_closed_loop
-    from .sim.closed_loop_run import initial_signals, parameter_rows, run_batch
+    from .sim.closed_loop_run import initial_signals, parameter_rows, reference_signals, run_batch
 
     loop = compiled_closed_loop(controllers[0], plant, reference)
     N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
@@ -626,7 +627,7 @@ def simulate_batch(
         rows = [r for r in (0, N - 1) if np.all(np.isfinite(P[r]))]  # a non-finite row fails on its own
         for row in sorted(set(rows)):
             values = dict(zip(loop.reference_parameter_names, P[row, len(loop.gain_names) :]))
-            reference.check_horizon(t_final, parameters=values)
+            reference.check_horizon(t_final, parameters=values, signals=reference_signals(loop, P[row]))
     n_compensator = loop.n - loop.n_plant
     if n_compensator:
         signals0 = initial_signals(loop, P)

@@ -386,7 +386,12 @@ class FlatReference:
         return auv_chained().inputs_from_chained(q, self.chained_inputs(t, parameters=parameters))
 
     def check_horizon(
-        self, t_final: float, *, parameters: Mapping | None = None, samples: int = 4001
+        self,
+        t_final: float,
+        *,
+        parameters: Mapping | None = None,
+        samples: int = 4001,
+        signals: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> None:
         """Refuse a reference with ``x_d1' = 0`` somewhere in ``[0, t_final]`` (u_d1 = 0 is singular).
 
@@ -394,6 +399,10 @@ class FlatReference:
         change of s is bracketed and its root located (Brent's method), and so is every sign
         change of its derivative ``x_d1''``, where s has a local extremum: a speed that *touches*
         zero between two samples without changing sign is found there.
+
+        ``signals``, if given, is a function ``t -> (len(t), 22)`` signal array that evaluates this reference
+        with ``parameters`` (the compiled closed loops pass their own kernel; default: this reference's
+        compiled signal function).
 
         Raises
         ------
@@ -423,16 +432,20 @@ class FlatReference:
         where = f"{self.name}.check_horizon"
         t_final = check_final_time(t_final, "t_final", where=where)
         samples = check_integer(samples, "samples", where=where, minimum=2)
-        when = self._first_stop(t_final, parameters, samples, where)
+        when = self._first_stop(t_final, parameters, samples, where, signals)
         if when is not None:
             raise InadmissibleReferenceError(
                 f"{self.name}: x_d1' = 0 at t = {when:.5g} s (u_d1 = 0 is singular); the chained "
                 "reference (4.2)-(4.3) is undefined there - choose a reference whose x_d1 keeps moving"
             )
 
-    def _speed(self, parameters, where: str) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    def _speed(
+        self, parameters, where: str, signals=None
+    ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         """``t -> (x_d1'(t), x_d1''(t))`` without the finiteness check of :meth:`signals`."""
-        if self.is_symbolic:
+        if signals is not None:
+            function = signals
+        elif self.is_symbolic:
             function = self.signal_function(parameters)
         else:
             self._no_parameters(parameters, where)
@@ -451,11 +464,11 @@ class FlatReference:
 
         return speed
 
-    def _first_stop(self, t_final: float, parameters, samples: int, where: str) -> float | None:
+    def _first_stop(self, t_final: float, parameters, samples: int, where: str, signals=None) -> float | None:
         """The first time in [0, t_final] where |x_d1'| < STOP_TOLERANCE (or is not finite), or None."""
         from scipy.optimize import brentq
 
-        speed = self._speed(parameters, where)
+        speed = self._speed(parameters, where, signals)
         times = np.linspace(0.0, t_final, samples)
         s, ds = speed(times)
         candidates = []

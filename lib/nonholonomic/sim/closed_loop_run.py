@@ -102,6 +102,22 @@ def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
     return out[:, OBSERVATION_SLICES["signals"]]
 
 
+def reference_signals(loop: CompiledClosedLoop, p: np.ndarray):
+    """``t -> (len(t), 22)``: the reference signals of the compiled loop's observe kernel (no sympy)."""
+    from . import dop853
+
+    p = np.ascontiguousarray(p, dtype=float)
+    block = OBSERVATION_SLICES["signals"]
+
+    def evaluate(t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((t.size, N_OBSERVATIONS))
+        dop853.evaluate_along(loop.observe, np.ascontiguousarray(t), np.zeros((t.size, loop.n)), p, out)
+        return out[:, block]
+
+    return evaluate
+
+
 def _observations(loop: CompiledClosedLoop, time: np.ndarray, states: np.ndarray, p: np.ndarray) -> dict:
     from . import dop853
 
