@@ -26,23 +26,30 @@ PROBE = textwrap.dedent(
     import json, time
     import nonholonomic as nh
     import nonholonomic.sim.dop853
-    from nonholonomic.sim import closed_loop_kernels as kernels
+    from nonholonomic.sim import ORIGINAL, cache, closed_loop_kernels as kernels
     timing = {}
-    original = kernels._generate
-    def timed(*args):
-        start = time.perf_counter()
-        nh.forms.auv_chained()
-        timing["auv_chained_s"] = time.perf_counter() - start
-        start = time.perf_counter()
-        out = original(*args)
-        timing["compose_and_generate_s"] = time.perf_counter() - start
-        return out
-    kernels._generate = timed
     scenario = nh.scenarios.scenario_a()
     start = time.perf_counter()
-    run = scenario.run("original")
+    nh.forms.auv_chained()  # the AUV model and its chained form, derived with sympy
+    timing["symbolic_model_s"] = time.perf_counter() - start
+    generate, load = kernels._generate, cache._import
+    def timed_generate(*args):
+        start = time.perf_counter()
+        out = generate(*args)
+        timing["compose_and_generate_s"] = time.perf_counter() - start
+        return out
+    def timed_import(path):
+        start = time.perf_counter()
+        out = load(path)
+        timing["numba_compile_or_load_s"] = time.perf_counter() - start
+        return out
+    kernels._generate, cache._import = timed_generate, timed_import
+    start = time.perf_counter()
+    kernels.compiled_closed_loop(scenario.controller, ORIGINAL, scenario.reference)
+    timing["closed_loop_ready_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    assert scenario.run("original").completed
     timing["first_run_s"] = time.perf_counter() - start
-    assert run.completed
     print(json.dumps(timing))
     """
 )
@@ -58,12 +65,17 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache:
         first = probe(cache)
         again = probe(cache)
-    symbolic = first["auv_chained_s"] + first["compose_and_generate_s"]
-    print(f"first compile of scenario A's closed loop (original plant): {first['first_run_s']:.2f} s")
-    print(f"  symbolic derivation and code generation: {symbolic:.2f} s "
-          f"(of which the AUV's chained form {first['auv_chained_s']:.2f} s)")
-    print(f"  numba compile, cache write and the run: {first['first_run_s'] - symbolic:.2f} s")
-    print(f"reuse in a fresh process (kernels from the disk cache, no symbolic work): {again['first_run_s']:.3f} s")
+    print("scenario A's closed loop on the original AUV, each in a fresh process:")
+    print(f"  the AUV model and its chained form (sympy, every process): {first['symbolic_model_s']:.2f} s")
+    print("  first compile (empty cache):")
+    compose = first["compose_and_generate_s"]
+    print(f"    compose law, input map, plant, reference and generate code: {compose:.2f} s")
+    print(f"    numba compile of the kernels: {first['numba_compile_or_load_s']:.2f} s")
+    ready, run = first["closed_loop_ready_s"], first["first_run_s"]
+    print(f"    closed loop ready: {ready:.2f} s; first run after that {run:.3f} s")
+    print("  reuse (a second fresh process, same cache):")
+    print(f"    closed loop ready (kernels loaded, nothing generated): {again['closed_loop_ready_s']:.3f} s")
+    print(f"    first run after that: {again['first_run_s']:.3f} s")
 
 
 if __name__ == "__main__":
