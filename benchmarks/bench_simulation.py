@@ -111,8 +111,13 @@ def single_runs(repeats: int) -> dict:
     q0 = scenario.initial_state_for("original")
     timepts = np.linspace(0.0, T_FINAL, 1001)
     options = dict(timepts=timepts, rtol=RTOL, atol=ATOL)
-    reference = scenario.run("original", solver="scipy", **options)
-    scenario.run("original", **options)  # compile (or load) outside the timing
+    options.update(reference=scenario.reference, reference_parameters=scenario.reference_parameters)
+
+    def library(solver: str):
+        return simulate_closed_loop(scenario.controller, "original", q0, T_FINAL, solver=solver, **options)
+
+    reference = library("scipy")
+    library("compiled")  # compile (or load) outside the timing
 
     def handwritten_scipy():
         def f(t, q):
@@ -143,12 +148,11 @@ def single_runs(repeats: int) -> dict:
     handwritten_numba()  # compile outside the timing
     rows = {}
     for label, fn, states in (
-        ("library (compiled, default)", lambda: scenario.run("original", **options), lambda r: r.states),
+        ("library (compiled, default)", lambda: library("compiled"), lambda r: r.states),
         ("hand-written math on solve_ivp", handwritten_scipy, lambda r: r),
         ("hand-written numba + compiled DOP853", handwritten_numba, lambda r: r),
         ("python-control, hand-written rhs", python_control, lambda r: r),
-        ("library, solver='scipy'", lambda: scenario.run("original", solver="scipy", **options),
-         lambda r: r.states),
+        ("library, solver='scipy'", lambda: library("scipy"), lambda r: r.states),
     ):
         n = repeats if "python-control" not in label and "scipy" not in label else max(3, repeats // 2)
         seconds, result = median_time(fn, n)

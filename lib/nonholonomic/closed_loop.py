@@ -401,6 +401,23 @@ def _simulate_scipy(
     )
 
 
+#: References already checked on a horizon, by (structure, parameter values, horizon); bounded.
+_HORIZONS_CHECKED: dict[tuple, bool] = {}
+
+
+def _check_horizon_once(loop, reference, parameters, p: np.ndarray, t_final: float) -> None:
+    """``reference.check_horizon`` with the compiled loop's own signal kernel, once per set of values."""
+    from .sim.closed_loop_run import reference_signals
+
+    key = (id(loop), tuple(p[len(loop.gain_names) :].tolist()), t_final)
+    if key in _HORIZONS_CHECKED:
+        return
+    reference.check_horizon(t_final, parameters=parameters, signals=reference_signals(loop, p))
+    if len(_HORIZONS_CHECKED) > 4096:
+        _HORIZONS_CHECKED.clear()
+    _HORIZONS_CHECKED[key] = True
+
+
 # ------------------------------------------------------------------------------------------ public API
 def simulate_closed_loop(
     controller: Controller,
@@ -492,13 +509,12 @@ def simulate_closed_loop(
     times = _output_times(timepts, t_final)
     if compiled:
         from .sim.closed_loop_kernels import compiled_closed_loop
-        from .sim.closed_loop_run import initial_signals, reference_signals, run_one
+        from .sim.closed_loop_run import initial_signals, run_one
 
         loop = compiled_closed_loop(controller, plant, reference)
         p = loop.parameter_vector(controller, reference, reference_parameters)
         if reference is not None and np.all(np.isfinite(p)):
-            signals = reference_signals(loop, p)
-            reference.check_horizon(t_final, parameters=reference_parameters, signals=signals)
+            _check_horizon_once(loop, reference, reference_parameters, p, t_final)
         s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
         s0 = _with_compensator(
             s0, controller, loop.n - loop.n_plant, initial_compensator, initial_signals(loop, p[None, :])[0]
@@ -607,7 +623,7 @@ def simulate_batch(
             rtol, atol, method, event_margin,
         )  # fmt: skip
     from .sim.closed_loop_kernels import compiled_closed_loop
-    from .sim.closed_loop_run import initial_signals, parameter_rows, reference_signals, run_batch
+    from .sim.closed_loop_run import initial_signals, parameter_rows, run_batch
 
     loop = compiled_closed_loop(controllers[0], plant, reference)
     N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
@@ -627,7 +643,7 @@ def simulate_batch(
         rows = [r for r in (0, N - 1) if np.all(np.isfinite(P[r]))]  # a non-finite row fails on its own
         for row in sorted(set(rows)):
             values = dict(zip(loop.reference_parameter_names, P[row, len(loop.gain_names) :]))
-            reference.check_horizon(t_final, parameters=values, signals=reference_signals(loop, P[row]))
+            _check_horizon_once(loop, reference, values, P[row], t_final)
     n_compensator = loop.n - loop.n_plant
     if n_compensator:
         signals0 = initial_signals(loop, P)

@@ -7,7 +7,8 @@ with the plant and with the reference's signal expressions, generates three scal
 
 * ``rhs(t, y, p, out)``: the closed-loop derivative (plant and compensator states);
 * ``events(t, y, p, out)``: the signed singular quantities of the plant and of the law;
-* ``observe(t, y, p, out)``: everything a result reports, in the layout :data:`OBSERVATIONS`.
+* ``observe(t, y, p, out)``: everything a result reports, in the layout :data:`OBSERVATIONS`;
+* ``signals(t, y, p, out)``: the 22 reference signals alone (horizon checks, compensator start values).
 
 ``p`` holds the controller's gains (saturation levels included) and then the reference's parameters, by
 name, so new gains or a new amplitude never recompile.  Kernels are cached on disk; a fresh process that
@@ -69,7 +70,7 @@ class CompiledClosedLoop:
 
     Attributes
     ----------
-    rhs, events, observe : numba functions ``(t, y, p, out) -> None``
+    rhs, events, observe, signals : numba functions ``(t, y, p, out) -> None``
     state_names : tuple of str
         Plant states, then compensator states.
     n_plant : int
@@ -82,6 +83,7 @@ class CompiledClosedLoop:
     rhs: object
     events: object
     observe: object
+    signals: object
     state_names: tuple[str, ...]
     n_plant: int
     parameter_names: tuple[str, ...]
@@ -186,6 +188,9 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
         "rhs": kernel_source("rhs", rhs, time=TIME, states=states, parameters=parameters),
         "events": kernel_source("events", event_matrix, time=TIME, states=states, parameters=parameters),
         "observe": kernel_source("observe", observe, time=TIME, states=states, parameters=parameters),
+        "signals": kernel_source(
+            "signals", sp.Matrix(signal_values), time=TIME, states=states, parameters=parameters
+        ),
     }
     source = module_source(
         kernels,
@@ -212,6 +217,7 @@ def _compiled(key: str, controller_factory, plant, reference_factory) -> Compile
         rhs=Kernel(module.rhs),
         events=Kernel(module.events),
         observe=Kernel(module.observe),
+        signals=Kernel(module.signals),
         state_names=tuple(layout["state_names"]),
         n_plant=int(layout["n_plant"]),
         parameter_names=(*layout["gain_names"], *layout["reference_parameter_names"]),

@@ -97,9 +97,9 @@ def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: floa
 def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
     """The 22 reference signals at t = 0 for each row of P (for the compensators' initial states)."""
     N = P.shape[0]
-    out = np.empty((N, N_OBSERVATIONS))
-    _evaluate_rows(loop.observe, np.zeros((N, loop.n)), P, out)
-    return out[:, OBSERVATION_SLICES["signals"]]
+    out = np.empty((N, OBSERVATION_SLICES["signals"].stop - OBSERVATION_SLICES["signals"].start))
+    _evaluate_rows(loop.signals, np.zeros((N, loop.n)), P, out)
+    return out
 
 
 def reference_signals(loop: CompiledClosedLoop, p: np.ndarray):
@@ -107,13 +107,13 @@ def reference_signals(loop: CompiledClosedLoop, p: np.ndarray):
     from . import dop853
 
     p = np.ascontiguousarray(p, dtype=float)
-    block = OBSERVATION_SLICES["signals"]
+    width = OBSERVATION_SLICES["signals"].stop - OBSERVATION_SLICES["signals"].start
 
     def evaluate(t):
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((t.size, N_OBSERVATIONS))
-        dop853.evaluate_along(loop.observe, np.ascontiguousarray(t), np.zeros((t.size, loop.n)), p, out)
-        return out[:, block]
+        out = np.empty((t.size, width))
+        dop853.evaluate_along(loop.signals, np.ascontiguousarray(t), np.zeros((t.size, loop.n)), p, out)
+        return out
 
     return evaluate
 
