@@ -6,9 +6,12 @@ so the reader sees one figure that follows the sliders.  Two ways to redraw:
 
 * ``draw`` alone: the axes are cleared and ``draw`` rebuilds the picture (simple, and fine for light
   figures);
-* ``draw`` and ``update``: ``draw`` builds the artists once and returns them; every later change calls
-  ``update(artists, **values)``, which only sets new data on them.  The layout is computed once and then
-  frozen, so a redraw costs one render of the figure and nothing else (what makes an explorer feel live).
+* ``draw`` and ``update``: ``draw`` builds the artists once and returns the ones that will change; every
+  later change calls ``update(artists, **values)``, which only sets new data on them.  The layout and a
+  picture of everything else (axes, ticks, labels, grid) are made once; a redraw then renders only the
+  returned artists over that picture (blitting) and encodes a PNG: a few milliseconds instead of a full
+  render, which is what makes an explorer feel live.  So in this mode the axes' limits and labels stay
+  fixed: set them in ``draw``, and return every artist ``update`` changes (lines, texts, collections).
   It works with the default inline backend (no ipympl needed).  Its display
 bundle also carries the current figure as ``image/png``, so a static HTML export shows the figure the
 explorer drew when the notebook ran.
@@ -23,7 +26,7 @@ from collections.abc import Callable, Mapping
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
 from IPython import get_ipython
-from IPython.display import clear_output, display
+from IPython.display import Image, clear_output, display
 
 from .plotting import book_style
 
@@ -113,6 +116,8 @@ class Explorer:
         self.update = update
         self._artists = None
         self._built = False
+        self._png: bytes | None = None
+        self._background = None
         self.controls = dict(controls)
         for control in self.controls.values():
             _snap_to_step(control)
@@ -152,22 +157,72 @@ class Explorer:
         with plt.rc_context(book_style()):
             if self.update is not None and self._built:
                 self.update(self._artists, **self.values())
+                self._png = self._blit()
             else:
                 for ax in self.axes:
                     ax.clear()
                 self._artists = self.draw(self.figure, self.axes, **self.values())
+                self._png = None
                 if self.update is not None:
-                    self.figure.canvas.draw()  # lay the figure out once, then keep that layout
-                    self.figure.set_layout_engine("none")
-                    self._built = True
+                    self._save_background()
+                    self._png = self._blit()
         if get_ipython() is None:  # plain Python (doctests, scripts): nothing to display into
             return
         with self.output, plt.rc_context(book_style()):  # ticks and grid are made at render time
             clear_output(wait=True)
-            display(self.figure)
+            if self._png is not None:
+                display(Image(data=self._png, format="png"))
+            else:
+                display(self.figure)
+
+    def _moving(self) -> list:
+        """The artists ``draw`` returned (an artist, or a list, tuple or dict of them)."""
+        artists = self._artists
+        if isinstance(artists, dict):
+            artists = list(artists.values())
+        elif not isinstance(artists, (list, tuple)):
+            artists = [artists]
+        flat = []
+        for a in artists:
+            flat.extend(a if isinstance(a, (list, tuple)) else [a])
+        return [a for a in flat if hasattr(a, "draw") and hasattr(a, "set_visible")]
+
+    def _save_background(self) -> None:
+        """Lay the figure out once, then keep that layout and a picture of everything that does not move."""
+        canvas = self.figure.canvas
+        if not hasattr(canvas, "copy_from_bbox"):  # a figure without a drawing canvas yet: give it Agg
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+            canvas = FigureCanvasAgg(self.figure)
+        canvas.draw()
+        self.figure.set_layout_engine("none")
+        moving = self._moving()
+        for artist in moving:
+            artist.set_visible(False)
+        canvas.draw()
+        self._background = canvas.copy_from_bbox(self.figure.bbox)
+        for artist in moving:
+            artist.set_visible(True)
+        self._built = True
+
+    def _blit(self) -> bytes:
+        """Render only the moving artists over the saved background; return the picture as PNG bytes."""
+        from PIL import Image as PILImage
+
+        canvas = self.figure.canvas
+        canvas.restore_region(self._background)
+        for artist in self._moving():
+            self.figure.draw_artist(artist)
+        buffer = io.BytesIO()
+        size = canvas.get_width_height()
+        picture = PILImage.frombuffer("RGBA", size, canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
+        picture.save(buffer, format="png", compress_level=1)
+        return buffer.getvalue()
 
     def image(self) -> bytes:
         """The current figure as PNG bytes (to check that a change redrew it)."""
+        if self._png is not None:
+            return self._png
         buffer = io.BytesIO()
         with plt.rc_context(book_style()):
             self.figure.savefig(buffer, format="png")
