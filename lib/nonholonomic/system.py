@@ -280,7 +280,7 @@ class DriftlessSystem:
         [1],
         [a]]),)
         """
-        G = sp.Matrix(G)
+        G = check_matrix(G, "G", where="DriftlessSystem.from_matrix")
         return cls(states, [G[:, j] for j in range(G.shape[1])], **kwargs)
 
     def label(self, name: str) -> str:

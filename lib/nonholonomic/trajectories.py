@@ -87,6 +87,10 @@ def signal_block(signals, name: str):
 #: ``|x1'|`` below this value counts as a stop of the reference (u_d1 = 0 is singular).
 STOP_TOLERANCE = 1e-6
 
+#: Most samples :meth:`FlatReference.check_horizon` accepts (roots between samples are bracketed, so
+#: more are never needed; a bound keeps a typo from allocating gigabytes).
+MAX_SAMPLES = 1_000_000
+
 
 _EXPRESSIONS: dict[tuple, sp.Matrix] = {}
 _COMPILED: dict[tuple, object] = {}
@@ -431,7 +435,7 @@ class FlatReference:
         """
         where = f"{self.name}.check_horizon"
         t_final = check_final_time(t_final, "t_final", where=where)
-        samples = check_integer(samples, "samples", where=where, minimum=2)
+        samples = check_integer(samples, "samples", where=where, minimum=2, maximum=MAX_SAMPLES)
         when = self._first_stop(t_final, parameters, samples, where, signals)
         if when is not None:
             raise InadmissibleReferenceError(

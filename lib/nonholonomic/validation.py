@@ -735,6 +735,18 @@ def _refuse_non_finite(expr, name: str, where: str) -> None:
         raise ArgumentError(where, name, "finite expressions (no zoo, oo or nan)", expr)
 
 
+def _contains_text(value, depth: int = 0) -> bool:
+    if isinstance(value, (str, bytes, np.str_)):
+        return True
+    if depth > 3:
+        return False
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "USO" and any(_contains_text(v, depth + 1) for v in value.ravel()[:1000])
+    if isinstance(value, (list, tuple)):
+        return any(_contains_text(v, depth + 1) for v in value)
+    return False
+
+
 def check_expression(value, name: str, *, where: str) -> sp.Expr:
     """A scalar sympy expression (numbers are accepted; strings and matrices are not).
 
@@ -807,6 +819,8 @@ def check_matrix(
     expected = "a sympy Matrix or nested lists of expressions"
     if value is None or isinstance(value, (str, bytes, dict, set)) or callable(value):
         raise ArgumentTypeError(where, name, expected, value)
+    if _contains_text(value):  # sympy would parse "a" into a symbol without assumptions
+        raise ArgumentTypeError(where, name, expected, value, detail="strings are not parsed")
     if isinstance(value, np.ndarray) and value.dtype.kind == "c":
         raise ArgumentError(where, name, "real entries", received_text="complex values")
     try:

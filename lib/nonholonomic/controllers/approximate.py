@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from ..validation import check_array
 from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles, check_poles
 
@@ -159,6 +159,8 @@ class ApproximateLinearization(Controller):
         >>> ApproximateLinearization.characteristic_polynomial()
         (k1 + s)*(k6 + s)*(k2*s + k3 + s**2)*(k4*s + k5 + s**2)
         """
+        if s is not None and not isinstance(s, sp.Symbol):
+            raise ArgumentTypeError("characteristic_polynomial", "s", "a sympy Symbol (or None)", s)
         s = sp.Symbol("s") if s is None else s
         M = s * sp.eye(6) - cls.closed_loop_matrix()
         return sp.factor(sp.cancel(M.det()))

@@ -32,7 +32,10 @@ from ..errors import ArgumentError, ArgumentIndexError, ArgumentTypeError, Singu
 from ..system import DriftlessSystem
 from ..validation import check_array, check_integer
 
-__all__ = ["ChainStructure", "ChainedSystem", "chain_structure", "chained_form"]
+__all__ = ["MAX_STATES", "ChainStructure", "ChainedSystem", "chain_structure", "chained_form"]
+
+#: Largest chained (or power) form built: beyond this the symbolic construction takes minutes.
+MAX_STATES = 1000
 
 
 @dataclass(frozen=True)
@@ -129,6 +132,13 @@ def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
             where,
             "chain_lengths",
             "a non-empty sequence (a chained form needs at least one chain besides the generator)",
+            chain_lengths,
+        )
+    if sum(lengths) + 1 > MAX_STATES:
+        raise ArgumentError(
+            where,
+            "chain_lengths",
+            f"at most {MAX_STATES - 1} states in all (the symbolic construction grows with the size)",
             chain_lengths,
         )
     return ChainStructure(tuple(lengths))

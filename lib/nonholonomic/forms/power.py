@@ -147,7 +147,13 @@ def power_coefficients(k: int) -> tuple[sp.Rational, ...]:
     """
     if isinstance(k, (float, np.floating)):  # a level is a count: 2.0 is refused like 2.5
         raise ArgumentError("power_coefficients", "k", "a positive integer (the level)", k)
-    return _power_coefficients(check_integer(k, "k", where="power_coefficients", minimum=1))
+    return _power_coefficients(
+        check_integer(k, "k", where="power_coefficients", minimum=1, maximum=MAX_LEVEL)
+    )
+
+
+#: Highest level solved for by :func:`power_coefficients` (level 30 takes about a second).
+MAX_LEVEL = 60
 
 
 @cache
