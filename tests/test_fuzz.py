@@ -659,6 +659,14 @@ def _targets() -> list[Target]:
             lambda b: system(units=b),
         )
     )
+    add(
+        Target(
+            "DriftlessSystem.from_matrix.G",
+            "G",
+            lambda: [*_symbolic_bads((3, 2)), Bad([["a", 0], [0, 0], [0, 1]], "a string entry")],
+            lambda b: nh.DriftlessSystem.from_matrix((X, Y, TH), b),
+        )
+    )
     # ---------------------------------------------------------------- constraints.py
     add(
         Target(
@@ -726,7 +734,12 @@ def _targets() -> list[Target]:
         )
     )
     add(
-        Target("lie.bracket.f", "f", lambda: _symbolic_bads((3, 1)), lambda b: lie_bracket(b, g2, (X, Y, TH)))
+        Target(
+            "lie.bracket.f",
+            "f",
+            lambda: [*_symbolic_bads((3, 1)), Bad([["a"], [0], [0]], "a string entry")],
+            lambda b: lie_bracket(b, g2, (X, Y, TH)),
+        )
     )
     add(
         Target(
@@ -1067,6 +1080,7 @@ def _targets() -> list[Target]:
                 Bad((True,), "a bool"),
                 Bad(None, "None"),
                 Bad((2, None), "None inside"),
+                Bad((10**7,), "ten million states"),
             ],
             lambda b: nh.forms.chained_form(b),
         )
@@ -1130,7 +1144,7 @@ def _targets() -> list[Target]:
         Target(
             "forms.power_coefficients.k",
             "k",
-            lambda: _integer_bads(1),
+            lambda: [*_integer_bads(1), Bad(10**9, "a billion")],
             lambda b: nh.forms.power_coefficients(b),
         )
     )
@@ -1282,7 +1296,7 @@ def _targets() -> list[Target]:
         Target(
             "trajectories.FlatReference.check_horizon.samples",
             "samples",
-            lambda: _integer_bads(2),
+            lambda: [*_integer_bads(2), Bad(10**9, "a billion")],
             lambda b: W.ref.check_horizon(1.0, samples=b),
         )
     )
@@ -1355,6 +1369,14 @@ def _targets() -> list[Target]:
             ],
             lambda b: nh.controllers.DynamicExtension(poles=b).kp,
             (4,),
+        )
+    )
+    add(
+        Target(
+            "controllers.ApproximateLinearization.characteristic_polynomial.s",
+            "s",
+            lambda: [Bad("s", "a string"), Bad(3.0, "a number"), Bad(sp.Symbol("a") + 1, "an expression")],
+            lambda b: nh.controllers.ApproximateLinearization.characteristic_polynomial(b),
         )
     )
     add(

@@ -280,7 +280,15 @@ class DriftlessSystem:
         [1],
         [a]]),)
         """
-        G = check_matrix(G, "G", where="DriftlessSystem.from_matrix")
+        where = "DriftlessSystem.from_matrix"
+        G = check_matrix(G, "G", where=where)
+        if isinstance(states, Sequence) and not isinstance(states, str) and G.shape[0] != len(states):
+            raise ArgumentError(
+                where,
+                "G",
+                f"a matrix with one row per state ({len(states)})",
+                received_text=f"shape {G.shape}",
+            )
         return cls(states, [G[:, j] for j in range(G.shape[1])], **kwargs)
 
     def label(self, name: str) -> str:
