@@ -436,6 +436,12 @@ class FlatReference:
         where = f"{self.name}.check_horizon"
         t_final = check_final_time(t_final, "t_final", where=where)
         samples = check_integer(samples, "samples", where=where, minimum=2, maximum=MAX_SAMPLES)
+        if self.is_symbolic:  # checked here even when a caller's own kernel evaluates the signals
+            self._parameter_vector(parameters, where)
+        else:
+            self._no_parameters(parameters, where)
+        if signals is not None:
+            check_callable(signals, "signals", where=where, expected="a callable t -> (len(t), 22) signals")
         when = self._first_stop(t_final, parameters, samples, where, signals)
         if when is not None:
             raise InadmissibleReferenceError(
