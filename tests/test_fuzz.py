@@ -364,7 +364,7 @@ class Target:
     call: Callable[[object], object]
     result_shape: tuple | None = None  # expected shape of a numeric result (None: not checked)
     slow: bool = False
-    pending: bool = False  # checked by the compiled core (in progress): xfail(strict=False)
+    pending: bool = False  # a target still expected to fail: xfail(strict=False)
 
 
 def _q(n, value=0.1):
@@ -1514,7 +1514,6 @@ def _targets() -> list[Target]:
             lambda b: sim.simulate(W.unicycle, b, 1.0, [1.0, 0.5]).states[-1],
             (3,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1525,7 +1524,6 @@ def _targets() -> list[Target]:
             lambda b: sim.simulate(W.unicycle, [0.0, 0.0, 0.0], b, [1.0, 0.5]).states[-1],
             (3,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1536,7 +1534,6 @@ def _targets() -> list[Target]:
             lambda b: sim.simulate(W.unicycle, [0.0, 0.0, 0.0], 1.0, b).states[-1],
             (3,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1547,7 +1544,6 @@ def _targets() -> list[Target]:
             lambda b: sim.simulate(W.unicycle, [0.0, 0.0, 0.0], 1.0, [1.0, 0.5], timepts=b).states[-1],
             (3,),
             slow=True,
-            pending=True,
         )
     )
     for option in ("rtol", "atol", "event_margin"):
@@ -1559,8 +1555,7 @@ def _targets() -> list[Target]:
                 lambda b, o=option: sim.simulate(W.car, CAR_Q, 1.0, [1.0, 0.5], **{o: b}).states[-1],
                 (4,),
                 slow=True,
-                pending=True,
-            )
+                )
         )
     add(
         Target(
@@ -1570,7 +1565,6 @@ def _targets() -> list[Target]:
             lambda b: sim.simulate(W.car, CAR_Q, 1.0, [1.0, 0.5], parameters=b).states[-1],
             (4,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1581,7 +1575,6 @@ def _targets() -> list[Target]:
             lambda b: sim.flow(W.unicycle, [0.0, 0.0, 0.0], [1.0, 0.0], b),
             (3,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1592,7 +1585,6 @@ def _targets() -> list[Target]:
             lambda b: sim.bracket_motion(W.unicycle, 0, 1, b, [0.0, 0.0, 0.0]),
             (3,),
             slow=True,
-            pending=True,
         )
     )
     cl = nh.closed_loop
@@ -1604,7 +1596,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_closed_loop(W.approx, "chained", b, 2.0, reference=W.ref).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1617,7 +1608,6 @@ def _targets() -> list[Target]:
             ).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1628,7 +1618,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_closed_loop(W.approx, "chained", W.x0, b, reference=W.ref).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1641,7 +1630,6 @@ def _targets() -> list[Target]:
             ).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     for option in ("rtol", "atol", "event_margin", "divergence_bound"):
@@ -1655,8 +1643,7 @@ def _targets() -> list[Target]:
                 ).states[-1],
                 (6,),
                 slow=True,
-                pending=True,
-            )
+                )
         )
     add(
         Target(
@@ -1671,7 +1658,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_closed_loop(W.approx, b, W.x0, 2.0, reference=W.ref).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1682,7 +1668,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_closed_loop(b, "chained", W.x0, 2.0, reference=W.ref).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1693,7 +1678,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_closed_loop(W.approx, "chained", W.x0, 2.0, reference=b).states[-1],
             (6,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1706,7 +1690,6 @@ def _targets() -> list[Target]:
             ).states[-1],
             (8,),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1717,7 +1700,6 @@ def _targets() -> list[Target]:
             lambda b: cl.simulate_batch(W.approx, "chained", b, 2.0, reference=W.ref).states[:, -1],
             (2, 6),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1730,7 +1712,6 @@ def _targets() -> list[Target]:
             ).states[:, -1],
             (1, 6),
             slow=True,
-            pending=True,
         )
     )
     add(
@@ -1743,7 +1724,6 @@ def _targets() -> list[Target]:
             ).states[:, -1],
             (1, 6),
             slow=True,
-            pending=True,
         )
     )
     add(

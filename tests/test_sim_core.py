@@ -130,13 +130,22 @@ def test_singularity_event_time_matches_scipy():
 
 
 # ------------------------------------------------------------------------------------- runs never hang
-def test_nan_parameter_stops_with_status_nonfinite():
-    run = simulate_closed_loop(
-        ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 5.0,
-        reference=sinusoid(), reference_parameters={"a": float("nan")},
-    )  # fmt: skip
-    assert run.status == Status.NONFINITE and run.event_time == 0.0
-    assert "not finite" in run.message and "x1 = 1" in run.message
+def test_a_nan_parameter_is_refused_naming_it():
+    from nonholonomic.errors import ArgumentError
+
+    with pytest.raises(ArgumentError, match=r"reference_parameters\['a'\]"):
+        simulate_closed_loop(
+            ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 5.0,
+            reference=sinusoid(), reference_parameters={"a": float("nan")},
+        )  # fmt: skip
+
+
+def test_a_non_finite_derivative_stops_the_run():
+    speed = sp.Matrix([sp.sqrt(1 - TIME), sp.Integer(0)])  # a real input until t = 1, then NaN
+    run = simulate(nh.models.unicycle(), [0, 0, 0], 2.0, speed)
+    assert run.status == Status.NONFINITE and 0.99 < run.event_time <= 1.0
+    assert "not finite" in run.message and "x = " in run.message
+    assert np.all(np.isfinite(run.states)) and run.time[-1] == run.event_time
 
 
 def test_step_limit_ends_a_run():

@@ -172,67 +172,87 @@ def closed_loop(controller: Controller, plant: Plant | str) -> ClosedLoop:
 
 
 # ------------------------------------------------------------------------------------------ common setup
-def _check_run(controller, t_final, reference, reference_parameters, event_margin, rtol, atol) -> float:
-    t_final = float(t_final)
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
-    for name, value in (("event_margin", event_margin), ("rtol", rtol), ("atol", atol)):
-        number = isinstance(value, (int, float, np.floating, np.integer))
-        if not (number and np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive finite number; got {value!r}")
+def _check_run(where, controller, t_final, reference, reference_parameters, event_margin, rtol, atol, bound):
+    """Every scalar and object argument of a run, checked; returns ``t_final`` as a float."""
+    from .validation import check_final_time, check_instance, check_tolerance
+
+    check_instance(controller, "controller", where=where, types=Controller, expected="a Controller")
+    t_final = check_final_time(t_final, where=where)
+    check_tolerance(event_margin, "event_margin", where=where)
+    check_tolerance(rtol, "rtol", where=where)
+    check_tolerance(atol, "atol", where=where)
+    check_tolerance(bound, "divergence_bound", where=where)
+    if reference is not None:
+        expected = "a FlatReference or None"
+        check_instance(reference, "reference", where=where, types=FlatReference, expected=expected)
+    if reference_parameters is not None and not isinstance(reference_parameters, Mapping):
+        from .errors import ArgumentTypeError
+
+        expected = "a mapping of names to numbers"
+        raise ArgumentTypeError(where, "reference_parameters", expected, reference_parameters)
     if controller.needs_reference and reference is None:
-        raise ValueError(f"the {controller.name} controller tracks a reference: pass reference=")
+        from .errors import ArgumentError
+
+        raise ArgumentError(
+            where, "reference", f"a FlatReference (the {controller.name} controller tracks a reference)", None
+        )
     return t_final
 
 
-def _output_times(timepts, t_final: float) -> np.ndarray:
+def _output_times(timepts, t_final: float, where: str) -> np.ndarray:
+    from .validation import check_time_grid
+
     if timepts is None:
         return np.linspace(0.0, t_final, round(50 * t_final) + 1)
-    times = np.asarray(timepts, dtype=float)
-    if times.ndim != 1 or times.size == 0:
-        raise ValueError(f"timepts must be a non-empty 1-d array of times; got shape {times.shape}")
-    if not np.all(np.isfinite(times)):
-        raise ValueError("timepts must be finite (it holds NaN or inf)")
-    if np.any(np.diff(times) <= 0):
-        raise ValueError("timepts must be strictly increasing")
-    if times[0] < 0 or times[-1] > t_final * (1 + 1e-12):
-        raise ValueError(f"timepts must lie in [0, t_final = {t_final:g}]; got [{times[0]:g}, {times[-1]:g}]")
-    return np.ascontiguousarray(np.minimum(times, t_final))
+    return np.ascontiguousarray(check_time_grid(timepts, "timepts", where=where, start=0.0, stop=t_final))
 
 
-def _use_compiled(solver: str, method: str, reference) -> bool:
-    if solver not in SOLVERS:
-        raise ValueError(f"solver must be one of {SOLVERS}; got {solver!r}")
+def _use_compiled(solver, method, reference, where: str) -> bool:
+    from .errors import ArgumentError
+    from .validation import check_choice
+
+    solver = check_choice(solver, "solver", where=where, choices=SOLVERS)
+    if not isinstance(method, str):
+        raise ArgumentError(where, "method", "the name of a solve_ivp method, e.g. 'DOP853'", method)
     possible = method == "DOP853" and (reference is None or reference.is_symbolic)
     if solver == "compiled" and not possible:
         why = "only DOP853 is compiled" if method != "DOP853" else "a reference given by callables"
-        raise ValueError(f"solver='compiled' is not available here ({why}); use solver='scipy'")
+        raise ArgumentError(where, "solver", f"'auto' or 'scipy' here ({why})", solver)
     return solver != "scipy" and possible
 
 
-def _plant_state(initial_state, n_plant: int, plant_key: str, names) -> np.ndarray:
-    s0 = np.asarray(initial_state, dtype=float)
-    if s0.ndim != 1 or s0.shape[0] != n_plant:
-        raise ValueError(
-            f"the {plant_key} plant has {n_plant} states ({', '.join(names)}); "
-            f"got an initial state of shape {s0.shape}"
-        )
-    if not np.all(np.isfinite(s0)):
-        raise ValueError(f"the initial state must be finite; got {s0.tolist()}")
-    return s0
+def _checked_plant(plant, where: str) -> Plant:
+    from .errors import ArgumentError
+
+    try:
+        return as_plant(plant)
+    except (ValueError, TypeError):
+        expected = "one of 'chained', 'original', 'power' or a Plant"
+        raise ArgumentError(where, "plant", expected, plant) from None
 
 
-def _with_compensator(s0, controller, n_compensator: int, initial_compensator, signals0) -> np.ndarray:
+def _max_steps(value, where: str) -> int:
+    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
+    from .validation import check_integer
+
+    return DEFAULT_MAX_STEPS if value is None else check_integer(value, "max_steps", where=where, minimum=1)
+
+
+def _plant_state(initial_state, n_plant: int, plant_key: str, names, where: str = "simulate_closed_loop"):
+    from .validation import check_array
+
+    return check_array(initial_state, "initial_state", where=where, shape=(n_plant,), labels=tuple(names))
+
+
+def _with_compensator(s0, controller, n_compensator: int, initial_compensator, signals0,
+                      where: str = "simulate_closed_loop") -> np.ndarray:  # fmt: skip
+    from .validation import check_array
+
     if not n_compensator:
         return s0
     if initial_compensator is None:
         initial_compensator = controller.initial_compensator(signals0)
-    xi0 = np.asarray(initial_compensator, dtype=float)
-    if xi0.shape != (n_compensator,) or not np.all(np.isfinite(xi0)):
-        raise ValueError(
-            f"initial_compensator must be {n_compensator} finite numbers; "
-            f"got {np.asarray(initial_compensator)!r}"
-        )
+    xi0 = check_array(initial_compensator, "initial_compensator", where=where, shape=(n_compensator,))
     return np.concatenate([s0, xi0])
 
 
@@ -487,26 +507,23 @@ def simulate_closed_loop(
     >>> run.status, bool(np.linalg.norm(run.chained_error[-1]) < 1e-5)
     (<Status.COMPLETED: 'completed'>, True)
 
-    A NaN parameter stops the run at once instead of hanging the integrator:
+    Bad input gets an error that names the argument:
 
     >>> simulate_closed_loop(ApproximateLinearization(), "chained", [1, np.pi, 2, 0, 3, 0], 1.0,
-    ...                      reference=sinusoid(), reference_parameters={"a": np.nan}).status
-    <Status.NONFINITE: 'non-finite'>
+    ...                      reference=sinusoid(), reference_parameters={"a": np.nan})
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: simulate_closed_loop: reference_parameters['a'] must be a finite ...
     """
-    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
-
-    plant = as_plant(plant)
-    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
-    if max_steps < 1:
-        raise ValueError(f"max_steps must be a positive integer; got {max_steps!r}")
-    if not (np.isfinite(divergence_bound) and divergence_bound > 0):
-        raise ValueError(f"divergence_bound must be a positive finite number; got {divergence_bound!r}")
-    compiled = _use_compiled(solver, method, reference)
-    _check_run(controller, t_final, reference, reference_parameters, event_margin, rtol, atol)
-    t_final = float(t_final)
+    where = "simulate_closed_loop"
+    plant = _checked_plant(plant, where)
+    max_steps = _max_steps(max_steps, where)
+    checked = (event_margin, rtol, atol, divergence_bound)
+    t_final = _check_run(where, controller, t_final, reference, reference_parameters, *checked)
+    compiled = _use_compiled(solver, method, reference, where)
     if reference is not None and not compiled:
         reference.check_horizon(t_final, parameters=reference_parameters)
-    times = _output_times(timepts, t_final)
+    times = _output_times(timepts, t_final, where)
     if compiled:
         from .sim.closed_loop_kernels import compiled_closed_loop
         from .sim.closed_loop_run import initial_signals, run_one
@@ -600,21 +617,28 @@ def simulate_batch(
     >>> bool(np.all(batch.completed)), batch.states.shape[0]
     (True, 3)
     """
-    from .sim.closed_loop_run import DEFAULT_MAX_STEPS
-
-    plant = as_plant(plant)
+    where = "simulate_batch"
+    plant = _checked_plant(plant, where)
     controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     if not controllers:
-        raise ValueError("give at least one controller")
-    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
-    compiled = _use_compiled(solver, method, reference)
-    scalar_parameters = {
-        k: v for k, v in (reference_parameters or {}).items() if np.ndim(v) == 0
-    }
-    _check_run(controllers[0], t_final, reference, reference_parameters, event_margin, rtol, atol)
+        from .errors import ArgumentError
+
+        raise ArgumentError(where, "controller", "a Controller or a non-empty sequence of them", controller)
+    max_steps = _max_steps(max_steps, where)
+    for c in controllers:
+        _check_run(where, c, t_final, reference, None, event_margin, rtol, atol, divergence_bound)
     t_final = float(t_final)
-    times = _output_times(timepts, t_final)
-    S = np.atleast_2d(np.asarray(initial_states, dtype=float))
+    compiled = _use_compiled(solver, method, reference, where)
+    if reference_parameters is not None and not isinstance(reference_parameters, Mapping):
+        from .errors import ArgumentTypeError
+
+        expected = "a mapping of names to numbers"
+        raise ArgumentTypeError(where, "reference_parameters", expected, reference_parameters)
+    scalar_parameters = {k: v for k, v in (reference_parameters or {}).items() if np.ndim(v) == 0}
+    times = _output_times(timepts, t_final, where)
+    from .validation import check_array
+
+    S = np.atleast_2d(check_array(initial_states, "initial_states", where=where, ndim=(1, 2)))
     if not compiled:
         if len(controllers) > 1 or len(scalar_parameters) != len(reference_parameters or {}):
             raise ValueError("per-row gains and parameters need the compiled solver (solver='auto')")
@@ -627,16 +651,18 @@ def simulate_batch(
 
     loop = compiled_closed_loop(controllers[0], plant, reference)
     N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
+    if S.shape[1] != loop.n_plant:
+        from .errors import ArgumentError
+
+        names = ", ".join(loop.state_names[: loop.n_plant])
+        expected = f"states of the {plant.key} plant: rows of {loop.n_plant} ({names})"
+        shape = np.shape(initial_states)
+        raise ArgumentError(where, "initial_states", expected, received_text=f"shape {shape}")
     if S.shape[0] not in (1, N):
-        raise ValueError(f"initial_states has {S.shape[0]} rows; the other arguments have {N}")
-    if S.ndim != 2 or S.shape[1] != loop.n_plant:
-        raise ValueError(
-            f"the {plant.key} plant has {loop.n_plant} states; "
-            f"got initial_states of shape {np.shape(initial_states)}"
-        )
-    if not np.all(np.isfinite(S)):
-        bad = int(np.argwhere(~np.all(np.isfinite(S), axis=1))[0][0])
-        raise ValueError(f"initial_states must be finite (row {bad} is not)")
+        from .errors import ArgumentError
+
+        raise ArgumentError(where, "initial_states", f"1 or {N} rows (as many as the other arguments)",
+                            received_text=f"{S.shape[0]} rows")  # fmt: skip
     S = np.array(np.broadcast_to(S, (N, loop.n_plant)))
     P = parameter_rows(loop, controllers, reference, reference_parameters, N)
     if reference is not None:

@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .errors import SingularConfigurationError
+from .errors import ArgumentError, SingularConfigurationError
 from .sim.result import Result, Status
 from .system import DriftlessSystem
 
@@ -67,11 +67,11 @@ class SimulationResult(Result):
 
 
 def _input_law(inputs, m: int) -> InputLaw:
+    from .validation import check_array
+
     if callable(inputs):
         return inputs
-    constant = np.asarray(inputs, dtype=float)
-    if constant.shape != (m,):
-        raise ValueError(f"constant inputs must have shape ({m},); got {constant.shape}")
+    constant = check_array(inputs, "inputs", where="simulate", shape=(m,))
     return lambda t, q: constant
 
 
@@ -140,29 +140,39 @@ def simulate(
     'singular'
     >>> print(result.message)
     stopped at t = 1.5698 s: the vector fields are undefined where cos(theta) = 0 (|cos(theta)| reached 0.001)
+
+    Symbolic inputs are compiled; one that stops being a real number stops the run (status non-finite):
+
+    >>> import sympy as sp
+    >>> from nonholonomic.models import unicycle
+    >>> from nonholonomic.trajectories import TIME
+    >>> run = simulate(unicycle(), [0, 0, 0], 2.0, sp.Matrix([sp.sqrt(1 - TIME), 0]))
+    >>> str(run.status), round(run.event_time, 3)
+    ('non-finite', 1.0)
     """
-    if solver not in SOLVERS:
-        raise ValueError(f"simulate: solver must be one of {SOLVERS}; got {solver!r}")
-    t_final = float(t_final)
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number of seconds; got {t_final!r}")
-    if not (np.isfinite(event_margin) and event_margin > 0):
-        raise ValueError(f"simulate: event_margin must be a positive finite number; got {event_margin!r}")
-    for name, value in (("rtol", rtol), ("atol", atol)):
-        if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"simulate: {name} must be a positive finite number; got {value!r}")
-    if not max_step > 0:
-        raise ValueError(f"simulate: max_step must be positive; got {max_step!r}")
-    q0 = system.check_configuration(initial_state, parameters=parameters)
-    if q0.ndim != 1:
-        raise ValueError(f"initial_state must have shape ({system.n},); got {q0.shape}")
+    from .validation import check_choice, check_final_time, check_instance, check_scalar, check_time_grid
+    from .validation import check_tolerance as _tolerance
+
+    where = "simulate"
+    check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")
+    solver = check_choice(solver, "solver", where=where, choices=SOLVERS)
+    t_final = check_final_time(t_final, where=where)
+    event_margin = _tolerance(event_margin, "event_margin", where=where)
+    rtol = _tolerance(rtol, "rtol", where=where)
+    atol = _tolerance(atol, "atol", where=where)
+    max_step = check_scalar(max_step, "max_step", where=where, finite=False, positive=True)
+    if max_steps is not None:
+        from .validation import check_integer
+
+        max_steps = check_integer(max_steps, "max_steps", where=where, minimum=1)
+    from .validation import check_array
+
+    names = system.state_names
+    q0 = check_array(initial_state, "initial_state", where=where, shape=(system.n,), labels=names)
+    q0 = system.check_configuration(q0, parameters=parameters)
     if timepts is None:
         timepts = np.linspace(0.0, t_final, 401)
-    timepts = np.asarray(timepts, dtype=float)
-    if timepts.ndim != 1 or timepts.size == 0 or not np.all(np.isfinite(timepts)):
-        raise ValueError("simulate: timepts must be a non-empty 1-d array of finite times")
-    if timepts[0] < 0 or timepts[-1] > t_final or np.any(np.diff(timepts) <= 0):
-        raise ValueError("timepts must be increasing and lie in [0, t_final]")
+    timepts = check_time_grid(timepts, "timepts", where=where, start=0.0, stop=t_final)
     symbolic = isinstance(inputs, sp.MatrixBase)
     if symbolic or not callable(inputs):
         if solver != "scipy":
@@ -173,12 +183,21 @@ def simulate(
         if symbolic:
             inputs = _lambdified_inputs(system, inputs, parameters)
     elif solver == "compiled":
-        raise ValueError("simulate: solver='compiled' needs constant or sympy inputs, not a Python callable")
+        expected = "'auto' or 'scipy' for inputs given by a Python callable"
+        raise ArgumentError(where, "solver", expected, solver)
     law = _input_law(inputs, system.m)
+
+    def applied(t, q):
+        """The law's value at (t, q), checked: the argument it came from is ``inputs``."""
+        from .validation import check_returned
+
+        return check_returned(law(t, q), f"inputs(t = {t:.6g}, q)", where=where, shape=(system.m,))
+
+    applied(0.0, q0)  # a law that returns nonsense is refused before any integration
 
     def velocity(t, q):
         try:
-            return system.rhs(q, law(t, q), parameters=parameters)
+            return system.rhs(q, applied(t, q), parameters=parameters)
         except SingularConfigurationError as error:
             raise _Stop(t, error) from error
 
@@ -244,7 +263,8 @@ def simulate(
         )
         time = np.append(time[time < t_stop], t_stop)
         states = np.vstack([states[: len(time) - 1], sol.y_events[k][0]])
-    controls = np.array([law(t, q) for t, q in zip(time, states)], dtype=float).reshape(len(time), system.m)
+    controls = np.array([applied(t, q) for t, q in zip(time, states)], dtype=float)
+    controls = controls.reshape(len(time), system.m)
     return SimulationResult(
         time=time,
         states=states,
@@ -281,11 +301,9 @@ def _simulate_compiled(
     if symbolic:
         p = values
     else:
-        v = np.asarray(inputs, dtype=float)
-        if v.shape != (system.m,):
-            raise ValueError(f"constant inputs must have shape ({system.m},); got {v.shape}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"constant inputs must be finite; got {v.tolist()}")
+        from .validation import check_array
+
+        v = check_array(inputs, "inputs", where="simulate", shape=(system.m,), labels=tuple(system.inputs))
         p = np.concatenate([v, values])
     p = np.ascontiguousarray(p, dtype=float)
     max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
@@ -374,8 +392,18 @@ def flow(
     >>> flow(unicycle(), [0.0, 0.0, 0.0], [1.0, 0.0], 2.0)
     array([2., 0., 0.])
     """
+    from .validation import check_array, check_instance, check_scalar, check_tolerance
+
+    where = "flow"
+    check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")
     q0 = system.check_configuration(initial_state)
-    v = np.asarray(input_vector, dtype=float)
+    if q0.ndim != 1:
+        expected = f"one state of shape ({system.n},)"
+        raise ArgumentError(where, "initial_state", expected, received_text=f"shape {q0.shape}")
+    v = check_array(input_vector, "input_vector", where=where, shape=(system.m,), labels=tuple(system.inputs))
+    duration = check_scalar(duration, "duration", where=where)
+    rtol = check_tolerance(rtol, "rtol", where=where)
+    atol = check_tolerance(atol, "atol", where=where)
     if duration == 0:
         return q0.copy()
     sol = solve_ivp(lambda t, q: system.rhs(q, v), (0.0, duration), q0, method="DOP853", rtol=rtol, atol=atol)
@@ -406,12 +434,24 @@ def bracket_motion(
     >>> np.round(d / 1e-4, 3)  # close to [g1, g2](0) = (0, -1, 0)
     array([ 0.005, -1.   ,  0.   ])
     """
-    if i == j:
-        raise ValueError("a bracket motion needs two different fields")
-    for k in (i, j):
+    from .errors import ArgumentIndexError
+    from .validation import check_bool, check_instance, check_integer, check_scalar
+
+    where = "bracket_motion"
+    check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")
+    i = check_integer(i, "i", where=where)
+    j = check_integer(j, "j", where=where)
+    for name, k in (("i", i), ("j", j)):
         if not 0 <= k < system.m:
-            raise IndexError(f"{system.name} has fields 0..{system.m - 1}; got {k}")
+            raise ArgumentIndexError(where, name, f"a field index in 0..{system.m - 1} of {system.name}", k)
+    if i == j:
+        raise ArgumentError(where, "j", f"a field other than i = {i} (a bracket motion needs two fields)", j)
+    eps = check_scalar(eps, "eps", where=where, positive=True)
+    return_path = check_bool(return_path, "return_path", where=where)
     q0 = system.check_configuration(initial_state)
+    if q0.ndim != 1:
+        expected = f"one state of shape ({system.n},)"
+        raise ArgumentError(where, "initial_state", expected, received_text=f"shape {q0.shape}")
     e = np.eye(system.m)
     corners = [q0]
     for index, sign in ((i, 1.0), (j, 1.0), (i, -1.0), (j, -1.0)):

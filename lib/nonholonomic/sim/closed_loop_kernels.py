@@ -101,8 +101,23 @@ class CompiledClosedLoop:
     def n_events(self) -> int:
         return len(self.event_descriptions)
 
-    def parameter_vector(self, controller, reference, reference_parameters: Mapping | None) -> np.ndarray:
-        """``p``: the controller's gains and the reference's parameters, in the kernels' order."""
+    def parameter_vector(
+        self,
+        controller,
+        reference,
+        reference_parameters: Mapping | None,
+        *,
+        where: str = "simulate_closed_loop",
+        finite: bool = True,
+    ) -> np.ndarray:
+        """``p``: the controller's gains and the reference's parameters, in the kernels' order.
+
+        Reference parameters are checked like arguments (real numbers; finite unless ``finite=False``, as
+        for the rows of a batch, which fail on their own).
+        """
+        from ..errors import ArgumentError
+        from ..validation import check_scalar
+
         gains = {s.name: float(v) for s, v in controller.gain_values().items()}
         missing = [g for g in self.gain_names if g not in gains]
         if missing:  # pragma: no cover - the structure key rules this out
@@ -113,15 +128,14 @@ class CompiledClosedLoop:
             for key, value in (reference_parameters or {}).items():
                 name = str(key)
                 if name not in ref:
-                    raise ValueError(
-                        f"{reference.name} has no parameter {name!r}; its parameters are {sorted(ref)}"
-                    )
-                ref[name] = float(value)
+                    expected = f"names of {reference.name}'s parameters {sorted(ref)}"
+                    raise ArgumentError(where, "reference_parameters", expected, received_text=repr(name))
+                ref[name] = check_scalar(value, f"reference_parameters[{name!r}]", where=where, finite=finite)
             values += [ref[name] for name in self.reference_parameter_names]
         elif reference_parameters:
             names = [str(k) for k in reference_parameters]
-            where = "point stabilization has no reference" if reference is None else reference.name
-            raise ValueError(f"{where}: no parameters {names} to set")
+            what = "point stabilization has no reference" if reference is None else "it has none"
+            raise ArgumentError(where, "reference_parameters", f"empty ({what})", received_text=repr(names))
         return np.array(values, dtype=float)
 
 

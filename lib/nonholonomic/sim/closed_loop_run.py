@@ -360,22 +360,26 @@ def parameter_rows(
         )
     scalars = {}
     arrays = {}
+    from ..validation import check_array
+
     for name, value in (reference_parameters or {}).items():
-        a = np.asarray(value, dtype=float)
+        a = check_array(value, f"reference_parameters[{name!r}]", where="simulate_batch", finite=False)
         if a.ndim == 0:
             scalars[name] = float(a)
         elif a.shape == (N,):
             arrays[name] = a
         else:
-            raise ValueError(
-                f"reference_parameters[{name!r}] must be a number or {N} numbers (one per row); "
-                f"got shape {a.shape}"
-            )
-    base = [loop.parameter_vector(c, reference, scalars) for c in controllers]
+            from ..errors import ArgumentError
+
+            raise ArgumentError(
+                "simulate_batch", f"reference_parameters[{name!r}]", f"a number or {N} numbers (one per row)",
+                received_text=f"shape {a.shape}",
+            )  # fmt: skip
+    where = "simulate_batch"
+    base = [loop.parameter_vector(c, reference, scalars, where=where, finite=False) for c in controllers]
     P = np.array(base if len(base) == N else base * N, dtype=float)
     for name, values in arrays.items():
-        probe = loop.parameter_vector(controllers[0], reference, {name: 0.0, **scalars})
-        del probe  # validates the name
+        loop.parameter_vector(controllers[0], reference, {name: 0.0, **scalars}, where="simulate_batch")
         j = loop.parameter_names.index(name)
         P[:, j] = values
     return np.ascontiguousarray(P)
