@@ -3,7 +3,9 @@ for typical mistakes is specific (it names what is wrong)."""
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -103,4 +105,26 @@ def test_markdown_has_the_statement_and_collapsed_hints():
     text = exercises.markdown("02.02-1")
     assert text.startswith("**Exercise 02.02-1:") and text.count("<details>") == len(
         exercises.get("02.02-1").hints
+    )
+
+
+NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+
+
+@pytest.mark.parametrize("notebook", CHAPTER_NOTEBOOKS)
+def test_the_notebooks_cells_are_the_registrys(notebook):
+    """The stub and solution cells a reader sees are the registry's, so the solution and stub tests above
+    cover exactly what is in the book."""
+    (path,) = NOTEBOOK_DIR.glob(f"{notebook}-*.ipynb")
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+
+    def sources(tag):
+        return ["".join(c["source"]).strip() for c in cells if tag in c.get("metadata", {}).get("tags", [])]
+
+    registered = exercises.for_notebook(notebook)
+    assert sources("exercise") == [e.stub.strip() for e in registered], (
+        f"{path.name}: the cells tagged 'exercise' differ from the registry's stubs of {notebook}"
+    )
+    assert sources("solution") == [e.solution.strip() for e in registered], (
+        f"{path.name}: the cells tagged 'solution' differ from the registry's solutions of {notebook}"
     )

@@ -59,7 +59,7 @@ def test_checks_cell_is_tagged_collapsed_and_explains_every_failure(path):
     metadata = checks.get("metadata", {})
     assert "checks" in metadata.get("tags", []), f"{path.name}: the last code cell must be tagged 'checks'"
     assert metadata.get("jupyter", {}).get("source_hidden") is True, (
-        f"{path.name}: the checks cell's source must be collapsed (metadata jupyter.source_hidden = true)"
+        f"{path.name}: the checks cell's source must be collapsed (jupyter.source_hidden = true)"
     )
     source = "".join(checks["source"])
     tree = ast.parse(source)
@@ -94,3 +94,33 @@ def test_links_between_notebooks_resolve(path):
             if "://" in target:
                 continue
             assert (path.parent / target).exists(), f"{path.name} links to missing {target}"
+
+
+CHAPTERS = [p for p in NOTEBOOKS if re.match(r"^\d\d\.\d\d-", p.name) and not p.name.startswith("00.")]
+
+
+def tags(cell: dict) -> list:
+    return cell.get("metadata", {}).get("tags", [])
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.name)
+def test_chapter_notebook_ends_with_exercises_and_hidden_solutions(path):
+    """Every chapter notebook has 2-4 exercises: a stub cell tagged 'exercise' followed by a cell tagged
+    'solution' whose source is collapsed, all of them before the '## Checks' heading."""
+    cells = load(path)["cells"]
+    stubs = [i for i, c in enumerate(cells) if "exercise" in tags(c)]
+    assert 2 <= len(stubs) <= 4, f"{path.name}: expected 2-4 cells tagged 'exercise', found {len(stubs)}"
+    solutions = [i for i, c in enumerate(cells) if "solution" in tags(c)]
+    assert len(solutions) == len(stubs), (
+        f"{path.name}: {len(stubs)} exercise cells but {len(solutions)} solution cells"
+    )
+    checks = cells.index([c for c in cells if c["cell_type"] == "code"][-1])
+    for i in stubs:
+        after = cells[i + 1] if i + 1 < len(cells) else {}
+        assert cells[i]["cell_type"] == "code" and "solution" in tags(after), (
+            f"{path.name}: the exercise cell {i} must be a code cell followed by its 'solution' cell"
+        )
+        assert after.get("metadata", {}).get("jupyter", {}).get("source_hidden") is True, (
+            f"{path.name}: the solution cell {i + 1} must be collapsed (jupyter.source_hidden = true)"
+        )
+        assert i < checks, f"{path.name}: the exercises come before the checks cell"
