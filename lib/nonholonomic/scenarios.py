@@ -92,20 +92,32 @@ class Scenario:
     summary_times: tuple[float, ...] = (0, 1, 2, 5, 10, 20)
     time_grid: str = "uniform"
 
+    def __post_init__(self) -> None:
+        from .validation import check_choice, check_final_time
+
+        where = f"scenario_{self.key.lower()}"
+        object.__setattr__(self, "t_final", check_final_time(self.t_final, where=where))
+        check_choice(self.time_grid, "time_grid", where=where, choices=("uniform", "log"))
+
     def initial_state_for(self, plant: str) -> np.ndarray:
         """The initial state in the coordinates of ``plant`` ("chained", "original" or "power")."""
+        from .errors import ArgumentError
         from .forms import auv_chained, chained_to_power
+        from .sim.plants import as_plant
 
+        try:
+            key = as_plant(plant).key
+        except (ValueError, TypeError):
+            expected = "one of 'chained', 'original', 'power' or a Plant"
+            raise ArgumentError(f"Scenario {self.key}.initial_state_for", "plant", expected, plant) from None
         s = np.asarray(self.initial_state, dtype=float)
         power = chained_to_power((2, 2, 1))
         x = power.from_power(s) if self.coordinates == "power" else s
-        if plant == "chained":
+        if key == "chained":
             return x
-        if plant == "power":
+        if key == "power":
             return power.to_power(x)
-        if plant == "original":
-            return auv_chained().from_chained(x)
-        raise ValueError(f"unknown plant {plant!r}")
+        return auv_chained().from_chained(x)
 
     def with_(self, **changes) -> Scenario:
         """A copy with some fields changed (for sweeps and widgets)."""
@@ -122,14 +134,17 @@ class Scenario:
         """
         if self.time_grid == "log":
             fine = np.linspace(0.0, min(10.0, self.t_final), int(100 * min(10.0, self.t_final)) + 1)
+            if self.t_final <= 10.0:
+                return fine
             coarse = np.linspace(10.0, self.t_final, int(4 * (self.t_final - 10.0)) + 1)
-            return np.unique(np.concatenate([fine, coarse[1:] if self.t_final > 10.0 else []]))
+            return np.unique(np.concatenate([fine, coarse[1:]]))
         return np.linspace(0.0, self.t_final, round(50 * self.t_final) + 1)
 
     def run(self, plant: str = "chained", **options) -> ClosedLoopResult:
         """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.closed_loop.simulate_closed_loop`
         (the output times default to :meth:`times`)."""
-        options.setdefault("timepts", self.times())
+        if options.get("timepts") is None:
+            options["timepts"] = self.times()
         return simulate_closed_loop(
             self.controller,
             plant,
