@@ -15,6 +15,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .errors import ArgumentError
+from .validation import check_array, check_scalar, check_time_grid
+
 __all__ = ["DecayFit", "fit_decay", "period_envelope", "settling_time"]
 
 
@@ -78,18 +81,18 @@ def fit_decay(time, values, *, window: tuple[float, float] | None = None) -> Dec
     >>> fit.better, round(fit.algebraic_exponent, 2)
     ('algebraic', 0.49)
     """
-    t = np.asarray(time, dtype=float)
-    v = np.asarray(values, dtype=float)
-    if t.shape != v.shape or t.ndim != 1:
-        raise ValueError("time and values must be 1-D arrays of the same length")
+    where = "fit_decay"
+    t = check_time_grid(time, "time", where=where, start=None, min_size=3)
+    v = check_array(values, "values", where=where, shape=(len(t),), finite=False)
     if window is None:
         window = (max(t[-1] / 2, t[t > 0][0] if np.any(t > 0) else 1.0), float(t[-1]))
-    t0, t1 = float(window[0]), float(window[1])
+    w = check_array(window, "window", where=where, shape=(2,))
+    t0, t1 = float(w[0]), float(w[1])
     if not (0 < t0 < t1):
-        raise ValueError(f"the window must satisfy 0 < t0 < t1; got {window}")
+        raise ArgumentError(where, "window", "(t0, t1) with 0 < t0 < t1", window)
     keep = (t >= t0) & (t <= t1) & (v > 0) & np.isfinite(v)
     if np.count_nonzero(keep) < 3:
-        raise ValueError("fewer than three positive samples in the window")
+        raise ArgumentError(where, "values", "at least three positive, finite samples in the window", window)
     log_v = np.log(v[keep])
     rate, r2_exp = _r2(t[keep], log_v)
     exponent, r2_alg = _r2(np.log(t[keep]), log_v)
@@ -117,8 +120,13 @@ def settling_time(time, values, level: float) -> float | None:
     >>> settling_time(t, 0.0 * t, 0.5)
     0.0
     """
-    t = np.asarray(time, dtype=float)
-    v = np.abs(np.asarray(values, dtype=float)).reshape(len(t), -1).max(axis=1)
+    t = check_time_grid(time, "time", where="settling_time", start=None)
+    v = check_array(values, "values", where="settling_time", ndim=(1, 2), finite=False)
+    if len(v) != len(t):
+        expected = f"{len(t)} rows (one per time)"
+        raise ArgumentError("settling_time", "values", expected, received_text=f"{len(v)}")
+    level = check_scalar(level, "level", where="settling_time", nonnegative=True)
+    v = np.abs(v).reshape(len(t), -1).max(axis=1)
     above = np.nonzero(~(v <= level))[0]  # NaN counts as above
     if above.size == 0:
         return float(t[0])
@@ -138,10 +146,13 @@ def period_envelope(time, values, period: float = 2 * np.pi) -> tuple[np.ndarray
     >>> np.round(middle / np.pi, 3).tolist(), bool(peak[0] > peak[1] > 0.2)
     ([1.0, 3.0], True)
     """
-    t = np.asarray(time, dtype=float)
-    v = np.abs(np.asarray(values, dtype=float)).reshape(len(t), -1).max(axis=1)
-    if period <= 0:
-        raise ValueError(f"the period must be positive; got {period}")
+    t = check_time_grid(time, "time", where="period_envelope", start=None)
+    v = check_array(values, "values", where="period_envelope", ndim=(1, 2), finite=False)
+    if len(v) != len(t):
+        expected = f"{len(t)} rows (one per time)"
+        raise ArgumentError("period_envelope", "values", expected, received_text=f"{len(v)}")
+    period = check_scalar(period, "period", where="period_envelope", positive=True)
+    v = np.abs(v).reshape(len(t), -1).max(axis=1)
     index = np.floor((t - t[0]) / period + 1e-12).astype(int)
     whole = int(np.floor((t[-1] - t[0]) / period + 1e-12))
     keep = index < max(whole, 1)
