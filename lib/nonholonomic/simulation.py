@@ -187,11 +187,15 @@ def simulate(
         raise ArgumentError(where, "solver", expected, solver)
     law = _input_law(inputs, system.m)
 
-    def applied(t, q):
-        """The law's value at (t, q), checked: the argument it came from is ``inputs``."""
-        from .validation import check_returned
+    from .validation import check_returned
 
-        return check_returned(law(t, q), f"inputs(t = {t:.6g}, q)", where=where, shape=(system.m,))
+    def applied(t, q):
+        """The law's value at (t, q), checked (cheaply when it is good): its argument is ``inputs``."""
+        value = law(t, q)
+        v = np.asarray(value)
+        if v.shape == (system.m,) and v.dtype.kind in "fiu" and np.isfinite(v).all():
+            return v.astype(float, copy=False)
+        return check_returned(value, f"inputs(t = {t:.6g}, q)", where=where, shape=(system.m,))
 
     applied(0.0, q0)  # a law that returns nonsense is refused before any integration
 
