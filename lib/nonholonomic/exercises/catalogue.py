@@ -439,15 +439,16 @@ def _eps_law(answer) -> Feedback:
     r"""Along the straight line $q_d = (v_r t, 0, 0)$ with $v_r = 0.2$ m/s, the unicycle's linearization is
 time-invariant. Give a gain matrix $K$ (2 x 3) that places the eigenvalues of $A - BK$ at $-1, -1.5, -2$.""",
     [
-        "`A, B = uni.linearize([0, 0, 0], [0.2, 0])`, then `control.place(A, B, [-1, -1.5, -2])`.",
+        "`A, B = uni.linearize([0, 0, 0], [0.2, 0])`, then `place(A, B, [-1, -1.5, -2])` after `from control import place`.",
         "Any $K$ with these eigenvalues is accepted (with two inputs $K$ is not unique).",
     ],
-    stub="import control\nuni = nh.models.unicycle()",
+    stub="uni = nh.models.unicycle()",
     kind="a 2 x 3 array",
-    solution="""import control
+    solution="""from control import place
+
 uni = nh.models.unicycle()
 A, B = uni.linearize(np.zeros(3), np.array([0.2, 0.0]))
-answer = control.place(A, B, [-1.0, -1.5, -2.0])""",
+answer = place(A, B, [-1.0, -1.5, -2.0])""",
     mistakes=((np.zeros((2, 3)), "eigenvalues"), (-np.array([[1.0, 0, 0], [0, 5.0, 2.0]]), "unstable")),
 )
 def _slow_gains(answer) -> Feedback:
