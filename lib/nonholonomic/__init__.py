@@ -22,8 +22,11 @@ Modules, in the order of the book's one-way flow (each imports only from those b
 * :mod:`~nonholonomic.diagnostics` - exponential versus algebraic decay fits
 * :mod:`~nonholonomic.plotting` - the book's figure conventions
 * :mod:`~nonholonomic.widgets` - :class:`~nonholonomic.widgets.Explorer`, sliders that redraw a figure
+* :mod:`~nonholonomic.sim` - the compiled simulation core (generated kernels, DOP853, one result type)
+* :mod:`~nonholonomic.viewer`, :mod:`~nonholonomic.pictures`, :mod:`~nonholonomic.exercises` - the vehicle
+  viewer, the book's pictures, self-checking exercises
 * helpers: :mod:`~nonholonomic.numeric` (compile sympy once), :mod:`~nonholonomic.symbolic`
-  (fast trigonometric simplification), :mod:`~nonholonomic.config` (test mode),
+  (fast trigonometric simplification), :mod:`~nonholonomic.validation` (argument checks),
   :mod:`~nonholonomic.errors`, :mod:`~nonholonomic.errata` (the seed's errors, checked live)
 """
 
@@ -37,7 +40,6 @@ __version__ = "0.1.0"
 _SUBMODULES = (
     "book",
     "closed_loop",
-    "config",
     "constraints",
     "controllability",
     "controllers",
