@@ -54,7 +54,6 @@ _SUBMODULES = (
     "models",
     "numeric",
     "pictures",
-    "planning",
     "plotting",
     "scenarios",
     "sim",
