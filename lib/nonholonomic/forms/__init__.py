@@ -5,6 +5,8 @@
 * :mod:`~nonholonomic.forms.auv_chained` - :func:`auv_chained`, the AUV's coordinate and input
   transformation to the chained form (2, 2, 1) (seed eq. (3.21)-(3.25)), with its inverses
   and domain of validity
+* :mod:`~nonholonomic.forms.chained_transform` - :func:`chained_transform`, any two-input system to the
+  chained form, with Murray's conditions checked and the failed one named (:class:`NotConvertibleError`)
 * :mod:`~nonholonomic.forms.power` - :func:`power_form`, :func:`chained_to_power` (seed
   eq. (4.35)-(4.36)) and :func:`auv_power`, the composition AUV -> chained -> power
 
@@ -17,6 +19,7 @@ Examples
 
 from .auv_chained import AUVChainedTransform, auv_chained
 from .chained import ChainedSystem, ChainStructure, chain_structure, chained_form
+from .chained_transform import ChainedTransform, NotConvertibleError, chained_transform
 from .power import (
     AUVPowerTransform,
     ChainedToPower,
@@ -33,12 +36,15 @@ __all__ = [
     "ChainStructure",
     "ChainedSystem",
     "ChainedToPower",
+    "ChainedTransform",
+    "NotConvertibleError",
     "PowerSystem",
     "auv_chained",
     "auv_power",
     "chain_structure",
     "chained_form",
     "chained_to_power",
+    "chained_transform",
     "power_coefficients",
     "power_form",
 ]

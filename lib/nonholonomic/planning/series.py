@@ -1,0 +1,168 @@
+"""Exact arithmetic on functions ``sum_k c_k t^p exp(i m omega t)`` (polynomials times harmonics).
+
+The chained form driven by polynomial, piecewise-constant or sinusoidal inputs is integrated by quadrature
+alone (``x_k' = x_(k-1) u1``), and products and integrals of such functions stay in the class.  A
+:class:`Series` holds one of them on one segment of time (local time from 0), with a fixed base frequency;
+the planners of :mod:`nonholonomic.planning.steering` use it to compute states and the effect of each input
+coefficient exactly, with no numerical integration.
+
+Examples
+--------
+>>> import numpy as np
+>>> s = Series.sine(2.0, omega=np.pi)          # 2 sin(pi t)
+>>> c = s.integral()                           # (2/pi)(1 - cos(pi t))
+>>> round(float(c(1.0)), 12) == round(4 / np.pi, 12)
+True
+>>> (s * s).integral()(2.0).round(12)          # int_0^2 4 sin^2 = 4
+np.float64(4.0)
+"""
+
+from __future__ import annotations
+
+from math import factorial
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["Series"]
+
+_DROP = 1e-300
+
+
+class Series:
+    """``f(t) = Re sum c[(p, m)] t^p exp(i m omega t)`` on one segment (see the module docstring).
+
+    Parameters
+    ----------
+    terms : dict of (int, int) to complex
+        Coefficients by (power of t, harmonic number m).
+    omega : float
+        Base angular frequency (ignored by terms with m = 0).
+    """
+
+    __slots__ = ("omega", "terms")
+
+    def __init__(self, terms: dict | None = None, omega: float = 1.0) -> None:
+        self.terms = {k: complex(v) for k, v in (terms or {}).items() if abs(v) > _DROP}
+        self.omega = float(omega)
+
+    # -------------------------------------------------------------- constructors
+    @classmethod
+    def constant(cls, value: float, omega: float = 1.0) -> Series:
+        """The constant function."""
+        return cls({(0, 0): value}, omega)
+
+    @classmethod
+    def polynomial(cls, coefficients, omega: float = 1.0) -> Series:
+        """``sum_p coefficients[p] t^p``."""
+        return cls({(p, 0): c for p, c in enumerate(coefficients)}, omega)
+
+    @classmethod
+    def sine(cls, amplitude: float, omega: float, harmonic: int = 1) -> Series:
+        """``amplitude sin(harmonic omega t)``."""
+        return cls({(0, harmonic): -0.5j * amplitude, (0, -harmonic): 0.5j * amplitude}, omega)
+
+    @classmethod
+    def cosine(cls, amplitude: float, omega: float, harmonic: int = 1) -> Series:
+        """``amplitude cos(harmonic omega t)``."""
+        return cls({(0, harmonic): 0.5 * amplitude, (0, -harmonic): 0.5 * amplitude}, omega)
+
+    # -------------------------------------------------------------- algebra
+    def _other(self, other) -> Series:
+        if isinstance(other, Series):
+            return other
+        return Series.constant(float(other), self.omega)
+
+    def __add__(self, other) -> Series:
+        other = self._other(other)
+        terms = dict(self.terms)
+        for k, v in other.terms.items():
+            terms[k] = terms.get(k, 0) + v
+        return Series(terms, self.omega)
+
+    __radd__ = __add__
+
+    def __neg__(self) -> Series:
+        return Series({k: -v for k, v in self.terms.items()}, self.omega)
+
+    def __sub__(self, other) -> Series:
+        return self + (-self._other(other))
+
+    def __rsub__(self, other) -> Series:
+        return self._other(other) - self
+
+    def __mul__(self, other) -> Series:
+        if not isinstance(other, Series):
+            return Series({k: v * float(other) for k, v in self.terms.items()}, self.omega)
+        terms: dict = {}
+        for (p1, m1), a in self.terms.items():
+            for (p2, m2), b in other.terms.items():
+                key = (p1 + p2, m1 + m2)
+                terms[key] = terms.get(key, 0) + a * b
+        return Series(terms, self.omega)
+
+    __rmul__ = __mul__
+
+    def integral(self) -> Series:
+        """The antiderivative that vanishes at t = 0."""
+        terms: dict = {}
+        constant = 0j
+        for (p, m), c in self.terms.items():
+            if m == 0:
+                terms[(p + 1, 0)] = terms.get((p + 1, 0), 0) + c / (p + 1)
+                continue
+            lam = 1j * m * self.omega
+            # int t^p e^{lam t} = e^{lam t} sum_j (-1)^j p!/(p-j)! t^(p-j) / lam^(j+1)
+            for j in range(p + 1):
+                coefficient = c * (-1) ** j * factorial(p) / factorial(p - j) / lam ** (j + 1)
+                terms[(p - j, m)] = terms.get((p - j, m), 0) + coefficient
+            constant -= c * (-1) ** p * factorial(p) / lam ** (p + 1)
+        terms[(0, 0)] = terms.get((0, 0), 0) + constant
+        return Series(terms, self.omega)
+
+    def derivative(self) -> Series:
+        """``f'``."""
+        terms: dict = {}
+        for (p, m), c in self.terms.items():
+            if p:
+                terms[(p - 1, m)] = terms.get((p - 1, m), 0) + p * c
+            if m:
+                terms[(p, m)] = terms.get((p, m), 0) + 1j * m * self.omega * c
+        return Series(terms, self.omega)
+
+    # -------------------------------------------------------------- evaluation
+    def __call__(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        out = np.zeros(t.shape, dtype=complex)
+        for (p, m), c in self.terms.items():
+            term = c * t**p if p else np.full(t.shape, c)
+            if m:
+                term = term * np.exp(1j * m * self.omega * t)
+            out = out + term
+        return out.real
+
+    def to_sympy(self, t: sp.Symbol) -> sp.Expr:
+        """The function as a real sympy expression of ``t`` (floats as coefficients)."""
+        expr = sp.Integer(0)
+        pairs: dict = {}
+        for (p, m), c in self.terms.items():
+            key = (p, abs(m))
+            pairs.setdefault(key, []).append((m, c))
+        for (p, m), items in sorted(pairs.items()):
+            if m == 0:
+                value = sum(c for _, c in items).real
+                if abs(value) > 1e-300:
+                    expr += sp.Float(value) * t**p
+                continue
+            # Re(c e^{i m w t}) = Re(c) cos - Im(c) sin; the conjugate term adds the same
+            cos_part = sum(c.real for _, c in items)
+            sin_part = sum((-c.imag if mm > 0 else c.imag) for mm, c in items)
+            angle = m * self.omega * t
+            if abs(cos_part) > 1e-300:
+                expr += sp.Float(cos_part) * t**p * sp.cos(angle)
+            if abs(sin_part) > 1e-300:
+                expr += sp.Float(sin_part) * t**p * sp.sin(angle)
+        return expr
+
+    def __repr__(self) -> str:
+        return f"Series({len(self.terms)} terms, omega={self.omega:g})"
