@@ -1282,3 +1282,67 @@ def _algebraic_rate(answer) -> Feedback:
     if close(value, 4.0, rtol=1e-6):
         return fail("the slope is c/2, not c: d|z|^2/dt = -(c/2)|z|^4.")
     return fail(f"{value:g} is not c/2 for c = 4.")
+
+
+# ------------------------------------------------------------------------------------------- 05.02
+@exercise(
+    "05.02-1",
+    "the amplitude of the parking sinusoids",
+    r"""The car parks 1 m to the left in $T = 12$ s by one Murray-Sastry step: $u_1 = a\sin\omega t$,
+$u_2 = b\cos 2\omega t$ with $\omega = 2\pi/T$ move $x_4 = y$ by $b\,(a/2\omega)^2\,(2\pi/\omega)/2!$. With $a = b$
+(the planner's balanced choice), what amplitude $a$ does it take?""",
+    [
+        "Set $a^3 (1/2\\omega)^2 (2\\pi/\\omega)/2 = 1$ and solve for $a$; `planning.sinusoid_gain(2, 1.0, omega)` is "
+        "the factor multiplying $a^2 b$.",
+    ],
+    kind="an amplitude",
+    solution=(
+        "import nonholonomic.planning as planning\n\nomega = 2 * np.pi / 12.0\n"
+        "answer = (1.0 / planning.sinusoid_gain(2, 1.0, omega)) ** (1 / 3)"
+    ),
+    mistakes=(
+        ((1.0 / ((1 / (2 * np.pi / 12.0)) ** 2 * 12.0 / 2)) ** (1 / 3), "2 omega"),
+        ((1.0 / ((1 / (2 * 2 * np.pi / 12.0)) ** 2 * 12.0)) ** (1 / 3), "2!"),
+    ),
+)
+def _parking_amplitude(answer) -> Feedback:
+    from nonholonomic.planning import sinusoid_gain
+
+    value = as_number(answer, "an amplitude")
+    omega = 2 * np.pi / 12.0
+    truth = (1.0 / sinusoid_gain(2, 1.0, omega)) ** (1 / 3)
+    if close(value, truth, rtol=1e-6):
+        return ok(
+            f"a = b = {truth:.4f}: the chained inputs peak at {truth:.2f}, the car's steering rate in the table of "
+            "section 2 (0.57 rad/s)."
+        )
+    if close(value, (1.0 / ((1 / omega) ** 2 * 12.0 / 2)) ** (1 / 3), rtol=1e-6):
+        return fail("the factor is (a / 2 omega)^2: the product of two sines halves the frequency scale.")
+    if close(value, (1.0 / ((1 / (2 * omega)) ** 2 * 12.0)) ** (1 / 3), rtol=1e-6):
+        return fail("divide by 2! = 2 for the second level: the factor is (a / 2 omega)^k (2 pi / omega) / k!.")
+    return fail(f"{_relative(value, truth)}; solve a^3 (1/(2 omega))^2 (2 pi/omega) / 2 = 1.")
+
+
+@exercise(
+    "05.02-2",
+    "a chained coordinate of the unicycle",
+    r"""`nh.forms.chained_transform(nh.models.unicycle())` gives $x_1 = \theta$, $x_2 = x\cos\theta + y\sin\theta$,
+$x_3 = x\sin\theta - y\cos\theta$. What is $x_2$ at $q = (x, y, \theta) = (1, 2, 0.3)$?""",
+    ["$x_2$ is the position along the heading: project $(x, y)$ on $(\\cos\\theta, \\sin\\theta)$."],
+    kind="a number",
+    solution="x, y, theta = 1.0, 2.0, 0.3\nanswer = x * np.cos(theta) + y * np.sin(theta)",
+    mistakes=((1.0 * np.sin(0.3) - 2.0 * np.cos(0.3), "x3"), (0.3, "x1")),
+)
+def _unicycle_chained(answer) -> Feedback:
+    from nonholonomic.forms import chained_transform
+    from nonholonomic.models import unicycle
+
+    value = as_number(answer, "a number")
+    x = chained_transform(unicycle()).to_chained([1.0, 2.0, 0.3])
+    if close(value, x[1], rtol=1e-9):
+        return ok(f"x2 = {x[1]:.4f}: the distance travelled along the heading, driven by u2 = v + x3 omega.")
+    if close(value, x[2], rtol=1e-9):
+        return fail("that is x3 = x sin(theta) - y cos(theta), the sideways coordinate; x2 uses cos and sin.")
+    if close(value, x[0], rtol=1e-9):
+        return fail("that is x1 = theta, the generator.")
+    return fail(f"{_relative(value, x[1])}; x2 = x cos(theta) + y sin(theta).")

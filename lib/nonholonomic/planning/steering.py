@@ -673,7 +673,8 @@ def sinusoid_gain(k: int, a: float, omega: float) -> float:
     Examples
     --------
     >>> import numpy as np
-    >>>     >>> k, a, omega = 2, 0.5, 3.0
+    >>> from math import factorial
+    >>> k, a, omega = 2, 0.5, 3.0
     >>> expected = (a / (2 * omega)) ** k * (2 * np.pi / omega) / factorial(k)
     >>> bool(np.isclose(sinusoid_gain(k, a, omega), expected))
     True
