@@ -150,7 +150,7 @@ def test_bad_arguments():
         simulate_closed_loop(ctrl, "chained", np.zeros(6), 1.0)
     with pytest.raises(ValueError, match="plant"):
         simulate_closed_loop(ctrl, "boat", np.zeros(6), 1.0, reference=sinusoid())
-    with pytest.raises(ValueError, match="initial_state must be .* 6 entries"):
+    with pytest.raises(ValueError, match=r"initial_state must be .* 6 entries"):
         simulate_closed_loop(ctrl, "chained", np.zeros(5), 1.0, reference=sinusoid())
     with pytest.raises(ValueError, match="positive"):
         simulate_closed_loop(ctrl, "chained", np.zeros(6), -1.0, reference=sinusoid())

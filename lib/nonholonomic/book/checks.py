@@ -52,7 +52,7 @@ def require_defaults(namespace: Mapping[str, object], **defaults) -> None:
     >>> require_defaults({"TAU": 0.0, "N": 30}, TAU=0.5, N=30)
     Traceback (most recent call last):
     ...
-    nonholonomic.book.checks.DefaultChanged: The checks below assert the text's claims for the defaults, and TAU = 0.0 (default 0.5) was changed. Set it back to its default and re-run to check the claims.
+    nonholonomic.book.checks.DefaultChanged: The checks below assert ... TAU = 0.0 (default 0.5) was ...
     """
     changed = []
     for name, default in defaults.items():
