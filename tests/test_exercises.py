@@ -27,6 +27,7 @@ CHAPTER_NOTEBOOKS = (
     "04.03",
     "04.04",
     "05.01",
+    "05.02",
 )
 IDS = exercises.ids()
 

@@ -54,6 +54,7 @@ _SUBMODULES = (
     "models",
     "numeric",
     "pictures",
+    "planning",
     "plotting",
     "scenarios",
     "sim",
