@@ -44,6 +44,7 @@ _SUBMODULES = (
     "controllability",
     "controllers",
     "diagnostics",
+    "dynamics",
     "errata",
     "errors",
     "exercises",

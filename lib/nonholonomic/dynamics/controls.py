@@ -1,0 +1,131 @@
+"""Control signals of the torpedo: constant commands and piecewise-constant schedules.
+
+A :class:`ControlSchedule` holds switch times ``0 = t_0 < t_1 < ...`` and the five commands
+``(delta_top, delta_bottom, delta_starboard, delta_port, n_rpm)`` that hold from each switch to the
+next.  The vehicle integrates each constant stretch separately (restarting the integrator at the
+switches), so the steps cost no accuracy.  :func:`reference_steps` is the reference simulator's
+default torpedo scenario.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ArgumentError
+from ..validation import check_array, check_time_grid
+from .actuators import CONTROL_NAMES, rudder_and_planes
+from .parameters import TorpedoParameters
+
+__all__ = ["ControlSchedule", "check_controls", "reference_steps"]
+
+
+def check_controls(
+    values, parameters: TorpedoParameters, *, where: str, name: str = "controls"
+) -> np.ndarray:
+    """Commands ``(..., 5)`` as floats: finite, fins within the fin limit, rpm within the propeller's.
+
+    Examples
+    --------
+    >>> check_controls([0.0, 0.0, 0.0, 0.0, 2000.0], TorpedoParameters(), where="demo")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: demo: controls[4] (n_rpm) must be within +-1525 rpm ...; got 2000.0
+    """
+    array = check_array(values, name, where=where, shape=(..., 5), labels=CONTROL_NAMES)
+    rows = array.reshape(-1, 5)
+    limit = parameters.fin_limit
+    for j in range(4):
+        bad = np.abs(rows[:, j]) > limit * (1 + 1e-12)
+        if bad.any():
+            raise ArgumentError(
+                where,
+                f"{name}[{j}] ({CONTROL_NAMES[j]})",
+                f"within +-{limit:.6g} rad (+-{math.degrees(limit):g} deg, the fin limit)",
+                float(rows[bad, j][0]),
+            )
+    n_max = parameters.propeller.n_max
+    bad = np.abs(rows[:, 4]) > n_max
+    if bad.any():
+        raise ArgumentError(
+            where,
+            f"{name}[4] (n_rpm)",
+            f"within +-{n_max:g} rpm (the propeller's limit)",
+            float(rows[bad, 4][0]),
+        )
+    return array
+
+
+@dataclass(frozen=True)
+class ControlSchedule:
+    """Piecewise-constant commands: ``values[k]`` holds on ``[times[k], times[k + 1])``.
+
+    Examples
+    --------
+    >>> s = reference_steps()
+    >>> s.times.tolist(), s.at(75.0).round(4).tolist()
+    ([0.0, 50.0, 100.0], [0.0873, -0.0873, 0.0, 0.0, 1525.0])
+    """
+
+    times: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self) -> None:
+        times = check_time_grid(self.times, "times", where="ControlSchedule", start=0.0)
+        if times[0] != 0.0:
+            raise ArgumentError("ControlSchedule", "times", "a grid starting at 0", float(times[0]))
+        values = check_array(
+            self.values, "values", where="ControlSchedule", shape=(None, 5), labels=CONTROL_NAMES
+        )
+        if values.shape[0] != times.size:
+            raise ArgumentError(
+                "ControlSchedule", "values", f"one row of 5 commands per switch time ({times.size})",
+                received_text=f"{values.shape[0]} rows",
+            )  # fmt: skip
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "values", values)
+
+    @classmethod
+    def constant(cls, controls) -> ControlSchedule:
+        """One command for the whole run."""
+        return cls(np.array([0.0]), np.atleast_2d(np.asarray(controls, dtype=float)))
+
+    def at(self, t) -> np.ndarray:
+        """The commands at time(s) ``t`` (right-continuous: the new value holds from its switch time)."""
+        index = np.searchsorted(self.times, np.asarray(t, dtype=float), side="right") - 1
+        return self.values[np.clip(index, 0, None)]
+
+    def segments(self, t_final: float) -> list[tuple[float, float, np.ndarray]]:
+        """``(start, end, commands)`` of the constant stretches that cover ``[0, t_final]``."""
+        out = []
+        for k, start in enumerate(self.times):
+            if start >= t_final:
+                break
+            end = self.times[k + 1] if k + 1 < self.times.size else t_final
+            out.append((float(start), float(min(end, t_final)), self.values[k]))
+        return out
+
+
+def reference_steps(
+    delta_r: float = math.radians(5.0),
+    delta_s: float = math.radians(-5.0),
+    n_rpm: float = 1525.0,
+    *,
+    rudder_off: float = 100.0,
+    planes_off: float = 50.0,
+) -> ControlSchedule:
+    """The reference simulator's default torpedo scenario: rudders and stern planes held, then centred.
+
+    ``(d_r, -d_r, -d_s, d_s, n)`` with the rudders at ``delta_r`` until ``rudder_off`` seconds and the
+    stern planes at ``delta_s`` until ``planes_off`` seconds (5 deg and -5 deg, 1525 rpm, 100 s and 50 s in
+    the reference): a starboard turn and a climb, then straight and level.
+    """
+    switches = sorted({0.0, float(planes_off), float(rudder_off)})
+    values = []
+    for t in switches:
+        dr = delta_r if t < rudder_off else 0.0
+        ds = delta_s if t < planes_off else 0.0
+        values.append(rudder_and_planes(dr, ds, n_rpm))
+    return ControlSchedule(np.array(switches), np.array(values))

@@ -1,0 +1,308 @@
+"""The torpedo as an object: its parameters, its matrices, and :meth:`Torpedo.simulate`.
+
+``simulate`` integrates the compiled model (:mod:`~nonholonomic.dynamics.rhs`) with the library's DOP853
+(:mod:`nonholonomic.sim.dop853`), one constant stretch of the commands at a time, and returns a
+:class:`TorpedoResult`: the shared :class:`~nonholonomic.sim.Result` with the pose ``eta``, the velocity
+``nu``, the actuator states and the derived slip quantities.  A pitch angle reaching the Euler-angle
+singularity stops the run with status ``singular`` and a message.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ArgumentError
+from ..sim.result import Result, Status
+from ..validation import check_array, check_final_time, check_scalar, check_time_grid
+from .actuators import CONTROL_NAMES
+from .controls import ControlSchedule, check_controls
+from .mass import added_mass_matrix, mass_matrix, rigid_body_mass_matrix
+from .parameters import TorpedoParameters
+from .rhs import N_STATES, parameter_vector
+
+__all__ = ["STATE_NAMES", "Torpedo", "TorpedoResult", "torpedo"]
+
+#: Names of the 17 states.
+STATE_NAMES = (
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    "delta_top", "delta_bottom", "delta_starboard", "delta_port", "n_rpm",
+)  # fmt: skip
+#: cos(theta) below this stops a run (the zyx Euler angles are singular at theta = +-90 deg).
+PITCH_MARGIN = 1e-3
+_BOUND = 1e9
+
+
+@dataclass
+class TorpedoResult(Result):
+    """A run of the torpedo: :class:`~nonholonomic.sim.Result` plus named views of the states.
+
+    ``states`` holds ``(eta, nu, fin angles, rpm)`` (17 columns), ``inputs`` the commands.
+    """
+
+    current: tuple[float, float] = (0.0, 0.0)  #: (speed, direction) of the current
+    parameters: TorpedoParameters = field(default_factory=TorpedoParameters)
+
+    @property
+    def eta(self) -> np.ndarray:
+        """(T, 6): x, y, z (NED, m), phi, theta, psi (rad)."""
+        return self.states[:, :6]
+
+    @property
+    def nu(self) -> np.ndarray:
+        """(T, 6): u, v, w (m/s), p, q, r (rad/s) in body axes."""
+        return self.states[:, 6:12]
+
+    @property
+    def fins(self) -> np.ndarray:
+        """(T, 4): the fin angles (rad), in the control order."""
+        return self.states[:, 12:16]
+
+    @property
+    def rpm(self) -> np.ndarray:
+        """(T,): the propeller's rpm."""
+        return self.states[:, 16]
+
+    @property
+    def relative_velocity(self) -> np.ndarray:
+        """(T, 3): ``(u_r, v_r, w_r)``, the velocity through the water in body axes."""
+        from .equations import current_velocity
+
+        out = np.empty((self.time.size, 3))
+        for i in range(self.time.size):
+            out[i] = self.nu[i, :3] - current_velocity(self.eta[i], self.nu[i], self.parameters)[0][:3]
+        return out
+
+    @property
+    def sideslip(self) -> np.ndarray:
+        """(T,): ``beta = atan2(v_r, u_r)`` (rad), the horizontal slip through the water."""
+        rel = self.relative_velocity
+        return np.arctan2(rel[:, 1], rel[:, 0])
+
+    @property
+    def angle_of_attack(self) -> np.ndarray:
+        """(T,): ``alpha = atan2(w_r, u_r)`` (rad), the vertical slip through the water."""
+        rel = self.relative_velocity
+        return np.arctan2(rel[:, 2], rel[:, 0])
+
+    @property
+    def distance(self) -> np.ndarray:
+        """(T,): the length of the path travelled (m), by the trapezoidal rule on the output grid."""
+        steps = np.linalg.norm(np.diff(self.eta[:, :3], axis=0), axis=1)
+        return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+class Torpedo:
+    """The 6-DOF torpedo ``M nu' + C(nu) nu + D(nu) nu + g(eta) = tau`` (see :func:`torpedo`)."""
+
+    def __init__(self, parameters: TorpedoParameters | None = None) -> None:
+        self.parameters = parameters or TorpedoParameters()
+        self._p = parameter_vector(self.parameters)
+
+    def __repr__(self) -> str:
+        pr = self.parameters
+        return (
+            f"Torpedo(L={pr.length:g} m, D={pr.diameter:g} m, m={pr.mass:.2f} kg, "
+            f"current={pr.current_speed:g} m/s towards {math.degrees(pr.current_direction):g} deg)"
+        )
+
+    # ---------------------------------------------------------------- matrices
+    @property
+    def M_RB(self) -> np.ndarray:
+        """Rigid-body mass matrix in the CO (6, 6)."""
+        return rigid_body_mass_matrix(self.parameters)
+
+    @property
+    def M_A(self) -> np.ndarray:
+        """Added-mass matrix (6, 6)."""
+        return added_mass_matrix(self.parameters)
+
+    @property
+    def M(self) -> np.ndarray:
+        """``M_RB + M_A`` (6, 6)."""
+        return mass_matrix(self.parameters)
+
+    def with_current(self, speed: float, direction: float = 0.0) -> Torpedo:
+        """The same vehicle in a current of ``speed`` m/s flowing towards ``direction`` (rad from north)."""
+        speed = check_scalar(speed, "speed", where="Torpedo.with_current", nonnegative=True)
+        direction = check_scalar(direction, "direction", where="Torpedo.with_current")
+        return Torpedo(self.parameters.with_current(speed, direction))
+
+    def derivative(self, state, controls) -> np.ndarray:
+        """The compiled ``y'`` (17,) at ``state`` (17,) under ``controls`` (5,)."""
+        from .rhs import rhs
+
+        y = check_array(state, "state", where="Torpedo.derivative", shape=(N_STATES,), labels=STATE_NAMES)
+        c = check_controls(controls, self.parameters, where="Torpedo.derivative")
+        p = self._p.copy()
+        p[:5] = c
+        out = np.empty(N_STATES)
+        rhs(0.0, np.ascontiguousarray(y), p, out)
+        return out
+
+    # ---------------------------------------------------------------- simulation
+    def simulate(
+        self,
+        controls,
+        t_final: float,
+        *,
+        timepts=None,
+        eta0=None,
+        nu0=None,
+        actuators0=None,
+        rtol: float = 1e-9,
+        atol: float = 1e-9,
+        max_step: float = 1.0,
+        max_steps: int = 2_000_000,
+    ) -> TorpedoResult:
+        """Integrate the torpedo from ``(eta0, nu0, actuators0)`` under ``controls`` up to ``t_final``.
+
+        Parameters
+        ----------
+        controls : array_like (5,) or ControlSchedule
+            ``(delta_top, delta_bottom, delta_starboard, delta_port, n_rpm)`` (rad, rpm), constant or
+            piecewise constant; fins within +-15 deg, rpm within +-1525.
+        t_final : float
+            Horizon (s).
+        timepts : array_like, optional
+            Output times in ``[0, t_final]`` (default every 0.1 s).
+        eta0, nu0 : array_like (6,), optional
+            Initial pose and velocity (default at rest at the origin).
+        actuators0 : array_like (5,), optional
+            Initial fin angles and rpm (default zero).
+        rtol, atol, max_step, max_steps
+            Integrator settings.
+
+        Examples
+        --------
+        >>> run = torpedo().simulate([0, 0, 0, 0, 1525.0], 60.0, timepts=[0.0, 60.0])
+        >>> run.status, round(float(run.nu[-1, 0]), 2)        # steady surge at full rpm
+        (<Status.COMPLETED: 'completed'>, 2.55)
+        """
+        from ..sim import dop853
+        from ..sim.dop853 import Kernel
+        from .rhs import events, rhs
+
+        where = "Torpedo.simulate"
+        t_final = check_final_time(t_final, where=where)
+        if isinstance(controls, ControlSchedule):
+            schedule = controls
+            check_controls(schedule.values, self.parameters, where=where, name="controls.values")
+        else:
+            schedule = ControlSchedule.constant(check_controls(controls, self.parameters, where=where))
+        if timepts is None:
+            timepts = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1)
+        times = check_time_grid(timepts, "timepts", where=where, stop=t_final)
+        eta0 = np.zeros(6) if eta0 is None else check_array(eta0, "eta0", where=where, shape=(6,))
+        nu0 = np.zeros(6) if nu0 is None else check_array(nu0, "nu0", where=where, shape=(6,))
+        act0 = np.zeros(5) if actuators0 is None else check_controls(
+            actuators0, self.parameters, where=where, name="actuators0"
+        )  # fmt: skip
+        if math.cos(eta0[4]) <= PITCH_MARGIN:
+            raise ArgumentError(
+                where,
+                "eta0[4] (theta)",
+                "away from +-pi/2 (the Euler angles are singular there)",
+                float(eta0[4]),
+            )
+        rtol = check_scalar(rtol, "rtol", where=where, positive=True)
+        atol = check_scalar(atol, "atol", where=where, positive=True)
+        max_step = check_scalar(max_step, "max_step", where=where, positive=True)
+        y = np.ascontiguousarray(np.concatenate([eta0, nu0, act0]))
+        rhs_k, events_k = Kernel(rhs), Kernel(events)
+        states = np.empty((times.size, N_STATES))
+        written = 0
+        status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
+        t_end = t_final
+        sides, margin = np.ones(1), PITCH_MARGIN
+        for start, end, command in schedule.segments(t_final):
+            p = self._p.copy()
+            p[:5] = command
+            lo = np.searchsorted(times, start, side="left" if written == 0 else "right")
+            lo = max(lo, written)
+            hi = np.searchsorted(times, end, side="right")
+            t_eval = np.ascontiguousarray(times[lo:hi])
+            y_out = np.empty((t_eval.size, N_STATES))
+            y_stop = np.empty(N_STATES)
+            code, n_out, t_stop, which, _ = dop853.integrate(
+                rhs_k, events_k, 1, y, p, start, end, t_eval, rtol, atol, max_step, 0.0,
+                sides, margin, _BOUND, max_steps, y_out, y_stop,
+            )  # fmt: skip
+            states[written : written + n_out] = y_out[:n_out]
+            written += n_out
+            y = y_stop.copy()
+            if code != dop853.COMPLETED:
+                status, message, event_time, t_end = _stop(code, t_stop, y_stop, max_steps)
+                break
+        out_times = times[:written]
+        out_states = states[:written]
+        if status != Status.COMPLETED and (written == 0 or out_times[-1] < t_end):
+            out_times = np.append(out_times, t_end)
+            out_states = np.vstack([out_states, y])
+        return TorpedoResult(
+            time=out_times,
+            states=out_states,
+            inputs=schedule.at(out_times),
+            status=status,
+            message=message,
+            event_time=event_time,
+            state_names=STATE_NAMES,
+            input_names=CONTROL_NAMES,
+            current=(self.parameters.current_speed, self.parameters.current_direction),
+            parameters=self.parameters,
+        )
+
+
+def _stop(code: int, t_stop: float, y: np.ndarray, max_steps: int):
+    from ..sim import dop853
+
+    if code == dop853.EVENT:
+        text = (
+            f"stopped at t = {t_stop:.5g} s: the pitch angle reached the Euler-angle singularity "
+            f"(|cos theta| = {PITCH_MARGIN:g}, theta = {y[4]:.4g} rad)"
+        )
+        return Status.SINGULAR, text, t_stop, t_stop
+    if code == dop853.DIVERGED:
+        return Status.DIVERGED, f"diverged: |state| reached {_BOUND:g} at t = {t_stop:.5g} s", t_stop, t_stop
+    if code == dop853.STEP_LIMIT:
+        return Status.STEP_LIMIT, f"stopped at t = {t_stop:.5g} s after {max_steps} steps", t_stop, t_stop
+    if code == dop853.NONFINITE:
+        return (
+            Status.NONFINITE,
+            f"stopped at t = {t_stop:.5g} s: the derivative is not finite",
+            t_stop,
+            t_stop,
+        )
+    return (
+        Status.DIVERGED,
+        f"diverged: the step size fell below round-off at t = {t_stop:.5g} s",
+        t_stop,
+        t_stop,
+    )
+
+
+def torpedo(parameters: TorpedoParameters | None = None, *, current_speed: float = 0.0,
+            current_direction: float = 0.0) -> Torpedo:  # fmt: skip
+    """The REMUS-100-based torpedo of Fossen's handbook (Sec. 8.4.2) and Python Vehicle Simulator.
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle's data (default: the reference's).
+    current_speed, current_direction : float
+        An optional ocean current, constant in NED (m/s; rad, the direction it flows towards).
+
+    Examples
+    --------
+    >>> auv = torpedo()
+    >>> auv
+    Torpedo(L=1.6 m, D=0.19 m, m=31.03 kg, current=0 m/s towards 0 deg)
+    >>> bool(np.all(np.linalg.eigvalsh(auv.M) > 0))
+    True
+    """
+    vehicle = Torpedo(parameters)
+    if current_speed or current_direction:
+        vehicle = vehicle.with_current(current_speed, current_direction)
+    return vehicle
