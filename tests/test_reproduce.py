@@ -23,7 +23,8 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     assert any(line.startswith("[A]") for line in lines)
     assert any(line.startswith("[B]") for line in lines)
     assert any(line.startswith("[C]") for line in lines)
-    for name in [figure_file_name(number) for number in FIGURES] + ["fig4_C_arrival.png"]:
+    assert any(line.startswith("[D]") for line in lines)
+    for name in [figure_file_name(number) for number in FIGURES] + ["fig4_C_arrival.png", "fig_D_decay.png"]:
         path = out / name
         assert path.exists() and path.stat().st_size > 5000, f"figure {name} missing or empty"
     summary = json.loads((out / "summary.json").read_text())
@@ -53,3 +54,20 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     assert c["local_decay_fit"]["better"] == "algebraic"
     assert 0.35 < c["local_decay_fit"]["algebraic_exponent"] < 0.65
     assert {"exponential_rate", "algebraic_exponent", "better"} <= set(c["decay_fit"])
+    # scenario D: the homogeneous law from C's start, rho-exponential (the done-when)
+    d = summary["scenarios"]["D"]
+    assert d["parameters"]["initial_state"] == c["parameters"]["initial_state"]
+    for key in ("homogeneous_norm", "power_state_norm", "original_error"):
+        assert len(d[key]) == len(d["times"]), key
+    assert d["status"] == {"power": "completed", "original": "completed"}
+    rho = d["homogeneous_norm"]
+    assert rho[-1] <= 1e-3 * rho[0] and d["reached_fraction"] is True, rho
+    assert d["power_state_norm"][0] == c["power_state_norm"][0]  # the same norm, the same start
+    fit = d["decay_fit"]
+    assert {"exponential_rate", "exponential_r2", "algebraic_exponent", "algebraic_r2", "better"} <= set(fit)
+    assert fit["better"] == "exponential" and fit["exponential_r2"] > 0.99, fit
+    assert fit["exponential_rate"] > 0, fit
+    race = d["time_to_0.1_percent"]
+    c_time = race["C"] if race["C"] is not None else race["C_horizon"]
+    assert race["D"] is not None and 10 * race["D"] <= c_time, race
+    assert d["power_vs_original_max_difference"] < 1e-6

@@ -18,7 +18,7 @@ import numpy as np
 from .errors import ArgumentError
 from .validation import check_array, check_scalar, check_time_grid
 
-__all__ = ["DecayFit", "fit_decay", "period_envelope", "settling_time"]
+__all__ = ["DecayFit", "fit_decay", "period_envelope", "settling_time", "time_to_fraction"]
 
 
 @dataclass(frozen=True)
@@ -133,6 +133,24 @@ def settling_time(time, values, level: float) -> float | None:
     if above[-1] == len(t) - 1:
         return None
     return float(t[above[-1] + 1])
+
+
+def time_to_fraction(time, values, fraction: float) -> float | None:
+    """The time from which ``|values|`` stays at or below ``fraction`` of its first value (None if never).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 1001)
+    >>> time_to_fraction(t, 2 * np.exp(-t), 1e-3)
+    6.91
+    >>> time_to_fraction(t, 1 + 0 * t, 0.5) is None
+    True
+    """
+    t = check_time_grid(time, "time", where="time_to_fraction", start=None)
+    v = check_array(values, "values", where="time_to_fraction", shape=(len(t),), finite=False)
+    fraction = check_scalar(fraction, "fraction", where="time_to_fraction", positive=True)
+    return settling_time(t, v, fraction * abs(float(v[0])))
 
 
 def period_envelope(time, values, period: float = 2 * np.pi) -> tuple[np.ndarray, np.ndarray]:

@@ -543,3 +543,49 @@ def make_arrival_figure(runs, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
         fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
         draw_arrival(axes, runs, **options)
     return fig
+
+
+def draw_decay(axes, curves, *, level: float = 1e-3) -> None:
+    """Normalized decays ``curves`` (label -> (time, magnitude)) on a semi-log and on a log-log axis.
+
+    An exponential decay is a straight line on the left (log magnitude against time), an algebraic one on
+    the right (log magnitude against log time).  Each curve is divided by its first value; the level
+    ``level`` (default 0.1 %) is drawn, and each curve's legend entry gives the time from which it stays
+    below it (:func:`~nonholonomic.diagnostics.time_to_fraction`).  The semi-log axis spans twice the
+    shortest horizon (so that a fast decay is not squeezed against the axis); the log-log axis spans all.
+    """
+    from .diagnostics import time_to_fraction
+
+    left, right = axes
+    handles = []
+    for k, (label, (t, values)) in enumerate(curves.items()):
+        t = np.asarray(t, dtype=float)
+        v = np.asarray(values, dtype=float)
+        ratio = v / v[0]
+        reached = time_to_fraction(t, v, level)
+        text = f"below {level:g} from {reached:,.1f} s" if reached is not None else f"never below {level:g}"
+        (line,) = left.semilogy(t, ratio, color=_color(k), label=f"{label}: {text}")
+        handles.append(line)
+        keep = t > 0
+        right.loglog(t[keep], ratio[keep], color=_color(k))
+        if reached is not None:
+            for ax in axes:
+                ax.axvline(reached, color=_color(k), ls=":", lw=1.1)
+    shortest = min(float(np.asarray(t)[-1]) for t, _ in curves.values())
+    left.set_xlim(0.0, 2.0 * shortest)
+    for ax in axes:
+        ax.axhline(level, color="#777777", lw=0.9)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("norm / its initial value")
+    handles.append(Line2D([], [], color="#777777", lw=0.9, label=f"level {level:g} of the start"))
+    left.set_title("semi-log axes: exponential decay is a straight line")
+    right.set_title("log-log axes: algebraic decay is a straight line")
+    left.figure.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
+
+
+def make_decay_figure(curves, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
+    """A new figure with :func:`draw_decay` (the caller closes it)."""
+    with plt.rc_context(book_style()):
+        fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
+        draw_decay(axes, curves, **options)
+    return fig

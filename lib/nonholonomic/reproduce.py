@@ -11,7 +11,10 @@ plant, writes every figure 4.1-4.34 as ``fig4_NN.png``, the arrival of scenario 
       "C": {"times": [0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 1500, 2000, 2500],
             "power_state_norm": [...], "original_error": [...], "parked": true, "arrival_time": 1624.2,
             "tail_law": {...}, "decay_fit": {...}, "seed_as_printed": {...}, ...},
-      "C_faster_saturation": {... the same keys for scenario C with FASTER_SATURATION ...}}}
+      "C_faster_saturation": {... the same keys for scenario C with FASTER_SATURATION ...},
+      "D": {"times": [0, 1, 2, 5, 10, 20, 30, 40, 50, 60], "homogeneous_norm": [...],
+            "power_state_norm": [...], "original_error": [...], "decay_fit": {...},
+            "time_to_0.1_percent": {...}, ...}}}
 
 * ``chained_error`` is ``||x - x_d||`` over the six chained states (from the run on the chained plant);
 * ``original_error`` is ``||q - q_d||`` over (x, y, z, phi, theta, psi) with angle errors wrapped to
@@ -27,6 +30,13 @@ Scenario C runs 2,500 s with the seed's saturation levels, which is long enough 
 about 1,620 s); ``C_faster_saturation`` runs the same start with
 :data:`~nonholonomic.scenarios.FASTER_SATURATION`, which arrives at about 500 s (its description says why
 these levels and not larger ones).
+
+Scenario D (beyond the seed) runs the homogeneous rho-exponential stabilizer
+(:class:`~nonholonomic.controllers.HomogeneousStabilizer`) from scenario C's initial state for 60 s:
+``homogeneous_norm`` is rho (:data:`~nonholonomic.controllers.homogeneous.POWER_NORM`),
+``power_state_norm`` the Euclidean norm of the power state (as for C), ``decay_fit`` the fit of rho's
+decay, and ``time_to_0.1_percent`` compares the times from which D's and C's power-state norms stay below
+0.1 % of their starts (C's horizon if C never gets there).  ``fig_D_decay.png`` shows both on log axes.
 
 For A and B the seed's law with its printed gains *is* the library's (poles at -2 give k1 = k6 = 2,
 k2..k5 = 4, k_v = k_p = 4), so ``seed_as_printed_converged`` reports whether that run converged.  For C
@@ -49,7 +59,7 @@ import numpy as np
 from .closed_loop import ClosedLoopResult
 from .diagnostics import fit_decay
 from .errors import ArgumentError, ArgumentTypeError, NonholonomicError
-from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c
+from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c, scenario_d
 
 __all__ = ["main", "prepare_output", "reproduce", "save_figure"]
 
@@ -148,6 +158,53 @@ def _point_summary(scenario: Scenario, power: ClosedLoopResult, original: Closed
     }
 
 
+FRACTION_D = 1e-3  # scenario D: the level (of the start) its norms must reach
+
+
+def _exponential_summary(
+    scenario: Scenario, power: ClosedLoopResult, original: ClosedLoopResult, c_power: ClosedLoopResult
+) -> dict:
+    """Scenario D: rho and the power-state norm at the summary times, the decay fit, the race with C."""
+    from .controllers.homogeneous import POWER_NORM
+    from .diagnostics import time_to_fraction
+
+    times = list(scenario.summary_times)
+    rho = POWER_NORM(power.states)
+    norms = np.linalg.norm(power.states, axis=1)
+    c_norms = np.linalg.norm(c_power.states, axis=1)
+    window = (scenario.t_final / 12, 5 * scenario.t_final / 6)
+    fit = fit_decay(power.time, rho, window=window)
+    d_time = time_to_fraction(power.time, norms, FRACTION_D)
+    c_time = time_to_fraction(c_power.time, c_norms, FRACTION_D)
+    c_bound = c_time if c_time is not None else float(c_power.time[-1])
+    return {
+        "title": scenario.title,
+        "times": times,
+        "homogeneous_norm": [float(np.interp(t, power.time, rho)) for t in times],
+        "power_state_norm": [float(np.interp(t, power.time, norms)) for t in times],
+        "original_error": _norms(original, "original_error", times),
+        "homogeneous_norm_final_ratio": float(rho[-1] / rho[0]),
+        "reached_fraction": bool(power.completed and rho[-1] <= FRACTION_D * rho[0]),
+        "decay_fit": {
+            **fit.as_dict(),
+            "signal": "homogeneous norm rho (power coordinates, p = 4)",
+            "averaged_rate": scenario.controller.averaged_rate() / 2,
+        },
+        "time_to_0.1_percent": {
+            "signal": "||power state|| / its initial value",
+            "D": d_time,
+            "C": c_time,
+            "C_horizon": float(c_power.time[-1]),
+            "speedup": None if d_time is None else c_bound / max(d_time, 1e-12),
+        },
+        "parameters": scenario.parameters(),
+        "status": {"power": str(power.status), "original": str(original.status)},
+        "power_vs_original_max_difference": float(
+            np.abs(power.chained_states - original.chained_states).max()
+        ),
+    }
+
+
 def _seed_runs(times) -> dict:
     runs = {}
     for label, saturation in (
@@ -174,7 +231,7 @@ def _levels(scenario: Scenario) -> str:
 
 
 def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> dict:
-    """Run scenarios A, B, C, write the figures and ``summary.json`` into ``out``; return the summary."""
+    """Run scenarios A, B, C, D, write the figures and ``summary.json`` into ``out``; return the summary."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -227,6 +284,20 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
             f"({'parked' if entry['parked'] else 'NOT parked'}); within 5 cm from {arrival}"
         )
     say(f"[C] seed as printed: {seed_status} ({_time.perf_counter() - start:.1f} s)")
+    start = _time.perf_counter()
+    exponential = scenario_d()
+    d_power = exponential.run("power")
+    d_original = exponential.run("original")
+    summary["scenarios"]["D"] = d_summary = _exponential_summary(exponential, d_power, d_original, power)
+    race = d_summary["time_to_0.1_percent"]
+    say(
+        f"[D] {exponential.t_final:g} s: rho {d_summary['homogeneous_norm'][0]:.3g} -> "
+        f"{d_summary['homogeneous_norm'][-1]:.3g}, "
+        f"rate {d_summary['decay_fit']['exponential_rate']:.3f} 1/s; "
+        f"||power state|| below 0.1 % from {race['D']:.1f} s (C: "
+        f"{'never' if race['C'] is None else format(race['C'], '.0f') + ' s'} in {race['C_horizon']:g} s) "
+        f"({_time.perf_counter() - start:.1f} s)"
+    )
     # the summary first: a figure that fails to write never costs the numbers
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2), encoding="utf-8")
@@ -248,7 +319,9 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
     )
     save_figure(fig, out / "fig4_C_arrival.png", failed)
     plt.close(fig)
-    written = len(FIGURES) + 1 - len(failed)
+    save_figure(fig := _decay_figure(power, d_power), out / "fig_D_decay.png", failed)
+    plt.close(fig)
+    written = len(FIGURES) + 2 - len(failed)
     say(f"[figures] wrote {written} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
     say(f"[summary] {summary_path}")
     if failed:
@@ -256,6 +329,26 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
             f"{len(failed)} figure(s) could not be written ({'; '.join(failed)}); {summary_path} was written"
         )
     return summary
+
+
+def _decay_figure(c_power: ClosedLoopResult, d_power: ClosedLoopResult):
+    """Scenario D beside scenario C on log axes (power-state norms, and D's rho)."""
+    from .controllers.homogeneous import POWER_NORM
+    from .figures import make_decay_figure
+
+    fig = make_decay_figure(
+        {
+            "C, smooth law (saturated), ||power state||": (
+                c_power.time,
+                np.linalg.norm(c_power.states, axis=1),
+            ),
+            "D, homogeneous law, ||power state||": (d_power.time, np.linalg.norm(d_power.states, axis=1)),
+            "D, homogeneous law, rho": (d_power.time, POWER_NORM(d_power.states)),
+        },
+        level=FRACTION_D,
+    )
+    fig.suptitle("Scenario D (homogeneous, rho-exponential) beside scenario C (smooth), from the same start")
+    return fig
 
 
 def prepare_output(out) -> Path:
@@ -318,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m nonholonomic", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
     rep = commands.add_parser(
-        "reproduce", help="run scenarios A, B, C; write figures 4.1-4.34 and summary.json"
+        "reproduce", help="run scenarios A, B, C, D; write figures 4.1-4.34 and summary.json"
     )
     rep.add_argument("--out", default="reproduce-output", help="output folder (default: reproduce-output)")
     rep.add_argument("--quiet", action="store_true", help="no progress lines")

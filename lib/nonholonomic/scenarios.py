@@ -12,6 +12,10 @@
   target from about 1,620 s on).  :data:`FASTER_SATURATION` is a set of levels that parks in about
   500 s (see its description).
 
+* **D** (beyond the seed): the homogeneous rho-exponential stabilizer
+  (:class:`~nonholonomic.controllers.HomogeneousStabilizer`) from scenario C's initial state, over 60 s
+  (integrated with ``atol = 1e-14``, so that the decay is resolved down to rho ~ 1e-8).
+
 A :class:`Scenario` keeps its initial state in chained (A, B) or power (C) coordinates and maps it into
 the coordinates of whichever plant is simulated.
 
@@ -33,12 +37,22 @@ from .controllers import (
     ApproximateLinearization,
     Controller,
     DynamicExtension,
+    HomogeneousStabilizer,
     PowerFormStabilizer,
     Saturation,
+    SigmaProcessStabilizer,
 )
 from .trajectories import FlatReference, sinusoid
 
-__all__ = ["FASTER_SATURATION", "SEED_SATURATION", "Scenario", "scenario_a", "scenario_b", "scenario_c"]
+__all__ = [
+    "FASTER_SATURATION",
+    "SEED_SATURATION",
+    "Scenario",
+    "scenario_a",
+    "scenario_b",
+    "scenario_c",
+    "scenario_d",
+]
 
 #: The saturation levels of seed §4.5.4, in the library's reading (see :class:`Saturation`).
 SEED_SATURATION = Saturation()
@@ -78,6 +92,8 @@ class Scenario:
         The output times :meth:`run` uses when none are given: 50 per second ("uniform"), or 100 per
         second over the first 10 s and 4 per second after that ("log", for long runs shown on a
         logarithmic time axis).
+    atol : float or None
+        The absolute tolerance :meth:`run` uses when none is given (None: the simulator's default).
     """
 
     key: str
@@ -91,6 +107,7 @@ class Scenario:
     initial_compensator: tuple[float, ...] | None = None
     summary_times: tuple[float, ...] = (0, 1, 2, 5, 10, 20)
     time_grid: str = "uniform"
+    atol: float | None = None
 
     def __post_init__(self) -> None:
         from .validation import check_choice, check_final_time
@@ -145,6 +162,8 @@ class Scenario:
         (the output times default to :meth:`times`)."""
         if options.get("timepts") is None:
             options["timepts"] = self.times()
+        if self.atol is not None and options.get("atol") is None:
+            options["atol"] = self.atol
         return simulate_closed_loop(
             self.controller,
             plant,
@@ -178,6 +197,15 @@ class Scenario:
             out["saturation"] = (
                 None if sat is None else {"rho": sat.rho, "z1": sat.z1, "z2": sat.z2, "eps": sat.eps}
             )
+        if isinstance(ctrl, HomogeneousStabilizer):
+            out["gains"] = {"k": ctrl.k, "a": ctrl.a, "c1": ctrl.c1, "c2": ctrl.c2, "omega": ctrl.omega}
+        if isinstance(ctrl, SigmaProcessStabilizer):
+            out["gains"] = {
+                "k": ctrl.k,
+                "k6": ctrl.k6,
+                "g1": float(ctrl.gains[0]),
+                "g2": float(ctrl.gains[1]),
+            }
         if self.reference is not None:
             out["reference"] = self.reference.name
             out["reference_parameters"] = {
@@ -258,4 +286,35 @@ def scenario_c(
         t_final=t_final,
         summary_times=(*(t for t in _C_SUMMARY_TIMES if t < t_final), t_final),
         time_grid="log",
+    )
+
+
+def scenario_d(
+    *,
+    k: float = 1.0,
+    a: float = 1.0,
+    c1: float = 2.0,
+    c2: float = 2.0,
+    omega: float = 1.0,
+    y0: tuple[float, float, float, float] = (-5.0, -2.0, -7.0, -5.0),
+    z0: tuple[float, float] = (1.0, 1.0),
+    t_final: float = 60.0,
+) -> Scenario:
+    """Scenario D: the homogeneous rho-exponential stabilizer from scenario C's initial state (60 s).
+
+    Examples
+    --------
+    >>> d = scenario_d()
+    >>> d.initial_state == scenario_c().initial_state, d.coordinates, d.t_final
+    (True, 'power', 60.0)
+    """
+    return Scenario(
+        key="D",
+        title="homogeneous rho-exponential stabilization (M'Closkey & Murray), from scenario C's start",
+        controller=HomogeneousStabilizer(k=k, a=a, c1=c1, c2=c2, omega=omega),
+        initial_state=(*map(float, y0), *map(float, z0)),
+        coordinates="power",
+        t_final=t_final,
+        summary_times=(*(t for t in (0, 1, 2, 5, 10, 20, 30, 40, 50) if t < t_final), t_final),
+        atol=1e-14,
     )
