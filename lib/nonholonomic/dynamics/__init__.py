@@ -13,6 +13,8 @@ Vehicle Simulator, in small modules:
 * :mod:`~.equations` - the model in matrix form (numpy), :mod:`~.rhs` - the same model compiled (numba)
 * :mod:`~.controls` - constant and piecewise-constant commands, the reference's step scenario
 * :mod:`~.vehicle` - :func:`torpedo`, :class:`Torpedo` and its ``simulate``
+* :mod:`~.inner_loop`, :mod:`~.kinematic_loop`, :mod:`~.kinematic_control` - the book's kinematic
+  controllers as outer loops of the torpedo (:func:`simulate_kinematic_control`)
 
 Examples
 --------
@@ -24,6 +26,8 @@ Examples
 
 from .actuators import CONTROL_NAMES, fin_forces, propeller_forces, rudder_and_planes
 from .controls import ControlSchedule, reference_steps
+from .inner_loop import InnerLoopGains
+from .kinematic_control import KinematicControlResult, simulate_kinematic_control, torpedo_reference
 from .parameters import FIN_NAMES, TorpedoParameters
 from .vehicle import STATE_NAMES, Torpedo, TorpedoResult, torpedo
 
@@ -32,6 +36,8 @@ __all__ = [
     "FIN_NAMES",
     "STATE_NAMES",
     "ControlSchedule",
+    "InnerLoopGains",
+    "KinematicControlResult",
     "Torpedo",
     "TorpedoParameters",
     "TorpedoResult",
@@ -39,5 +45,7 @@ __all__ = [
     "propeller_forces",
     "reference_steps",
     "rudder_and_planes",
+    "simulate_kinematic_control",
     "torpedo",
+    "torpedo_reference",
 ]

@@ -1,0 +1,294 @@
+"""Run a kinematic controller on the torpedo (outer law + inner loop) and measure what the dynamics do.
+
+:func:`simulate_kinematic_control` integrates the compiled loop of
+:mod:`~nonholonomic.dynamics.kinematic_loop` with the library's DOP853 and returns a
+:class:`KinematicControlResult`: the torpedo's run plus the commanded kinematic inputs, the fin and rpm
+commands, the reference pose and :meth:`~KinematicControlResult.metrics` (constraint violation,
+tracking error, fin saturation).  :func:`torpedo_reference` is a reference scaled for the vehicle: the
+seed's sinusoid (4.7) with a speed, an amplitude and a wavelength in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ArgumentError
+from ..sim.result import Status
+from ..validation import check_array, check_final_time, check_time_grid
+from .actuators import CONTROL_NAMES
+from .inner_loop import InnerLoopGains, inner_parameter_vector
+from .kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
+from .rhs import N_STATES, parameter_vector
+from .vehicle import PITCH_MARGIN, STATE_NAMES, Torpedo, TorpedoResult, _stop
+
+__all__ = ["KinematicControlResult", "simulate_kinematic_control", "torpedo_reference"]
+
+_BOUND = 1e7
+#: Stop when a singular quantity of the plant or the law comes this close to zero.
+EVENT_MARGIN = 1e-3
+
+
+def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: float = 60.0,
+                      depth: float = 0.0):  # fmt: skip
+    """The seed's sinusoid (4.7) in the torpedo's units: ``x = V t``, ``y = a sin(2 pi V t / lambda)``,
+    ``z = depth``, roll zero.  ``V``, ``a``, ``lambda`` and ``depth`` are parameters of the compiled loop.
+
+    Examples
+    --------
+    >>> ref = torpedo_reference(2.0, 5.0, 60.0)
+    >>> sorted(map(str, ref.parameters))
+    ['V', 'a', 'depth', 'lam']
+    """
+    from ..trajectories import TIME, FlatReference
+
+    V, A, L, Z = sp.symbols("V a lam depth", real=True)
+    t = TIME
+    return FlatReference(
+        V * t,
+        A * sp.sin(2 * sp.pi * V * t / L),
+        Z,
+        sp.Integer(0),
+        parameters={V: float(speed), A: float(amplitude), L: float(wavelength), Z: float(depth)},
+        name="sinusoid (4.7) at torpedo scale",
+    )
+
+
+@dataclass
+class KinematicControlResult(TorpedoResult):
+    """A kinematic controller on the torpedo: :class:`TorpedoResult` plus the loop's signals."""
+
+    observations: np.ndarray = field(default_factory=lambda: np.zeros((0, len(OBSERVATION_NAMES))))
+    fin_limit: float = math.radians(15.0)
+    n_max: float = 1525.0
+
+    @property
+    def kinematic_commands(self) -> np.ndarray:
+        """(T, 4): the outer law's ``(v, omega_x, omega_y, omega_z)``."""
+        return self.observations[:, 0:4]
+
+    @property
+    def actuator_commands(self) -> np.ndarray:
+        """(T, 5): the inner loop's fin and rpm commands."""
+        return self.observations[:, 4:9]
+
+    @property
+    def saturated(self) -> np.ndarray:
+        """(T,): True where the rudders or stern planes were at their limit (the steering channels)."""
+        return (self.observations[:, 9].astype(int) & 1) > 0
+
+    @property
+    def roll_saturated(self) -> np.ndarray:
+        """(T,): True where the roll channel (common fin deflection) was at its share of the limit."""
+        return (self.observations[:, 9].astype(int) & 2) > 0
+
+    @property
+    def rpm_saturated(self) -> np.ndarray:
+        """(T,): True where the propeller was commanded beyond +-1525 rpm."""
+        return (self.observations[:, 9].astype(int) & 4) > 0
+
+    @property
+    def reference_pose(self) -> np.ndarray:
+        """(T, 6): the reference's pose ``q_d``."""
+        return self.observations[:, 10:16]
+
+    @property
+    def reference_inputs(self) -> np.ndarray:
+        """(T, 4): the reference's kinematic inputs ``v_d``."""
+        return self.observations[:, 16:20]
+
+    def metrics(self, kinematic=None, *, after: float = 0.0) -> dict:
+        """Constraint violation, tracking and saturation, over ``t >= after``.
+
+        ``kinematic`` (optional) is the same controller's run on the kinematic AUV, on the same output
+        times: its distance to the torpedo is the error against the kinematic ideal.
+        """
+        keep = self.time >= after
+        nu = self.nu[keep]
+        out = {
+            "max |v| (m/s)": float(np.abs(nu[:, 1]).max()),
+            "max |w| (m/s)": float(np.abs(nu[:, 2]).max()),
+            "max |sideslip| (deg)": float(np.degrees(np.abs(self.sideslip[keep])).max()),
+            "max |angle of attack| (deg)": float(np.degrees(np.abs(self.angle_of_attack[keep])).max()),
+            "steering saturated (% of time)": float(100.0 * np.mean(self.saturated[keep])),
+            "roll saturated (% of time)": float(100.0 * np.mean(self.roll_saturated[keep])),
+            "max |roll| (deg)": float(np.degrees(np.abs(self.eta[keep, 3])).max()),
+        }
+        if self.reference_pose.size:
+            error = np.linalg.norm(self.eta[keep, :3] - self.reference_pose[keep, :3], axis=1)
+            out["final error to reference (m)"] = float(error[-1])
+            out["rms error to reference (m)"] = float(np.sqrt(np.mean(error**2)))
+        if kinematic is not None:
+            # the kinematic run's position at this run's output times (it may have stopped earlier)
+            tk = np.asarray(kinematic.time)
+            q = np.asarray(kinematic.states)[:, :3]
+            inside = keep & (self.time <= tk[-1])
+            qk = np.column_stack([np.interp(self.time[inside], tk, q[:, j]) for j in range(3)])
+            gap = np.linalg.norm(self.eta[inside, :3] - qk, axis=1)
+            out["max distance to kinematic run (m)"] = float(gap.max()) if gap.size else float("nan")
+        return out
+
+
+def simulate_kinematic_control(
+    controller,
+    t_final: float,
+    *,
+    vehicle: Torpedo | None = None,
+    reference=None,
+    reference_parameters: Mapping | None = None,
+    eta0=None,
+    nu0=None,
+    actuators0=None,
+    initial_compensator=None,
+    inner: InnerLoopGains | None = None,
+    timepts=None,
+    rtol: float = 1e-7,
+    atol: float = 1e-9,
+    max_step: float = 0.5,
+    max_steps: int = 5_000_000,
+) -> KinematicControlResult:
+    """``controller`` (any of :mod:`nonholonomic.controllers`) as the outer loop of the torpedo.
+
+    Parameters
+    ----------
+    controller : Controller
+    t_final : float
+    vehicle : Torpedo, optional
+        Default :func:`~nonholonomic.dynamics.torpedo` (a current is a property of the vehicle).
+    reference : FlatReference, optional
+        None for point stabilization (the origin).
+    reference_parameters : mapping, optional
+    eta0, nu0 : (6,) arrays, optional
+        Initial pose (default the reference's at t = 0, or the origin) and velocity (default rest).
+    actuators0 : (5,) array, optional
+        Initial fin angles and rpm (default zero).
+    initial_compensator : array, optional
+        The dynamic extension's start (default the controller's, from the reference at t = 0).
+    inner : InnerLoopGains, optional
+    timepts : array, optional
+        Output times (default every 0.1 s).
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> law = nh.controllers.ApproximateLinearization(poles=[-0.5] * 6)
+    >>> ref = torpedo_reference(1.5, 3.0, 60.0)
+    >>> run = simulate_kinematic_control(law, 60.0, reference=ref, nu0=[1.5, 0, 0, 0, 0, 0],
+    ...                                  eta0=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0], actuators0=[0, 0, 0, 0, 900.0])
+    >>> run.status, bool(run.metrics()["final error to reference (m)"] < 0.5)
+    (<Status.COMPLETED: 'completed'>, True)
+    """
+    from ..sim import dop853
+    from ..trajectories import SIGNAL_NAMES
+
+    where = "simulate_kinematic_control"
+    t_final = check_final_time(t_final, where=where)
+    vehicle = vehicle or Torpedo()
+    if not isinstance(vehicle, Torpedo):
+        raise ArgumentError(where, "vehicle", "a Torpedo (nh.dynamics.torpedo())", vehicle)
+    loop = compiled_kinematic_loop(controller, reference)
+    p_outer = _outer_parameters(loop, controller, reference, reference_parameters, where)
+    p = np.concatenate(
+        [parameter_vector(vehicle.parameters), inner_parameter_vector(vehicle.parameters, inner), p_outer]
+    )
+    if timepts is None:
+        timepts = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1)
+    times = check_time_grid(timepts, "timepts", where=where, stop=t_final)
+    signals0 = None
+    if reference is not None:
+        params = {**{str(k): v for k, v in reference.parameters.items()}, **dict(reference_parameters or {})}
+        signals0 = reference.signal_function({sp.Symbol(k, real=True): v for k, v in params.items()})(0.0)
+    if eta0 is None:
+        eta0 = np.zeros(6)
+        if reference is not None:
+            out = np.empty(len(OBSERVATION_NAMES))
+            y_probe = np.zeros(loop.n)
+            loop.observe(0.0, y_probe, p, out)
+            eta0 = out[10:16].copy()
+    eta0 = check_array(eta0, "eta0", where=where, shape=(6,))
+    nu0 = np.zeros(6) if nu0 is None else check_array(nu0, "nu0", where=where, shape=(6,))
+    from .controls import check_controls
+
+    act0 = np.zeros(5) if actuators0 is None else check_controls(
+        actuators0, vehicle.parameters, where=where, name="actuators0"
+    )  # fmt: skip
+    xi0 = np.zeros(0)
+    if loop.n_compensator:
+        if initial_compensator is None:
+            zero = np.zeros(len(SIGNAL_NAMES)) if signals0 is None else np.asarray(signals0, dtype=float)
+            initial_compensator = controller.initial_compensator(zero)
+        xi0 = check_array(
+            initial_compensator, "initial_compensator", where=where, shape=(loop.n_compensator,)
+        )
+    y0 = np.ascontiguousarray(np.concatenate([eta0, nu0, act0, xi0, np.zeros(4)]))
+    g0 = np.empty(max(loop.n_events, 1))
+    loop.events(0.0, y0, p, g0)
+    if loop.n_events and np.any(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN):
+        k = int(np.argmax(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN))
+        expected = f"away from a singular configuration ({loop.event_descriptions[k]})"
+        raise ArgumentError(where, "eta0", expected, eta0)
+    sides = np.sign(g0[: loop.n_events]).astype(float) if loop.n_events else np.ones(1)
+    y_out = np.empty((times.size, loop.n))
+    y_stop = np.empty(loop.n)
+    code, n_out, t_stop, which, _ = dop853.integrate(
+        loop.rhs, loop.events, loop.n_events, y0, p, 0.0, t_final, np.ascontiguousarray(times),
+        rtol, atol, max_step, 0.0, sides, EVENT_MARGIN, _BOUND, max_steps, y_out, y_stop,
+    )  # fmt: skip
+    out_t, out_y = times[:n_out], y_out[:n_out]
+    if code == dop853.COMPLETED:
+        status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
+    elif code == dop853.EVENT:
+        description = loop.event_descriptions[which]
+        status, event_time = Status.SINGULAR, t_stop
+        message = f"stopped at t = {t_stop:.5g} s: {description}"
+        if "theta" in description:
+            message += f" (|cos theta| = {PITCH_MARGIN:g})"
+    else:
+        status, message, event_time, _ = _stop(code, t_stop, y_stop, max_steps)
+    if code != dop853.COMPLETED and (n_out == 0 or out_t[-1] < t_stop):
+        out_t = np.append(out_t, t_stop)
+        out_y = np.vstack([out_y, y_stop])
+    obs = np.empty((out_t.size, len(OBSERVATION_NAMES)))
+    dop853.evaluate_along(loop.observe, np.ascontiguousarray(out_t), np.ascontiguousarray(out_y), p, obs)
+    pr = vehicle.parameters
+    return KinematicControlResult(
+        time=out_t,
+        states=out_y[:, :N_STATES],
+        inputs=obs[:, 4:9],
+        status=status,
+        message=message,
+        event_time=event_time,
+        state_names=STATE_NAMES,
+        input_names=CONTROL_NAMES,
+        current=(pr.current_speed, pr.current_direction),
+        parameters=pr,
+        observations=obs,
+        fin_limit=pr.fin_limit,
+        n_max=pr.propeller.n_max,
+    )
+
+
+def _outer_parameters(loop, controller, reference, reference_parameters, where) -> np.ndarray:
+    from ..validation import check_scalar
+
+    gains = {s.name: float(v) for s, v in controller.gain_values().items()}
+    values = [gains[g] for g in loop.gain_names]
+    if loop.reference_parameter_names:
+        ref = {str(k): float(v) for k, v in reference.parameters.items()}
+        for key, value in (reference_parameters or {}).items():
+            name = str(key)
+            if name not in ref:
+                raise ArgumentError(
+                    where, "reference_parameters", f"names of {sorted(ref)}", received_text=repr(name)
+                )
+            ref[name] = check_scalar(value, f"reference_parameters[{name!r}]", where=where)
+        values += [ref[name] for name in loop.reference_parameter_names]
+    elif reference_parameters:
+        raise ArgumentError(
+            where, "reference_parameters", "empty (there is no reference)", reference_parameters
+        )
+    return np.array(values, dtype=float)

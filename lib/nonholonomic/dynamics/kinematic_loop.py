@@ -1,0 +1,208 @@
+"""Kinematic controllers on the dynamic torpedo: outer kinematic law, inner loop, one compiled closed loop.
+
+The outer loop is any chapter-4 controller (:mod:`nonholonomic.controllers`) evaluated at the torpedo's
+measured pose ``eta`` as if it were the kinematic AUV's state ``q``: its chained input ``u`` goes through
+the input map ``beta(q)^-1`` to the commanded kinematic inputs ``(v, omega_x, omega_y, omega_z)``.  The
+inner loop (:mod:`~nonholonomic.dynamics.inner_loop`) turns them into fin and propeller commands, and the
+torpedo's dynamics (:func:`~nonholonomic.dynamics.rhs.torpedo_model`) close the loop.
+
+Everything runs in one compiled kernel.  The outer law is generated from sympy exactly as the kinematic
+closed loops are (:mod:`nonholonomic.sim.closed_loop_kernels`), as a kernel ``command(t, y, p, out)``
+that returns the commanded inputs for the measured state and time; the composition with the inner loop
+and the model is a short template in the same generated module, cached on disk.
+
+State of the loop: the torpedo's 17 states, the controller's compensator (dynamic extension: 2), the
+inner loop's 4 integrators.  Parameters: the torpedo's vector (offset 0, as
+:func:`~nonholonomic.dynamics.rhs.parameter_vector`), the inner loop's, then the controller's gains and
+the reference's parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import sympy as sp
+
+from .inner_loop import N_INNER
+from .rhs import N_PARAMETERS, N_STATES
+
+__all__ = ["OBSERVATION_NAMES", "CompiledKinematicLoop", "compiled_kinematic_loop"]
+
+#: What the ``observe`` kernel reports, in order.
+OBSERVATION_NAMES = (
+    "v_c", "wx_c", "wy_c", "wz_c",
+    "cmd_top", "cmd_bottom", "cmd_starboard", "cmd_port", "cmd_rpm", "saturated",
+    "x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d", "v_d", "wx_d", "wy_d", "wz_d",
+)  # fmt: skip
+INNER_OFFSET = N_PARAMETERS
+OUTER_OFFSET = N_PARAMETERS + N_INNER
+
+_TEMPLATE = """
+from nonholonomic.dynamics.inner_loop import inner_commands
+from nonholonomic.dynamics.rhs import torpedo_model
+
+_Z = {z}  # first inner-loop integrator
+
+
+@numba.njit("{signature}", cache=True, fastmath=False, error_model="numpy")
+def rhs(t, y, p, out):
+    # out is scratch for the commanded inputs before it receives the derivative
+    command(t, y, p, out)
+    c0, c1, c2, c3 = out[0], out[1], out[2], out[3]
+{read_xi}
+    k = inner_commands(y, p, {inner}, c0, c1, c2, c3, y[_Z], y[_Z + 1], y[_Z + 2], y[_Z + 3])
+    torpedo_model(y, p, k[0], k[1], k[2], k[3], k[4], out)
+{write_xi}
+    out[_Z] = k[5]
+    out[_Z + 1] = k[6]
+    out[_Z + 2] = k[7]
+    out[_Z + 3] = k[8]
+
+
+@numba.njit("{signature}", cache=True, fastmath=False, error_model="numpy")
+def observe(t, y, p, out):
+    reference(t, y, p, out)
+    r0, r1, r2, r3, r4 = out[0], out[1], out[2], out[3], out[4]
+    r5, r6, r7, r8, r9 = out[5], out[6], out[7], out[8], out[9]
+    command(t, y, p, out)
+    c0, c1, c2, c3 = out[0], out[1], out[2], out[3]
+    k = inner_commands(y, p, {inner}, c0, c1, c2, c3, y[_Z], y[_Z + 1], y[_Z + 2], y[_Z + 3])
+    out[0], out[1], out[2], out[3] = c0, c1, c2, c3
+    out[4], out[5], out[6], out[7], out[8], out[9] = k[0], k[1], k[2], k[3], k[4], k[9]
+    out[10], out[11], out[12], out[13], out[14] = r0, r1, r2, r3, r4
+    out[15], out[16], out[17], out[18], out[19] = r5, r6, r7, r8, r9
+"""
+
+
+@dataclass(frozen=True)
+class CompiledKinematicLoop:
+    """The kernels of one outer-law structure on the torpedo, and their layout."""
+
+    rhs: object
+    events: object
+    observe: object
+    n_compensator: int
+    gain_names: tuple[str, ...]
+    reference_parameter_names: tuple[str, ...]
+    event_descriptions: tuple[str, ...]
+
+    @property
+    def n(self) -> int:
+        """Number of states of the loop."""
+        return N_STATES + self.n_compensator + 4
+
+    @property
+    def n_events(self) -> int:
+        return len(self.event_descriptions)
+
+
+def _generate(controller, reference) -> tuple[str, dict]:
+    from ..controllers.base import CHAINED_STATES, SIGNALS
+    from ..forms import auv_chained
+    from ..sim.cache import library_fingerprint
+    from ..sim.codegen import KERNEL_SIGNATURE, kernel_source, module_source
+    from ..sim.plants import ORIGINAL
+    from ..trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
+
+    model = ORIGINAL.model()
+    T = auv_chained()
+    signal_symbols = [SIGNALS[name] for name in SIGNAL_NAMES]
+    if reference is None:
+        signal_values = sp.zeros(len(SIGNAL_NAMES), 1)
+        reference_parameters: tuple[sp.Symbol, ...] = ()
+    else:
+        signal_values = reference.signal_expressions
+        reference_parameters = tuple(reference.parameters)
+    to_reference = dict(zip(signal_symbols, signal_values))
+    u_law, xi_dot = controller.law()
+    xi = tuple(controller.compensator_symbols)
+    at_plant = dict(zip(CHAINED_STATES, model.chained_state))
+    u = u_law.xreplace(at_plant).xreplace(to_reference)
+    xi_dot = xi_dot.xreplace(at_plant).xreplace(to_reference)
+    v = T.beta_inverse * u  # the plant's states are T.states
+    events = [(e.expression, e.description) for e in model.events]
+    for e in controller.events():
+        expression = e.expression.xreplace(at_plant).xreplace(to_reference)
+        if expression.free_symbols:
+            events.append((expression, e.description))
+    xd = sp.Matrix(signal_values[SIGNAL_BLOCKS["xd"]])
+    ud = sp.Matrix(signal_values[SIGNAL_BLOCKS["ud"]])
+    qd = T.inverse_map.xreplace(dict(zip(T.chained_states, xd)))
+    vd = T.beta_inverse.xreplace(dict(zip(T.states, qd))) * ud
+    # the loop's state: the torpedo's 17 (eta = q first), the compensator, 4 integrators
+    placeholders = tuple(sp.Symbol(f"_s{i}", real=True) for i in range(6, N_STATES))
+    states = (*model.states, *placeholders, *xi)
+    unused = tuple(sp.Symbol(f"_p{i}", real=True) for i in range(OUTER_OFFSET))
+    gain_symbols = tuple(controller.gain_values())
+    parameters = (*unused, *gain_symbols, *reference_parameters)
+    command = sp.Matrix.vstack(v, xi_dot) if xi else v
+    event_matrix = sp.Matrix([e[0] for e in events]) if events else sp.zeros(0, 1)
+    kernels = {
+        "command": kernel_source("command", command, time=TIME, states=states, parameters=parameters),
+        "events": kernel_source("events", event_matrix, time=TIME, states=states, parameters=parameters),
+        "reference": kernel_source(
+            "reference", sp.Matrix.vstack(qd, vd), time=TIME, states=states, parameters=parameters
+        ),
+    }
+    name = "origin" if reference is None else reference.name
+    header = (
+        f"Generated by nonholonomic: {controller.name} on the dynamic torpedo ({name}); library "
+        f"{library_fingerprint()}. Do not edit."
+    )
+    z = N_STATES + len(xi)
+    template = _TEMPLATE.format(
+        z=z,
+        signature=KERNEL_SIGNATURE,
+        inner=INNER_OFFSET,
+        read_xi="\n".join(f"    x{i} = out[{4 + i}]" for i in range(len(xi))) or "    pass",
+        write_xi="\n".join(f"    out[{N_STATES + i}] = x{i}" for i in range(len(xi))) or "    pass",
+    )
+    source = module_source(kernels, header=header) + template
+    layout = {
+        "n_compensator": len(xi),
+        "gain_names": [s.name for s in gain_symbols],
+        "reference_parameter_names": [str(s) for s in reference_parameters],
+        "event_descriptions": [e[1] for e in events],
+    }
+    return source, layout
+
+
+class _Holder:
+    def __init__(self, key: str, value) -> None:
+        self.key, self.value = key, value
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Holder) and other.key == self.key
+
+
+@cache
+def _compiled(key: str, holder: _Holder) -> CompiledKinematicLoop:
+    from ..sim.cache import load_or_build
+    from ..sim.dop853 import Kernel
+
+    controller, reference = holder.value
+    module, layout = load_or_build(key, lambda: _generate(controller, reference))
+    return CompiledKinematicLoop(
+        rhs=Kernel(module.rhs),
+        events=Kernel(module.events),
+        observe=Kernel(module.observe),
+        n_compensator=int(layout["n_compensator"]),
+        gain_names=tuple(layout["gain_names"]),
+        reference_parameter_names=tuple(layout["reference_parameter_names"]),
+        event_descriptions=tuple(layout["event_descriptions"]),
+    )
+
+
+def compiled_kinematic_loop(controller, reference) -> CompiledKinematicLoop:
+    """The compiled loop of ``controller`` (outer) tracking ``reference`` (None: the origin) on the torpedo.
+
+    Controllers of the same structure (gains aside) and references with the same expressions share one
+    compiled loop.
+    """
+    ref_key = "origin" if reference is None else repr(reference.structure_key)
+    key = f"torpedo-kinematic-loop|{controller.structure_key!r}|{ref_key}"
+    return _compiled(key, _Holder(key, (controller, reference)))

@@ -1,0 +1,130 @@
+"""Kinematic controllers on the dynamic torpedo: the generated outer law, the inner loop, measured slip."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import nonholonomic as nh
+from nonholonomic.dynamics import rhs as compiled
+from nonholonomic.dynamics.inner_loop import inner_commands, inner_parameter_vector
+from nonholonomic.dynamics.kinematic_control import simulate_kinematic_control, torpedo_reference
+from nonholonomic.dynamics.kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
+from nonholonomic.dynamics.parameters import TorpedoParameters
+from nonholonomic.errors import ArgumentError
+
+P0 = TorpedoParameters()
+REF = torpedo_reference(1.5, 3.0, 60.0)
+
+
+def law_a():
+    return nh.scenarios.scenario_a(poles=[-0.5] * 6).controller
+
+
+def start(V):
+    return {
+        "eta0": [0.0, 2.0, 0.0, 0.0, 0.0, 0.0],
+        "nu0": [V, 0, 0, 0, 0, 0],
+        "actuators0": [0, 0, 0, 0, 600 * V],
+    }
+
+
+@pytest.mark.parametrize("make", [law_a, lambda: nh.scenarios.scenario_b(poles=[-0.5] * 8).controller])
+def test_outer_law_commands_what_the_kinematic_loop_applies(make):
+    # the generated command kernel, at the kinematic closed loop's own states, gives its inputs v
+    law = make()
+    params = {"V": 1.5, "a": 3.0}
+    kin = nh.closed_loop.simulate_closed_loop(
+        law, "original", [0.0, 2.0, 0.0, 0.0, 0.0, 0.0], 10.0, reference=REF, reference_parameters=params,
+        timepts=np.linspace(0, 10, 11),
+    )  # fmt: skip
+    loop = compiled_kinematic_loop(law, REF)
+    p = np.concatenate(
+        [
+            compiled.parameter_vector(P0),
+            inner_parameter_vector(P0),
+            [*law.gain_values().values()],
+            [0, 0, 0, 0],
+        ]
+    )
+    names = loop.reference_parameter_names
+    values = {"V": 1.5, "a": 3.0, "lam": 60.0, "depth": 0.0}
+    p[-len(names) :] = [values[n] for n in names]
+    out = np.empty(len(OBSERVATION_NAMES))
+    for i, t in enumerate(kin.time):
+        y = np.zeros(loop.n)
+        y[:6] = kin.states[i, :6]
+        y[17 : 17 + loop.n_compensator] = kin.states[i, 6:]
+        loop.observe(t, y, p, out)
+        assert np.allclose(out[:4], kin.inputs[i], rtol=1e-9, atol=1e-9)
+        assert np.allclose(out[10:16], kin.reference_original_states[i], atol=1e-9)
+
+
+commands = st.tuples(
+    st.lists(st.floats(-0.6, 0.6), min_size=17, max_size=17),
+    st.floats(-0.5, 3.0),
+    st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4),
+    st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4),
+)
+
+
+@given(commands)
+def test_inner_loop_never_commands_beyond_the_limits(case):
+    y, u, c, z = case
+    y = np.array(y)
+    y[6] = u
+    y[16] = 600 * u
+    p = np.concatenate([compiled.parameter_vector(P0), inner_parameter_vector(P0)])
+    k = inner_commands(y, p, compiled.N_PARAMETERS, *c, *z)
+    assert np.all(np.abs(k[:4]) <= P0.fin_limit * (1 + 1e-12))
+    assert abs(k[4]) <= P0.propeller.n_max
+    assert all(math.isfinite(v) for v in k)
+
+
+def test_inner_loop_holds_a_commanded_straight_run():
+    # the law for the origin is not used here: a constant command through a schedule-free run
+    law = law_a()
+    run = simulate_kinematic_control(law, 60.0, reference=REF, reference_parameters={"a": 0.0}, **start(1.5))
+    assert run.status == "completed"
+    assert abs(run.nu[-1, 0] - 1.5) < 0.02
+    assert np.abs(run.nu[-1, 3:]).max() < 1e-3
+    assert np.linalg.norm(run.eta[-1, :3] - run.reference_pose[-1, :3]) < 0.1
+
+
+def test_tracking_holds_at_low_speed_while_the_vehicle_slips():
+    run = simulate_kinematic_control(
+        law_a(), 90.0, reference=REF, reference_parameters={"V": 1.5}, **start(1.5)
+    )
+    kin = nh.closed_loop.simulate_closed_loop(
+        law_a(), "original", start(1.5)["eta0"], 90.0, reference=REF, reference_parameters={"V": 1.5},
+        timepts=run.time,
+    )  # fmt: skip
+    m = run.metrics(kin, after=30.0)
+    assert m["final error to reference (m)"] < 1.0
+    assert m["max distance to kinematic run (m)"] < 1.0
+    assert m["max |sideslip| (deg)"] > 3.0  # the constraint the kinematic model assumes is violated
+    assert m["steering saturated (% of time)"] < 5.0
+
+
+def test_tracking_breaks_when_the_path_asks_for_more_than_the_fins_give():
+    run = simulate_kinematic_control(
+        law_a(), 90.0, reference=REF, reference_parameters={"V": 2.5, "a": 15.0}, **start(2.5)
+    )
+    m = run.metrics(after=30.0)
+    assert m["steering saturated (% of time)"] > 50.0
+    assert m["final error to reference (m)"] > 10.0
+
+
+def test_bad_arguments():
+    with pytest.raises(ArgumentError, match="vehicle"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, vehicle="remus")
+    with pytest.raises(ArgumentError, match="reference_parameters"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, reference_parameters={"b": 1.0})
+    with pytest.raises(ArgumentError, match="propeller's limit"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, actuators0=[0, 0, 0, 0, 9000])
+    with pytest.raises(ArgumentError, match="t_final"):
+        simulate_kinematic_control(law_a(), 0.0, reference=REF)
