@@ -57,6 +57,11 @@ _C = np.ascontiguousarray(_coefficients.C, dtype=np.float64)
 _E3 = np.ascontiguousarray(_coefficients.E3, dtype=np.float64)
 _E5 = np.ascontiguousarray(_coefficients.E5, dtype=np.float64)
 _D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
+# the nonzero columns of each row of A (50 of the 66 coefficients of the 12 stages are nonzero)
+_A_COUNT = np.array([np.count_nonzero(row) for row in _A], dtype=np.int64)
+_A_COLUMNS = np.zeros(_A.shape, dtype=np.int64)
+for _row in range(_A.shape[0]):
+    _A_COLUMNS[_row, : _A_COUNT[_row]] = np.flatnonzero(_A[_row])
 
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
@@ -69,9 +74,12 @@ _vec = types.float64[::1]
 _mat = types.float64[:, ::1]
 KERNEL = types.FunctionType(types.void(_f8, _vec, _vec, _vec))
 _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+# The stepper's small helpers are inlined into the step loop: a call with array arguments costs more than the
+# work it does (about 30 % of a step).  No fastmath: the results round exactly as scipy's arithmetic does.
+_STEP_OPTIONS = {**_OPTIONS, "inline": "always"}
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _all_finite(a: np.ndarray) -> bool:
     for v in a:
         if not math.isfinite(v):
@@ -116,17 +124,22 @@ def _initial_step(rhs, t0, y0, f0, p, t_final, max_step, rtol, atol, tmp, f1):
     return min(100.0 * h0, h1, interval, max_step)
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _stage_state(K, s, y, h, tmp):
+    """``tmp = y + h sum_j A[s, j] K[j]`` over the nonzero coefficients of stage ``s``."""
     n = y.size
     for i in range(n):
-        acc = 0.0
-        for j in range(s):
-            acc += K[j, i] * _A[s, j]
-        tmp[i] = y[i] + acc * h
+        tmp[i] = 0.0
+    for q in range(_A_COUNT[s]):
+        j = _A_COLUMNS[s, q]
+        a = _A[s, j]
+        for i in range(n):
+            tmp[i] += K[j, i] * a
+    for i in range(n):
+        tmp[i] = y[i] + tmp[i] * h
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _rk_step(rhs, t, y, f, h, p, K, y_new, tmp):
     """One DOP853 step; K[12] receives f(t + h, y_new)."""
     n = y.size
@@ -143,7 +156,7 @@ def _rk_step(rhs, t, y, f, h, p, K, y_new, tmp):
     rhs(t + h, y_new, p, K[_N_STAGES])
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _error_norm(K, h, y, y_new, rtol, atol):
     n = y.size
     e5 = 0.0
@@ -184,7 +197,7 @@ def _dense_coefficients(rhs, t_old, h, y_old, y, f, p, K, F, tmp):
             F[3 + k, i] = h * acc
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _dense_eval(t, t_old, h, y_old, F, out):
     x = (t - t_old) / h
     n = y_old.size
@@ -199,7 +212,7 @@ def _dense_eval(t, t_old, h, y_old, F, out):
         out[i] = v + y_old[i]
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _margin_values(events, n_events, t, y, p, sides, margin, g, out):
     """``side_k g_k - margin`` (events) and ``bound``-style values are positive while the run is safe."""
     if n_events > 0:
@@ -208,7 +221,7 @@ def _margin_values(events, n_events, t, y, p, sides, margin, g, out):
             out[k] = sides[k] * g[k] - margin
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**_STEP_OPTIONS)
 def _max_abs(y):
     m = 0.0
     for v in y:
