@@ -28,6 +28,7 @@ CHAPTER_NOTEBOOKS = (
     "04.04",
     "05.01",
     "05.02",
+    "05.03",
 )
 IDS = exercises.ids()
 

@@ -1346,3 +1346,72 @@ def _unicycle_chained(answer) -> Feedback:
     if close(value, x[0], rtol=1e-9):
         return fail("that is x1 = theta, the generator.")
     return fail(f"{_relative(value, x[1])}; x2 = x cos(theta) + y sin(theta).")
+
+
+# ------------------------------------------------------------------------------------------- 05.03
+@exercise(
+    "05.03-1",
+    "the averaged rate of the homogeneous law",
+    r"""The homogeneous law of §3 drives $y_1$ and $y_2$ through the same filter $1/(s + k)$ with forcings
+$a\rho\sin\omega t$ and $c_1 (z_1/\rho)\cos\omega t$, so that over one period $\dot z_1 \approx -\lambda z_1$. For
+$k = 1$, $a = 1$, $c_1 = c_2 = 2$ and $\omega = 2$ rad/s, what is the averaged rate $\lambda$ (1/s) of $z$?""",
+    [
+        "Each forcing of amplitude $F$ and frequency $\\omega$ gives $y_i$ the amplitude $F/\\sqrt{k^2 + \\omega^2}$; "
+        "the two keep a quarter period between them, and $\\langle y_1 \\dot y_2\\rangle = A_1 A_2 \\omega/2$.",
+        "`nh.controllers.HomogeneousStabilizer(omega=2.0).averaged_rate()` computes it.",
+    ],
+    kind="a rate in 1/s",
+    solution="k, a, c, omega = 1.0, 1.0, 2.0, 2.0\nanswer = a * c * omega / (2 * (k**2 + omega**2))",
+    mistakes=((0.5, "omega = 1"), (0.2, "half"), (0.8, "2 (k^2 + omega^2)")),
+)
+def _homogeneous_rate(answer) -> Feedback:
+    from nonholonomic.controllers import HomogeneousStabilizer
+
+    value = as_number(answer, "a rate in 1/s")
+    truth = HomogeneousStabilizer(k=1.0, a=1.0, c1=2.0, c2=2.0, omega=2.0).averaged_rate()
+    if close(value, truth, rtol=1e-6):
+        return ok(
+            f"lambda = {truth:g} 1/s for z, so rho (of degree 1 where z has degree 2) decays at {truth / 2:g} 1/s: "
+            "the same at every scale, which is what homogeneity buys."
+        )
+    if close(value, HomogeneousStabilizer().averaged_rate(), rtol=1e-6):
+        return fail("0.5 1/s is the rate for omega = 1 (the default); here omega = 2.")
+    if close(value, truth / 2, rtol=1e-6):
+        return fail("that is rho's rate, half of z's (z has weight 2); the question asks for z's rate.")
+    if close(value, 2 * truth, rtol=1e-6):
+        return fail("the average of sin x cos x products brings a 1/2: lambda = a c omega / (2 (k^2 + omega^2)).")
+    return fail(f"{_relative(value, truth)}; lambda = a c omega / (2 (k^2 + omega^2)).")
+
+
+@exercise(
+    "05.03-2",
+    "the gains of the sigma-process",
+    r"""On $x_1 \neq 0$ Astolfi's $\sigma$-process $\xi_3 = x_3/x_1$ turns the chain $(x_2, x_3)$ under
+$u_1 = -k x_1$ into $\dot x_2 = u_2$, $\dot\xi_3 = -k x_2 + k\xi_3$. With $u_2 = -g_1 x_2 - g_2 \xi_3$, $k = 2$ and
+closed-loop poles $-1$ and $-2$, what is $g_1$?""",
+    [
+        "The closed-loop matrix is $\\begin{pmatrix}-g_1 & -g_2\\\\ -k & k\\end{pmatrix}$: its trace is the sum of the "
+        "poles.",
+        "`nh.controllers.discontinuous.sigma_gains(2.0, (-1.0, -2.0))` returns $(g_1, g_2)$.",
+    ],
+    kind="a gain",
+    solution="k, poles = 2.0, (-1.0, -2.0)\nanswer = k - sum(poles)  # trace: k - g1 = p1 + p2",
+    mistakes=((3.0, "trace"), (1.0, "trace"), (-5.0, "sign")),
+)
+def _sigma_gain(answer) -> Feedback:
+    from nonholonomic.controllers.discontinuous import sigma_gains
+
+    value = as_number(answer, "a gain")
+    g1, g2 = sigma_gains(2.0, (-1.0, -2.0))
+    if close(value, g1, rtol=1e-9):
+        return ok(
+            f"g1 = {g1:g} (and g2 = {g2:g}): the open loop's unstable k xi3 term must be beaten as well as the "
+            "poles placed, so g1 exceeds the poles' sum by k."
+        )
+    if close(value, 3.0, rtol=1e-9):
+        return fail("3 = -(p1 + p2) ignores the +k on the diagonal: the trace is k - g1 = p1 + p2.")
+    if close(value, 1.0, rtol=1e-9):
+        return fail("the trace of [[-g1, -g2], [-k, k]] is k - g1; set it to p1 + p2 = -3.")
+    if close(value, -g1, rtol=1e-9):
+        return fail("a sign: u2 = -g1 x2 - g2 xi3, so a positive g1 damps x2.")
+    return fail(f"{_relative(value, g1)}; match the trace k - g1 to the poles' sum.")
