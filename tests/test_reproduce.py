@@ -71,3 +71,16 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     c_time = race["C"] if race["C"] is not None else race["C_horizon"]
     assert race["D"] is not None and 10 * race["D"] <= c_time, race
     assert d["power_vs_original_max_difference"] < 1e-6
+    # the robustness section: every controller of the book, measures against noise and saturation
+    robustness = summary["robustness"]
+    assert {"A", "B", "C"} <= set(robustness)
+    assert (out / "fig_robustness.png").stat().st_size > 5000
+    for key, entry in robustness.items():
+        levels, bounds = entry["noise_levels"], entry["ultimate_bound"]
+        assert len(levels) >= 3 and len(bounds) == len(levels), key
+        assert all(b is not None and b >= entry["nominal"]["ultimate_bound"] * 0.9 for b in bounds), key
+        assert bounds[-1] > bounds[0], f"{key}: the largest noise must raise the bound"
+        for name in ("time_to_epsilon", "decay_rate", "ise", "peak_input", "rms_input", "total_variation"):
+            assert len(entry[name]) == len(levels), (key, name)
+        sat = entry["saturation"]
+        assert all(p <= level for p, level in zip(sat["peak_input"], entry["saturation_levels"])), key

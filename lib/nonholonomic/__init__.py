@@ -57,6 +57,7 @@ _SUBMODULES = (
     "pictures",
     "planning",
     "plotting",
+    "robustness",
     "scenarios",
     "sim",
     "simulation",

@@ -580,6 +580,8 @@ def simulate_batch(
     solver: str = "auto",
     max_steps: int | None = None,
     outputs: bool = True,
+    executor=None,
+    chunks: int | None = None,
 ) -> BatchResult:
     """Simulate many runs of one closed-loop structure: initial conditions, gains, reference parameters.
 
@@ -597,6 +599,9 @@ def simulate_batch(
         A number or N numbers (one per row) for each parameter of the reference.
     outputs : bool
         Also compute ``chained_error`` and ``chained_inputs`` (N, T, ...) (default True).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Run the rows in ``chunks`` chunks on this executor (see :mod:`nonholonomic.sim.executors`); the
+        result equals the in-process one row by row.  Default: in this process.
     Other parameters are those of :func:`simulate_closed_loop`.
 
     Examples
@@ -618,6 +623,16 @@ def simulate_batch(
     (True, 3)
     """
     where = "simulate_batch"
+    if executor is not None:
+        from .sim.executors import batch_on_executor
+
+        return batch_on_executor(
+            controller, plant, initial_states, t_final, executor=executor, chunks=chunks,
+            reference=reference, reference_parameters=reference_parameters,
+            initial_compensator=initial_compensator, timepts=timepts, rtol=rtol, atol=atol, method=method,
+            event_margin=event_margin, divergence_bound=divergence_bound, solver=solver, max_steps=max_steps,
+            outputs=outputs,
+        )  # fmt: skip
     plant = _checked_plant(plant, where)
     controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     if not controllers:

@@ -14,7 +14,9 @@ plant, writes every figure 4.1-4.34 as ``fig4_NN.png``, the arrival of scenario 
       "C_faster_saturation": {... the same keys for scenario C with FASTER_SATURATION ...},
       "D": {"times": [0, 1, 2, 5, 10, 20, 30, 40, 50, 60], "homogeneous_norm": [...],
             "power_state_norm": [...], "original_error": [...], "decay_fit": {...},
-            "time_to_0.1_percent": {...}, ...}}}
+            "time_to_0.1_percent": {...}, ...}},
+     "robustness": {"A": {"noise_levels": [...], "ultimate_bound": [...], "saturation_levels": [...],
+                          ...}, "B": {...}, "C": {...}, "D": {...}}}
 
 * ``chained_error`` is ``||x - x_d||`` over the six chained states (from the run on the chained plant);
 * ``original_error`` is ``||q - q_d||`` over (x, y, z, phi, theta, psi) with angle errors wrapped to
@@ -37,6 +39,10 @@ Scenario D (beyond the seed) runs the homogeneous rho-exponential stabilizer
 ``power_state_norm`` the Euclidean norm of the power state (as for C), ``decay_fit`` the fit of rho's
 decay, and ``time_to_0.1_percent`` compares the times from which D's and C's power-state norms stay below
 0.1 % of their starts (C's horizon if C never gets there).  ``fig_D_decay.png`` shows both on log axes.
+
+``robustness`` (see :func:`robustness_section`) holds, for every controller of the book, seeded
+Monte-Carlo measures of its sampled-data loop on the AUV under measurement noise and under actuator
+saturation; ``fig_robustness.png`` draws their ultimate bounds.
 
 For A and B the seed's law with its printed gains *is* the library's (poles at -2 give k1 = k6 = 2,
 k2..k5 = 4, k_v = k_p = 4), so ``seed_as_printed_converged`` reports whether that run converged.  For C
@@ -61,7 +67,7 @@ from .diagnostics import fit_decay
 from .errors import ArgumentError, ArgumentTypeError, NonholonomicError
 from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c, scenario_d
 
-__all__ = ["main", "prepare_output", "reproduce", "save_figure"]
+__all__ = ["main", "prepare_output", "reproduce", "robustness_section", "save_figure"]
 
 CONVERGED = 1e-6  # a run has converged when its final error is below this fraction of the initial
 PARKED = 0.1  # a point-stabilization run has parked when its power-state norm ends below this fraction
@@ -298,6 +304,11 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
         f"{'never' if race['C'] is None else format(race['C'], '.0f') + ' s'} in {race['C_horizon']:g} s) "
         f"({_time.perf_counter() - start:.1f} s)"
     )
+    start = _time.perf_counter()
+    robustness_sweeps = _robustness_sweeps()
+    summary["robustness"] = robustness_section(robustness_sweeps)
+    say(f"[robustness] {len(robustness_sweeps)} controllers under noise and saturation "
+        f"({_time.perf_counter() - start:.1f} s)")  # fmt: skip
     # the summary first: a figure that fails to write never costs the numbers
     summary_path = out / "summary.json"
     summary_path.write_text(json.dumps(summary, indent=2), encoding="utf-8")
@@ -321,7 +332,12 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
     plt.close(fig)
     save_figure(fig := _decay_figure(power, d_power), out / "fig_D_decay.png", failed)
     plt.close(fig)
-    written = len(FIGURES) + 2 - len(failed)
+    from .robustness.plots import plot_robustness
+
+    fig = plot_robustness(robustness_sweeps)
+    save_figure(fig, out / "fig_robustness.png", failed)
+    plt.close(fig)
+    written = len(FIGURES) + 3 - len(failed)
     say(f"[figures] wrote {written} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
     say(f"[summary] {summary_path}")
     if failed:
@@ -349,6 +365,66 @@ def _decay_figure(c_power: ClosedLoopResult, d_power: ClosedLoopResult):
     )
     fig.suptitle("Scenario D (homogeneous, rho-exponential) beside scenario C (smooth), from the same start")
     return fig
+
+
+#: Noise levels (m and rad) and actuator limits of the robustness section, and the runs per noise level.
+ROBUSTNESS_NOISE = (0.001, 0.003, 0.01, 0.03)
+ROBUSTNESS_SATURATION = (1.0, 2.0, 5.0, 20.0)
+ROBUSTNESS_RUNS = 4
+
+
+def _robustness_sweeps(keys=None) -> dict:
+    """Per controller of the book: its nominal batch and its sweeps over noise and saturation."""
+    from .robustness import book_cases, sweep
+
+    out = {}
+    for key, case in book_cases(keys).items():
+        nominal = case.run(runs=1, seed=0)
+        noise = sweep(case, "noise", ROBUSTNESS_NOISE, runs=ROBUSTNESS_RUNS, seed=0, keep_runs=False)
+        saturation = sweep(case, "saturation", ROBUSTNESS_SATURATION, runs=1, seed=0, keep_runs=False)
+        out[key] = {"case": case, "nominal": nominal, "noise": noise, "saturation": saturation}
+    return out
+
+
+def robustness_section(sweeps: dict | None = None) -> dict:
+    """The ``robustness`` section of ``summary.json``: one entry per controller of the book.
+
+    Each entry holds the case (controller, plant, error measure, sample period, horizon), the measures of
+    the noise-free sampled loop (``nominal``: the floor the zero-order hold sets), ``noise_levels`` with
+    one value per level of every measure of :data:`~nonholonomic.robustness.METRICS` (means over
+    ``runs`` seeded runs; ``ultimate_bound`` first among them), and the same against
+    ``saturation_levels`` (one noise-free run per level) under ``saturation``.  None marks a measure that
+    is undefined (no run completed, or a run never got within ``eps``).
+
+    Examples
+    --------
+    >>> section = robustness_section(_robustness_sweeps(["B"]))
+    >>> b = section["B"]
+    >>> len(b["noise_levels"]) == len(b["ultimate_bound"]) >= 3
+    True
+    >>> all(p <= level for p, level in zip(b["saturation"]["peak_input"], b["saturation_levels"]))
+    True
+    """
+    sweeps = _robustness_sweeps() if sweeps is None else sweeps
+    section = {}
+    for key, entry in sweeps.items():
+        case, noise, saturation = entry["case"], entry["noise"].as_dict(), entry["saturation"].as_dict()
+        section[key] = {
+            "controller": case.controller.name,
+            "plant": case.plant,
+            "error": case.error,
+            "period": case.period,
+            "t_final": case.t_final,
+            "eps": case.eps,
+            "runs": ROBUSTNESS_RUNS,
+            "seed": 0,
+            "nominal": entry["nominal"].summary(),
+            "noise_levels": noise.pop("levels"),
+            **{k: v for k, v in noise.items() if k not in ("parameter", "runs")},
+            "saturation_levels": saturation.pop("levels"),
+            "saturation": {k: v for k, v in saturation.items() if k not in ("parameter", "runs")},
+        }
+    return section
 
 
 def prepare_output(out) -> Path:

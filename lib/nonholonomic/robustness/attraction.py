@@ -1,0 +1,157 @@
+"""Regions of attraction of the trackers: a grid of initial offsets, converged or not."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cases import RobustnessCase
+from .perturbation import Perturbation
+
+__all__ = ["AttractionMap", "attraction_map", "reference_start"]
+
+
+@dataclass
+class AttractionMap:
+    """Which initial offsets from the reference's start a tracker recovers from.
+
+    Attributes
+    ----------
+    axes : (str, str)
+        The plant states offset (for the AUV, for example ``("y", "psi")``).
+    units : (str, str)
+        Their units.
+    values : (array, array)
+        The offsets along each axis (lengths n0 and n1).
+    converged : (n0, n1) bool array
+        Completed and ultimate bound at most ``tolerance``.
+    ultimate_bound : (n0, n1) array
+        ``inf`` where the run stopped (singular, diverged...).
+    status : (n0, n1) object array of Status
+    tolerance : float
+    """
+
+    axes: tuple[str, str]
+    units: tuple[str, str]
+    values: tuple[np.ndarray, np.ndarray]
+    converged: np.ndarray
+    ultimate_bound: np.ndarray
+    status: np.ndarray
+    tolerance: float
+    case: RobustnessCase
+    perturbation: Perturbation
+
+    @property
+    def fraction(self) -> float:
+        """The fraction of the grid that converged."""
+        return float(np.mean(self.converged))
+
+
+def reference_start(case: RobustnessCase) -> np.ndarray:
+    """The reference's state at t = 0 in the case's plant coordinates (the origin for a stabilizer).
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases
+    >>> np.round(reference_start(book_cases(["A"])["A"].with_(plant="chained")), 4)
+    array([0.    , 3.1416, 0.    , 0.    , 1.    , 0.    ])
+    """
+    from ..sim.closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, compiled_closed_loop
+    from ..sim.plants import as_plant
+    from ..trajectories import SIGNAL_BLOCKS
+
+    s = case.scenario
+    plant = as_plant(case.plant)
+    loop = compiled_closed_loop(s.controller, plant, s.reference)
+    p = loop.parameter_vector(s.controller, s.reference, s.reference_parameters or None)
+    out = np.empty(N_OBSERVATIONS)
+    loop.observe(0.0, np.zeros(loop.n), p, out)
+    if plant.key == "original":
+        return out[OBSERVATION_SLICES["reference_original_state"]].copy()
+    xd = out[OBSERVATION_SLICES["signals"]][SIGNAL_BLOCKS["xd"]]
+    if plant.key == "chained":
+        return xd.copy()
+    from ..errors import ArgumentError
+
+    raise ArgumentError("reference_start", "case", "a case on the original or chained plant", case.plant)
+
+
+def attraction_map(
+    case: RobustnessCase,
+    axes: tuple[str, str],
+    values: tuple[Sequence[float], Sequence[float]],
+    *,
+    perturbation: Perturbation | None = None,
+    tolerance: float = 0.1,
+    seed: int = 0,
+    **options,
+) -> AttractionMap:
+    """Run ``case`` from the reference's start plus every offset of the grid; which runs converge.
+
+    All grid points run as one batch (in parallel, or in chunks on ``options["executor"]``).
+
+    Parameters
+    ----------
+    case : RobustnessCase
+    axes : (str, str)
+        Names of two plant states (``case.controller``'s plant: ``x, y, z, phi, theta, psi`` for the AUV).
+    values : (sequence, sequence)
+        Offsets along each axis.
+    perturbation : Perturbation, optional
+        Default: the case's nominal one.
+    tolerance : float
+        A run converged if it completed with an ultimate bound at most this.
+    options
+        Passed to :func:`~nonholonomic.robustness.monte_carlo`.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases
+    >>> a = book_cases(["A"])["A"].with_(t_final=8.0)
+    >>> m = attraction_map(a, ("y", "psi"), ([0.0, 1.0], [0.0, 0.5]))
+    >>> m.converged.shape, bool(m.converged[0, 0])
+    ((2, 2), True)
+    """
+    from ..errors import ArgumentError
+    from ..validation import check_array, check_scalar
+
+    where = "attraction_map"
+    tolerance = check_scalar(tolerance, "tolerance", where=where, positive=True)
+    start = reference_start(case)
+    names = _plant_state_names(case)
+    if len(axes) != 2 or any(a not in names for a in axes) or axes[0] == axes[1]:
+        raise ArgumentError(where, "axes", f"two different names among {names}", axes)
+    v0 = check_array(values[0], "values[0]", where=where, ndim=1)
+    v1 = check_array(values[1], "values[1]", where=where, ndim=1)
+    i, j = names.index(axes[0]), names.index(axes[1])
+    grid = np.repeat(start[None, :], v0.size * v1.size, axis=0)
+    A, B = np.meshgrid(v0, v1, indexing="ij")
+    grid[:, i] += A.ravel()
+    grid[:, j] += B.ravel()
+    runs = case.run(perturbation, initial_state=grid, seed=seed, **options)
+    bound = runs.metrics["ultimate_bound"].reshape(A.shape)
+    return AttractionMap(
+        axes=(axes[0], axes[1]),
+        units=tuple(_units(case)[k] for k in (i, j)),
+        values=(v0, v1),
+        converged=(bound <= tolerance) & runs.completed.reshape(A.shape),
+        ultimate_bound=bound,
+        status=runs.status.reshape(A.shape),
+        tolerance=tolerance,
+        case=case,
+        perturbation=runs.perturbation,
+    )
+
+
+def _plant_state_names(case: RobustnessCase) -> list[str]:
+    from ..sim.plants import as_plant
+
+    return [str(s) for s in as_plant(case.plant).model().states]
+
+
+def _units(case: RobustnessCase) -> tuple[str, ...]:
+    from ..sim.plants import as_plant
+
+    return as_plant(case.plant).model().state_units

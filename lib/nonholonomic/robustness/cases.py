@@ -1,0 +1,138 @@
+"""The book's controllers as robustness cases: a scenario, a plant, a horizon, a sample period, a measure.
+
+A :class:`RobustnessCase` wraps a :class:`~nonholonomic.scenarios.Scenario` (controller, reference,
+initial state) with what a robustness experiment adds: the plant (the AUV itself by default, where a
+current means something), the horizon, the nominal sample period and the error measure.  :func:`book_cases`
+returns one case per controller of the book; :data:`BOOK_CASES` maps keys to the factories it calls, so a
+new controller joins every robustness table by one entry (a scenario ``D`` of
+:mod:`nonholonomic.scenarios`, when it exists, joins by itself).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+from .montecarlo import SampledRuns, monte_carlo
+from .perturbation import Perturbation
+
+__all__ = ["BOOK_CASES", "RobustnessCase", "book_cases"]
+
+
+@dataclass(frozen=True)
+class RobustnessCase:
+    """A scenario prepared for robustness experiments.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    plant : str
+        ``"original"`` (default), ``"chained"`` or ``"power"``.
+    t_final : float
+        Horizon of the experiments (s).
+    period : float
+        Nominal sample period (s): the ``period`` of the perturbations built by :meth:`perturbation`.
+    error : str
+        The error measure (see :data:`~nonholonomic.robustness.montecarlo.ERRORS`).
+    eps : float
+        The level of ``time_to_epsilon``.
+    tracker : bool
+        Whether the controller tracks a reference (attraction maps are drawn for trackers).
+    """
+
+    scenario: object
+    plant: str = "original"
+    t_final: float = 20.0
+    period: float = 0.01
+    error: str = "original"
+    eps: float = 0.05
+
+    @property
+    def key(self) -> str:
+        return self.scenario.key
+
+    @property
+    def label(self) -> str:
+        return f"{self.scenario.key}: {self.scenario.controller.name}"
+
+    @property
+    def controller(self):
+        return self.scenario.controller
+
+    @property
+    def tracker(self) -> bool:
+        return self.scenario.reference is not None
+
+    def with_(self, **changes) -> RobustnessCase:
+        return replace(self, **changes)
+
+    def perturbation(self, **fields) -> Perturbation:
+        """A :class:`Perturbation` with this case's sample period unless ``period`` is given."""
+        fields.setdefault("period", self.period)
+        return Perturbation(**fields)
+
+    def initial_state(self):
+        return self.scenario.initial_state_for(self.plant)
+
+    def run(self, perturbation: Perturbation | None = None, *, initial_state=None, **options) -> SampledRuns:
+        """:func:`~nonholonomic.robustness.monte_carlo` of this case (``options``: runs, seed...)."""
+        s = self.scenario
+        return monte_carlo(
+            s.controller,
+            self.plant,
+            self.initial_state() if initial_state is None else initial_state,
+            options.pop("t_final", self.t_final),
+            perturbation=self.perturbation() if perturbation is None else perturbation,
+            reference=s.reference,
+            reference_parameters=s.reference_parameters or None,
+            initial_compensator=s.initial_compensator,
+            error=options.pop("error", self.error),
+            eps=options.pop("eps", self.eps),
+            **options,
+        )
+
+
+# A and B: the seed's start, 10 s (their transients end within 4 s), sampled at 500 Hz (the hold's own
+# error, about 8 h times the reference's speed, stays below 2 cm)
+def _case_a() -> RobustnessCase:
+    from ..scenarios import scenario_a
+
+    return RobustnessCase(scenario_a(), t_final=10.0, period=0.002)
+
+
+def _case_b() -> RobustnessCase:
+    from ..scenarios import scenario_b
+
+    return RobustnessCase(scenario_b(), t_final=10.0, period=0.002)
+
+
+def _case_c() -> RobustnessCase:
+    from ..scenarios import FASTER_SATURATION, scenario_c
+
+    # the faster levels park in about 500 s; 10 Hz sampling is ample for a manoeuvre this slow
+    return RobustnessCase(scenario_c(saturation=FASTER_SATURATION, t_final=600.0), t_final=600.0, period=0.1,
+                          eps=0.5)  # fmt: skip
+
+
+#: Factories of the book's robustness cases, by scenario key.
+BOOK_CASES: dict[str, Callable[[], RobustnessCase]] = {"A": _case_a, "B": _case_b, "C": _case_c}
+
+
+def book_cases(keys=None) -> dict[str, RobustnessCase]:
+    """One case per controller of the book (A, B, C, and D when :mod:`nonholonomic.scenarios` has it).
+
+    Examples
+    --------
+    >>> cases = book_cases(["A", "C"])
+    >>> [(k, c.controller.name, c.plant) for k, c in cases.items()]  # doctest: +ELLIPSIS
+    [('A', ..., 'original'), ('C', ..., 'original')]
+    """
+    from .. import scenarios
+
+    factories = dict(BOOK_CASES)
+    if "D" not in factories and hasattr(scenarios, "scenario_d"):
+        factories["D"] = lambda: RobustnessCase(
+            scenarios.scenario_d(), t_final=scenarios.scenario_d().t_final
+        )
+    chosen = factories if keys is None else {k: factories[k] for k in keys}
+    return {k: f() for k, f in chosen.items()}

@@ -1,0 +1,161 @@
+"""Per-run measures of a closed loop's performance, from its error norm and its applied inputs.
+
+All functions take the sample times ``t`` (K + 1,), the error norms ``e`` (N, K + 1) and, for the input
+measures, the applied inputs ``w`` (N, K, m) held over each interval; they return one value per run.
+
+* :func:`ultimate_bound`: ``sup |e|`` over the last ``tail`` fraction of the horizon;
+* :func:`time_to_epsilon`: the first sample time after which ``|e| <= eps`` for good (``inf``: never);
+* :func:`decay_rate`: ``-d log|e| / dt`` fitted by least squares over the transient (until ``|e|`` first
+  reaches twice the ultimate bound);
+* :func:`integral_square_error` (ISE): ``int |e|^2 dt`` (trapezoids);
+* :func:`peak_input`, :func:`rms_input`: ``max_k max_i |w_i|`` and ``sqrt(mean_k sum_i w_i^2)``;
+* :func:`total_variation`: ``sum_k sum_i |w_{k+1,i} - w_{k,i}|``, the chattering of a held input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "METRICS",
+    "decay_rate",
+    "integral_square_error",
+    "metrics",
+    "peak_input",
+    "rms_input",
+    "time_to_epsilon",
+    "total_variation",
+    "ultimate_bound",
+]
+
+#: Names of :func:`metrics`' entries, in order.
+METRICS = (
+    "ultimate_bound",
+    "time_to_epsilon",
+    "decay_rate",
+    "ise",
+    "peak_input",
+    "rms_input",
+    "total_variation",
+)
+
+
+def _tail_start(t: np.ndarray, tail: float) -> int:
+    return int(np.searchsorted(t, t[-1] - tail * (t[-1] - t[0]) - 1e-12 * max(1.0, abs(t[-1]))))
+
+
+def ultimate_bound(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
+    """``max |e|`` over the last ``tail`` of the horizon, per run.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 4, 5)
+    >>> ultimate_bound(t, np.array([[4.0, 3, 2, 1, 0.5]]), tail=0.25)
+    array([1.])
+    """
+    e = np.atleast_2d(e)
+    return np.max(e[:, _tail_start(t, tail) :], axis=1)
+
+
+def time_to_epsilon(t: np.ndarray, e: np.ndarray, eps: float) -> np.ndarray:
+    """The first sample time from which ``|e| <= eps`` to the end (``inf`` if it ends above ``eps``).
+
+    Examples
+    --------
+    >>> t = np.arange(5.0)
+    >>> time_to_epsilon(t, np.array([[3.0, 0.5, 2, 0.5, 0.1], [3, 2, 2, 2, 2]]), 1.0)
+    array([ 3., inf])
+    """
+    e = np.atleast_2d(e)
+    above = e > eps
+    out = np.full(e.shape[0], np.inf)
+    for r in range(e.shape[0]):
+        if not above[r, -1]:
+            idx = np.nonzero(above[r])[0]
+            out[r] = t[0] if idx.size == 0 else t[idx[-1] + 1]
+    return out
+
+
+def decay_rate(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
+    """``-slope`` of ``log |e|`` against ``t`` over the transient (least squares); NaN under 3 points.
+
+    The transient runs from the start to the first sample where ``|e|`` reaches twice the ultimate bound
+    (the whole horizon if it never does).
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 10, 101)
+    >>> float(np.round(decay_rate(t, np.exp(-0.7 * t)[None, :] + 1e-12)[0], 3))
+    0.7
+    """
+    e = np.atleast_2d(e)
+    bound = ultimate_bound(t, e, tail)
+    out = np.full(e.shape[0], np.nan)
+    for r in range(e.shape[0]):
+        below = np.nonzero(e[r] <= 2 * bound[r])[0]
+        stop = below[0] if below.size else e.shape[1]
+        stop = max(stop, 1)
+        window = slice(0, stop + 1)
+        y = e[r, window]
+        ok = np.isfinite(y) & (y > 0)
+        if np.count_nonzero(ok) >= 3:
+            out[r] = -np.polyfit(t[window][ok], np.log(y[ok]), 1)[0]
+    return out
+
+
+def integral_square_error(t: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """``int |e|^2 dt`` by trapezoids, per run.
+
+    Examples
+    --------
+    >>> integral_square_error(np.array([0.0, 1.0, 2.0]), np.array([[1.0, 1.0, 1.0]]))
+    array([2.])
+    """
+    e = np.atleast_2d(e)
+    return np.trapezoid(e**2, t, axis=1)
+
+
+def peak_input(w: np.ndarray) -> np.ndarray:
+    """``max |w_i|`` over samples and inputs, per run.
+
+    Examples
+    --------
+    >>> peak_input(np.array([[[1.0, -3.0], [0.5, 2.0]]]))
+    array([3.])
+    """
+    return np.max(np.abs(w), axis=(1, 2))
+
+
+def rms_input(w: np.ndarray) -> np.ndarray:
+    """``sqrt(mean_k |w_k|^2)`` (the Euclidean norm over inputs), per run.
+
+    Examples
+    --------
+    >>> rms_input(np.array([[[3.0, 4.0], [3.0, 4.0]]]))
+    array([5.])
+    """
+    return np.sqrt(np.mean(np.sum(w**2, axis=2), axis=1))
+
+
+def total_variation(w: np.ndarray) -> np.ndarray:
+    """``sum_k sum_i |w_{k+1,i} - w_{k,i}|``, per run (chattering).
+
+    Examples
+    --------
+    >>> total_variation(np.array([[[0.0], [1.0], [0.0], [1.0]]]))
+    array([3.])
+    """
+    return np.sum(np.abs(np.diff(w, axis=1)), axis=(1, 2))
+
+
+def metrics(t: np.ndarray, e: np.ndarray, w: np.ndarray, *, eps: float, tail: float = 0.25) -> dict:
+    """Every measure of this module, by the names of :data:`METRICS` (arrays of one value per run)."""
+    return {
+        "ultimate_bound": ultimate_bound(t, e, tail),
+        "time_to_epsilon": time_to_epsilon(t, e, eps),
+        "decay_rate": decay_rate(t, e, tail),
+        "ise": integral_square_error(t, e),
+        "peak_input": peak_input(w),
+        "rms_input": rms_input(w),
+        "total_variation": total_variation(w),
+    }

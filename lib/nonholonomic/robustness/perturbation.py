@@ -1,0 +1,159 @@
+"""What can go wrong between a controller and its vehicle: one small, documented, reusable object."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+__all__ = ["NOMINAL", "Perturbation"]
+
+_WHERE = "Perturbation"
+
+
+def _vector(value, name: str, size: int, *, positive: bool = False, allow_inf: bool = False) -> tuple:
+    from ..errors import ArgumentError
+    from ..validation import check_array
+
+    a = check_array(value, name, where=_WHERE, ndim=(0, 1), finite=not allow_inf)
+    if np.any(np.isnan(a)):
+        raise ArgumentError(_WHERE, name, "numbers (not NaN)", value)
+    if a.ndim == 1 and a.size != size:
+        raise ArgumentError(_WHERE, name, f"a number or {size} numbers", received_text=f"{a.size} numbers")
+    if positive and np.any(a <= 0):
+        raise ArgumentError(_WHERE, name, "positive", value)
+    if not positive and np.any(a < 0):
+        raise ArgumentError(_WHERE, name, "non-negative", value)
+    return tuple(float(v) for v in np.broadcast_to(a, (size,)))
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """The disturbances of a sampled-data run (see :mod:`nonholonomic.sim.sampled`).
+
+    Every field has the value of an ideal loop by default except the sample period; a loop with this
+    object's defaults differs from the continuous closed loop only by sampling every 10 ms.
+
+    Parameters
+    ----------
+    noise : float or sequence of float
+        Standard deviation of the Gaussian measurement noise added to each plant state the controller reads
+        (one number for all states, or one per state; units of the states: m and rad for the AUV).
+    saturation : float or (4,) sequence
+        Actuator limits ``|w_i| <= L_i`` on the plant's inputs (``inf``: none).  For the original AUV the
+        inputs are ``(v, wx, wy, wz)`` in m/s and rad/s.
+    current : (3,) sequence
+        A constant world-frame drift velocity (m/s) added to the AUV's ``(x', y', z')``; the original plant
+        only (the chained and power plants have no world frame).
+    gain : float or (4,) sequence
+        Multiplicative actuator gain: the plant receives ``gain_i * w_i`` (1: exact actuators).
+    gain_spread : float
+        Relative standard deviation of a random gain error drawn once per run (``gain_i (1 + s n_i)``).
+    period : float
+        Sample period ``h`` (s) of the zero-order hold.
+    delay : int
+        Measurement delay in whole samples (the law at ``t_k`` reads the state of ``t_{k-delay}``).
+
+    Examples
+    --------
+    >>> p = Perturbation(noise=0.01, saturation=2.0, current=(0.1, 0, 0))
+    >>> p.saturation_vector()
+    array([2., 2., 2., 2.])
+    >>> p.is_nominal, NOMINAL.is_nominal
+    (False, True)
+    >>> Perturbation(period=0.0)
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentError: Perturbation: period must be a positive finite number; got 0.0
+    """
+
+    noise: float | tuple = 0.0
+    saturation: float | tuple = np.inf
+    current: tuple = (0.0, 0.0, 0.0)
+    gain: float | tuple = 1.0
+    gain_spread: float = 0.0
+    period: float = 0.01
+    delay: int = 0
+
+    def __post_init__(self) -> None:
+        from ..validation import check_integer, check_positive, check_scalar
+
+        noise = np.ndim(self.noise) and len(self.noise)
+        if noise:
+            object.__setattr__(self, "noise", _vector(self.noise, "noise", int(noise)))
+        else:
+            object.__setattr__(
+                self, "noise", check_scalar(self.noise, "noise", where=_WHERE, nonnegative=True)
+            )
+        sat = _vector(self.saturation, "saturation", 4, positive=True, allow_inf=True)
+        object.__setattr__(self, "saturation", sat[0] if len(set(sat)) == 1 else sat)
+        current = _vector_signed(self.current, "current", 3)
+        object.__setattr__(self, "current", current)
+        gain = _vector(self.gain, "gain", 4, positive=True)
+        object.__setattr__(self, "gain", gain[0] if len(set(gain)) == 1 else gain)
+        spread = check_scalar(self.gain_spread, "gain_spread", where=_WHERE, nonnegative=True, high=0.5)
+        object.__setattr__(self, "gain_spread", spread)
+        object.__setattr__(self, "period", check_positive(self.period, "period", where=_WHERE))
+        object.__setattr__(self, "delay", check_integer(self.delay, "delay", where=_WHERE, minimum=0))
+
+    # ----------------------------------------------------------------------------------- vectors
+    def noise_vector(self, n: int) -> np.ndarray:
+        """The noise's standard deviation for each of ``n`` plant states."""
+        if isinstance(self.noise, tuple):
+            if len(self.noise) != n:
+                from ..errors import ArgumentError
+
+                raise ArgumentError(_WHERE, "noise", f"a number or {n} numbers (one per plant state)",
+                                    received_text=f"{len(self.noise)} numbers")  # fmt: skip
+            return np.array(self.noise)
+        return np.full(n, float(self.noise))
+
+    def saturation_vector(self) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.saturation, dtype=float), (4,)).copy()
+
+    def gain_vector(self) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.gain, dtype=float), (4,)).copy()
+
+    def current_vector(self) -> np.ndarray:
+        return np.asarray(self.current, dtype=float)
+
+    # ------------------------------------------------------------------------------------ reports
+    @property
+    def is_nominal(self) -> bool:
+        """No noise, no saturation, no current, exact gains, no delay (sampling aside)."""
+        return (
+            not np.any(np.asarray(self.noise))
+            and bool(np.all(np.isinf(self.saturation_vector())))
+            and not np.any(self.current_vector())
+            and bool(np.all(self.gain_vector() == 1.0))
+            and self.gain_spread == 0.0
+            and self.delay == 0
+        )
+
+    def with_(self, **changes) -> Perturbation:
+        """A copy with some fields changed (checked again)."""
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """JSON-ready fields (``inf`` written as ``None``)."""
+
+        def clean(v):
+            if isinstance(v, tuple):
+                return [clean(x) for x in v]
+            return None if isinstance(v, float) and np.isinf(v) else v
+
+        return {k: clean(v) for k, v in asdict(self).items()}
+
+
+def _vector_signed(value, name: str, size: int) -> tuple:
+    from ..errors import ArgumentError
+    from ..validation import check_array
+
+    a = check_array(value, name, where=_WHERE, shape=(size,))
+    if a.shape != (size,):  # pragma: no cover - check_array enforces the shape
+        raise ArgumentError(_WHERE, name, f"{size} numbers", value)
+    return tuple(float(v) for v in a)
+
+
+#: The ideal loop, sampled every 10 ms.
+NOMINAL = Perturbation()

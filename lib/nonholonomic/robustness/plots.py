@@ -1,0 +1,117 @@
+"""Figures of the robustness laboratory (matplotlib is imported when a function is called)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from .attraction import AttractionMap
+from .sweeps import Sweep
+
+__all__ = ["plot_attraction", "plot_robustness", "plot_sweeps"]
+
+_AXIS_LABELS = {
+    "noise": "measurement noise σ (m, rad)",
+    "saturation": "actuator limit L (m/s, rad/s)",
+    "period": "sample period h (s)",
+    "delay": "delay (samples)",
+    "gain": "actuator gain",
+    "gain_spread": "relative gain spread",
+}
+_ERROR_LABELS = {"chained": "|x - x_d|", "original": "|q - q_d| (m, rad)", "position": "|p - p_d| (m)"}
+
+
+def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", ax=None, logx: bool = True):
+    """One curve per controller: ``metric`` against the swept level, on log axes.
+
+    Levels where no run completed are left out (a gap in the curve) and marked with a cross at the top.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases, sweep
+    >>> a = book_cases(["A"])["A"].with_(t_final=4.0)
+    >>> ax = plot_sweeps({"A": sweep(a, "noise", [0.01, 0.1], runs=2)})
+    >>> ax.get_xscale(), ax.get_yscale()
+    ('log', 'log')
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 4.0))
+    parameter = None
+    for label, s in sweeps.items():
+        y = s.metric(metric)
+        ok = np.isfinite(y) & (y > 0)
+        x = np.asarray(s.levels, dtype=float)
+        (line,) = ax.plot(x[ok], y[ok], marker="o", label=label)
+        if np.any(~ok):
+            top = np.nanmax(np.where(ok, y, np.nan)) if ok.any() else 1.0
+            ax.plot(x[~ok], np.full(np.count_nonzero(~ok), top * 2), "x", color=line.get_color())
+        parameter = s.parameter
+        error = s.case.error
+    if logx:
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(_AXIS_LABELS.get(parameter, parameter))
+    name = metric.replace("_", " ")
+    ax.set_ylabel(f"{name} of {_ERROR_LABELS.get(error, error)}" if metric == "ultimate_bound" else name)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    return ax
+
+
+def plot_attraction(m: AttractionMap, *, ax=None):
+    """The grid of offsets, converged (filled) or not (open), coloured by the ultimate bound.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import attraction_map, book_cases
+    >>> a = book_cases(["A"])["A"].with_(t_final=4.0)
+    >>> ax = plot_attraction(attraction_map(a, ("y", "psi"), ([0.0, 1.0], [0.0, 0.5]), tolerance=1.0))
+    >>> ax.get_xlabel()
+    'offset in y (m)'
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.6, 4.4))
+    A, B = np.meshgrid(m.values[0], m.values[1], indexing="ij")
+    bound = np.where(np.isfinite(m.ultimate_bound), m.ultimate_bound, np.nan)
+    c = m.converged
+    if c.any():
+        sc = ax.scatter(A[c], B[c], c=np.log10(np.maximum(bound[c], 1e-12)), cmap="viridis", marker="s", s=60,
+                        label="converged")  # fmt: skip
+        plt.colorbar(sc, ax=ax, label="log10 ultimate bound")
+    if (~c).any():
+        ax.scatter(A[~c], B[~c], facecolors="none", edgecolors="#D55E00", marker="s", s=60,
+                   label="not converged")  # fmt: skip
+    for axis, name, unit in ((ax.xaxis, *m.axes[:1], m.units[0]), (ax.yaxis, m.axes[1], m.units[1])):
+        axis.set_label_text(f"offset in {name}" + (f" ({unit})" if unit else ""))
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.15), ncol=2, frameon=False)
+    return ax
+
+
+def plot_robustness(sweeps: Mapping[str, dict]):
+    """Two panels, one curve per controller: the ultimate bound against noise and against saturation.
+
+    ``sweeps`` maps a controller's key to ``{"case", "nominal", "noise", "saturation"}`` (the layout of
+    :func:`nonholonomic.reproduce.robustness_section`'s input); the noise-free floor of each controller
+    is drawn dashed in its colour.
+    """
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.2), layout="constrained")
+    for entry in sweeps.values():
+        label = entry["case"].label
+        plot_sweeps({label: entry["noise"]}, ax=left)
+        floor = entry["nominal"].summary()["ultimate_bound"]
+        if floor:
+            left.axhline(floor, color=left.lines[-1].get_color(), ls="--", lw=1)
+        plot_sweeps({label: entry["saturation"]}, ax=right)
+    left.get_legend().remove()
+    left.set_title("noise (dashed: the noise-free sampled loop)")
+    right.set_title("actuator saturation (noise-free)")
+    right.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    fig.suptitle("Ultimate bound of each controller of the book on the AUV")
+    return fig

@@ -1,0 +1,146 @@
+"""The compiled sampled-data loop: measure, compute, hold, integrate; many rows in parallel.
+
+At the sample instants ``t_k = k h`` (k = 0 .. K-1) a digital controller
+
+1. reads the measurement ``m_k = y(t_{k-d}) + n_{k-d}`` of the plant state (``d`` samples of delay; before
+   the first ``d`` samples it reads the initial measurement ``m_0``), where ``n`` is the noise given per
+   row and sample;
+2. evaluates its law (the generated ``law`` kernel of :mod:`nonholonomic.sim.sampled_kernels`) at
+   ``(t_k, m_k, xi_k)``: the commanded input ``w_k`` and the compensator's derivative;
+3. applies ``sat_L(g * w_k)`` (actuator gain error ``g``, then the actuator's limit ``L``, componentwise)
+   and holds it over ``[t_k, t_k + h)`` (zero-order hold), while the plant (with its current) is integrated
+   by the compiled DOP853 of :mod:`nonholonomic.sim.dop853` with the plant's terminal events;
+4. advances its compensator by one forward-Euler step, ``xi_{k+1} = xi_k + h xi'_k`` (the discrete
+   compensator a digital implementation runs).
+
+A row stops, with its own code, where the plant meets a singularity or diverges (integrator codes), where
+the law's singular quantity at the measurement is within the margin (:data:`LAW_EVENT`) or where the law
+returns a non-finite input (:data:`LAW_NONFINITE`).  Rows run on all cores (``numba.prange``); nothing
+but compiled code runs inside the loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import types
+
+from .dop853 import _OPTIONS, COMPLETED, KERNEL, _f8, _mat, _vec, integrate
+
+__all__ = ["LAW_EVENT", "LAW_NONFINITE", "sampled_batch"]
+
+#: Codes of rows stopped by the law (beside the integrator's codes of :mod:`nonholonomic.sim.dop853`).
+LAW_EVENT, LAW_NONFINITE = 10, 11
+
+_cube = types.float64[:, :, ::1]
+_SIGNATURE = types.void(
+    KERNEL,  # law
+    KERNEL,  # law events
+    types.int64,  # number of law events
+    KERNEL,  # plant
+    KERNEL,  # plant events
+    types.int64,  # number of plant events
+    types.int64,  # n_plant
+    _mat,  # S0 (N, n): plant then compensator states
+    _mat,  # P_law (N, n_p): gains then reference parameters
+    _mat,  # current (N, 3)
+    _cube,  # noise (N, K, n_plant)
+    _mat,  # gain (N, 4)
+    _mat,  # level (N, 4)
+    _f8,  # h
+    types.int64,  # delay (samples)
+    _f8,  # rtol
+    _f8,  # atol
+    _mat,  # plant event sides (N, n_plant_events or 1)
+    _f8,  # margin
+    _f8,  # bound
+    types.int64,  # step limit per interval
+    _cube,  # Y (N, K + 1, n): states at the samples (frozen after a stop)
+    _cube,  # W (N, K, 4): applied inputs (zero after a stop)
+    types.int64[::1],  # code (N)
+    types.int64[::1],  # samples completed (N)
+    _vec,  # t_stop (N)
+    types.int64[::1],  # event index (N)
+)
+
+
+@numba.njit(_SIGNATURE, parallel=True, **_OPTIONS)
+def sampled_batch(
+    law, law_events, n_law_events, plant, plant_events, n_plant_events, n_plant, S0, P_law, current, noise,
+    gain, level, h, delay, rtol, atol, sides, margin, bound, max_steps, Y, W, code, done, t_stop, event,
+):  # fmt: skip
+    """The sampled-data loop of the module docstring for every row of ``S0``."""
+    N, n = S0.shape
+    K = W.shape[1]
+    n_out = n - n_plant + 4
+    for row in numba.prange(N):
+        z = np.empty(n)
+        out = np.empty(n_out)
+        g = np.empty(max(n_law_events, 1))
+        pp = np.empty(7)
+        y = np.empty(n_plant)
+        y_stop = np.empty(n_plant)
+        y_eval = np.empty((1, n_plant))
+        t_eval = np.empty(1)
+        for i in range(n):
+            Y[row, 0, i] = S0[row, i]
+        for i in range(3):
+            pp[4 + i] = current[row, i]
+        code[row] = COMPLETED
+        done[row] = K
+        t_stop[row] = K * h
+        event[row] = -1
+        for k in range(K):
+            t = k * h
+            j = k - delay if k >= delay else 0
+            for i in range(n_plant):
+                z[i] = Y[row, j, i] + noise[row, j, i]
+            for i in range(n_plant, n):
+                z[i] = Y[row, k, i]
+            law(t, z, P_law[row], out)
+            stop = -1
+            if n_law_events > 0:
+                law_events(t, z, P_law[row], g)
+                for e in range(n_law_events):
+                    if not (abs(g[e]) > margin):
+                        stop = e
+                        break
+            if stop >= 0:
+                code[row], event[row] = LAW_EVENT, stop
+            else:
+                for i in range(n_out):
+                    if not math.isfinite(out[i]):
+                        code[row] = LAW_NONFINITE
+                        break
+            if code[row] != COMPLETED:
+                done[row], t_stop[row] = k, t
+                break
+            for i in range(4):
+                w = gain[row, i] * out[i]
+                if w > level[row, i]:
+                    w = level[row, i]
+                elif w < -level[row, i]:
+                    w = -level[row, i]
+                pp[i] = w
+                W[row, k, i] = w
+            for i in range(n_plant):
+                y[i] = Y[row, k, i]
+            t_eval[0] = t + h
+            status, _, ts, which, _ = integrate(
+                plant, plant_events, n_plant_events, y, pp, t, t + h, t_eval, rtol, atol, np.inf, h,
+                sides[row], margin, bound, max_steps, y_eval, y_stop,
+            )  # fmt: skip
+            if status != COMPLETED:
+                code[row], event[row], done[row], t_stop[row] = status, which, k, ts
+                break
+            for i in range(n_plant):
+                Y[row, k + 1, i] = y_stop[i]
+            for i in range(n_plant, n):
+                Y[row, k + 1, i] = Y[row, k, i] + h * out[4 + i - n_plant]
+        for k in range(done[row], K):
+            for i in range(n):
+                Y[row, k + 1, i] = Y[row, done[row], i]
+            for i in range(4):
+                W[row, k, i] = 0.0
