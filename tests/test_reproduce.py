@@ -73,14 +73,24 @@ def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):
     assert d["power_vs_original_max_difference"] < 1e-6
     # the robustness section: every controller of the book, measures against noise and saturation
     robustness = summary["robustness"]
-    assert {"A", "B", "C"} <= set(robustness)
+    assert set(robustness) == {"A", "B", "C", "D", "sigma"}
     assert (out / "fig_robustness.png").stat().st_size > 5000
     for key, entry in robustness.items():
         levels, bounds = entry["noise_levels"], entry["ultimate_bound"]
         assert len(levels) >= 3 and len(bounds) == len(levels), key
-        assert all(b is not None and b >= entry["nominal"]["ultimate_bound"] * 0.9 for b in bounds), key
-        assert bounds[-1] > bounds[0], f"{key}: the largest noise must raise the bound"
         for name in ("time_to_epsilon", "decay_rate", "ise", "peak_input", "rms_input", "total_variation"):
             assert len(entry[name]) == len(levels), (key, name)
+        # a bound is reported exactly where some run completed
+        assert [b is None for b in bounds] == [f == 0 for f in entry["completed_fraction"]], key
         sat = entry["saturation"]
-        assert all(p <= level for p, level in zip(sat["peak_input"], entry["saturation_levels"])), key
+        assert all(p is None or p <= level for p, level in zip(sat["peak_input"], entry["saturation_levels"]))
+    for key in ("A", "B", "C", "D"):  # the smooth and homogeneous laws ride out the noise
+        entry = robustness[key]
+        assert entry["completed_fraction"] == [1.0] * len(entry["noise_levels"]), key
+        bounds = entry["ultimate_bound"]
+        assert bounds[-1] > bounds[0] >= 0.9 * entry["nominal"]["ultimate_bound"], key
+    # the discontinuous law does not: a noisy x1 reaches its singular set x1 = 0
+    sigma = robustness["sigma"]
+    assert sigma["nominal"]["completed_fraction"] == 1.0
+    assert max(sigma["completed_fraction"]) < 1.0
+    assert any("x1 = 0" in r for reasons in sigma["stop_reasons"] for r in reasons), sigma["stop_reasons"]

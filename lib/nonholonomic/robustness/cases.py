@@ -5,7 +5,7 @@ initial state) with what a robustness experiment adds: the plant (the AUV itself
 current means something), the horizon, the nominal sample period and the error measure.  :func:`book_cases`
 returns one case per controller of the book; :data:`BOOK_CASES` maps keys to the factories it calls, so a
 new controller joins every robustness table by one entry (a scenario ``D`` of
-:mod:`nonholonomic.scenarios`, when it exists, joins by itself).
+:mod:`nonholonomic.scenarios` is one such entry).
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ class RobustnessCase:
         The error measure (see :data:`~nonholonomic.robustness.montecarlo.ERRORS`).
     eps : float
         The level of ``time_to_epsilon``.
-    tracker : bool
-        Whether the controller tracks a reference (attraction maps are drawn for trackers).
+    title : str
+        The label of figures (default: the scenario's key and the controller's name).
     """
 
     scenario: object
@@ -46,6 +46,7 @@ class RobustnessCase:
     period: float = 0.01
     error: str = "original"
     eps: float = 0.05
+    title: str = ""
 
     @property
     def key(self) -> str:
@@ -53,7 +54,8 @@ class RobustnessCase:
 
     @property
     def label(self) -> str:
-        return f"{self.scenario.key}: {self.scenario.controller.name}"
+        """``title``, or the scenario's key and the controller's name."""
+        return self.title or f"{self.scenario.key}: {self.scenario.controller.name}"
 
     @property
     def controller(self):
@@ -114,12 +116,41 @@ def _case_c() -> RobustnessCase:
                           eps=0.5)  # fmt: skip
 
 
-#: Factories of the book's robustness cases, by scenario key.
-BOOK_CASES: dict[str, Callable[[], RobustnessCase]] = {"A": _case_a, "B": _case_b, "C": _case_c}
+def _case_d() -> RobustnessCase:
+    from ..scenarios import scenario_d
+
+    return RobustnessCase(scenario_d(), t_final=60.0, period=0.01)
+
+
+def _case_sigma() -> RobustnessCase:
+    from ..controllers import SigmaProcessStabilizer
+    from ..scenarios import scenario_c
+
+    # Astolfi's law from scenario C's start, over 30 s (x1 decays like exp(-t); later the law's own margin
+    # on x1 / rho, which the noise-free run reaches at about 40 s, would end the run)
+    s = replace(
+        scenario_c(),
+        key="sigma",
+        title="sigma-process stabilization (Astolfi) from scenario C's start",
+        controller=SigmaProcessStabilizer(),
+        t_final=30.0,
+    )
+    return RobustnessCase(s, t_final=30.0, period=0.01, title="sigma: discontinuous sigma-process")
+
+
+#: Factories of the book's robustness cases, by key: the seed's scenarios A, B, C, the homogeneous
+#: stabilizer of scenario D and the discontinuous sigma-process stabilizer from C's start.
+BOOK_CASES: dict[str, Callable[[], RobustnessCase]] = {
+    "A": _case_a,
+    "B": _case_b,
+    "C": _case_c,
+    "D": _case_d,
+    "sigma": _case_sigma,
+}
 
 
 def book_cases(keys=None) -> dict[str, RobustnessCase]:
-    """One case per controller of the book (A, B, C, and D when :mod:`nonholonomic.scenarios` has it).
+    """One case per controller of the book (the keys of :data:`BOOK_CASES`, or those given).
 
     Examples
     --------
@@ -127,12 +158,9 @@ def book_cases(keys=None) -> dict[str, RobustnessCase]:
     >>> [(k, c.controller.name, c.plant) for k, c in cases.items()]  # doctest: +ELLIPSIS
     [('A', ..., 'original'), ('C', ..., 'original')]
     """
-    from .. import scenarios
+    from ..validation import check_choice
 
-    factories = dict(BOOK_CASES)
-    if "D" not in factories and hasattr(scenarios, "scenario_d"):
-        factories["D"] = lambda: RobustnessCase(
-            scenarios.scenario_d(), t_final=scenarios.scenario_d().t_final
-        )
-    chosen = factories if keys is None else {k: factories[k] for k in keys}
-    return {k: f() for k, f in chosen.items()}
+    keys = list(BOOK_CASES) if keys is None else list(keys)
+    for k in keys:
+        check_choice(k, "keys", where="book_cases", choices=tuple(BOOK_CASES))
+    return {k: BOOK_CASES[k]() for k in keys}

@@ -84,6 +84,8 @@ class SampledRuns:
     def summary(self) -> dict:
         """Means over the completed runs of every measure, the completed fraction (JSON-ready: no inf).
 
+        ``stop_reasons`` lists why the other runs stopped (the singular condition, divergence...).
+
         A measure that is infinite for some completed run (``time_to_epsilon`` of a run that never gets
         within ``eps``) is reported as None, as is every measure when no run completed.
         """
@@ -97,6 +99,8 @@ class SampledRuns:
             else:
                 out[name] = float(np.mean(values)) if values.size and finite.size == values.size else None
         out["ultimate_bound_max"] = float(np.max(self.metrics["ultimate_bound"][ok])) if ok.any() else None
+        reasons = {str(m).split(": ", 1)[-1] for m, done in zip(self.message, ok) if not done}
+        out["stop_reasons"] = sorted(reasons)
         return out
 
 

@@ -25,7 +25,8 @@ _ERROR_LABELS = {"chained": "|x - x_d|", "original": "|q - q_d| (m, rad)", "posi
 def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", ax=None, logx: bool = True):
     """One curve per controller: ``metric`` against the swept level, on log axes.
 
-    Levels where no run completed are left out (a gap in the curve) and marked with a cross at the top.
+    Levels where no run completed are left out of the curve and marked with a cross above it; a
+    controller none of whose runs completed gets a legend entry that says so.
 
     Examples
     --------
@@ -41,15 +42,17 @@ def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", 
         _, ax = plt.subplots(figsize=(6.4, 4.0))
     parameter = None
     for label, s in sweeps.items():
+        parameter, error = s.parameter, s.case.error
         y = s.metric(metric)
         ok = np.isfinite(y) & (y > 0)
         x = np.asarray(s.levels, dtype=float)
+        if not ok.any():  # every run stopped at every level: a legend entry says so
+            ax.plot([], [], "x", label=f"{label} (every run stopped)")
+            continue
         (line,) = ax.plot(x[ok], y[ok], marker="o", label=label)
         if np.any(~ok):
-            top = np.nanmax(np.where(ok, y, np.nan)) if ok.any() else 1.0
+            top = np.max(y[ok])
             ax.plot(x[~ok], np.full(np.count_nonzero(~ok), top * 2), "x", color=line.get_color())
-        parameter = s.parameter
-        error = s.case.error
     if logx:
         ax.set_xscale("log")
     ax.set_yscale("log")
@@ -104,12 +107,17 @@ def plot_robustness(sweeps: Mapping[str, dict]):
     fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.2), layout="constrained")
     for entry in sweeps.values():
         label = entry["case"].label
+        before = len(left.lines)
         plot_sweeps({label: entry["noise"]}, ax=left)
         floor = entry["nominal"].summary()["ultimate_bound"]
-        if floor:
-            left.axhline(floor, color=left.lines[-1].get_color(), ls="--", lw=1)
+        curve = left.lines[before] if len(left.lines) > before else None
+        if floor and curve is not None and len(curve.get_xdata()):
+            left.axhline(floor, color=curve.get_color(), ls="--", lw=1)
         plot_sweeps({label: entry["saturation"]}, ax=right)
     left.get_legend().remove()
+    stopped = [h for h in left.get_legend_handles_labels()[0] if "every run stopped" in h.get_label()]
+    if stopped:  # the controllers without a curve say why
+        left.legend(handles=stopped, loc="lower right", frameon=False)
     left.set_title("noise (dashed: the noise-free sampled loop)")
     right.set_title("actuator saturation (noise-free)")
     right.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)

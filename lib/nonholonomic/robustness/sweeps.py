@@ -38,6 +38,10 @@ class Sweep:
     batches: list
     summaries: list
 
+    @property
+    def completed_fraction(self) -> np.ndarray:
+        return self.metric("completed_fraction")
+
     def metric(self, name: str) -> np.ndarray:
         """A measure's mean over the completed runs at each level (NaN where undefined)."""
         return np.array([np.nan if s[name] is None else s[name] for s in self.summaries], dtype=float)
