@@ -94,6 +94,10 @@ def test_bad_dilations_and_norms_are_refused():
         HomogeneousNorm(POWER_DILATION, p=6)
     with pytest.raises(ArgumentError):
         POWER_NORM(np.ones(4))
+    with pytest.raises(ArgumentError, match="one per weight"):
+        POWER_NORM.expression(sp.symbols("a b", real=True))
+    with pytest.raises(ArgumentError, match="nonzero"):
+        homogeneous_degree(sp.Integer(0), sp.symbols("s0:6", real=True), POWER_DILATION)
 
 
 # ----------------------------------------------------------------------------- homogeneity of the loop
@@ -190,6 +194,21 @@ def test_scenario_d_is_the_same_law_on_every_plant(runs_d):
     power, chained, original = (runs_d[k] for k in ("power", "chained", "original"))
     assert np.abs(power.chained_states - chained.chained_states).max() < 1e-6
     assert np.abs(power.chained_states - original.chained_states).max() < 1e-6
+
+
+def test_from_the_same_start_the_smooth_law_is_algebraic_and_the_homogeneous_law_exponential():
+    """A fifth of scenario C's state, no saturation: the fits disagree on which law each run follows."""
+    start = 0.2 * np.asarray(scenario_c().initial_state)
+    smooth = simulate_closed_loop(
+        PowerFormStabilizer(variant="corrected"), "power", start, 1000.0, timepts=np.linspace(0, 1000, 2001)
+    )
+    fit_smooth = fit_decay(smooth.time, POWER_NORM(smooth.states), window=(500.0, 1000.0))
+    assert fit_smooth.better == "algebraic" and fit_smooth.algebraic_r2 > 0.99, fit_smooth
+    homogeneous = simulate_closed_loop(
+        HomogeneousStabilizer(), "power", start, 60.0, timepts=np.linspace(0, 60, 601), atol=1e-15
+    )
+    fit_homogeneous = fit_decay(homogeneous.time, POWER_NORM(homogeneous.states), window=(5.0, 50.0))
+    assert fit_homogeneous.better == "exponential" and fit_homogeneous.exponential_r2 > 0.99, fit_homogeneous
 
 
 def test_the_smooth_law_is_algebraic_where_the_homogeneous_law_is_exponential(runs_d):

@@ -157,9 +157,8 @@ class HomogeneousNorm:
     def expression(self, symbols: Sequence[sp.Symbol]) -> sp.Expr:
         """rho as a sympy expression of ``symbols`` (a sum of even powers under a p-th root)."""
         if len(symbols) != self.dilation.dimension:
-            raise ArgumentError(
-                "HomogeneousNorm.expression", "symbols", f"{self.dilation.dimension}", symbols
-            )
+            expected = f"{self.dilation.dimension} symbols (one per weight)"
+            raise ArgumentError("HomogeneousNorm.expression", "symbols", expected, symbols)
         return sp.Add(*(s**e for s, e in zip(symbols, self.exponents))) ** sp.Rational(1, self.p)
 
     def __call__(self, states) -> np.ndarray:
@@ -203,8 +202,15 @@ def homogeneous_degree(expression: sp.Expr, symbols: Sequence[sp.Symbol], dilati
     >>> homogeneous_degree(a + b, [a, b], Dilation((1, 2))) is None
     True
     """
+    from ..validation import check_expression
+
+    expression = check_expression(expression, "expression", where="homogeneous_degree")
+    if expression == 0:
+        raise ArgumentError(
+            "homogeneous_degree", "expression", "a nonzero expression (0 has every degree)", 0
+        )
     lam = sp.Symbol("lambda_", positive=True)
-    scaled = sp.sympify(expression).xreplace(dilation.symbolic(symbols, lam))
+    scaled = expression.xreplace(dilation.symbolic(symbols, lam))
     ratio = sp.powsimp(sp.simplify(scaled / expression), force=True)
     if ratio == 1:
         return 0
