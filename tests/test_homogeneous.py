@@ -324,3 +324,26 @@ def test_generated_kernels_handle_the_nonsmooth_functions_of_these_laws():
     out = np.empty(4)
     compiled(0.0, np.array([1e-130, 0.0]), np.empty(0), out)
     assert np.all(np.isfinite(out)) and out[0] == pytest.approx(1e-30)
+
+
+def test_the_decay_figure_reports_each_curves_time_to_the_level():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from nonholonomic.diagnostics import time_to_fraction
+    from nonholonomic.figures import make_decay_figure
+
+    t_fast, t_slow = np.linspace(0, 20, 401), np.linspace(0, 500, 2001)
+    curves = {"fast": (t_fast, 3 * np.exp(-t_fast)), "slow": (t_slow, (1 + t_slow) ** -0.5)}
+    fig = make_decay_figure(curves, level=1e-3)
+    left, right = fig.axes[:2]
+    labels = [text.get_text() for text in fig.legends[0].get_texts()]
+    reached = time_to_fraction(t_fast, 3 * np.exp(-t_fast), 1e-3)
+    assert reached == pytest.approx(np.log(1e3), abs=0.05)
+    assert f"fast: below 0.001 from {reached:,.1f} s" in labels, labels
+    assert "slow: never below 0.001" in labels, labels
+    assert left.get_yscale() == "log" and left.get_xscale() == "linear" and left.get_xlim() == (0.0, 40.0)
+    assert right.get_xscale() == "log" and right.get_yscale() == "log"
+    plt.close(fig)
