@@ -1408,6 +1408,72 @@ def _targets() -> list[Target]:
             lambda b: nh.controllers.PowerFormStabilizer(saturation=b),
         )
     )
+    for gain in ("k", "a", "c1", "c2", "omega"):
+        add(
+            Target(
+                f"controllers.HomogeneousStabilizer.{gain}",
+                gain,
+                lambda: [b for b in _scalar_bads() if not b.maybe],
+                lambda b, gain=gain: nh.controllers.HomogeneousStabilizer(**{gain: b}),
+            )
+        )
+    add(
+        Target(
+            "controllers.SigmaProcessStabilizer.poles",
+            "poles",
+            lambda: [
+                Bad((1.0, -2.0), "an unstable pole"),
+                Bad((-1 + 1j, -2.0), "a complex pole without its conjugate"),
+                Bad((-1.0,), "one pole"),
+                Bad(("a", "b"), "strings"),
+                Bad(None, "None"),
+                Bad((NAN, -1.0), "nan"),
+            ],
+            lambda b: nh.controllers.SigmaProcessStabilizer(poles=b),
+        )
+    )
+    add(
+        Target(
+            "controllers.SigmaProcessStabilizer.k",
+            "k",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: nh.controllers.SigmaProcessStabilizer(k=b),
+        )
+    )
+    add(
+        Target(
+            "controllers.Dilation.weights",
+            "weights",
+            lambda: [
+                Bad((1, 0), "a zero weight"),
+                Bad((1, 1.5), "a fraction"),
+                Bad((), "empty"),
+                Bad(3, "a number"),
+            ],
+            lambda b: nh.controllers.Dilation(b),
+        )
+    )
+    add(
+        Target(
+            "controllers.Dilation.scale",
+            "scale",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: nh.controllers.homogeneous.POWER_DILATION(np.ones(6), b),
+        )
+    )
+    add(
+        Target(
+            "controllers.HomogeneousNorm.states",
+            "states",
+            lambda: [
+                Bad(np.ones(5), "5 entries"),
+                Bad([NAN] * 6, "nan"),
+                Bad("s", "a string"),
+                Bad(None, "None"),
+            ],
+            lambda b: nh.controllers.homogeneous.POWER_NORM(b),
+        )
+    )
     for field_name in ("rho", "z1", "z2", "eps"):
         add(
             Target(
