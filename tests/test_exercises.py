@@ -29,6 +29,7 @@ CHAPTER_NOTEBOOKS = (
     "05.01",
     "05.02",
     "05.03",
+    "05.04",
 )
 IDS = exercises.ids()
 

@@ -116,6 +116,7 @@ class KinematicControlResult(TorpedoResult):
             "max |angle of attack| (deg)": float(np.degrees(np.abs(self.angle_of_attack[keep])).max()),
             "steering saturated (% of time)": float(100.0 * np.mean(self.saturated[keep])),
             "roll saturated (% of time)": float(100.0 * np.mean(self.roll_saturated[keep])),
+            "propeller saturated (% of time)": float(100.0 * np.mean(self.rpm_saturated[keep])),
             "max |roll| (deg)": float(np.degrees(np.abs(self.eta[keep, 3])).max()),
         }
         if self.reference_pose.size:

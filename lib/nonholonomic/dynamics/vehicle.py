@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import ArgumentError
 from ..sim.result import Result, Status
 from ..validation import check_array, check_final_time, check_scalar, check_time_grid
-from .actuators import CONTROL_NAMES
+from .actuators import CONTROL_NAMES, rudder_and_planes  # noqa: F401 (doctests)
 from .controls import ControlSchedule, check_controls
 from .mass import added_mass_matrix, mass_matrix, rigid_body_mass_matrix
 from .parameters import TorpedoParameters
@@ -86,6 +86,33 @@ class TorpedoResult(Result):
         """(T,): ``alpha = atan2(w_r, u_r)`` (rad), the vertical slip through the water."""
         rel = self.relative_velocity
         return np.arctan2(rel[:, 2], rel[:, 0])
+
+    def kinematic_twin(self) -> np.ndarray:
+        """(T, 6): the pose of the vehicle the kinematic model believes in, driven by the same
+        ``(u, p, q, r)``.
+
+        The kinematic AUV moves only along its body x axis.  With the same body rates its attitude is
+        the torpedo's, so the two differ only by the slip ``int_0^t R(eta) (0, v, w) dt`` (trapezoidal
+        rule on the output grid, vectorized): ``twin = eta - (slip, 0)``.
+
+        Examples
+        --------
+        >>> run = torpedo().simulate(rudder_and_planes(0.1, 0.0, 1525.0), 30.0)
+        >>> twin = run.kinematic_twin()
+        >>> bool(np.allclose(twin[:, 3:], run.eta[:, 3:]))
+        True
+        >>> bool(np.linalg.norm(twin[-1, :3] - run.eta[-1, :3]) > 1.0)    # metres of slip after 30 s
+        True
+        """
+        from .equations import rotation
+
+        R = np.array([rotation(*e[3:]) for e in self.eta])
+        lateral = np.einsum("tij,tj->ti", R[:, :, 1:], self.nu[:, 1:3])
+        steps = 0.5 * (lateral[1:] + lateral[:-1]) * np.diff(self.time)[:, None]
+        slip = np.vstack([np.zeros(3), np.cumsum(steps, axis=0)])
+        twin = self.eta.copy()
+        twin[:, :3] -= slip
+        return twin
 
     @property
     def distance(self) -> np.ndarray:

@@ -1415,3 +1415,88 @@ def _sigma_gain(answer) -> Feedback:
     if close(value, -g1, rtol=1e-9):
         return fail("a sign: u2 = -g1 x2 - g2 xi3, so a positive g1 damps x2.")
     return fail(f"{_relative(value, g1)}; match the trace k - g1 to the poles' sum.")
+
+
+# ------------------------------------------------------------------------------------------- 05.04
+@exercise(
+    "05.04-1",
+    "the sideslip of the steady turn",
+    r"""In the reference's level turn the torpedo moves at $u = 2.5405$ m/s and $v = -0.18512$ m/s (body axes, no
+current). What is its sideslip angle $\beta$, in degrees?""",
+    [
+        "$\\beta = \\operatorname{atan2}(v, u)$: the angle between the velocity and the body's x axis, negative when "
+        "the vehicle moves towards port; `np.degrees` converts."
+    ],
+    kind="an angle in degrees",
+    solution="answer = np.degrees(np.arctan2(-0.18512, 2.5405))",
+    mistakes=(
+        (np.arctan2(-0.18512, 2.5405), "radians"),
+        (-np.degrees(np.arctan2(-0.18512, 2.5405)), "sign"),
+    ),
+)
+def _torpedo_sideslip(answer) -> Feedback:
+    value = as_number(answer, "an angle in degrees")
+    truth = float(np.degrees(np.arctan2(-0.18512, 2.5405)))
+    if close(value, truth, rtol=1e-3):
+        return ok(
+            f"beta = {truth:.2f} deg: the vehicle moves 4 deg off its nose, which the kinematic model's constraint "
+            "s^T p' = 0 forbids."
+        )
+    if close(value, np.radians(truth), rtol=1e-3):
+        return fail("that is the angle in radians; the question asks for degrees.")
+    if close(value, -truth, rtol=1e-3):
+        return fail("the sign: v < 0 means the vehicle slips towards port, so beta is negative.")
+    return fail(f"{_relative(value, truth)}; beta = atan2(v, u).")
+
+
+def _top_speed(thrust_deduction: bool = True) -> float:
+    from scipy.optimize import brentq
+
+    from nonholonomic.dynamics import damping, propeller_forces
+    from nonholonomic.dynamics.parameters import TorpedoParameters
+
+    share = 1.0 if thrust_deduction else 1.0 / (1.0 - TorpedoParameters().propeller.thrust_deduction)
+
+    def surge_force(u):
+        nu = np.array([u, 0.0, 0.0, 0.0, 0.0, 0.0])
+        thrust = propeller_forces(u, 1525.0)[0] * share
+        return thrust + damping.lift_and_drag(nu)[0] - damping.linear_damping_matrix(nu)[0, 0] * u
+
+    return float(brentq(surge_force, 0.5, 5.0, xtol=1e-12))
+
+
+@exercise(
+    "05.04-2",
+    "the top speed",
+    r"""At 1525 rpm in still water the torpedo settles where the propeller's thrust balances the hull's drag and the
+(faded) linear surge damping. Find that speed (m/s) with `nh.dynamics.propeller_forces`, `damping.lift_and_drag` and
+`damping.linear_damping_matrix` (from `nonholonomic.dynamics`) and a root finder.""",
+    [
+        "At $\\nu = (u, 0, 0, 0, 0, 0)$ the surge force is `propeller_forces(u, 1525)[0] + lift_and_drag(nu)[0] - "
+        "linear_damping_matrix(nu)[0, 0] * u`; `scipy.optimize.brentq` finds its zero between 0.5 and 5 m/s."
+    ],
+    kind="a speed in m/s",
+    solution=(
+        "from scipy.optimize import brentq\n\nfrom nonholonomic.dynamics import damping\n\n"
+        "def surge_force(u):\n"
+        "    nu = np.array([u, 0.0, 0.0, 0.0, 0.0, 0.0])\n"
+        "    thrust = nh.dynamics.propeller_forces(u, 1525.0)[0]\n"
+        "    return thrust + damping.lift_and_drag(nu)[0] - damping.linear_damping_matrix(nu)[0, 0] * u\n\n"
+        "answer = brentq(surge_force, 0.5, 5.0)"
+    ),
+    mistakes=((2.5, "2.5"), (2.6276, "thrust deduction")),
+)
+def _torpedo_top_speed(answer) -> Feedback:
+    value = as_number(answer, "a speed in m/s")
+    truth = _top_speed()
+    if close(value, truth, rtol=1e-4):
+        return ok(
+            f"u = {truth:.4f} m/s: the speed the reference scenario settles at, and the limit that breaks tracking "
+            "of a reference running faster."
+        )
+    if close(value, 2.5, rtol=1e-3):
+        return fail("2.5 m/s is the nominal figure of the vehicle's description; solve the force balance instead.")
+    if abs(value - _top_speed(thrust_deduction=False)) < 0.02:
+        return fail("that ignores the thrust deduction: the body feels (1 - t) X with t = 0.1, which the propeller "
+                    "forces already include; do not divide it out.")
+    return fail(f"{_relative(value, truth)}; find the zero of the surge force at 1525 rpm.")
