@@ -190,6 +190,21 @@ def test_scenario_d_decays_exponentially_in_rho(runs_d, plant):
     assert steps.max() < 1.6 * steps.min(), decades
 
 
+def test_rho_exponential_stability_holds_uniformly_over_random_states_and_scales():
+    """rho(s(t)) <= C rho(s0) exp(-gamma t), one C and one gamma for random directions and sizes 1e-3..1e3."""
+    controller = HomogeneousStabilizer()
+    rng = np.random.default_rng(7)
+    t = np.linspace(0, 40, 401)
+    for _ in range(24):
+        s = rng.normal(size=6)
+        s = POWER_DILATION(s, 10 ** rng.uniform(-3, 3) / float(POWER_NORM(s)))
+        rho0 = float(POWER_NORM(s))
+        run = simulate_closed_loop(controller, "power", s, 40.0, timepts=t, atol=1e-14 * rho0)
+        assert run.completed, run.message
+        bound = POWER_NORM(run.states) / rho0 * np.exp(0.2 * t)
+        assert bound.max() < 3.0, (s, bound.max())
+
+
 def test_scenario_d_is_the_same_law_on_every_plant(runs_d):
     power, chained, original = (runs_d[k] for k in ("power", "chained", "original"))
     assert np.abs(power.chained_states - chained.chained_states).max() < 1e-6
