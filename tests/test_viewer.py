@@ -120,6 +120,26 @@ def test_frames_advance_and_the_picture_changes():
         v.set_frame(len(v.frames))
 
 
+def test_the_direction_of_motion_lies_on_the_nose_unless_the_vehicle_slips():
+    run = nh.simulation.simulate(nh.models.auv(), [0, 0, 1, 0.2, 0.3, 0.1], 3.0, [1.0, 0.3, 0.2, 0.4],
+                                 timepts=np.linspace(0, 3, 301))  # fmt: skip
+    v = viewer.show(run, every=10)
+    scene = v._scene  # the test reads the drawn line
+    for k in (1, len(v.frames) // 2, len(v.frames) - 2):
+        v.set_frame(k)
+        tip = np.array(scene.velocity_line.get_data_3d())[:, 1]
+        nose = viewer.body_axes(run.states[v.frames[k]])[:, 0]
+        angle = np.arccos(np.clip(tip @ nose / np.linalg.norm(tip), -1, 1))
+        assert angle < 2e-3, f"a kinematic AUV moves along its nose; the drawn motion is {angle:.2g} rad off"
+    # a vehicle that points along x while it moves along y slips by 90 degrees, and the picture says so
+    t = np.linspace(0, 1, 11)
+    sideways = np.column_stack([np.zeros(11), t, np.ones(11), np.zeros((11, 3))])
+    v = viewer.show((t, sideways), every=1)
+    v.set_frame(5)
+    tip = np.array(v._scene.velocity_line.get_data_3d())[:, 1]
+    assert np.allclose(tip / np.linalg.norm(tip), [0, 1, 0]), f"expected the motion along y; drew {tip}"
+
+
 def test_the_widget_plays_and_scrubs():
     import ipywidgets as widgets
 

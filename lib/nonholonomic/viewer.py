@@ -17,7 +17,11 @@ Conventions (those of the model, seed §3.1):
   inverts the z axis *and* the y axis, so that what is drawn is the physical scene, not its mirror
   image (inverting z alone would make the right-handed frame a left-handed picture, and a roll to
   starboard would look like a roll to port).
-* The axes have equal scales (a metre is a metre in every direction), so the hull is not distorted.
+* The axes have equal scales (a metre is a metre in every direction), so the hull is not distorted; a
+  level run gets a box at least 0.3 of its length deep, so that it is not drawn in a flat slab.  The
+  vehicle is drawn larger than life (0.12 of the scene) so that its attitude reads at any scale.
+* The close-up shows the body axes and, dotted, the **direction of motion** (of the path, over the
+  ground): it lies on ``n`` for the kinematic model, and leaves it where a real vehicle slips.
 
 What it accepts (:func:`trajectory`): an open-loop :class:`~nonholonomic.simulation.SimulationResult`
 of the AUV, a closed-loop :class:`~nonholonomic.closed_loop.ClosedLoopResult` (its ``original_states``;
@@ -110,6 +114,7 @@ AXIS_COLORS = {"n": BOOK_COLORS[1], "s": BOOK_COLORS[2], "a": BOOK_COLORS[0]}
 _HULL_COLOR = np.array([0.86, 0.88, 0.92])
 _SAIL_COLOR = np.array(mpl.colors.to_rgb(BOOK_COLORS[4]))
 _GHOST_COLOR = "#9a9a9a"
+_VELOCITY_COLOR = BOOK_COLORS[6]
 #: Direction in which the light travels: downwards (+z is down), slightly along +x and +y.
 _LIGHT = np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9])
 _STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi")
@@ -411,9 +416,9 @@ class _Scene:
         )
         low, high = positions.min(axis=0), positions.max(axis=0)
         extent = float(np.max(high - low))
-        self.length = float(length) if length is not None else float(np.clip(0.14 * extent, 0.3, 3.0))
+        self.length = float(length) if length is not None else float(np.clip(0.12 * extent, 0.3, None))
         pad = 0.6 * self.length
-        low, high = low - pad, high + pad
+        low, high = _thick_box(low - pad, high + pad)
         title = title or traj.label
         if traj.message:
             title += f"\n{traj.message}"
@@ -491,6 +496,13 @@ class _Scene:
             else:
                 self.body_close = None
                 axes_ax = ax
+            self.velocity_line = None
+            if self.ax_close is not None:  # the direction of motion: along n unless the vehicle slips
+                (self.velocity_line,) = self.ax_close.plot(
+                    [], [], [], ":", color=_VELOCITY_COLOR, lw=2.2, label="direction of motion"
+                )
+                moving.append(self.velocity_line)
+                handles.append(self.velocity_line)
             for name, color in AXIS_COLORS.items():
                 (line,) = axes_ax.plot([], [], [], "-", color=color, lw=2.4, label=f"body axis {name}")
                 self.axis_lines[name] = line
@@ -576,6 +588,10 @@ class _Scene:
             at = centre + (reach + 0.09 * scale) * R[:, k]
             self.axis_labels[name].set_position(at[:2])
             self.axis_labels[name].set_3d_properties(at[2], None)
+        if self.velocity_line is not None:
+            direction = _direction_of_motion(traj.states[:, :3], index)
+            tip = 0.72 * direction if direction is not None else np.zeros(3)
+            self.velocity_line.set_data_3d(*np.c_[np.zeros(3), tip])
         if self.trail:
             self.trail_line.set_data_3d(*traj.states[: index + 1, :3].T)
         self.index = index
@@ -633,6 +649,39 @@ class _Scene:
         """Draw the current frame and return it as PNG or JPEG bytes."""
         self.draw()
         return self.encode(fmt)
+
+
+def _direction_of_motion(positions: np.ndarray, index: int) -> np.ndarray | None:
+    """Unit direction of the path at sample ``index`` (central difference), or None where it stands still.
+
+    Examples
+    --------
+    >>> p = np.array([[0.0, 0, 0], [1, 1, 0], [2, 2, 0]])
+    >>> np.round(_direction_of_motion(p, 1), 3).tolist()
+    [0.707, 0.707, 0.0]
+    """
+    before, after = positions[max(index - 1, 0)], positions[min(index + 1, len(positions) - 1)]
+    step = after - before
+    size = float(np.linalg.norm(step))
+    return step / size if size > 1e-12 else None
+
+
+def _thick_box(low: np.ndarray, high: np.ndarray, thinnest: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+    """Widen the thin sides of a box about their centres to at least ``thinnest`` of its longest side.
+
+    Scales stay equal (a metre is a metre in every direction); a level run is no longer drawn in a flat
+    slab whose depth ticks overlap.
+
+    Examples
+    --------
+    >>> low, high = _thick_box(np.array([0.0, 0.0, 1.0]), np.array([10.0, 5.0, 1.0]))
+    >>> (high - low).tolist(), float(low[2] + high[2]) / 2
+    ([10.0, 5.0, 3.0], 1.0)
+    """
+    span = high - low
+    need = np.maximum(span, thinnest * float(np.max(span)))
+    centre = 0.5 * (low + high)
+    return centre - 0.5 * need, centre + 0.5 * need
 
 
 def _frames(count: int, every: int | None) -> np.ndarray:
