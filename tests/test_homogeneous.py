@@ -65,6 +65,12 @@ def test_rho_is_zero_only_at_the_origin_and_does_not_underflow():
     assert float(POWER_NORM(np.zeros(6))) == 0.0
     tiny = np.array([1e-120, 0.0, 0.0, 0.0, 0.0, 1e-240])  # fourth powers underflow to zero
     assert float(POWER_NORM(tiny)) == pytest.approx(2**0.25 * 1e-120, rel=1e-12)
+    # a weight-1 entry so small that its square underflows, beside zero weight-2 entries (found by hypothesis)
+    subnormal = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 3.07e-306])
+    assert float(CHAINED_NORM(subnormal)) == pytest.approx(3.07e-306, rel=1e-12)
+    assert float(POWER_NORM(subnormal)) == pytest.approx(3.07e-306**0.5, rel=1e-12)
+    huge = np.array([1e300, 0.0, 0.0, 0.0, 0.0, 1e300])  # fourth powers would overflow
+    assert float(POWER_NORM(huge)) == pytest.approx(1e300, rel=1e-12)
     rows = np.vstack([np.ones(6), 2 * np.ones(6), np.zeros(6)])
     assert POWER_NORM(rows).shape == (3,)
 

@@ -166,12 +166,12 @@ class HomogeneousNorm:
         s = check_array(states, "states", where="HomogeneousNorm", ndim=(1, 2))
         if s.shape[-1] != self.dilation.dimension:
             raise ArgumentError("HomogeneousNorm", "states", f"{self.dilation.dimension} entries", states)
-        # scaled so that fourth (or higher) powers of small states do not underflow
-        m = np.max(np.abs(s) ** (1.0 / np.asarray(self.dilation.weights, dtype=float)), axis=-1)
-        m = np.where(m > 0, m, 1.0)
-        scaled = self.dilation(s, 1.0) / (m[..., None] ** np.asarray(self.dilation.weights, dtype=float))
-        total = np.sum(scaled ** np.asarray(self.exponents, dtype=float), axis=-1)
-        return np.where(np.max(np.abs(s), axis=-1) > 0, m * total ** (1.0 / self.p), 0.0)
+        # |s_i|^(p / r_i) = (|s_i|^(1 / r_i))^p: scaled by the largest root m, nothing underflows or overflows
+        roots = np.abs(s) ** (1.0 / np.asarray(self.dilation.weights, dtype=float))
+        m = np.max(roots, axis=-1)
+        safe = np.where(m > 0, m, 1.0)
+        total = np.sum((roots / safe[..., None]) ** self.p, axis=-1)
+        return np.where(m > 0, m * total ** (1.0 / self.p), 0.0)
 
     def __repr__(self) -> str:
         return f"HomogeneousNorm({self.dilation!r}, p={self.p})"
