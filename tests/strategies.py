@@ -14,11 +14,8 @@ def states_for(system, *, margin: float = 0.05):
     elements = [st.floats(lo, hi, allow_nan=False, allow_infinity=False) for lo, hi in zip(lows, highs)]
 
     def far_from_singular(q):
-        compiled = system._singular_compiled
-        if compiled is None:
-            return True
-        d = compiled(system._with_parameters(np.asarray(q), None))[:, 0]
-        return bool(np.all(np.abs(d) > margin))
+        d = system.numerics.singular_values(system.numerics.arguments(np.asarray(q)))
+        return d is None or bool(np.all(np.abs(d) > margin))
 
     return st.tuples(*elements).map(np.array).filter(far_from_singular).map(lambda q: q.reshape(n))
 

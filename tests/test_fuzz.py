@@ -861,10 +861,10 @@ def _targets() -> list[Target]:
     )
     add(
         Target(
-            "controllability.kalman_matrix.A",
+            "controllability.kalman_matrix_numeric.A",
             "A",
             lambda: _array_bads((2, 2)),
-            lambda b: nh.controllability.kalman_matrix(b, [[0.0], [1.0]]),
+            lambda b: nh.controllability.kalman_matrix_numeric(b, [[0.0], [1.0]]),
             (2, 2),
         )
     )

@@ -32,12 +32,12 @@ def test_constraints_annihilate_fields_symbolically(name):
 @pytest.mark.parametrize("name", list(MODELS))
 def test_velocities_satisfy_constraints_numerically(name):
     system = MODELS[name]
-    C = compile_matrix(system.constraints, system._arguments)
+    C = compile_matrix(system.constraints, system.arguments)
 
     @given(states_for(system), inputs_for(system))
     def check(q, v):
         qdot = system.rhs(q, v)
-        residual = C(system._with_parameters(q, None)) @ qdot
+        residual = C(system.numerics.arguments(q)) @ qdot
         assert np.abs(residual).max() < 1e-12 * (1 + np.abs(qdot).max())
 
     check()

@@ -64,7 +64,7 @@ def test_bracket_motion_follows_eps_squared_law(models, name, i, j):
     system = models[name]
     q0 = system.sample_states(np.random.default_rng(7), 1, margin=0.3)[0]
     field = nh.lie.bracket(system.fields[i], system.fields[j], system.states)
-    predicted = compile_matrix(field, system._arguments)(system._with_parameters(q0, None))[:, 0]
+    predicted = compile_matrix(field, system.arguments)(system.numerics.arguments(q0))[:, 0]
     eps = np.array([0.02, 0.04, 0.08])
     errors = [np.linalg.norm(bracket_motion(system, i, j, e, q0) - e**2 * predicted) for e in eps]
     slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]

@@ -34,9 +34,11 @@ from .errors import SingularConfigurationError
 from .numeric import CompiledMatrix, compile_matrix
 from .sim.plants import Plant, as_plant
 from .sim.result import BatchResult, ClosedLoopResult, Status
+from .singularity import DEFAULT_EVENT_MARGIN, Condition, start_sides
 from .trajectories import SIGNAL_NAMES, TIME, FlatReference, signal_block
 
 __all__ = [
+    "DEFAULT_EVENT_MARGIN",
     "PLANTS",
     "SOLVERS",
     "BatchResult",
@@ -55,9 +57,6 @@ __all__ = [
 SOLVERS = ("auto", "compiled", "scipy")
 
 PLANTS = ("chained", "original", "power")
-
-#: A run stops when a singular quantity d satisfies ``d = +-event_margin`` (default 1e-3).
-DEFAULT_EVENT_MARGIN = 1e-3
 
 _SIGNAL_SYMBOLS = tuple(SIGNALS[name] for name in SIGNAL_NAMES)
 
@@ -335,21 +334,11 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
     )
 
 
-def _check_start(loop, args0, margin, s0):
-    values = loop.event_values(args0)
-    if values is None:
-        return None
-    values = np.atleast_2d(values)
-    bad = ~(np.abs(values) > margin)
-    if np.any(bad):
-        row, k = (int(i) for i in np.argwhere(bad)[0])
-        where = f" (row {row})" if np.ndim(s0) > 1 else ""
-        raise SingularConfigurationError(
-            f"the initial state{where} is singular for this closed loop: {loop.events[k].description}",
-            reason=loop.events[k].description,
-            row=row if np.ndim(s0) > 1 else None,
-        )
-    return np.sign(values)
+def _check_start(loop, args0, margin):
+    """Signs of the loop's singular quantities at the start (a row per run); refuse a start within margin."""
+    conditions = [Condition(e.description, sp.sstr(e.expression)) for e in loop.events]
+    sides = start_sides(loop.event_values(args0), conditions, margin, owner="closed loop", hint="")
+    return None if sides is None else np.atleast_2d(sides)
 
 
 def _simulate_scipy(
@@ -361,7 +350,7 @@ def _simulate_scipy(
     s0 = _plant_state(initial_state, loop.n_plant, loop.plant, loop.plant_states)
     s0 = _with_compensator(s0, controller, loop.n_compensator, initial_compensator, signals(0.0))
     gains = _gains(controller, loop)
-    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), event_margin, s0)
+    sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), event_margin)
 
     def rhs(t, s):
         return loop.derivative(loop.arguments(t, s, signals(t), gains))
@@ -525,21 +514,9 @@ def simulate_closed_loop(
         reference.check_horizon(t_final, parameters=reference_parameters)
     times = _output_times(timepts, t_final, where)
     if compiled:
-        from .sim.closed_loop_kernels import compiled_closed_loop
-        from .sim.closed_loop_run import initial_signals, run_one
-
-        loop = compiled_closed_loop(controller, plant, reference)
-        p = loop.parameter_vector(controller, reference, reference_parameters)
-        if reference is not None and np.all(np.isfinite(p)):
-            _check_horizon_once(loop, reference, reference_parameters, p, t_final)
-        s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
-        s0 = _with_compensator(
-            s0, controller, loop.n - loop.n_plant, initial_compensator, initial_signals(loop, p[None, :])[0]
-        )
-        result = run_one(
-            loop, controller, plant, s0, p, t_final, times, has_reference=reference is not None,
-            rtol=float(rtol), atol=float(atol), margin=float(event_margin), bound=float(divergence_bound),
-            max_steps=max_steps,
+        result = _simulate_compiled(
+            controller, plant, initial_state, t_final, reference, reference_parameters, initial_compensator,
+            times, rtol=rtol, atol=atol, margin=event_margin, bound=divergence_bound, max_steps=max_steps,
         )  # fmt: skip
     else:
         result = _simulate_scipy(
@@ -560,6 +537,27 @@ def simulate_closed_loop(
         "reference_parameters": dict(reference_parameters or {}),
     }
     return result
+
+
+def _simulate_compiled(
+    controller, plant, initial_state, t_final, reference, reference_parameters, initial_compensator, times,
+    *, rtol, atol, margin, bound, max_steps,
+) -> ClosedLoopResult:  # fmt: skip
+    """One run on the generated kernels and the compiled DOP853 (:mod:`nonholonomic.sim`)."""
+    from .sim.closed_loop_kernels import compiled_closed_loop
+    from .sim.closed_loop_run import initial_signals, run_one
+
+    loop = compiled_closed_loop(controller, plant, reference)
+    p = loop.parameter_vector(controller, reference, reference_parameters)
+    if reference is not None and np.all(np.isfinite(p)):
+        _check_horizon_once(loop, reference, reference_parameters, p, t_final)
+    s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
+    signals0 = initial_signals(loop, p[None, :])[0]
+    s0 = _with_compensator(s0, controller, loop.n - loop.n_plant, initial_compensator, signals0)
+    return run_one(
+        loop, controller, plant, s0, p, t_final, times, has_reference=reference is not None,
+        rtol=float(rtol), atol=float(atol), margin=float(margin), bound=float(bound), max_steps=max_steps,
+    )  # fmt: skip
 
 
 def simulate_batch(
@@ -716,7 +714,7 @@ def _batch_scipy(
         xi = _with_compensator(np.zeros(0), controller, loop.n_compensator, initial_compensator, signals(0.0))
         S0 = np.concatenate([S0, np.broadcast_to(xi, (S0.shape[0], loop.n_compensator))], axis=1)
     gains = _gains(controller, loop)
-    sides = _check_start(loop, loop.arguments(0.0, S0, signals(0.0), gains), event_margin, S0)
+    sides = _check_start(loop, loop.arguments(0.0, S0, signals(0.0), gains), event_margin)
     N, n = S0.shape
 
     def rhs(t, flat):

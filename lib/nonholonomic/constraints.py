@@ -18,7 +18,7 @@ from .errors import ArgumentError, ArgumentTypeError
 from .numeric import compile_matrix
 from .symbolic import is_zero, to_sin_cos, trig_reduce
 from .system import DriftlessSystem
-from .validation import check_matrix, check_parameter_value
+from .validation import check_matrix, check_parameter_mapping, check_symbol_sequence
 
 __all__ = [
     "constraint_residual",
@@ -104,25 +104,11 @@ def null_space_basis(C: sp.Matrix, states: Sequence[sp.Symbol] | None = None) ->
 
 
 def _states(states, where: str) -> tuple[sp.Symbol, ...]:
-    if isinstance(states, (str, bytes, sp.Basic)) or not isinstance(states, Sequence):
-        raise ArgumentTypeError(where, "states", "a sequence of sympy Symbols", states)
-    for i, s in enumerate(states):
-        if not isinstance(s, sp.Symbol):
-            raise ArgumentTypeError(where, f"states[{i}]", "a sympy Symbol", s)
-    return tuple(states)
+    return check_symbol_sequence(states, "states", where=where)
 
 
 def _parameters(parameters, where: str) -> dict:
-    if parameters is None:
-        return {}
-    if not isinstance(parameters, Mapping):
-        raise ArgumentTypeError(where, "parameters", "a mapping of sympy Symbols to numbers", parameters)
-    out = {}
-    for p, value in parameters.items():
-        if not isinstance(p, sp.Symbol):
-            raise ArgumentTypeError(where, "parameters", "keyed by sympy Symbols", p)
-        out[p] = check_parameter_value(value, p, f"parameters[{p.name!r}]", where=where)
-    return out
+    return check_parameter_mapping(parameters, "parameters", where=where)
 
 
 def constraint_residual(C: sp.Matrix, G: sp.Matrix) -> sp.Matrix:

@@ -25,6 +25,7 @@ from scipy.integrate import solve_ivp
 from .errors import ArgumentError, SingularConfigurationError
 from .lie import bracket
 from .numeric import CompiledMatrix, compile_matrix
+from .singularity import Singularity, refuse_singular
 from .symbolic import denominator_factors
 from .system import DriftlessSystem
 from .validation import (
@@ -47,7 +48,7 @@ __all__ = [
     "SingularSet",
     "accessibility",
     "is_involutive",
-    "kalman_matrix",
+    "kalman_matrix_numeric",
     "kalman_rank",
     "ltv_gramian",
     "nilpotency",
@@ -76,11 +77,14 @@ class BracketField:
         The vector field as an (n, 1) column.
     length : int
         Number of generators in the bracket (1 for a generator).
+    generator : int or None
+        For a generator, its index (0-based); ``None`` for a bracket.
     """
 
     label: str
     field: sp.Matrix
     length: int
+    generator: int | None = None
 
 
 def _numeric_rank(M: np.ndarray, tol: float = DEFAULT_RANK_TOLERANCE) -> int:
@@ -115,10 +119,10 @@ class _Sampler:
     def __init__(self, system: DriftlessSystem, samples: int = _SAMPLES):
         self.system = system
         self.points = system.sample_states(np.random.default_rng(20240613), samples)
-        self.arguments = system._with_parameters(self.points, None)
+        self.arguments = system.numerics.arguments(self.points)
 
     def values(self, column: sp.Matrix) -> np.ndarray:
-        return compile_matrix(column, self.system._arguments)(self.arguments)[..., 0]
+        return compile_matrix(column, self.system.arguments)(self.arguments)[..., 0]
 
     def is_zero(self, values: np.ndarray) -> bool:
         return bool(np.all(np.abs(values) < 1e-10))
@@ -211,14 +215,14 @@ class Accessibility:
     @cached_property
     def _all_fields(self) -> CompiledMatrix:
         M = sp.Matrix.hstack(*(b.field for b in self.candidates))
-        return compile_matrix(M, self.system._arguments)
+        return compile_matrix(M, self.system.arguments)
 
     @cached_property
     def _undefined_compiled(self) -> CompiledMatrix | None:
         undefined = self.singular_set.undefined
         if not undefined:
             return None
-        return compile_matrix(sp.Matrix(undefined), self.system._arguments)
+        return compile_matrix(sp.Matrix(undefined), self.system.arguments)
 
     @cached_property
     def singular_set(self) -> SingularSet:
@@ -255,19 +259,17 @@ class Accessibility:
                 f"one configuration of shape ({system.n},) (rank_at takes one configuration)",
                 received_text=f"an array of shape {q.shape}",
             )
-        q, args = system._guard(q, parameters, where)
+        q, args = system.numerics.guard(q, parameters, where=where)
         names = system.state_names
         if self._undefined_compiled is not None:
-            d = self._undefined_compiled(args)[:, 0]
-            for factor, value in zip(self.singular_set.undefined, d):
-                if not np.isfinite(value) or abs(value) < system.singular_tolerance:
-                    involved = tuple(str(s) for s in factor.free_symbols if str(s) in names)
-                    raise SingularConfigurationError(
-                        f"{system.name}: the brackets are undefined where {sp.sstr(factor)} = 0; "
-                        f"here it is {value:.3g}",
-                        states=involved,
-                        reason=f"{sp.sstr(factor)} = 0",
-                    )
+            conditions = [Singularity(f, system.states) for f in self.singular_set.undefined]
+            refuse_singular(
+                self._undefined_compiled(args)[:, 0],
+                conditions,
+                system.singular_tolerance,
+                owner=system.name,
+                what="the brackets are undefined where",
+            )
         M = self._all_fields(args)
         if not np.all(np.isfinite(M)):
             raise SingularConfigurationError(
@@ -305,12 +307,13 @@ def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> 
     limit = (
         system.n if max_length is None else check_integer(max_length, "max_length", where=where, minimum=1)
     )
-    cache = system.__dict__.setdefault("_accessibility_cache", {})
-    if limit in cache:
-        return cache[limit]
+    return system.numerics.derived.get(("accessibility", limit), lambda: _filtration(system, limit))
+
+
+def _filtration(system: DriftlessSystem, limit: int) -> Accessibility:
     sampler = _Sampler(system)
     states = system.states
-    generators = [BracketField(f"g{i + 1}", g, 1) for i, g in enumerate(system.fields)]
+    generators = [BracketField(f"g{i + 1}", g, 1, i) for i, g in enumerate(system.fields)]
     basis = list(generators)
     candidates = list(generators)
     values = [sampler.values(b.field) for b in basis]
@@ -323,7 +326,7 @@ def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> 
         added: list[BracketField] = []
         for i, g in enumerate(generators):
             for b in newest:
-                if length == 2 and int(b.label[1:]) - 1 <= i:
+                if b.generator is not None and b.generator <= i:
                     continue  # [g_i, g_j] with j <= i is zero or a repeat up to sign
                 field_ = bracket(g.field, b.field, states)
                 v = sampler.values(field_)
@@ -341,7 +344,7 @@ def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> 
             break
         growth.append(rank)
         newest = added
-    result = Accessibility(
+    return Accessibility(
         system=system,
         growth_vector=tuple(growth),
         rank=rank,
@@ -349,8 +352,6 @@ def accessibility(system: DriftlessSystem, *, max_length: int | None = None) -> 
         basis=tuple(basis),
         candidates=tuple(candidates),
     )
-    cache[limit] = result
-    return result
 
 
 def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=None) -> int:
@@ -464,19 +465,32 @@ def is_involutive(system: DriftlessSystem) -> bool:
     return acc.growth_vector[-1] == acc.growth_vector[0]
 
 
-def kalman_matrix(A, B) -> np.ndarray:
-    """The Kalman matrix [B, AB, ..., A^(n-1) B] (seed eq. (2.12)) via :func:`control.ctrb`.
+def kalman_matrix_numeric(A, B) -> np.ndarray:
+    """The numeric Kalman matrix [B, AB, ..., A^(n-1) B] (seed eq. (2.12)) via :func:`control.ctrb`.
+
+    The symbolic one is :func:`nonholonomic.linearization.kalman_matrix`.
+
+    Parameters
+    ----------
+    A : array_like
+        The square state matrix.
+    B : array_like
+        The input matrix, as many rows as A.
+
+    Returns
+    -------
+    numpy.ndarray
 
     Examples
     --------
     >>> import numpy as np
-    >>> kalman_matrix(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]))
+    >>> kalman_matrix_numeric(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]))
     array([[0., 1.],
            [1., 0.]])
     """
     import control
 
-    return _kalman_matrix(A, B, "kalman_matrix", control)
+    return _kalman_matrix(A, B, "kalman_matrix_numeric", control)
 
 
 def _kalman_matrix(A, B, where: str, control=None) -> np.ndarray:

@@ -676,7 +676,7 @@ class LTVLinearization:
         self.system = system
         self.q_ref = _check_reference(q_ref, "q_ref", system.n)
         self.v_ref = _check_reference(v_ref, "v_ref", system.m)
-        system._parameter_values(parameters, "along_reference")  # refused now, not at the first call
+        system.parameter_vector(parameters, where="along_reference")  # refused now, not at the first call
         self.parameters = dict(parameters or {})
 
     def _reference(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,7 @@ import sympy as sp
 from .errors import ArgumentError, ArgumentTypeError
 from .validation import check_array, check_matrix
 
-__all__ = ["CompiledMatrix", "compile_matrix"]
+__all__ = ["BoundedCache", "CompiledMatrix", "compile_matrix"]
 
 
 class CompiledMatrix:
@@ -101,3 +101,63 @@ class CompiledMatrix:
 def compile_matrix(matrix: sp.Matrix, symbols: Sequence[sp.Symbol]) -> CompiledMatrix:
     """Compile ``matrix`` over ``symbols``; see :class:`CompiledMatrix`."""
     return CompiledMatrix(matrix, symbols)
+
+
+class BoundedCache:
+    """A least-recently-used cache of at most ``size`` entries, owned by the object that holds it.
+
+    Parameters
+    ----------
+    size : int, optional
+        The number of entries kept (default 128); the least recently used goes first.
+
+    Examples
+    --------
+    >>> cache = BoundedCache(2)
+    >>> cache.get("a", lambda: 1), cache.get("b", lambda: 2), cache.get("a", lambda: 99)
+    (1, 2, 1)
+    >>> cache.get("c", lambda: 3); len(cache), "b" in cache
+    3
+    (2, False)
+    """
+
+    def __init__(self, size: int = 128) -> None:
+        from collections import OrderedDict
+
+        self.size = int(size)
+        self._entries: OrderedDict = OrderedDict()
+
+    def get(self, key, factory):
+        """The entry for ``key``, made by ``factory()`` the first time.
+
+        Parameters
+        ----------
+        key : hashable
+            The entry's key.
+        factory : callable
+            Called without arguments to make a missing entry.
+
+        Returns
+        -------
+        object
+            The cached or newly made entry.
+
+        Examples
+        --------
+        >>> BoundedCache().get(1, lambda: "one")
+        'one'
+        """
+        if key in self._entries:
+            self._entries.move_to_end(key)
+            return self._entries[key]
+        value = factory()
+        self._entries[key] = value
+        if len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+        return value
+
+    def __contains__(self, key) -> bool:
+        return key in self._entries
+
+    def __len__(self) -> int:
+        return len(self._entries)

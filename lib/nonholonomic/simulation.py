@@ -10,7 +10,7 @@ is ``eps^2 [g_i, g_j]`` (the geometric meaning of a Lie bracket).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy as sp
@@ -18,15 +18,24 @@ from scipy.integrate import solve_ivp
 
 from .errors import ArgumentError, SingularConfigurationError
 from .sim.result import Result, Status
+from .singularity import DEFAULT_EVENT_MARGIN, start_sides
 from .system import DriftlessSystem
+from .validation import (
+    check_array,
+    check_choice,
+    check_final_time,
+    check_instance,
+    check_integer,
+    check_returned,
+    check_scalar,
+    check_time_grid,
+    check_tolerance,
+)
 
-__all__ = ["SOLVERS", "SimulationResult", "bracket_motion", "flow", "simulate"]
+__all__ = ["DEFAULT_EVENT_MARGIN", "SOLVERS", "SimulationResult", "bracket_motion", "flow", "simulate"]
 
 #: See :func:`simulate`.
 SOLVERS = ("auto", "compiled", "scipy")
-
-#: Default distance to the singular set at which a simulation stops: ``|d(q)| = 1e-3``.
-DEFAULT_EVENT_MARGIN = 1e-3
 
 InputLaw = Callable[[float, np.ndarray], np.ndarray]
 
@@ -66,20 +75,49 @@ class SimulationResult(Result):
         )
 
 
-def _input_law(inputs, m: int) -> InputLaw:
-    from .validation import check_array
-
-    if callable(inputs):
-        return inputs
-    constant = check_array(inputs, "inputs", where="simulate", shape=(m,))
-    return lambda t, q: constant
-
-
 class _Stop(Exception):
     def __init__(self, time: float, error: SingularConfigurationError):
         super().__init__(str(error))
         self.time = time
         self.error = error
+
+
+@dataclass(frozen=True)
+class _Run:
+    """The checked arguments of one :func:`simulate` call."""
+
+    system: DriftlessSystem
+    q0: np.ndarray
+    t_final: float
+    timepts: np.ndarray
+    rtol: float
+    atol: float
+    max_step: float
+    event_margin: float
+    parameters: Mapping | None
+    max_steps: int | None
+
+    def singular_message(self, t_stop: float, description: str, quantity: str) -> str:
+        return (
+            f"stopped at t = {t_stop:.5g} s: the vector fields are undefined where "
+            f"{description} (|{quantity}| reached {self.event_margin:g})"
+        )
+
+    def result(self, time, states, inputs, status, message, event_time=None) -> SimulationResult:
+        system = self.system
+        return SimulationResult(
+            time=time,
+            states=states,
+            inputs=inputs,
+            status=Status(status),
+            message=message,
+            event_time=event_time
+            if event_time is not None or status == Status.COMPLETED
+            else float(time[-1]),
+            state_names=system.state_names,
+            input_names=tuple(system.inputs),
+            system=system,
+        )
 
 
 def simulate(
@@ -150,229 +188,197 @@ def simulate(
     >>> str(run.status), round(run.event_time, 3)
     ('non-finite', 1.0)
     """
-    from .validation import check_choice, check_final_time, check_instance, check_scalar, check_time_grid
-    from .validation import check_tolerance as _tolerance
-
     where = "simulate"
     check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")
     solver = check_choice(solver, "solver", where=where, choices=SOLVERS)
     t_final = check_final_time(t_final, where=where)
-    event_margin = _tolerance(event_margin, "event_margin", where=where)
-    rtol = _tolerance(rtol, "rtol", where=where)
-    atol = _tolerance(atol, "atol", where=where)
-    max_step = check_scalar(max_step, "max_step", where=where, finite=False, positive=True)
-    if max_steps is not None:
-        from .validation import check_integer
-
-        max_steps = check_integer(max_steps, "max_steps", where=where, minimum=1)
-    from .validation import check_array
-
-    names = system.state_names
-    q0 = check_array(initial_state, "initial_state", where=where, shape=(system.n,), labels=names)
-    q0 = system.check_configuration(q0, parameters=parameters)
-    if timepts is None:
-        timepts = np.linspace(0.0, t_final, 401)
-    timepts = check_time_grid(timepts, "timepts", where=where, start=0.0, stop=t_final)
+    q0 = check_array(
+        initial_state, "initial_state", where=where, shape=(system.n,), labels=system.state_names
+    )
+    run = _Run(
+        system=system,
+        q0=system.check_configuration(q0, parameters=parameters),
+        t_final=t_final,
+        timepts=check_time_grid(
+            np.linspace(0.0, t_final, 401) if timepts is None else timepts,
+            "timepts",
+            where=where,
+            start=0.0,
+            stop=t_final,
+        ),
+        rtol=check_tolerance(rtol, "rtol", where=where),
+        atol=check_tolerance(atol, "atol", where=where),
+        max_step=check_scalar(max_step, "max_step", where=where, finite=False, positive=True),
+        event_margin=check_tolerance(event_margin, "event_margin", where=where),
+        parameters=parameters,
+        max_steps=None
+        if max_steps is None
+        else check_integer(max_steps, "max_steps", where=where, minimum=1),
+    )
     symbolic = isinstance(inputs, sp.MatrixBase)
-    if symbolic or not callable(inputs):
+    if not callable(inputs) or symbolic:
         if solver != "scipy":
-            return _simulate_compiled(
-                system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters,
-                max_steps,
-            )
-        if symbolic:
-            inputs = _lambdified_inputs(system, inputs, parameters)
-    elif solver == "compiled":
+            return _simulate_compiled(run, inputs)
+        return _simulate_scipy(run, _lambdified_inputs(run, inputs) if symbolic else _constant(run, inputs))
+    if solver == "compiled":
         expected = "'auto' or 'scipy' for inputs given by a Python callable"
         raise ArgumentError(where, "solver", expected, solver)
-    law = _input_law(inputs, system.m)
-
-    from .validation import check_returned
-
-    def applied(t, q):
-        """The law's value at (t, q), checked (cheaply when it is good): its argument is ``inputs``."""
-        value = law(t, q)
-        v = np.asarray(value)
-        if v.shape == (system.m,) and v.dtype.kind in "fiu" and np.isfinite(v).all():
-            return v.astype(float, copy=False)
-        return check_returned(value, f"inputs(t = {t:.6g}, q)", where=where, shape=(system.m,))
-
-    applied(0.0, q0)  # a law that returns nonsense is refused before any integration
-
-    def velocity(t, q):
-        try:
-            return system.rhs(q, applied(t, q), parameters=parameters)
-        except SingularConfigurationError as error:
-            raise _Stop(t, error) from error
-
-    events = []
-    compiled = system._singular_compiled
-    if compiled is not None:
-        d0 = compiled(system._with_parameters(q0, parameters))[:, 0]
-        close = np.abs(d0) <= event_margin
-        if np.any(close):
-            k = int(np.argmax(close))
-            sing = system.singularities[k]
-            raise SingularConfigurationError(
-                f"{system.name}: the initial state is within the event margin {event_margin:g} of the "
-                f"singular set {sing.description} ({sp.sstr(sing.expression)} = {d0[k]:.3g}); start further "
-                "away or lower event_margin",
-                states=sing.states,
-                reason=sing.description,
-            )
-        for k, side in enumerate(np.sign(d0)):
-            # d(q) keeps the sign it has at q0 until the run meets the singular set; a
-            # signed threshold cannot be stepped over the way |d| - margin can.
-
-            def event(t, q, k=k, side=side):
-                d = compiled(system._with_parameters(np.asarray(q), parameters))[k, 0]
-                return d - side * event_margin
-
-            event.terminal = True
-            event.direction = -side  # only approaching the singular set stops the run
-            events.append(event)
-
-    status, message = "completed", f"completed the horizon of {t_final:g} s"
-    try:
-        sol = solve_ivp(
-            velocity,
-            (0.0, t_final),
-            q0,
-            method="DOP853",
-            t_eval=timepts,
-            events=events or None,
-            rtol=rtol,
-            atol=atol,
-            max_step=max_step,
-            dense_output=True,
-        )
-    except _Stop as stop:  # a trial step reached the singular set before an event fired
-        raise SingularConfigurationError(
-            f"stopped near t = {stop.time:.5g} s: {stop.error}",
-            states=stop.error.states,
-            reason=stop.error.reason,
-            time=stop.time,
-        ) from stop.error
-    if not sol.success:
-        raise RuntimeError(f"{system.name}: integration failed: {sol.message}")
-    time, states = sol.t, sol.y.T
-    if sol.status == 1:
-        k = next(i for i, te in enumerate(sol.t_events) if len(te))
-        t_stop = float(sol.t_events[k][0])
-        sing = system.singularities[k]
-        status = "singular"
-        message = (
-            f"stopped at t = {t_stop:.5g} s: the vector fields are undefined where "
-            f"{sing.description} (|{sp.sstr(sing.expression)}| reached {event_margin:g})"
-        )
-        time = np.append(time[time < t_stop], t_stop)
-        states = np.vstack([states[: len(time) - 1], sol.y_events[k][0]])
-    controls = np.array([applied(t, q) for t, q in zip(time, states)], dtype=float)
-    controls = controls.reshape(len(time), system.m)
-    return SimulationResult(
-        time=time,
-        states=states,
-        inputs=controls,
-        status=Status(status),
-        message=message,
-        event_time=float(time[-1]) if status != "completed" else None,
-        state_names=system.state_names,
-        input_names=tuple(system.inputs),
-        system=system,
-    )
+    return _simulate_scipy(run, inputs)
 
 
-def _lambdified_inputs(system: DriftlessSystem, inputs: sp.MatrixBase, parameters: Mapping | None):
+# ---------------------------------------------------------------------- the scipy reference path
+def _constant(run: _Run, inputs) -> InputLaw:
+    constant = check_array(inputs, "inputs", where="simulate", shape=(run.system.m,))
+    return lambda t, q: constant
+
+
+def _lambdified_inputs(run: _Run, inputs: sp.MatrixBase) -> InputLaw:
     from .sim.open_loop import compiled_open_loop
     from .trajectories import TIME
 
+    system = run.system
     compiled_open_loop(system, inputs)  # validates the column
-    values = system.parameter_vector(parameters, where="simulate")
+    values = system.parameter_vector(run.parameters, where="simulate")
     f = sp.lambdify((TIME, *system.states, *system.parameters), list(inputs), modules="numpy")
     return lambda t, q: np.array(f(t, *q, *values), dtype=float)
 
 
-def _simulate_compiled(
-    system, q0, t_final, inputs, timepts, rtol, atol, max_step, event_margin, parameters, max_steps
-) -> SimulationResult:
+def _checked_law(run: _Run, law: InputLaw) -> InputLaw:
+    """``law`` with its values checked (cheaply when they are good); refused now if it returns nonsense."""
+    m = run.system.m
+
+    def applied(t, q):
+        value = law(t, q)
+        v = np.asarray(value)
+        if v.shape == (m,) and v.dtype.kind in "fiu" and np.isfinite(v).all():
+            return v.astype(float, copy=False)
+        return check_returned(value, f"inputs(t = {t:.6g}, q)", where="simulate", shape=(m,))
+
+    applied(0.0, run.q0)
+    return applied
+
+
+def _scipy_events(run: _Run) -> list[Callable]:
+    """One signed terminal event per singular quantity: ``d(q) = side * margin``, approached only."""
+    system = run.system
+    numerics = system.numerics
+
+    def values(q):
+        return numerics.singular_values(numerics.arguments(np.asarray(q), run.parameters))
+
+    sides = start_sides(values(run.q0), system.singularities, run.event_margin, owner=system.name)
+    events = []
+    for k, side in enumerate(() if sides is None else sides):
+
+        def event(t, q, k=k, side=side):
+            return values(q)[k] - side * run.event_margin
+
+        event.terminal = True
+        event.direction = -side  # only approaching the singular set stops the run
+        events.append(event)
+    return events
+
+
+def _simulate_scipy(run: _Run, law: InputLaw) -> SimulationResult:
+    system = run.system
+    applied = _checked_law(run, law)
+
+    def velocity(t, q):
+        try:
+            return system.rhs(q, applied(t, q), parameters=run.parameters)
+        except SingularConfigurationError as error:
+            raise _Stop(t, error) from error
+
+    events = _scipy_events(run)
+    try:
+        sol = solve_ivp(
+            velocity, (0.0, run.t_final), run.q0, method="DOP853", t_eval=run.timepts, events=events or None,
+            rtol=run.rtol, atol=run.atol, max_step=run.max_step, dense_output=True,
+        )  # fmt: skip
+    except _Stop as stop:  # a trial step reached the singular set before an event fired
+        raise SingularConfigurationError(
+            f"stopped near t = {stop.time:.5g} s: {stop.error}",
+            states=stop.error.states, reason=stop.error.reason, time=stop.time,
+        ) from stop.error  # fmt: skip
+    if not sol.success:
+        raise RuntimeError(f"{system.name}: integration failed: {sol.message}")
+    time, states = sol.t, sol.y.T
+    status, message = Status.COMPLETED, f"completed the horizon of {run.t_final:g} s"
+    if sol.status == 1:
+        k = next(i for i, te in enumerate(sol.t_events) if len(te))
+        t_stop = float(sol.t_events[k][0])
+        sing = system.singularities[k]
+        status, message = Status.SINGULAR, run.singular_message(t_stop, sing.description, sing.quantity)
+        time = np.append(time[time < t_stop], t_stop)
+        states = np.vstack([states[: len(time) - 1], sol.y_events[k][0]])
+    controls = np.array([applied(t, q) for t, q in zip(time, states)], dtype=float).reshape(
+        len(time), system.m
+    )
+    return run.result(time, states, controls, status, message)
+
+
+# ---------------------------------------------------------------------- the compiled path
+def _compiled_status(run: _Run, loop, code: int, t_stop: float, event: int, y_stop) -> tuple[Status, str]:
+    from .sim import dop853
+
+    state = ", ".join(f"{n} = {x:.6g}" for n, x in zip(run.system.state_names, y_stop))
+    if code == dop853.COMPLETED:
+        return Status.COMPLETED, f"completed the horizon of {run.t_final:g} s"
+    if code == dop853.EVENT:
+        message = run.singular_message(t_stop, loop.event_descriptions[event], loop.event_expressions[event])
+        return Status.SINGULAR, message
+    if code == dop853.NONFINITE:
+        return (
+            Status.NONFINITE,
+            f"stopped at t = {t_stop:.5g} s: the derivative is not finite (NaN or inf) near ({state})",
+        )
+    if code == dop853.STEP_LIMIT:
+        return (
+            Status.STEP_LIMIT,
+            f"stopped at t = {t_stop:.5g} s after {run.max_steps} steps (the step limit)",
+        )
+    return (
+        Status.DIVERGED,
+        f"diverged: the step size fell below round-off at t = {t_stop:.5g} s near ({state})",
+    )
+
+
+def _simulate_compiled(run: _Run, inputs) -> SimulationResult:
     from .sim import dop853
     from .sim.closed_loop_run import DEFAULT_MAX_STEPS
     from .sim.open_loop import compiled_open_loop
 
+    system = run.system
     symbolic = isinstance(inputs, sp.MatrixBase)
     loop = compiled_open_loop(system, inputs if symbolic else None)
-    values = system.parameter_vector(parameters, where="simulate")
-    if symbolic:
-        p = values
-    else:
-        from .validation import check_array
-
+    p = system.parameter_vector(run.parameters, where="simulate")
+    if not symbolic:
         v = check_array(inputs, "inputs", where="simulate", shape=(system.m,), labels=tuple(system.inputs))
-        p = np.concatenate([v, values])
+        p = np.concatenate([v, p])
     p = np.ascontiguousarray(p, dtype=float)
-    max_steps = DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)
-    sides = np.ones(max(loop.n_events, 1))
+    run = replace(run, max_steps=DEFAULT_MAX_STEPS if run.max_steps is None else run.max_steps)
+    sides = np.ones(1)
     if loop.n_events:
         d0 = np.empty(loop.n_events)
-        loop.events(0.0, q0, p, d0)
-        close = ~(np.abs(d0) > event_margin)
-        if np.any(close):
-            k = int(np.argmax(close))
-            sing = system.singularities[k]
-            raise SingularConfigurationError(
-                f"{system.name}: the initial state is within the event margin {event_margin:g} of the "
-                f"singular set {sing.description} ({loop.event_expressions[k]} = {d0[k]:.3g}); start further "
-                "away or lower event_margin",
-                states=sing.states,
-                reason=sing.description,
-            )
-        sides = np.sign(d0)
-    y_out = np.empty((len(timepts), system.n))
-    y_stop = np.empty(system.n)
-    q0 = np.ascontiguousarray(q0, dtype=float)
+        loop.events(0.0, run.q0, p, d0)
+        sides = start_sides(d0, system.singularities, run.event_margin, owner=system.name)
+    y_out, y_stop = np.empty((len(run.timepts), system.n)), np.empty(system.n)
+    q0, timepts, sides = (np.ascontiguousarray(a, dtype=float) for a in (run.q0, run.timepts, sides))
     code, n_out, t_stop, event, _ = dop853.integrate(
-        loop.rhs, loop.events, loop.n_events, q0, p, 0.0, t_final, np.ascontiguousarray(timepts), float(rtol),
-        float(atol), float(max_step), 0.0, np.ascontiguousarray(sides, dtype=float), float(event_margin),
-        np.inf, max_steps, y_out, y_stop,
+        loop.rhs, loop.events, loop.n_events, q0, p, 0.0, run.t_final, timepts, float(run.rtol),
+        float(run.atol), float(run.max_step), 0.0, sides, float(run.event_margin), np.inf, run.max_steps,
+        y_out, y_stop,
     )  # fmt: skip
-    time, states = timepts[:n_out], y_out[:n_out]
+    time, states = run.timepts[:n_out], y_out[:n_out]
     if code != dop853.COMPLETED and (n_out == 0 or t_stop > time[-1]):
-        time = np.append(time, t_stop)
-        states = np.vstack([states, y_stop])
-    state = ", ".join(f"{n} = {x:.6g}" for n, x in zip(system.state_names, y_stop))
-    if code == dop853.COMPLETED:
-        status, message = Status.COMPLETED, f"completed the horizon of {t_final:g} s"
-    elif code == dop853.EVENT:
-        status = Status.SINGULAR
-        message = (
-            f"stopped at t = {t_stop:.5g} s: the vector fields are undefined where "
-            f"{loop.event_descriptions[event]} (|{loop.event_expressions[event]}| reached {event_margin:g})"
-        )
-    elif code == dop853.NONFINITE:
-        status = Status.NONFINITE
-        message = f"stopped at t = {t_stop:.5g} s: the derivative is not finite (NaN or inf) near ({state})"
-    elif code == dop853.STEP_LIMIT:
-        status = Status.STEP_LIMIT
-        message = f"stopped at t = {t_stop:.5g} s after {max_steps} steps (the step limit)"
-    else:
-        status = Status.DIVERGED
-        message = f"diverged: the step size fell below round-off at t = {t_stop:.5g} s near ({state})"
-    controls = np.empty((len(time), system.m))
+        time, states = np.append(time, t_stop), np.vstack([states, y_stop])
+    status, message = _compiled_status(run, loop, code, t_stop, event, y_stop)
+    controls = np.full((len(time), system.m), np.nan)
     if len(time) and np.all(np.isfinite(states)):
         time, states = np.ascontiguousarray(time), np.ascontiguousarray(states)
         dop853.evaluate_along(loop.observe, time, states, p, controls)
-    else:
-        controls[:] = np.nan
-    return SimulationResult(
-        time=time,
-        states=states,
-        inputs=controls,
-        status=status,
-        message=message,
-        event_time=None if code == dop853.COMPLETED else float(t_stop),
-        state_names=system.state_names,
-        input_names=tuple(system.inputs),
-        system=system,
+    return run.result(
+        time, states, controls, status, message, None if code == dop853.COMPLETED else float(t_stop)
     )
 
 
@@ -396,8 +402,6 @@ def flow(
     >>> flow(unicycle(), [0.0, 0.0, 0.0], [1.0, 0.0], 2.0)
     array([2., 0., 0.])
     """
-    from .validation import check_array, check_instance, check_scalar, check_tolerance
-
     where = "flow"
     check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")
     q0 = system.check_configuration(initial_state)
@@ -439,7 +443,7 @@ def bracket_motion(
     array([ 0.005, -1.   ,  0.   ])
     """
     from .errors import ArgumentIndexError
-    from .validation import check_bool, check_instance, check_integer, check_scalar
+    from .validation import check_bool
 
     where = "bracket_motion"
     check_instance(system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem")

@@ -34,7 +34,7 @@ from .validation import (
     check_final_time,
     check_integer,
     check_parameter_value,
-    check_parameters,
+    check_parameter_vector,
     check_scalar,
 )
 
@@ -263,8 +263,7 @@ class FlatReference:
         return _COMPILED[key]
 
     def _parameter_vector(self, parameters: Mapping | None, where: str | None = None) -> np.ndarray:
-        values = check_parameters(parameters, self.parameters, where=where or self.name, owner=self.name)
-        return np.array([values[p] for p in self.parameters], dtype=float)
+        return check_parameter_vector(parameters, self.parameters, where=where or self.name, owner=self.name)
 
     # ------------------------------------------------------------------ numeric evaluation
     def _no_parameters(self, parameters, where: str) -> None:

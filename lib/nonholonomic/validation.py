@@ -44,11 +44,15 @@ __all__ = [
     "check_instance",
     "check_integer",
     "check_matrix",
+    "check_name_sequence",
+    "check_parameter_mapping",
+    "check_parameter_vector",
     "check_parameters",
     "check_positive",
     "check_returned",
     "check_rng",
     "check_scalar",
+    "check_symbol_sequence",
     "check_symbols",
     "check_time_grid",
     "check_tolerance",
@@ -645,8 +649,161 @@ def check_parameters(
     return values
 
 
+def check_parameter_vector(
+    overrides, defaults: Mapping[sp.Symbol, float], name: str = "parameters", *, where: str, owner: str = ""
+) -> np.ndarray:
+    """The parameter values in the order of ``defaults``, overrides checked (:func:`check_parameters`).
+
+    Parameters
+    ----------
+    overrides : mapping or None
+        Call-time values, keyed by the parameter symbols or their names.
+    defaults : mapping of sympy.Symbol to float
+        The owner's parameters and their default values.
+    name : str, optional
+        The argument's name in messages (default ``"parameters"``).
+    where : str
+        The function that checks, for messages.
+    owner : str, optional
+        Who owns the parameters, for the message (default ``where``).
+
+    Returns
+    -------
+    numpy.ndarray
+        One float per parameter.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a, b = sp.symbols("a b")
+    >>> check_parameter_vector({"b": 3}, {a: 1.0, b: 2.0}, where="f")
+    array([1., 3.])
+    """
+    values = check_parameters(overrides, defaults, name, where=where, owner=owner)
+    return np.array([values[p] for p in defaults], dtype=float)
+
+
+def check_parameter_mapping(value, name: str = "parameters", *, where: str) -> dict[sp.Symbol, float]:
+    """Construction-time parameters: a mapping of sympy Symbols to values (:func:`check_parameter_value`).
+
+    Parameters
+    ----------
+    value : mapping of sympy.Symbol to float, or None
+        The parameters and their default values (``None`` for none).
+    name : str, optional
+        The argument's name in messages (default ``"parameters"``).
+    where : str
+        The function that checks, for messages.
+
+    Returns
+    -------
+    dict of sympy.Symbol to float
+        The values as floats, in the given order.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> l = sp.Symbol("l", positive=True)
+    >>> check_parameter_mapping({l: 2}, where="car")
+    {l: 2.0}
+    >>> check_parameter_mapping({"l": 2}, where="car")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentTypeError: car: parameters must be keyed by sympy Symbols; got ...
+    """
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ArgumentTypeError(where, name, "a mapping of sympy Symbols to numbers", value)
+    out = {}
+    for p, number in value.items():
+        if not isinstance(p, sp.Symbol):
+            raise ArgumentTypeError(where, name, "keyed by sympy Symbols", p)
+        out[p] = check_parameter_value(number, p, f"{name}[{p.name!r}]", where=where)
+    return out
+
+
 # ----------------------------------------------------------------------------- symbols, expressions
 _SHOWN_ASSUMPTIONS = ("real", "positive", "negative", "nonnegative", "nonzero", "integer", "commutative")
+
+
+def check_symbol_sequence(
+    value, name: str, *, where: str, nonempty: bool = False, distinct: bool = False
+) -> tuple[sp.Symbol, ...]:
+    """A sequence of sympy Symbols (not names, not a bare symbol), as a tuple.
+
+    Parameters
+    ----------
+    value : sequence of sympy.Symbol
+        The symbols.
+    name : str
+        The argument's name in messages.
+    where : str
+        The function that checks, for messages.
+    nonempty : bool, optional
+        Refuse an empty sequence (default False).
+    distinct : bool, optional
+        Refuse repeated symbols (default False).
+
+    Returns
+    -------
+    tuple of sympy.Symbol
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> check_symbol_sequence(sp.symbols("x y"), "states", where="f")
+    (x, y)
+    >>> check_symbol_sequence(["x"], "states", where="f")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentTypeError: f: states[0] must be a sympy Symbol ...
+    """
+    if isinstance(value, (str, bytes, sp.Basic)) or not isinstance(value, Iterable):
+        raise ArgumentTypeError(where, name, "a sequence of sympy Symbols", value)
+    value = tuple(value)
+    if nonempty and not value:
+        raise ArgumentError(where, name, "a non-empty sequence (a system needs at least one state)", ())
+    for i, s in enumerate(value):
+        if not isinstance(s, sp.Symbol):
+            raise ArgumentTypeError(where, f"{name}[{i}]", "a sympy Symbol (states must be sympy Symbols)", s)
+    if distinct and len(set(value)) != len(value):
+        raise ArgumentError(where, name, "distinct symbols", value)
+    return value
+
+
+def check_name_sequence(value, name: str, *, where: str) -> tuple[str, ...]:
+    """A sequence of non-empty strings (input names), refusing a bare string.
+
+    Parameters
+    ----------
+    value : sequence of str
+        The names.
+    name : str
+        The argument's name in messages.
+    where : str
+        The function that checks, for messages.
+
+    Returns
+    -------
+    tuple of str
+
+    Examples
+    --------
+    >>> check_name_sequence(["v", "omega"], "inputs", where="f")
+    ('v', 'omega')
+    >>> check_name_sequence("v", "inputs", where="f")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.ArgumentTypeError: f: inputs must be a sequence of strings; got ...
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ArgumentTypeError(where, name, "a sequence of strings", value)
+    value = tuple(value)
+    for i, v in enumerate(value):
+        if not isinstance(v, str) or not v:
+            raise ArgumentTypeError(where, f"{name}[{i}]", "a non-empty string", v)
+    return value
 
 
 def _assumption_text(symbol: sp.Symbol) -> str:

@@ -130,7 +130,7 @@ class AUVChainedTransform:
     >>> T.to_chained([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 2.0]])
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.SingularConfigurationError: auv_chained.to_chained: outside the domain in row 1: ...
+    nonholonomic.errors.SingularConfigurationError: auv_chained.to_chained: outside the domain: ... row 1, ...
     """
 
     def __init__(self, tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> None:
@@ -216,7 +216,6 @@ class AUVChainedTransform:
         values = self._guards(rows)[..., 0]
         refuse(
             name,
-            values <= self.tolerance,
             values,
             _CONDITIONS,
             single,
@@ -268,7 +267,6 @@ class AUVChainedTransform:
         values = self._guards(q)[..., 0]
         refuse(
             name,
-            values <= self.tolerance,
             values,
             _CONDITIONS,
             single,

@@ -28,7 +28,8 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError, ArgumentIndexError, ArgumentTypeError, SingularConfigurationError
+from ..errors import ArgumentError, ArgumentIndexError, ArgumentTypeError
+from ..singularity import Condition, refuse_singular
 from ..system import DriftlessSystem
 from ..validation import check_array, check_integer
 
@@ -255,7 +256,6 @@ def finish(rows: np.ndarray, single: bool) -> np.ndarray:
 
 def refuse(
     name: str,
-    bad: np.ndarray,
     values: np.ndarray,
     conditions: Sequence[tuple[str, tuple[str, ...]]],
     single: bool,
@@ -263,23 +263,42 @@ def refuse(
     domain: str,
     tolerance: float,
 ) -> None:
-    """Raise :class:`SingularConfigurationError` for the first ``True`` in ``bad`` (N, k), if any.
+    """Raise :class:`SingularConfigurationError` for the first row of ``values`` (N, k) outside the domain.
 
-    ``values`` (N, k) are the guard values, ``conditions[k]`` the text of guard k (for
-    example ``"cos(psi) > 0"``) and the states it involves.
+    Guard k holds where ``values[:, k] > tolerance``; ``conditions[k]`` is its text (for example
+    ``"cos(psi) > 0"``) and the states it involves.  The refusal is the library's one singularity
+    guard, :func:`nonholonomic.singularity.refuse_singular`, on domain conditions.
+
+    Parameters
+    ----------
+    name : str
+        The map that refuses.
+    values : numpy.ndarray
+        Guard values, shape (N, k).
+    conditions : sequence of (str, tuple of str)
+        The inequality that must hold and the states it involves, one per guard.
+    single : bool
+        Whether the caller was given one state (no row is named).
+    domain : str
+        A sentence describing the domain, appended to the message.
+    tolerance : float
+        Guard values at or below it are refused.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> refuse("f", np.array([[0.5], [-0.5]]), [("cos(psi) > 0", ("psi",))], False, domain="", tolerance=1e-6)
+    Traceback (most recent call last):
+    ...
+    nonholonomic.errors.SingularConfigurationError: f: outside the domain: cos(psi) > 0 fails; here ...
     """
-    if not np.any(bad):
-        return
-    row, k = (int(i) for i in np.argwhere(bad)[0])
-    text, states = conditions[k]
-    where = "" if single else f" in row {row}"
-    quantity = (
-        text.split(" > ")[0].split(" < ")[0].split(" != ")[0].strip()
-    )  # "1 + trace(R) > 0" -> "1 + trace(R)"
-    raise SingularConfigurationError(
-        f"{name}: outside the domain{where}: {text} fails ({quantity} = {values[row, k]:.6g}, "
-        f"tolerance {tolerance:g}); {domain}",
-        states=states,
-        reason=f"{text} fails",
-        row=None if single else row,
+    values = np.asarray(values, dtype=float)
+    refuse_singular(
+        values[0] if single else values,
+        [Condition.from_inequality(text, states) for text, states in conditions],
+        tolerance,
+        owner=name,
+        what="outside the domain:",
+        hint=domain,
+        signed=True,
     )

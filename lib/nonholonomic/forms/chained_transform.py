@@ -927,7 +927,6 @@ class ChainedTransform:
             values = self._guards(rows)[..., 0] * self._signs
             refuse(
                 name,
-                ~(values > self.tolerance),
                 values,
                 self._conditions,
                 single,

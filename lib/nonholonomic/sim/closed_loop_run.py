@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..errors import SingularConfigurationError
+from ..singularity import Condition, start_sides
 from ..trajectories import SIGNAL_BLOCKS, signal_block
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
@@ -81,17 +81,9 @@ def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: floa
         return np.ones((N, 1))
     values = np.empty((N, loop.n_events))
     _evaluate_rows(loop.events, s0, P, values)
-    bad = ~(np.abs(values) > margin)
-    if np.any(bad):
-        row, k = (int(i) for i in np.argwhere(bad)[0])
-        where = f" (row {row})" if N > 1 else ""
-        raise SingularConfigurationError(
-            f"the initial state{where} is singular for this closed loop: {loop.event_descriptions[k]} "
-            f"(the value {values[row, k]:.3g} is within the event margin {margin:g})",
-            reason=loop.event_descriptions[k],
-            row=row if N > 1 else None,
-        )
-    return np.ascontiguousarray(np.sign(values))
+    conditions = [Condition(d, d.split(" = ")[0]) for d in loop.event_descriptions]
+    sides = start_sides(values if N > 1 else values[0], conditions, margin, owner="closed loop", hint="")
+    return np.ascontiguousarray(np.atleast_2d(sides))
 
 
 def initial_signals(loop: CompiledClosedLoop, P: np.ndarray) -> np.ndarray:
