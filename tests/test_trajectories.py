@@ -9,8 +9,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
+from nonholonomic.errors import InadmissibleReferenceError
 from nonholonomic.simulation import simulate
-from nonholonomic.trajectories import TIME, FlatReference, ReferenceError, sinusoid
+from nonholonomic.trajectories import TIME, FlatReference, sinusoid
 
 
 @given(st.floats(0.1, 2.0), st.floats(0.3, 6.0), st.floats(0.0, 10.0))
@@ -81,7 +82,7 @@ def test_open_loop_reference_inputs_reproduce_reference_states():
 def test_stopping_reference_is_refused_with_the_time():
     ref = FlatReference(sp.sin(TIME), TIME, sp.Integer(0), sp.Integer(0), name="stopping")
     ref.check_horizon(1.5)
-    with pytest.raises(ReferenceError, match=r"t = 1\.57"):
+    with pytest.raises(InadmissibleReferenceError, match=r"t = 1\.57"):
         ref.check_horizon(3.0)
     with pytest.raises(ValueError, match="positive"):
         ref.check_horizon(0.0)

@@ -49,7 +49,7 @@ def test_library_errors_are_value_or_type_errors_with_their_facts():
     assert isinstance(ArgumentTypeError("f", "x", "a callable", 3), TypeError)
     assert isinstance(ArgumentIndexError("f", "index", "in 0..1", 5), IndexError)
     assert isinstance(SingularConfigurationError("m"), NonholonomicError)
-    assert nh.trajectories.ReferenceError is InadmissibleReferenceError
+    assert not hasattr(nh.trajectories, "ReferenceError"), "no name shadows the builtin ReferenceError"
 
 
 def test_numpy_scalars_print_as_numbers():

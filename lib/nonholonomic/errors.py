@@ -208,7 +208,6 @@ class SingularConfigurationError(NonholonomicError, ValueError):
 class InadmissibleReferenceError(NonholonomicError, ValueError):
     """A reference that is not admissible (for example ``x_d1' = 0`` somewhere in the horizon).
 
-    Also available as ``nonholonomic.trajectories.ReferenceError`` (its former name).
 
     Examples
     --------

@@ -26,7 +26,7 @@ import numpy as np
 import sympy as sp
 
 from .errors import ArgumentError, ArgumentTypeError, InadmissibleReferenceError
-from .numeric import compile_matrix
+from .numeric import BoundedCache, compile_matrix
 from .validation import (
     check_array,
     check_callable,
@@ -43,7 +43,6 @@ __all__ = [
     "SIGNAL_NAMES",
     "TIME",
     "FlatReference",
-    "ReferenceError",
     "signal_block",
     "sinusoid",
 ]
@@ -92,13 +91,10 @@ STOP_TOLERANCE = 1e-6
 MAX_SAMPLES = 1_000_000
 
 
-_EXPRESSIONS: dict[tuple, sp.Matrix] = {}
-_COMPILED: dict[tuple, object] = {}
-
-
-#: A reference that is not admissible (for example x_d1' = 0 somewhere in the horizon); the name
-#: kept for :class:`nonholonomic.errors.InadmissibleReferenceError`.
-ReferenceError = InadmissibleReferenceError  # the public name this module always had
+#: Signal expressions and their compiled functions, shared by references with the same outputs (widgets
+#: rebuild references often); bounded, least recently used first out.
+_EXPRESSIONS = BoundedCache(64)
+_COMPILED = BoundedCache(64)
 
 
 def _signal_expressions(outputs: Sequence[sp.Expr]) -> sp.Matrix:
@@ -249,18 +245,13 @@ class FlatReference:
         """The 22 signals (see :data:`SIGNAL_NAMES`) as sympy expressions of ``t``."""
         if not self.is_symbolic:
             raise TypeError("a reference given by callables has no symbolic form")
-        key = self._key
-        if key not in _EXPRESSIONS:
-            _EXPRESSIONS[key] = _signal_expressions(self.outputs)
-        return _EXPRESSIONS[key]
+        return _EXPRESSIONS.get(self._key, lambda: _signal_expressions(self.outputs))
 
     @cached_property
     def _compiled(self):
         # references with the same outputs share one compiled function (widgets rebuild them often)
-        key = self._key
-        if key not in _COMPILED:
-            _COMPILED[key] = compile_matrix(self.signal_expressions, (TIME, *self.parameters))
-        return _COMPILED[key]
+        symbols = (TIME, *self.parameters)
+        return _COMPILED.get(self._key, lambda: compile_matrix(self.signal_expressions, symbols))
 
     def _parameter_vector(self, parameters: Mapping | None, where: str | None = None) -> np.ndarray:
         return check_parameter_vector(parameters, self.parameters, where=where or self.name, owner=self.name)
@@ -409,7 +400,7 @@ class FlatReference:
 
         Raises
         ------
-        ReferenceError
+        InadmissibleReferenceError
             (:class:`~nonholonomic.errors.InadmissibleReferenceError`) naming the first time at
             which ``|x_d1'| < 1e-6``.
         ArgumentError
