@@ -40,6 +40,7 @@ __version__ = "0.1.0"
 _SUBMODULES = (
     "book",
     "bridge",
+    "cli",
     "closed_loop",
     "constraints",
     "controllability",

@@ -1,7 +1,7 @@
-"""``python -m nonholonomic reproduce [--out DIR]``: see :mod:`nonholonomic.reproduce`."""
+"""``python -m nonholonomic reproduce [--out DIR]``: see :mod:`nonholonomic.cli`."""
 
 import sys
 
-from .reproduce import main
+from .cli import main
 
 sys.exit(main())

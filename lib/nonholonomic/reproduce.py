@@ -52,10 +52,8 @@ reported beside it under ``seed_as_printed``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import sys
 import tempfile
 import time as _time
 from pathlib import Path
@@ -64,7 +62,7 @@ import numpy as np
 
 from .closed_loop import ClosedLoopResult
 from .diagnostics import fit_decay
-from .errors import ArgumentError, ArgumentTypeError, NonholonomicError
+from .errors import ArgumentError, ArgumentTypeError
 from .scenarios import FASTER_SATURATION, Scenario, scenario_a, scenario_b, scenario_c, scenario_d
 
 __all__ = ["main", "prepare_output", "reproduce", "robustness_section", "save_figure"]
@@ -477,28 +475,22 @@ def save_figure(fig, path: Path, failed: list[str]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command-line entry point (``python -m nonholonomic``).
+    """Command-line entry point: see :func:`nonholonomic.cli.main`.
 
-    ``--out`` is checked before anything is simulated; an error (an ``--out`` that is an existing file
-    or cannot be written, a figure that cannot be saved) is printed as one line on stderr, without a
-    traceback, and the exit status is 2.  ``summary.json`` is written before the figures, so a figure
-    that fails to write never costs the summary.
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status.
+
+    Examples
+    --------
+    >>> main(["reproduce", "--help"])  # doctest: +SKIP
     """
-    parser = argparse.ArgumentParser(prog="python -m nonholonomic", description=__doc__.splitlines()[0])
-    commands = parser.add_subparsers(dest="command", required=True)
-    rep = commands.add_parser(
-        "reproduce", help="run scenarios A, B, C, D; write figures 4.1-4.34 and summary.json"
-    )
-    rep.add_argument("--out", default="reproduce-output", help="output folder (default: reproduce-output)")
-    rep.add_argument("--quiet", action="store_true", help="no progress lines")
-    args = parser.parse_args(argv)
-    if args.command == "reproduce":
-        try:
-            reproduce(args.out, quiet=args.quiet)
-        except (NonholonomicError, OSError) as error:  # one line, no traceback (bugs keep theirs)
-            print(f"{parser.prog} reproduce: error: {error}", file=sys.stderr)
-            return 2
-        except KeyboardInterrupt:
-            print(f"{parser.prog} reproduce: interrupted", file=sys.stderr)
-            return 130
-    return 0
+    from .cli import main as cli_main
+
+    return cli_main(argv)
