@@ -156,7 +156,7 @@ def test_bad_arguments():
         simulate_closed_loop(ctrl, "chained", np.zeros(6), -1.0, reference=sinusoid())
     t = nh.trajectories.TIME
     stopping = nh.trajectories.FlatReference(sp.sin(t), t, sp.Integer(0), sp.Integer(0))
-    with pytest.raises(nh.trajectories.ReferenceError, match=r"1\.5708"):
+    with pytest.raises(nh.errors.InadmissibleReferenceError, match=r"1\.5708"):
         simulate_closed_loop(ctrl, "chained", np.zeros(6), 5.0, reference=stopping)
 
 
