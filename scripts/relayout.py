@@ -277,6 +277,46 @@ def rewrite_init(text: str) -> str:
     return text
 
 
+# ----------------------------------------------------------------------------------------- step 5
+LINE_LENGTH = 110
+
+
+def shorten_long_lines(text: str) -> str:
+    """Lines that the longer dotted names pushed over the line length, shortened the way a person would.
+
+    A doctest's exception line is cut at a word and ends with ``...`` (the doctests run with ELLIPSIS);
+    a line of prose in a docstring or comment is wrapped at a word, its continuation indented like it.
+    Only lines that name a ``nonholonomic.`` module are touched.
+    """
+    out = []
+    for line in text.split("\n"):
+        if len(line) <= LINE_LENGTH or "nonholonomic." not in line:
+            out.append(line)
+            continue
+        indent = line[: len(line) - len(line.lstrip())]
+        stripped = line.strip()
+        if re.match(r"nonholonomic\.[\w.]+Error: ", stripped):  # a doctest's exception line
+            cut = line.rfind(" ", 0, LINE_LENGTH - 4)
+            out.append(line[:cut] + " ...")
+            continue
+        cut = line.rfind(" ", len(indent) + 10, LINE_LENGTH)
+        if cut < 0:
+            out.append(line)
+            continue
+        extra = "  " if stripped.startswith(("* ", "- ")) else ""
+        prefix = "# " if stripped.startswith("#") else ""
+        out.append(line[:cut])
+        out.append(indent + prefix + extra + line[cut + 1 :])
+    return "\n".join(out)
+
+
+def tidy_imports(paths: list[Path]) -> None:
+    """Sort the rewritten imports (ruff's isort rules, as the project configures them)."""
+    py = [str(p) for p in paths if p.suffix in (".py", ".ipynb")]
+    if py:
+        subprocess.run([sys.executable, "-m", "ruff", "check", "--select", "I", "--fix", "-q", *py], cwd=ROOT)
+
+
 # ----------------------------------------------------------------------------------------- main
 def tracked_text_files() -> list[Path]:
     files = []
@@ -331,6 +371,7 @@ def main(argv: list[str] | None = None) -> int:
 
     # step 3: dotted names and paths everywhere
     rewritten = 0
+    touched: list[Path] = []
     for path in tracked_text_files():
         if path.resolve() == Path(__file__).resolve():
             continue
@@ -338,9 +379,13 @@ def main(argv: list[str] | None = None) -> int:
         new = rewrite_notebook(text) if path.suffix == ".ipynb" else rewrite_references(text)
         if path == PACKAGE / "__init__.py":
             new = rewrite_init(new)
+        if path.suffix == ".py":
+            new = shorten_long_lines(new)
         if new != text:
             path.write_text(new)
             rewritten += 1
+            touched.append(path)
+    tidy_imports(touched + [p for p in moved_files.values() if p.exists()])
     git("add", "-A", str(PACKAGE.relative_to(ROOT)))
     print(f"relayout: {len(moves)} modules moved, {rewritten} files rewritten")
     return 0
