@@ -281,16 +281,38 @@ def rewrite_init(text: str) -> str:
 LINE_LENGTH = 110
 
 
+def _docstring_lines(text: str) -> set[int]:
+    """Numbers (from 0) of the lines that lie in a docstring or a comment: the only ones safe to wrap."""
+    import io
+    import tokenize
+
+    lines: set[int] = set()
+    previous = tokenize.NEWLINE
+    try:
+        for token in tokenize.generate_tokens(io.StringIO(text).readline):
+            if token.type == tokenize.COMMENT:
+                lines.add(token.start[0] - 1)
+            elif token.type == tokenize.STRING and token.string.lstrip("rRbBuU").startswith(('"""', "'''")):
+                if previous in (tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.NL):
+                    lines.update(range(token.start[0] - 1, token.end[0]))
+            if token.type not in (tokenize.COMMENT,):
+                previous = token.type
+    except (tokenize.TokenError, SyntaxError):  # pragma: no cover - not Python: wrap nothing
+        return set()
+    return lines
+
+
 def shorten_long_lines(text: str) -> str:
-    """Lines that the longer dotted names pushed over the line length, shortened the way a person would.
+    """Docstring and comment lines that the longer dotted names pushed over the line length, shortened.
 
     A doctest's exception line is cut at a word and ends with ``...`` (the doctests run with ELLIPSIS);
-    a line of prose in a docstring or comment is wrapped at a word, its continuation indented like it.
-    Only lines that name a ``nonholonomic.`` module are touched.
+    a line of prose is wrapped at a word, its continuation indented like it.  Only lines of docstrings
+    and comments that name a ``nonholonomic.`` module are touched; code is left to the import sorter.
     """
+    safe = _docstring_lines(text)
     out = []
-    for line in text.split("\n"):
-        if len(line) <= LINE_LENGTH or "nonholonomic." not in line:
+    for number, line in enumerate(text.split("\n")):
+        if len(line) <= LINE_LENGTH or "nonholonomic." not in line or number not in safe:
             out.append(line)
             continue
         indent = line[: len(line) - len(line.lstrip())]
@@ -359,6 +381,7 @@ def main(argv: list[str] | None = None) -> int:
                 moved_files[old] = target / old.relative_to(source)
 
     # step 2: relative imports, resolved against the old layout
+    imports_changed: list[Path] = []
     for old_file, old_module in before.items():
         new_file = moved_files.get(old_file, old_file)
         if not new_file.exists():
@@ -368,6 +391,7 @@ def main(argv: list[str] | None = None) -> int:
         new = rewrite_relative_imports(text, old_module, new_module, is_package(old_file))
         if new != text:
             new_file.write_text(new)
+            imports_changed.append(new_file)
 
     # step 3: dotted names and paths everywhere
     rewritten = 0
@@ -385,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
             path.write_text(new)
             rewritten += 1
             touched.append(path)
-    tidy_imports(touched + [p for p in moved_files.values() if p.exists()])
+    tidy_imports(sorted(set(touched + imports_changed)))
     git("add", "-A", str(PACKAGE.relative_to(ROOT)))
     print(f"relayout: {len(moves)} modules moved, {rewritten} files rewritten")
     return 0
