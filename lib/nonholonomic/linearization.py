@@ -678,6 +678,7 @@ class LTVLinearization:
         self.v_ref = _check_reference(v_ref, "v_ref", system.m)
         system.parameter_vector(parameters, where="along_reference")  # refused now, not at the first call
         self.parameters = dict(parameters or {})
+        self._last: tuple | None = None  # (t, (A, B)) of the last scalar time: A(t) then B(t) evaluate once
 
     def _reference(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:
         t = check_scalar(t, "t", where=where)
@@ -701,12 +702,12 @@ class LTVLinearization:
         self, t: float, *, where: str = "LTVLinearization.matrices"
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(A(t), B(t))``; raises :class:`SingularConfigurationError` where the reference is singular."""
-        last = self.__dict__.get("_last")
+        last = self._last
         scalar = isinstance(t, (float, int)) and not isinstance(t, bool)
         if last is not None and scalar and last[0] == t:  # A(t) then B(t): one evaluation
             return last[1]
         result = self._matrices(t, where)
-        self.__dict__["_last"] = (t, result) if scalar else None
+        self._last = (t, result) if scalar else None
         return result
 
     def _matrices(self, t: float, where: str) -> tuple[np.ndarray, np.ndarray]:
