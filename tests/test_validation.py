@@ -242,7 +242,7 @@ def test_domain_errors_label_one_plus_trace_by_its_quantity():
     T = nh.forms.auv_chained()
     with pytest.raises(SingularConfigurationError) as info:
         T.to_chained([0.0, 0.0, 0.0, np.pi, 0.0, 0.0])  # a rotation by pi: 1 + trace R = 0
-    assert "(1 + trace(R) = " in str(info.value), f"was labelled '1 = ...': {info.value}"
+    assert "here 1 + trace(R) = " in str(info.value), f"was labelled '1 = ...': {info.value}"
 
 
 @pytest.mark.parametrize(
