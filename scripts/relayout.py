@@ -10,7 +10,7 @@ The layout (issue 12)::
     nonholonomic/
       core/      errors, validation, symbolic, numeric, model, numerics, singularity, sampling, system,
                  lie, constraints, bridge
-      analysis/  controllability, linearization, diagnostics
+      analysis/  controllability, linearization, diagnostics, averaging
       control/   trajectories, controllers/
       sim/       closed_loop, simulation (beside the existing compiled core)
       book/      scenarios, figures, plotting, widgets, viewer, pictures, exercises/, errata/, reproduce, cli
@@ -65,6 +65,7 @@ MOVES: dict[str, str] = {
     "controllability": "analysis.controllability",
     "linearization": "analysis.linearization",
     "diagnostics": "analysis.diagnostics",
+    "averaging": "analysis.averaging",
     # control
     "trajectories": "control.trajectories",
     "controllers": "control.controllers",

@@ -9,8 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nonholonomic as nh
+from nonholonomic import averaging
 from nonholonomic.closed_loop import simulate_closed_loop
-from nonholonomic.controllers import DynamicExtension, PowerFormStabilizer
+from nonholonomic.controllers import DynamicExtension, PowerFormStabilizer, extension
 from nonholonomic.errata import chapter4_stabilization as c4
 from nonholonomic.trajectories import sinusoid
 
@@ -67,7 +68,7 @@ def test_zeta1_follows_the_linear_error_law(d, v, pole):
     controller = DynamicExtension(poles=[pole] * 8)
     x0 = np.array([d, np.pi, 0.5, 0.0, 1.5, 0.1])
     times = np.linspace(0, 4, 81)
-    predicted = c4.predicted_zeta1(times, d, v, controller.kp[0], controller.kv[0])
+    predicted = extension.predicted_zeta1(times, d, v, controller.kp[0], controller.kv[0])
     run = simulate_closed_loop(
         controller,
         "chained",
@@ -95,7 +96,7 @@ def test_zeta1_follows_the_linear_error_law(d, v, pole):
     variant=st.sampled_from(["seed", "corrected"]),
 )
 def test_averaged_drift_predicts_one_period(z1, z2, c1, c2, variant):
-    measured, predicted = c4.drift_over_one_period((z1, z2), variant, c1, c2)
+    measured, predicted = averaging.drift_over_one_period((z1, z2), variant, c1, c2)
     assert np.allclose(measured, predicted, rtol=0.1, atol=2e-7)
     outward = float(np.dot(measured, [z1, z2])) > 0
     assert outward == (variant == "seed")
@@ -104,7 +105,7 @@ def test_averaged_drift_predicts_one_period(z1, z2, c1, c2, variant):
 def test_orbit_start_is_on_the_periodic_orbit():
     """Started on the orbit, the fast states are on the orbit of the drifted z one period later."""
     for variant in ("seed", "corrected"):
-        s0 = c4.orbit_start((0.02, 0.01), variant)
+        s0 = averaging.orbit_start((0.02, 0.01), variant)
         run = simulate_closed_loop(
             PowerFormStabilizer(variant=variant),
             "power",
@@ -114,7 +115,7 @@ def test_orbit_start_is_on_the_periodic_orbit():
             rtol=1e-10,
             atol=1e-12,
         )
-        drifted = c4.orbit_start(run.states[-1, 4:], variant)
+        drifted = averaging.orbit_start(run.states[-1, 4:], variant)
         moved = np.max(np.abs(run.states[-1, :4] - s0[:4]))  # z drifted, and the orbit with it
         assert moved > 1e-5
         assert np.max(np.abs(run.states[-1, :4] - drifted[:4])) < 0.2 * moved  # a lag of order the drift
@@ -138,5 +139,5 @@ def test_pd_response_is_the_matrix_exponential(e0, de0, p1, p2, imaginary):
     times = np.linspace(0, 4, 9)
     A = np.array([[0.0, 1.0], [-kp, -kv]])
     expected = np.array([expm(A * t) @ [e0, de0] for t in times])
-    e, de = c4.pd_response(times, e0, de0, kp, kv)
+    e, de = extension.pd_response(times, e0, de0, kp, kv)
     assert np.allclose(e, expected[:, 0], atol=1e-9) and np.allclose(de, expected[:, 1], atol=1e-9)

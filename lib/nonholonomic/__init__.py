@@ -38,6 +38,7 @@ __version__ = "0.1.0"
 #: Submodules, imported on first use (``import nonholonomic`` loads neither matplotlib nor ipywidgets,
 #: nor numba nor sympy, until a submodule that needs them is touched).
 _SUBMODULES = (
+    "averaging",
     "book",
     "bridge",
     "cli",

@@ -8,7 +8,7 @@
   the compiled numerics, never typed in), optionally next to the switching loop whose net motion is
   eps^2 [g1, g2];
 * :func:`power_phase_portrait` - the averaged flow of (z1, z2) under the time-varying law of seed §4.5
-  (:func:`nonholonomic.errata.chapter4_stabilization.averaged_drift`) with simulated closed-loop
+  (:func:`nonholonomic.averaging.averaged_drift`) with simulated closed-loop
   trajectories on top;
 * :func:`pd_phase_portrait` - the error law e'' + kv e' + kp e = 0 of the dynamic extension in the
   (e, e') plane, with the line where the compensator state zeta1 = u_d1 + e' vanishes;
@@ -420,7 +420,7 @@ def power_phase_portrait(
 
     The streamlines are the averaged rates ``(z1', z2') = +-(c1 rho z1, c2 rho z2)/4`` (``+`` for the
     seed's printed phase, ``-`` for the corrected one;
-    :func:`~nonholonomic.errata.chapter4_stabilization.averaged_drift`); the coloured curves are closed-loop
+    :func:`~nonholonomic.averaging.averaged_drift`); the coloured curves are closed-loop
     runs of the power form (one batch) from ``starts`` points on the circle ``|z| = radius``, started on
     the fast states' periodic orbit and sampled once per period 2 pi, so that the fast oscillation does not
     hide the slow drift.
@@ -431,7 +431,7 @@ def power_phase_portrait(
     >>> fig.axes[0].get_xlabel()
     'z1 [m]'
     """
-    from .errata.chapter4_stabilization import averaged_drift, orbit_start
+    from .averaging import averaged_drift, orbit_start
 
     with plt.rc_context(book_style()):
         fig, ax = _axes(ax, (5.6, 5.0))
@@ -502,7 +502,7 @@ def pd_phase_portrait(
     """The error law ``e'' + kv e' + kp e = 0`` in the (e, e') plane (seed eq. (4.31)).
 
     Streamlines of ``(e', -kp e - kv e')``, a few exact solutions
-    (:func:`~nonholonomic.errata.chapter4_stabilization.pd_response`), the eigen-directions for real poles,
+    (:func:`~nonholonomic.controllers.extension.pd_response`), the eigen-directions for real poles,
     and, with ``singular_rate``, the line ``e' = singular_rate`` below which the dynamic extension's
     ``zeta1 = u_d1 + e'`` would be negative (``-u_d1 = -1`` for the seed's reference): a trajectory that
     crosses it meets ``zeta1 = 0``, where the law is undefined.
@@ -513,7 +513,7 @@ def pd_phase_portrait(
     >>> fig.axes[0].get_ylabel()
     "e' [m/s]"
     """
-    from .errata.chapter4_stabilization import pd_response
+    from .controllers.extension import pd_response
 
     with plt.rc_context(book_style()):
         fig, ax = _axes(ax, (5.8, 4.8))

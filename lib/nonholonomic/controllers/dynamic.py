@@ -83,16 +83,13 @@ class DynamicExtension(Controller):
     @staticmethod
     def decoupling_matrix() -> sp.Matrix:
         """D(x, zeta) of ``z'' = D (r1, u2, u3, r4)`` (seed eq. (4.27)), derived by differentiation."""
-        x = CHAINED_STATES
-        zeta1, zeta2 = sp.symbols("zeta1 zeta2", real=True)
-        r1, u2, u3, r4 = sp.symbols("r1 u2 u3 r4", real=True)
-        # the extended state (x, zeta) and its vector field with u1 = zeta1, u4 = zeta2
-        state = [*x, zeta1, zeta2]
-        field = sp.Matrix([zeta1, u2, x[1] * zeta1, u3, x[3] * zeta1, zeta2, r1, r4])
+        from .extension import extended_system
+
+        state, inputs, field = extended_system()  # (x, zeta), (r1, u2, u3, r4), u1 = zeta1, u4 = zeta2
         z = DynamicExtension.outputs()
         zdot = z.jacobian(state) * field
         zddot = zdot.jacobian(state) * field
-        return zddot.jacobian([r1, u2, u3, r4])
+        return zddot.jacobian(inputs)
 
     @classmethod
     def decoupling_determinant(cls) -> sp.Expr:

@@ -31,61 +31,18 @@ True
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 import sympy as sp
 
+from ..averaging import drift_over_one_period
+from ..controllers.extension import extended_system, predicted_zeta1, zeta1_minimum
+from ..controllers.extension import output_derivatives as _output_derivatives
 from . import CheckResult, Erratum, register
 
-__all__ = [
-    "ENTRIES",
-    "KEYS",
-    "averaged_drift",
-    "drift_over_one_period",
-    "extended_system",
-    "orbit_start",
-    "pd_response",
-    "predicted_zeta1",
-    "seed_initialization",
-    "zeta1_minimum",
-]
+__all__ = ["ENTRIES", "KEYS", "seed_initialization"]
 
 
 # ---------------------------------------------------------------------- §4.4: the dynamic extension
-@cache
-def extended_system():
-    """Symbols and field of the chained form extended by the integrators ``zeta1' = r1, zeta2' = r4``.
-
-    Returns
-    -------
-    state : tuple
-        ``(x1, ..., x6, zeta1, zeta2)`` (the chained symbols of :mod:`nonholonomic.controllers`).
-    inputs : tuple
-        The new inputs ``(r1, u2, u3, r4)``.
-    field : sympy.Matrix
-        ``(zeta1, u2, x2 zeta1, u3, x4 zeta1, zeta2, r1, r4)``: the chained form with ``u1 = zeta1``,
-        ``u4 = zeta2``.
-    """
-    from ..controllers import CHAINED_STATES
-
-    x = CHAINED_STATES
-    zeta1, zeta2 = sp.symbols("zeta1 zeta2", real=True)
-    r1, u2, u3, r4 = sp.symbols("r1 u2 u3 r4", real=True)
-    field = sp.Matrix([zeta1, u2, x[1] * zeta1, u3, x[3] * zeta1, zeta2, r1, r4])
-    return (*x, zeta1, zeta2), (r1, u2, u3, r4), field
-
-
-def _output_derivatives():
-    from ..controllers import DynamicExtension
-
-    state, inputs, field = extended_system()
-    z = DynamicExtension.outputs()
-    zdot = z.jacobian(state) * field
-    zddot = zdot.jacobian(state) * field
-    return z, zdot, zddot.applyfunc(sp.expand)
-
-
 def _check_426() -> CheckResult:
     from ..controllers import CHAINED_STATES
 
@@ -214,57 +171,6 @@ def _check_432_x2() -> CheckResult:
     )
 
 
-def pd_response(times, e0: float, de0: float, kp: float, kv: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(e(t), e'(t))`` of ``e'' + kv e' + kp e = 0`` from ``(e0, de0)``, in closed form (vectorized).
-
-    Uses ``exp(A t) = exp(mu t) (cosh(d t) I + sinh(d t)/d (A - mu I))`` for the companion matrix ``A``,
-    with ``mu = -kv/2`` and ``d = sqrt(mu^2 - kp)`` (complex for complex poles; ``sinh(d t)/d -> t`` for a
-    double pole).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.array([0.0, 0.5, 1.0])
-    >>> e, de = pd_response(t, 1.0, 0.0, 4.0, 4.0)  # double pole at -2: e = (1 + 2t) exp(-2t)
-    >>> bool(np.allclose(e, (1 + 2 * t) * np.exp(-2 * t)) and np.allclose(de, -4 * t * np.exp(-2 * t)))
-    True
-    """
-    t = np.asarray(times, dtype=float)
-    mu = -kv / 2
-    d = np.lib.scimath.sqrt(mu**2 - kp)
-    cosh = np.cosh(d * t)
-    sinh_over_d = t * np.ones_like(cosh) if abs(d) < 1e-9 else np.sinh(d * t) / d
-    growth = np.exp(mu * t)
-    # A - mu I = [[-mu, 1], [-kp, -kv - mu]]
-    e = growth * (cosh * e0 + sinh_over_d * (-mu * e0 + de0))
-    de = growth * (cosh * de0 + sinh_over_d * (-kp * e0 + (-kv - mu) * de0))
-    return np.real(e), np.real(de)
-
-
-def predicted_zeta1(times, d: float, v: float, kp: float, kv: float) -> np.ndarray:
-    """``zeta1(t) = x_d1' + e1'(t)`` predicted by ``e1'' + kv e1' + kp e1 = 0`` (for ``x_d1' = 1``).
-
-    ``d = x1(0) - x_d1(0)`` and ``v = zeta1(0) - x_d1'(0)`` are the initial output error and its rate.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.linspace(0, 3, 3001)
-    >>> zeta1 = predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0)  # scenario B: e1 = (1 + 2t) exp(-2t)
-    >>> round(float(zeta1.min()), 6), round(float(t[zeta1.argmin()]), 3), round(1 - 2 / np.e, 6)
-    (0.264241, 0.5, 0.264241)
-    """
-    return 1.0 + pd_response(times, d, v, kp, kv)[1]
-
-
-def zeta1_minimum(d: float, v: float, kp: float, kv: float, t_final: float = 20.0) -> tuple[float, float]:
-    """Minimum of the predicted ``zeta1`` (:func:`predicted_zeta1`) over ``[0, t_final]`` and its time."""
-    times = np.linspace(0.0, t_final, 20001)
-    zeta1 = predicted_zeta1(times, d, v, kp, kv)
-    k = int(np.argmin(zeta1))
-    return float(zeta1[k]), float(times[k])
-
-
 def _check_432_global() -> CheckResult:
     from ..scenarios import scenario_b
 
@@ -291,51 +197,6 @@ def _check_432_global() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- §4.5: time-varying stabilization
-def orbit_start(z0, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndarray:
-    """Power state at t = 0 on the fast states' periodic orbit for frozen ``z0 = (z1, z2)``.
-
-    ``y1 = rho cos t`` (seed law) or ``rho sin t`` (corrected), ``y2 = c1 z1 (cos t + sin t)/2``,
-    ``y3 = c2 z2 (cos t + sin t)/2``, ``y4 = 0`` (with ``rho = z1^2 + z2^2``), evaluated at t = 0.
-    """
-    z1, z2 = map(float, z0)
-    rho = z1**2 + z2**2
-    return np.array([rho if variant == "seed" else 0.0, c1 * z1 / 2, c2 * z2 / 2, 0.0, z1, z2])
-
-
-def averaged_drift(z, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndarray:
-    """The averaged rate ``(z1', z2') = +-(c1 rho z1, c2 rho z2) / 4`` (``+`` for the seed's law)."""
-    z = np.asarray(z, dtype=float)
-    rho = np.sum(z**2, axis=-1, keepdims=True)
-    sign = 1.0 if variant == "seed" else -1.0
-    return sign * rho * np.asarray([c1, c2]) * z / 4
-
-
-def drift_over_one_period(
-    z0, variant: str, c1: float = 2.0, c2: float = 2.0
-) -> tuple[np.ndarray, np.ndarray]:
-    """Mean rate of z over one period 2 pi of the smooth law, simulated and averaged.
-
-    Returns ``(measured, predicted)``: ``(z(2 pi) - z(0)) / 2 pi`` from the power-form closed loop started on
-    the periodic orbit (:func:`orbit_start`), and :func:`averaged_drift` at ``z0``.
-    """
-    from ..closed_loop import simulate_closed_loop
-    from ..controllers import PowerFormStabilizer
-
-    controller = PowerFormStabilizer(c1, c2, variant=variant)
-    period = 2 * np.pi
-    run = simulate_closed_loop(
-        controller,
-        "power",
-        orbit_start(z0, variant, c1, c2),
-        period,
-        timepts=[0.0, period],
-        rtol=1e-10,
-        atol=1e-12,
-    )
-    measured = (run.states[-1, 4:6] - run.states[0, 4:6]) / period
-    return measured, averaged_drift(z0, variant, c1, c2)
-
-
 def _check_439_phase() -> CheckResult:
     z0 = (0.05, 0.04)
     lines, shrinks, agree = [], {}, {}

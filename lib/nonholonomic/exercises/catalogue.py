@@ -1079,13 +1079,11 @@ def _safe_offset(answer) -> Feedback:
     r"""Poles at $-2$ (the seed's $k_v = k_p = 4$), $\zeta_1(0) = 1$ and an offset $e_1(0) = 1$ m: give
 $\min_t \zeta_1(t)$ (m/s).""",
     [
-        "$\\zeta_1 = 1 - 4dt\\,e^{-2t}$ (notebook §4), or `chapter4_stabilization.predicted_zeta1` (from `nonholonomic.errata`)."
+        "$\\zeta_1 = 1 - 4dt\\,e^{-2t}$ (notebook §4), or `nh.controllers.extension.predicted_zeta1`."
     ],
     kind="a speed in m/s",
     solution="""t = np.linspace(0, 5, 50001)
-from nonholonomic.errata import chapter4_stabilization
-
-answer = chapter4_stabilization.predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0).min()""",
+answer = nh.controllers.extension.predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0).min()""",
     mistakes=((1 - 1 / np.e, "factor 2"), (0.0, "stays positive")),
 )
 def _zeta_dip(answer) -> Feedback:
