@@ -42,6 +42,7 @@ __all__ = [
     "SIGNAL_BLOCKS",
     "SIGNAL_NAMES",
     "TIME",
+    "CallableReference",
     "FlatReference",
     "signal_block",
     "sinusoid",
@@ -107,6 +108,18 @@ def _signal_expressions(outputs: Sequence[sp.Expr]) -> sp.Matrix:
     states = [x1, x2, x3, x4, x5, x6]
     inputs = [d[0], sp.simplify(sp.diff(x2, t)), sp.simplify(sp.diff(x4, t)), d[3]]
     return sp.Matrix([*states, *inputs, x1, x3, x5, x6, *d, *dd])
+
+
+def _admissible(out: np.ndarray, t: np.ndarray, where: str) -> np.ndarray:
+    """``out`` if every signal is finite, else :class:`InadmissibleReferenceError` naming the first time."""
+    if not np.all(np.isfinite(out)):
+        index = np.argwhere(~np.all(np.isfinite(out), axis=-1).reshape(np.shape(t)))
+        when = float(t[tuple(index[0])]) if t.ndim else float(t)
+        raise InadmissibleReferenceError(
+            f"{where}: the reference is undefined at t = {when:.6g} s (a signal is not finite; "
+            "x_d2 and x_d4 divide by x_d1', which must not vanish)"
+        )
+    return out
 
 
 class FlatReference:
@@ -182,7 +195,6 @@ class FlatReference:
             raise ArgumentTypeError(where, "name", "a string", name)
         self.outputs = outputs
         self.name = name
-        self._callables: Sequence[Callable] | None = None
 
     @classmethod
     def from_callables(
@@ -213,15 +225,11 @@ class FlatReference:
             )
         for i, f in enumerate(outputs):
             check_callable(f, f"outputs[{i}]", where=where, expected="a callable t -> (value, d/dt, d2/dt2)")
-        ref = cls(sp.Integer(0), sp.Integer(0), sp.Integer(0), sp.Integer(0), name=name)
-        ref._callables = tuple(outputs)
-        return ref
+        return CallableReference(tuple(outputs), name=name)
 
     # ------------------------------------------------------------------ symbolic views
-    @property
-    def is_symbolic(self) -> bool:
-        """True for a reference given by sympy expressions."""
-        return self._callables is None
+    #: True for a reference given by sympy expressions (:class:`CallableReference` is not).
+    is_symbolic = True
 
     @cached_property
     def _key(self) -> tuple:
@@ -236,15 +244,11 @@ class FlatReference:
         TypeError
             For a reference given by callables (it has no expressions to compile).
         """
-        if not self.is_symbolic:
-            raise TypeError("a reference given by callables has no symbolic form to compile")
         return self._key
 
     @property
     def signal_expressions(self) -> sp.Matrix:
         """The 22 signals (see :data:`SIGNAL_NAMES`) as sympy expressions of ``t``."""
-        if not self.is_symbolic:
-            raise TypeError("a reference given by callables has no symbolic form")
         return _EXPRESSIONS.get(self._key, lambda: _signal_expressions(self.outputs))
 
     @cached_property
@@ -257,16 +261,9 @@ class FlatReference:
         return check_parameter_vector(parameters, self.parameters, where=where or self.name, owner=self.name)
 
     # ------------------------------------------------------------------ numeric evaluation
-    def _no_parameters(self, parameters, where: str) -> None:
-        if parameters is not None and not isinstance(parameters, Mapping):
-            raise ArgumentTypeError(where, "parameters", "a mapping (or None)", parameters)
-        if parameters:
-            raise ArgumentError(
-                where,
-                "parameters",
-                "empty (a reference given by callables takes no parameters)",
-                parameters,
-            )
+    def _check_parameters(self, parameters, where: str) -> None:
+        """Refuse bad parameter values now (checked like the values given at construction)."""
+        self._parameter_vector(parameters, where)
 
     def signal_function(self, parameters: Mapping | None = None) -> Callable[[float], np.ndarray]:
         """A fast function ``t -> signals`` with the parameters resolved once (for integrators).
@@ -275,9 +272,6 @@ class FlatReference:
         integration loops).
         """
         where = f"{self.name}.signal_function"
-        if not self.is_symbolic:
-            self._no_parameters(parameters, where)
-            return self.signals
         p = self._parameter_vector(parameters, where)
         compiled = self._compiled
 
@@ -289,38 +283,6 @@ class FlatReference:
             return compiled(args)[..., 0]
 
         return evaluate
-
-    def _callable_values(self, t: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        columns = []
-        for i, f in enumerate(self._callables):
-            name = f"outputs[{i}]"
-            value = f(t)
-            if not isinstance(value, (tuple, list)) or len(value) != 3:
-                count = len(value) if isinstance(value, (tuple, list)) else "not a tuple"
-                raise ArgumentError(
-                    where,
-                    name,
-                    "a callable returning (value, first derivative, second derivative)",
-                    received_text=f"a callable returning {count}"
-                    + (" values" if isinstance(count, int) else ""),
-                )
-            parts = [
-                check_array(v, f"{name}(t)[{k}]", where=where, allow_empty=True) for k, v in enumerate(value)
-            ]
-            try:
-                parts = np.broadcast_arrays(*parts, t)[:3]
-            except ValueError:
-                raise ArgumentError(
-                    where,
-                    name,
-                    f"a callable returning arrays broadcastable to the shape of t {t.shape}",
-                    received_text=f"shapes {[p.shape for p in parts]}",
-                ) from None
-            columns.append(parts)
-        z = np.stack([c[0] for c in columns], axis=-1)
-        dz = np.stack([c[1] for c in columns], axis=-1)
-        ddz = np.stack([c[2] for c in columns], axis=-1)
-        return z, dz, ddz
 
     def signals(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """The signal vector at times ``t`` (scalar -> (22,), array (T,) -> (T, 22)).
@@ -336,27 +298,10 @@ class FlatReference:
         """
         where = f"{self.name}.signals"
         t = check_array(t, "t", where=where, allow_empty=True)
-        if self.is_symbolic:
-            out = self.signal_function(parameters)(t)
-        else:
-            self._no_parameters(parameters, where)
-            z, dz, ddz = self._callable_values(t, where)
-            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                x2 = dz[..., 1] / dz[..., 0]
-                x4 = dz[..., 2] / dz[..., 0]
-                u2 = (dz[..., 0] * ddz[..., 1] - dz[..., 1] * ddz[..., 0]) / dz[..., 0] ** 2
-                u3 = (dz[..., 0] * ddz[..., 2] - dz[..., 2] * ddz[..., 0]) / dz[..., 0] ** 2
-            states = np.stack([z[..., 0], x2, z[..., 1], x4, z[..., 2], z[..., 3]], axis=-1)
-            inputs = np.stack([dz[..., 0], u2, u3, dz[..., 3]], axis=-1)
-            out = np.concatenate([states, inputs, z, dz, ddz], axis=-1)
-        if not np.all(np.isfinite(out)):
-            index = np.argwhere(~np.all(np.isfinite(out), axis=-1).reshape(np.shape(t)))
-            when = float(t[tuple(index[0])]) if t.ndim else float(t)
-            raise InadmissibleReferenceError(
-                f"{where}: the reference is undefined at t = {when:.6g} s (a signal is not finite; "
-                "x_d2 and x_d4 divide by x_d1', which must not vanish)"
-            )
-        return out
+        return _admissible(self._signal_values(t, parameters, where), t, where)
+
+    def _signal_values(self, t: np.ndarray, parameters, where: str) -> np.ndarray:
+        return self.signal_function(parameters)(t)
 
     def chained_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """x_d(t) of seed eq. (4.2), shape (T, 6)."""
@@ -426,10 +371,7 @@ class FlatReference:
         where = f"{self.name}.check_horizon"
         t_final = check_final_time(t_final, "t_final", where=where)
         samples = check_integer(samples, "samples", where=where, minimum=2, maximum=MAX_SAMPLES)
-        if self.is_symbolic:  # checked here even when a caller's own kernel evaluates the signals
-            self._parameter_vector(parameters, where)
-        else:
-            self._no_parameters(parameters, where)
+        self._check_parameters(parameters, where)  # even when a caller's own kernel evaluates the signals
         if signals is not None:
             check_callable(signals, "signals", where=where, expected="a callable t -> (len(t), 22) signals")
         when = self._first_stop(t_final, parameters, samples, where, signals)
@@ -443,17 +385,7 @@ class FlatReference:
         self, parameters, where: str, signals=None
     ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         """``t -> (x_d1'(t), x_d1''(t))`` without the finiteness check of :meth:`signals`."""
-        if signals is not None:
-            function = signals
-        elif self.is_symbolic:
-            function = self.signal_function(parameters)
-        else:
-            self._no_parameters(parameters, where)
-
-            def function(t):
-                _, dz, ddz = self._callable_values(np.asarray(t, dtype=float), where)
-                return np.concatenate([np.zeros((*dz.shape[:-1], 14)), dz, ddz], axis=-1)
-
+        function = signals if signals is not None else self._speed_signals(parameters, where)
         index_speed = SIGNAL_NAMES.index("zd1_dot")
         index_rate = SIGNAL_NAMES.index("zd1_ddot")
 
@@ -463,6 +395,10 @@ class FlatReference:
             return values[..., index_speed], values[..., index_rate]
 
         return speed
+
+    def _speed_signals(self, parameters, where: str) -> Callable[[np.ndarray], np.ndarray]:
+        """``t -> signals`` (at least the blocks zd_dot and zd_ddot) without the finiteness check."""
+        return self.signal_function(parameters)
 
     def _first_stop(self, t_final: float, parameters, samples: int, where: str, signals=None) -> float | None:
         """The first time in [0, t_final] where |x_d1'| < STOP_TOLERANCE (or is not finite), or None."""
@@ -499,8 +435,137 @@ class FlatReference:
         return min(candidates) if candidates else None
 
     def __repr__(self) -> str:
-        kind = "symbolic" if self.is_symbolic else "callables"
-        return f"FlatReference(name={self.name!r}, {kind}, parameters={self.parameters})"
+        return f"FlatReference(name={self.name!r}, symbolic, parameters={self.parameters})"
+
+
+class CallableReference(FlatReference):
+    """A :class:`FlatReference` given by four callables ``f(t) -> (value, d/dt, d2/dt2)`` (no parameters).
+
+    Built by :meth:`FlatReference.from_callables`; evaluated in numpy (it has no symbolic form, so it runs on
+    the scipy path of :func:`~nonholonomic.closed_loop.simulate_closed_loop`).
+
+    Parameters
+    ----------
+    callables : tuple of callable
+        The flat outputs x1, x3, x5, x6 with their first two derivatives.
+    name : str, optional
+        Used in messages.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ref = FlatReference.from_callables([lambda t: (t, np.ones_like(t), np.zeros_like(t))] +
+    ...                                    [lambda t: (np.zeros_like(t),) * 3] * 3)
+    >>> ref.is_symbolic, ref.chained_states([1.0]).round(6)
+    (False, array([[1., 0., 0., 0., 0., 0.]]))
+    """
+
+    is_symbolic = False
+
+    def __init__(self, callables: tuple[Callable, ...], *, name: str = "reference") -> None:
+        if not isinstance(name, str):
+            raise ArgumentTypeError("FlatReference.from_callables", "name", "a string", name)
+        self.callables = tuple(callables)
+        self.outputs = None
+        self.parameters: dict[sp.Symbol, float] = {}
+        self.name = name
+
+    @property
+    def structure_key(self) -> tuple:
+        """A reference given by callables has no expressions to compile: always a :class:`TypeError`."""
+        raise TypeError("a reference given by callables has no symbolic form to compile")
+
+    @property
+    def signal_expressions(self) -> sp.Matrix:
+        """A reference given by callables has no symbolic form: always a :class:`TypeError`."""
+        raise TypeError("a reference given by callables has no symbolic form")
+
+    def _check_parameters(self, parameters, where: str) -> None:
+        if parameters is not None and not isinstance(parameters, Mapping):
+            raise ArgumentTypeError(where, "parameters", "a mapping (or None)", parameters)
+        if parameters:
+            raise ArgumentError(
+                where, "parameters", "empty (a reference given by callables takes no parameters)", parameters
+            )
+
+    def signal_function(self, parameters: Mapping | None = None) -> Callable[[float], np.ndarray]:
+        """``t -> signals`` (:meth:`signals`; a reference given by callables takes no parameters).
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            Must be empty.
+
+        Returns
+        -------
+        callable
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> ref = FlatReference.from_callables([lambda t: (t, np.ones_like(t), np.zeros_like(t))] +
+        ...                                    [lambda t: (np.zeros_like(t),) * 3] * 3)
+        >>> ref.signal_function()(0.5).shape
+        (22,)
+        """
+        self._check_parameters(parameters, f"{self.name}.signal_function")
+        return self.signals
+
+    def _signal_values(self, t: np.ndarray, parameters, where: str) -> np.ndarray:
+        self._check_parameters(parameters, where)
+        z, dz, ddz = self._values(t, where)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            x2 = dz[..., 1] / dz[..., 0]
+            x4 = dz[..., 2] / dz[..., 0]
+            u2 = (dz[..., 0] * ddz[..., 1] - dz[..., 1] * ddz[..., 0]) / dz[..., 0] ** 2
+            u3 = (dz[..., 0] * ddz[..., 2] - dz[..., 2] * ddz[..., 0]) / dz[..., 0] ** 2
+        states = np.stack([z[..., 0], x2, z[..., 1], x4, z[..., 2], z[..., 3]], axis=-1)
+        inputs = np.stack([dz[..., 0], u2, u3, dz[..., 3]], axis=-1)
+        return np.concatenate([states, inputs, z, dz, ddz], axis=-1)
+
+    def _speed_signals(self, parameters, where: str) -> Callable[[np.ndarray], np.ndarray]:
+        self._check_parameters(parameters, where)
+
+        def function(t):
+            _, dz, ddz = self._values(np.asarray(t, dtype=float), where)
+            return np.concatenate([np.zeros((*dz.shape[:-1], 14)), dz, ddz], axis=-1)
+
+        return function
+
+    def _values(self, t: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        columns = []
+        for i, f in enumerate(self.callables):
+            name = f"outputs[{i}]"
+            value = f(t)
+            if not isinstance(value, (tuple, list)) or len(value) != 3:
+                count = len(value) if isinstance(value, (tuple, list)) else "not a tuple"
+                raise ArgumentError(
+                    where,
+                    name,
+                    "a callable returning (value, first derivative, second derivative)",
+                    received_text=f"a callable returning {count}"
+                    + (" values" if isinstance(count, int) else ""),
+                )
+            parts = [
+                check_array(v, f"{name}(t)[{k}]", where=where, allow_empty=True) for k, v in enumerate(value)
+            ]
+            try:
+                parts = np.broadcast_arrays(*parts, t)[:3]
+            except ValueError:
+                raise ArgumentError(
+                    where,
+                    name,
+                    f"a callable returning arrays broadcastable to the shape of t {t.shape}",
+                    received_text=f"shapes {[p.shape for p in parts]}",
+                ) from None
+            columns.append(parts)
+        z = np.stack([c[0] for c in columns], axis=-1)
+        dz = np.stack([c[1] for c in columns], axis=-1)
+        ddz = np.stack([c[2] for c in columns], axis=-1)
+        return z, dz, ddz
+
+    def __repr__(self) -> str:
+        return f"FlatReference(name={self.name!r}, callables, parameters={{}})"
 
 
 def sinusoid(a: float = 1.0, omega: float = np.pi) -> FlatReference:
