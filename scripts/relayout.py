@@ -13,8 +13,9 @@ The layout (issue 12)::
       analysis/  controllability, linearization, diagnostics, averaging
       control/   trajectories, controllers/
       sim/       closed_loop, simulation (beside the existing compiled core)
-      book/      scenarios, figures, plotting, widgets, viewer, pictures, exercises/, errata/, reproduce, cli
-      forms/, models/, planning/ and any other package stay where they are
+      book/      scenarios, figures, plotting, widgets, viewer, pictures, exercises/, errata/, reproduce
+      forms/, models/, planning/, cli.py (the entry point: it parses before importing anything) and
+      any other module or package stay where they are
 
 What it does, in order:
 
@@ -82,7 +83,6 @@ MOVES: dict[str, str] = {
     "exercises": "book.exercises",
     "errata": "book.errata",
     "reproduce": "book.reproduce",
-    "cli": "book.cli",
 }
 
 #: docstrings of the new packages
