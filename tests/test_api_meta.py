@@ -1,8 +1,8 @@
 """Meta-tests of the public API, in the spirit of python-control's docstrings_test.py and kwargs_test.py.
 
 Every public function, class and method of the library has a numpydoc docstring with a ``Parameters``
-section that documents every parameter of its signature (by name; keywords included) and an ``Examples``
-section.  The notebooks use only the public API (no ``nh.x._private``, no imports of private names).
+section that documents every parameter of its signature (by name; keywords included; a dataclass may
+document its fields under ``Attributes``) and an ``Examples`` section.  The notebooks use only the public API (no ``nh.x._private``, no imports of private names).
 
 Modules not yet complete are listed in :data:`INCOMPLETE` and run as strict expected failures: the day one
 of them is complete its test passes, the strict xfail fails, and the module is taken off the list.  A
@@ -143,11 +143,13 @@ def problems(qualname: str, function, *, is_class: bool = False) -> list[str]:
         return [f"{qualname}: no docstring"]
     found = []
     sections = _sections(doc)
-    target = function.__init__ if is_class and "__init__" in vars(function) else function
-    try:
-        signature = inspect.signature(target)
-    except (TypeError, ValueError):
-        signature = None
+    if is_class and "__init__" not in vars(function):
+        signature = None  # an inherited constructor is documented where it is defined
+    else:
+        try:
+            signature = inspect.signature(function.__init__ if is_class else function)
+        except (TypeError, ValueError):
+            signature = None
     parameters = []
     if signature is not None:
         for p in signature.parameters.values():
@@ -156,10 +158,11 @@ def problems(qualname: str, function, *, is_class: bool = False) -> list[str]:
             prefix = "*" if p.kind is p.VAR_POSITIONAL else "**" if p.kind is p.VAR_KEYWORD else ""
             parameters.append(prefix + p.name)
     if parameters:
-        documented = _documented(sections.get("Parameters", "") + sections.get("Other Parameters", ""))
+        listed = ("Parameters", "Other Parameters", "Attributes" if is_class else "Parameters")
+        documented = _documented("".join(sections.get(title, "") for title in listed))
         documented |= {n.lstrip("*") for n in documented}
         missing = [p for p in parameters if p not in documented and p.lstrip("*") not in documented]
-        if "Parameters" not in sections:
+        if not any(title in sections for title in listed):
             found.append(f"{qualname}: no Parameters section (parameters: {', '.join(parameters)})")
         elif missing:
             found.append(f"{qualname}: parameters not documented: {', '.join(missing)}")
