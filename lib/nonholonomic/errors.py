@@ -45,6 +45,15 @@ def describe(value) -> str:
     Numpy scalars print as plain numbers (never ``np.int64(3)``), arrays by their shape and dtype
     (with their values when small), long texts are cut.
 
+    Parameters
+    ----------
+    value : object
+        What a caller passed.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> describe(np.int64(3)), describe(np.float64(0.5)), describe((np.int64(1), np.int64(2)))
@@ -81,7 +90,13 @@ def describe(value) -> str:
 
 
 class NonholonomicError(Exception):
-    """Base class of every error the library raises on purpose (never raised itself)."""
+    """Base class of every error the library raises on purpose (never raised itself).
+
+    Examples
+    --------
+    >>> issubclass(ArgumentError, NonholonomicError) and issubclass(SingularConfigurationError, NonholonomicError)
+    True
+    """
 
 
 class _ArgumentProblem(NonholonomicError):

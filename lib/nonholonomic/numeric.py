@@ -73,6 +73,24 @@ class CompiledMatrix:
         self._function = sp.lambdify(self.symbols, entries, modules="numpy", cse=True)
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
+        """The matrix at ``values`` (last axis: one value per symbol), shape ``(..., r, c)``.
+
+        Parameters
+        ----------
+        values : array_like
+            Shape ``(len(symbols),)`` or a batch ``(..., len(symbols))``.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> a, b = sp.symbols("a b")
+        >>> compile_matrix(sp.Matrix([a + b]), (a, b))([[1.0, 2.0], [3.0, 4.0]])[:, 0, 0]
+        array([3., 7.])
+        """
         values = check_array(
             values,
             "values",
@@ -99,7 +117,26 @@ class CompiledMatrix:
 
 
 def compile_matrix(matrix: sp.Matrix, symbols: Sequence[sp.Symbol]) -> CompiledMatrix:
-    """Compile ``matrix`` over ``symbols``; see :class:`CompiledMatrix`."""
+    """Compile ``matrix`` over ``symbols``; see :class:`CompiledMatrix`.
+
+    Parameters
+    ----------
+    matrix : sympy.Matrix
+        The expression to compile.
+    symbols : sequence of sympy.Symbol
+        Its arguments, in the order of the last axis of the values.
+
+    Returns
+    -------
+    CompiledMatrix
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol("a")
+    >>> compile_matrix(sp.Matrix([a**2]), (a,))([3.0])
+    array([[9.]])
+    """
     return CompiledMatrix(matrix, symbols)
 
 
