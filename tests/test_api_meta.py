@@ -2,7 +2,8 @@
 
 Every public function, class and method of the library has a numpydoc docstring with a ``Parameters``
 section that documents every parameter of its signature (by name; keywords included; a dataclass may
-document its fields under ``Attributes``) and an ``Examples`` section.  The notebooks use only the public API (no ``nh.x._private``, no imports of private names).
+document its fields under ``Attributes``) and an ``Examples`` section.  The notebooks use only the public
+API (no ``nh.x._private``, no imports of private names).
 
 Modules not yet complete are listed in :data:`INCOMPLETE` and run as strict expected failures: the day one
 of them is complete its test passes, the strict xfail fails, and the module is taken off the list.  A

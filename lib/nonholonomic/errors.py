@@ -94,8 +94,8 @@ class NonholonomicError(Exception):
 
     Examples
     --------
-    >>> issubclass(ArgumentError, NonholonomicError) and issubclass(SingularConfigurationError, NonholonomicError)
-    True
+    >>> issubclass(ArgumentError, NonholonomicError), issubclass(SingularConfigurationError, NonholonomicError)
+    (True, True)
     """
 
 
