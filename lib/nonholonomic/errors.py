@@ -94,8 +94,8 @@ class NonholonomicError(Exception):
 
     Examples
     --------
-    >>> issubclass(ArgumentError, NonholonomicError), issubclass(SingularConfigurationError, NonholonomicError)
-    (True, True)
+    >>> [issubclass(e, NonholonomicError) for e in (ArgumentError, SingularConfigurationError)]
+    [True, True]
     """
 
 
