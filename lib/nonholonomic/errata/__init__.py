@@ -3,8 +3,11 @@
 Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
 equation, what the seed prints, the correct form, a severity and a ``check`` function that
 evaluates both versions and reports whether the seed's fails where the correct one holds.
-Chapter modules (``chapter3_model``, ``chapter3_forms``, ...) register their entries on import;
-:func:`all_errata` collects them and :func:`run_checks` evaluates every check.
+The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds an ``ENTRIES``
+tuple, built from the generic checkers of :mod:`~nonholonomic.errata.checks` (formula residuals at random
+states, ranks, simulations; bespoke code only where the property is none of these).  Nothing registers
+itself on import: :func:`all_errata` reads the tables, plus any erratum a reader adds with :func:`register`,
+and :func:`run_checks` evaluates every check.
 
 Examples
 --------
@@ -18,11 +21,13 @@ True
 from __future__ import annotations
 
 import importlib
-import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 
-__all__ = ["SEVERITIES", "CheckResult", "Erratum", "all_errata", "register", "run_checks"]
+__all__ = ["CHAPTERS", "SEVERITIES", "CheckResult", "Erratum", "all_errata", "register", "run_checks"]
+
+#: The chapter modules whose ``ENTRIES`` tables make the library's errata, in the seed's order.
+CHAPTERS = ("chapter2", "chapter3_model", "chapter3_forms", "chapter4_tracking", "chapter4_stabilization")
 
 #: Allowed severities, from mild to serious.
 SEVERITIES = ("typo", "incomplete", "wrong maths")
@@ -90,33 +95,68 @@ class Erratum:
             raise ValueError(f"severity must be one of {SEVERITIES}; got {self.severity!r}")
 
 
-_REGISTRY: dict[str, Erratum] = {}
+_ADDED: dict[str, Erratum] = {}  # errata added by a reader with register()
+
+
+def _library() -> dict[str, Erratum]:
+    entries: dict[str, Erratum] = {}
+    for chapter in CHAPTERS:
+        for entry in importlib.import_module(f"{__name__}.{chapter}").ENTRIES:
+            if entry.key in entries:
+                raise ValueError(f"two errata have the key {entry.key!r}")
+            entries[entry.key] = entry
+    return entries
 
 
 def register(erratum: Erratum) -> Erratum:
-    """Add an erratum to the registry (keys must be unique)."""
-    if erratum.key in _REGISTRY and _REGISTRY[erratum.key] is not erratum:
+    """Add an erratum of your own to :func:`all_errata` (keys must be unique).
+
+    Parameters
+    ----------
+    erratum : Erratum
+        The entry, with a live ``check``.
+
+    Returns
+    -------
+    Erratum
+        The same entry.
+
+    Examples
+    --------
+    >>> confirmed = lambda: CheckResult(False, True, "demo")
+    >>> mine = Erratum("x-demo", "(9.9)", "a", "b", "typo", "demo", confirmed, "demo")
+    >>> register(mine) is mine, "x-demo" in {e.key for e in all_errata()}
+    (True, True)
+    >>> _ = _ADDED.pop("x-demo")
+    """
+    library = _library()
+    known = _ADDED.get(erratum.key) or library.get(erratum.key)
+    if known is not None and known is not erratum:
         raise ValueError(f"an erratum with key {erratum.key!r} is already registered")
-    _REGISTRY[erratum.key] = erratum
+    if erratum.key not in library:
+        _ADDED[erratum.key] = erratum
     return erratum
 
 
-def _load_chapters() -> None:
-    for module in pkgutil.iter_modules(__path__):
-        if module.name.startswith("chapter"):
-            importlib.import_module(f"{__name__}.{module.name}")
-
-
 def all_errata() -> list[Erratum]:
-    """Every registered erratum, in the order of the seed's equations."""
-    _load_chapters()
+    """Every erratum (the chapters' tables and those a reader registered), in the seed's order.
+
+    Returns
+    -------
+    list of Erratum
+
+    Examples
+    --------
+    >>> len(all_errata()) >= 40
+    True
+    """
 
     def order(e: Erratum):
         digits = "".join(c if (c.isdigit() or c == ".") else " " for c in e.equation).split()
         numbers = [float(x) for x in digits[0].split(".") if x] if digits else [99.0]
         return (numbers, e.key)
 
-    return sorted(_REGISTRY.values(), key=order)
+    return sorted({**_library(), **_ADDED}.values(), key=order)
 
 
 def run_checks() -> list[CheckResult]:

@@ -25,12 +25,13 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import CheckResult, Erratum, register
+from . import CheckResult, Erratum
+from .checks import EXACT
 
 __all__ = ["ENTRIES", "KEYS"]
 
 _SAMPLES = 16
-_TOL = 1e-9
+_TOL = EXACT  # closed forms in double precision (see nonholonomic.errata.checks)
 
 
 @cache
@@ -172,7 +173,7 @@ def _check_25_chow() -> CheckResult:
         q = flow(system, q, [0.0, np.e], 1.0)
         q = flow(system, q, [-1.0, 0.0], 1.0)
     reached = float(np.max(np.abs(q - np.array([0.0, 1.0]))))
-    controllable_at_zero = reached < 1e-9
+    controllable_at_zero = reached < EXACT
     # the corrected statement: the field is smooth but not analytic at 0 (zero Taylor series, f != 0)
     not_analytic = all(value == 0 for value in at_zero) and g2[1].subs(q1, 1) != 0
     seed_holds = not (controllable_at_zero and larc_fails_at_zero)  # "necessary": controllable => LARC
@@ -302,5 +303,3 @@ ENTRIES: tuple[Erratum, ...] = (
 
 KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
 
-for _entry in ENTRIES:
-    register(_entry)

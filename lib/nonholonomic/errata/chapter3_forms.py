@@ -25,13 +25,19 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import CheckResult, Erratum, register
+from . import CheckResult, Erratum
+from .checks import DIFFERENCED, EXACT, formula, verdict
+from .checks import residual as _residual
+from .checks import trig as _trig
 
 __all__ = ["ENTRIES", "KEYS"]
 
 _SAMPLES = 24
-_FAIL = 1e-3  # a residual above this means the formula is wrong
-_HOLD = 1e-6  # a residual below this means it holds (finite differences, h = 1e-6)
+_REGULAR = 1e-3  # a determinant above this is regular at every random state (not round-off)
+
+
+def _verdict(seed_residual: float, library_residual: float, what: str) -> CheckResult:
+    return verdict(seed_residual, library_residual, what, count=_SAMPLES, tolerance=DIFFERENCED)
 
 
 # ---------------------------------------------------------------------- shared machinery
@@ -70,11 +76,6 @@ def _true_u(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return _chained_rates(q, v)[:, [0, 1, 3, 5]]
 
 
-def _trig(q: np.ndarray):
-    phi, theta, psi = q[:, 3], q[:, 4], q[:, 5]
-    return np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta), np.sin(psi), np.cos(psi)
-
-
 def _seed_denominator(q):
     """The seed's denominator of u4 (``1 + cos psi cos theta + ...``): it is 1 + trace R."""
     sf, cf, st, ct, sp_, cp = _trig(q)
@@ -87,19 +88,6 @@ def _seed_v3_v4(q, u):
     v3 = cp * ct * ((cp * sf - sp_ * st * cf) * u[:, 1] - (cf * ct) * u[:, 2])
     v4 = cp * ct * ((sp_ * st * sf + cp * cf) * u[:, 1] + (sf * ct) * u[:, 2])
     return v3, v4
-
-
-def _residual(a, b) -> float:
-    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
-
-
-def _verdict(seed_residual: float, library_residual: float, what: str) -> CheckResult:
-    return CheckResult(
-        seed_holds=seed_residual < _HOLD,
-        correct_holds=library_residual < _HOLD,
-        detail=f"max |{what}| over {len(_states())} random states: seed {seed_residual:.3g}, "
-        f"library {library_residual:.3g}",
-    )
 
 
 # ---------------------------------------------------------------------- (3.19)
@@ -199,36 +187,54 @@ def _check_322_annihilators() -> CheckResult:
     worst_low = float(np.max(np.abs(low)))
     smallest_det = float(np.min(np.abs(np.linalg.det(decoupling))))
     return CheckResult(
-        worst_seed < _HOLD,
-        worst_low < _HOLD and smallest_det > _FAIL,
+        worst_seed < DIFFERENCED,
+        worst_low < DIFFERENCED and smallest_det > _REGULAR,
         f"max |dlambda . f_i| over the seed's list {worst_seed:.3g}; over dh1, dh2, dh3 {worst_low:.3g}; "
         f"min |det [dL h2; dL h3; dh4] [f2 f3 f4]| = {smallest_det:.3g}",
     )
 
 
 # ---------------------------------------------------------------------- (3.25)
-def _check_325_u3() -> CheckResult:
-    T = _transform()
-    q, v = _states(), _inputs()
-    sf, cf, st, ct, sp_, cp = _trig(q)
+# The seed's formulas as sympy expressions of the AUV state and inputs: each is written once, compiled by
+# the generic checker, and compared with the chained inputs' definition u = (x1', x2', x4', x6').
+_Q = sp.symbols("x y z phi theta psi", real=True)
+_V = sp.symbols("v1:5", real=True)
+
+
+def _points() -> np.ndarray:
+    return np.hstack([_states(), _inputs()])
+
+
+def _library_u(k: int):
+    return lambda p: _transform().inputs_to_chained(p[:, :6], p[:, 6:])[:, k]
+
+
+def _defined_u(k: int):
+    return lambda p: _true_u(p[:, :6], p[:, 6:])[:, k]
+
+
+def _seed_u3() -> sp.Expr:
+    """u3 as printed in (3.25): the wrong denominator cos^2(psi) cos^2(theta)."""
+    phi, theta, psi = _Q[3:]
+    sf, cf, st, ct, sp_, cp = sp.sin(phi), sp.cos(phi), sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
     denominator = cp**2 * ct**2
-    seed = (-sp_ * sf * st - cp * cf) / denominator * v[:, 2] + (-sp_ * cf * st - cp * sf) / denominator * v[
-        :, 3
-    ]
-    truth = _true_u(q, v)[:, 2]
-    return _verdict(_residual(seed, truth), _residual(T.inputs_to_chained(q, v)[:, 2], truth), "u3 - x4'")
+    return (-sp_ * sf * st - cp * cf) / denominator * _V[2] + (-sp_ * cf * st - cp * sf) / denominator * _V[3]
 
 
-def _check_325_u4() -> CheckResult:
-    T = _transform()
-    q, v = _states(), _inputs()
-    sf, cf, st, ct, sp_, cp = _trig(q)
-    numerator = (
-        (1 + cp * ct) * v[:, 1] + (cp * st * sf - sp_ * cf) * v[:, 2] + (sp_ * st * cf + sp_ * sf) * v[:, 3]
-    )
-    seed = numerator / _seed_denominator(q)
-    truth = _true_u(q, v)[:, 3]
-    return _verdict(_residual(seed, truth), _residual(T.inputs_to_chained(q, v)[:, 3], truth), "u4 - x6'")
+def _seed_u4() -> sp.Expr:
+    """u4 as printed in (3.25): the numerator over the seed's denominator (1 + trace R)."""
+    phi, theta, psi = _Q[3:]
+    sf, cf, st, ct, sp_, cp = sp.sin(phi), sp.cos(phi), sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
+    numerator = (1 + cp * ct) * _V[1] + (cp * st * sf - sp_ * cf) * _V[2] + (sp_ * st * cf + sp_ * sf) * _V[3]
+    return numerator / (1 + cp * ct + sp_ * st * sf + cp * cf + ct * cf)
+
+
+_check_325_u3 = formula(
+    (*_Q, *_V), _seed_u3(), _library_u(2), _defined_u(2), _points, "u3 - x4'", tolerance=DIFFERENCED
+)
+_check_325_u4 = formula(
+    (*_Q, *_V), _seed_u4(), _library_u(3), _defined_u(3), _points, "u4 - x6'", tolerance=DIFFERENCED
+)
 
 
 def _seed_v2(q, u, *, denominator: str, r13: str):
@@ -325,8 +331,8 @@ def _check_436() -> CheckResult:
         seed_gap = max(seed_gap, _residual(p[:, index], target))  # z = y1^k u / k! as printed
         library_gap = max(library_gap, _residual(pdot[:, index], target))  # z' = y1^k u / k!
     return CheckResult(
-        seed_gap < _HOLD,
-        library_gap < 1e-10,
+        seed_gap < DIFFERENCED,
+        library_gap < EXACT,
         f"pattern (3, 2): max |z - y1^k u/k!| = {seed_gap:.3g}, max |z' - y1^k u/k!| = {library_gap:.3g}",
     )
 
@@ -523,5 +529,3 @@ ENTRIES: tuple[Erratum, ...] = (
 
 KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
 
-for _entry in ENTRIES:
-    register(_entry)

@@ -28,12 +28,15 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import CheckResult, Erratum, register
+from . import CheckResult, Erratum
+from .checks import DIFFERENCED, EXACT
+from .checks import residual as _residual
+from .checks import trig as _trig
 
 __all__ = ["ENTRIES", "KEYS", "seed_rotation_entries", "seed_second_constraint_row"]
 
 _SAMPLES = 16
-_HOLD = 1e-9  # a residual below this means the formula holds (exact formulas, double precision)
+_HOLD = EXACT  # closed forms in double precision (see nonholonomic.errata.checks)
 
 
 # ---------------------------------------------------------------------- shared machinery
@@ -52,11 +55,6 @@ def _states() -> np.ndarray:
 @cache
 def _inputs() -> np.ndarray:
     return np.random.default_rng(3103).uniform(-2.0, 2.0, (_SAMPLES, 4))
-
-
-def _trig(q: np.ndarray):
-    phi, theta, psi = q[:, 3], q[:, 4], q[:, 5]
-    return np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta), np.sin(psi), np.cos(psi)
 
 
 @cache
@@ -89,10 +87,6 @@ def seed_rotation_entries(q: np.ndarray) -> dict[str, np.ndarray]:
         "r32": sf * ct,
         "r33": cf * ct,
     }
-
-
-def _residual(a, b) -> float:
-    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
 
 
 @cache
@@ -272,8 +266,8 @@ def _check_318_A2() -> CheckResult:
     _, v_d = reference_symbols(vehicle)
     depends = sorted(str(s) for s in A_sym[3:, 3:].free_symbols & set(v_d))
     return CheckResult(
-        seed_holds=_residual(seed, jacobian) < 1e-6,
-        correct_holds=_residual(A, jacobian) < 1e-6 and _residual(seed[:, :3], A[:, :3]) < _HOLD,
+        seed_holds=_residual(seed, jacobian) < DIFFERENCED,
+        correct_holds=_residual(A, jacobian) < DIFFERENCED and _residual(seed[:, :3], A[:, :3]) < _HOLD,
         detail=f"max |A - finite-difference Jacobian| over {len(q)} random references: seed's printed "
         f"blocks {_residual(seed, jacobian):.3g}, library {_residual(A, jacobian):.2g}; the seed's A1 is "
         f"exact ({_residual(seed[:, :3], A[:, :3]):.1g}); A2 depends on {', '.join(depends)}",
@@ -439,5 +433,3 @@ ENTRIES: tuple[Erratum, ...] = (
 
 KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
 
-for _entry in ENTRIES:
-    register(_entry)

@@ -37,7 +37,8 @@ import sympy as sp
 from ..averaging import drift_over_one_period
 from ..controllers.extension import extended_system, predicted_zeta1, zeta1_minimum
 from ..controllers.extension import output_derivatives as _output_derivatives
-from . import CheckResult, Erratum, register
+from . import CheckResult, Erratum
+from .checks import DIFFERENCED
 
 __all__ = ["ENTRIES", "KEYS", "seed_initialization"]
 
@@ -164,8 +165,8 @@ def _check_432_x2() -> CheckResult:
         )
         worst[printed] = float(np.max(np.abs(run.chained_error))) if run.completed else np.inf
     return CheckResult(
-        worst[True] < 1e-6,
-        worst[False] < 1e-6,
+        worst[True] < DIFFERENCED,
+        worst[False] < DIFFERENCED,
         f"DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| = {worst[True]:.3g} with "
         f"x2(0) = y_d(0)/x_d'(0), {worst[False]:.2g} with y_d'(0)/x_d'(0)",
     )
@@ -478,5 +479,3 @@ ENTRIES: tuple[Erratum, ...] = (
 
 KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
 
-for _entry in ENTRIES:
-    register(_entry)

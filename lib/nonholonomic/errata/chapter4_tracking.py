@@ -28,12 +28,13 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from . import CheckResult, Erratum, register
+from . import CheckResult, Erratum
+from .checks import DIFFERENCED, EXACT, verdict
 
 __all__ = ["ENTRIES", "KEYS", "seed_closed_loop_matrix", "seed_phi", "seed_speed"]
 
 _SAMPLES = 24
-_HOLD = 1e-8  # a residual below this means the formula holds (closed forms, no differencing)
+_HOLD = EXACT  # closed forms, no differencing (see nonholonomic.errata.checks)
 
 
 # ---------------------------------------------------------------------- shared machinery
@@ -109,12 +110,8 @@ def _library_phi(x: np.ndarray) -> np.ndarray:
 
 
 def _verdict(seed: float, correct: float, what: str, extra: str = "") -> CheckResult:
-    return CheckResult(
-        seed_holds=seed < _HOLD,
-        correct_holds=correct < _HOLD,
-        detail=f"max |{what}| over {_SAMPLES} random reference points: seed {seed:.3g}, correct {correct:.3g}"
-        + extra,
-    )
+    result = verdict(seed, correct, what, count=_SAMPLES, tolerance=_HOLD)
+    return CheckResult(result.seed_holds, result.correct_holds, result.detail + extra)
 
 
 # ---------------------------------------------------------------------- (4.1)
@@ -136,8 +133,8 @@ def _check_41_source() -> CheckResult:
     seed = float(np.max(np.abs(rates - cited_rhs)))
     correct = float(np.max(np.abs(rates - chained.rhs(x, u))))
     return CheckResult(
-        seed_holds=seed < 1e-6,
-        correct_holds=correct < 1e-6,
+        seed_holds=seed < DIFFERENCED,
+        correct_holds=correct < DIFFERENCED,
         detail=f"max |x_d' - F(x_d) u_d| along the sinusoid (4.7): fields f1..f4 of (3.20) {seed:.3g}, "
         f"chained form (3.24) {correct:.3g} (central differences, h = 1e-5)",
     )
@@ -291,8 +288,8 @@ def _check_419_signs() -> CheckResult:
             worst_true = max(worst_true, float(np.max(np.abs(np.poly(Mt) - target))))
             largest_seed_real = max(largest_seed_real, float(np.max(np.linalg.eigvals(Ms).real)))
     return CheckResult(
-        worst_seed < 1e-8,
-        worst_true < 1e-8,
+        worst_seed < EXACT,
+        worst_true < EXACT,
         f"max |char. poly coefficients - prod(s - p_i)| at {_SAMPLES} random (u_d1, x_d2, x_d4), two gain "
         f"sets: seed's (4.19) {worst_seed:.3g} (largest eigenvalue real part {largest_seed_real:.3g}), "
         f"Jacobian of (4.13) under (4.17) {worst_true:.3g}",
@@ -425,5 +422,3 @@ ENTRIES: tuple[Erratum, ...] = (
 
 KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
 
-for _entry in ENTRIES:
-    register(_entry)
