@@ -60,6 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .cli import main  # the command line lives in cli.py (it parses before importing this module)
 from .closed_loop import ClosedLoopResult
 from .diagnostics import fit_decay
 from .errors import ArgumentError, ArgumentTypeError
@@ -472,25 +473,3 @@ def save_figure(fig, path: Path, failed: list[str]) -> None:
         fig.savefig(path, dpi=110)
     except OSError as error:
         failed.append(f"{Path(path).name}: {error.strerror or error}")
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Command-line entry point: see :func:`nonholonomic.cli.main`.
-
-    Parameters
-    ----------
-    argv : list of str, optional
-        The arguments (default ``sys.argv[1:]``).
-
-    Returns
-    -------
-    int
-        The exit status.
-
-    Examples
-    --------
-    >>> main(["reproduce", "--help"])  # doctest: +SKIP
-    """
-    from .cli import main as cli_main
-
-    return cli_main(argv)
