@@ -82,7 +82,6 @@ INCOMPLETE = {
     "nonholonomic.sim.open_loop",
     "nonholonomic.sim.plants",
     "nonholonomic.sim.result",
-    "nonholonomic.simulation",
     "nonholonomic.symbolic",
     "nonholonomic.trajectories",
     "nonholonomic.validation",

@@ -55,12 +55,35 @@ class SimulationResult(Result):
         ``"step limit"``.
     message : str
         What happened, naming the time and the cause when the run stopped early.
+    event_time : float or None
+        When the run stopped early (None when it completed).
+    state_names, input_names : tuple of str
+        The system's names.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> run = simulate(unicycle(), [0, 0, 0], 1.0, [1.0, 0.0])
+    >>> str(run.status), run.system.name, run.states.shape[1]
+    ('completed', 'unicycle', 3)
     """
 
     system: DriftlessSystem
 
     def to_response(self):
-        """The result as :class:`control.TimeResponseData` (states as outputs)."""
+        """The result as :class:`control.TimeResponseData` (states as outputs).
+
+        Returns
+        -------
+        control.TimeResponseData
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> response = simulate(unicycle(), [0, 0, 0], 1.0, [1.0, 0.0]).to_response()
+        >>> response.output_labels
+        ['x', 'y', 'theta']
+        """
         import control
 
         return control.TimeResponseData(
@@ -393,7 +416,23 @@ def flow(
 ) -> np.ndarray:
     """The state reached by holding the constant input ``input_vector`` for ``duration``.
 
-    ``duration`` may be negative (flow backwards).
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    initial_state : array_like, shape (n,)
+        Where the flow starts.
+    input_vector : array_like, shape (m,)
+        The constant input.
+    duration : float
+        How long; negative flows backwards.
+    rtol, atol : float, optional
+        Tolerances of :func:`scipy.integrate.solve_ivp` (DOP853).
+
+    Returns
+    -------
+    numpy.ndarray
+        The state reached.
 
     Examples
     --------
@@ -432,7 +471,25 @@ def bracket_motion(
     """Net displacement of the loop g_i, g_j, -g_i, -g_j, each for time ``eps``.
 
     For small eps the displacement is ``eps^2 [g_i, g_j](q0) + O(eps^3)`` with the bracket
-    convention of seed eq. (2.10).  ``i`` and ``j`` are 0-based field indices.
+    convention of seed eq. (2.10).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    i, j : int
+        The two fields (0-based indices, different).
+    eps : float
+        How long each leg lasts (positive).
+    initial_state : array_like, shape (n,)
+        Where the loop starts.
+    return_path : bool, optional
+        Also return the five corners of the loop.
+
+    Returns
+    -------
+    numpy.ndarray or tuple
+        The net displacement, and the corners ``(5, n)`` when ``return_path``.
 
     Examples
     --------
