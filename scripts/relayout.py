@@ -328,8 +328,8 @@ def shorten_long_lines(text: str) -> str:
             continue
         extra = "  " if stripped.startswith(("* ", "- ")) else ""
         prefix = "# " if stripped.startswith("#") else ""
-        out.append(line[:cut])
-        out.append(indent + prefix + extra + line[cut + 1 :])
+        out.append(line[:cut].rstrip())
+        out.append(indent + prefix + extra + line[cut + 1 :].lstrip())
     return "\n".join(out)
 
 
