@@ -1083,7 +1083,9 @@ $\min_t \zeta_1(t)$ (m/s).""",
     ],
     kind="a speed in m/s",
     solution="""t = np.linspace(0, 5, 50001)
-answer = nh.controllers.extension.predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0).min()""",
+from nonholonomic.controllers import extension
+
+answer = extension.predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0).min()""",
     mistakes=((1 - 1 / np.e, "factor 2"), (0.0, "stays positive")),
 )
 def _zeta_dip(answer) -> Feedback:
