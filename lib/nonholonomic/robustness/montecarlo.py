@@ -121,7 +121,8 @@ def _plant_rows(value, n_plant, names, runs):
 
 
 def _sides(loop, S: np.ndarray, margin: float) -> np.ndarray:
-    from ..errors import SingularConfigurationError
+    """Signs of the plant's singular quantities at the start of each row; refuse a start within the margin."""
+    from ..singularity import Condition, start_sides
 
     N = S.shape[0]
     n_events = len(loop.plant_event_descriptions)
@@ -131,15 +132,9 @@ def _sides(loop, S: np.ndarray, margin: float) -> np.ndarray:
     pp = np.zeros(7)
     for r in range(N):
         loop.plant_events(0.0, np.ascontiguousarray(S[r]), pp, values[r])
-    bad = ~(np.abs(values) > margin)
-    if np.any(bad):
-        row, k = (int(i) for i in np.argwhere(bad)[0])
-        raise SingularConfigurationError(
-            f"the initial state (row {row}) is singular for this plant: {loop.plant_event_descriptions[k]}",
-            reason=loop.plant_event_descriptions[k],
-            row=row,
-        )
-    return np.ascontiguousarray(np.sign(values))
+    conditions = [Condition(d, d.split(" = ")[0]) for d in loop.plant_event_descriptions]
+    sides = start_sides(values, conditions, margin, owner="the plant", hint="")
+    return np.ascontiguousarray(sides)
 
 
 def _run_rows(
