@@ -87,6 +87,14 @@ class CompiledNumerics:
         return self.compile(self.model.G)
 
     @cached_property
+    def _A(self) -> CompiledMatrix:
+        return self.compile(self.model.state_jacobian, self.model.input_symbols)
+
+    @cached_property
+    def _C(self) -> CompiledMatrix:
+        return self.compile(self.model.constraints)
+
+    @cached_property
     def _singular(self) -> CompiledMatrix | None:
         singularities = self.model.singularities
         return self.compile(sp.Matrix([s.expression for s in singularities])) if singularities else None
@@ -444,8 +452,7 @@ class CompiledNumerics:
         if v.shape[:-1] != batch:
             v = np.broadcast_to(v, (*batch, model.m))
         args = np.concatenate([q, v, qp[..., model.n :]], axis=-1)
-        A_compiled = self.compile(model.state_jacobian, model.input_symbols)
-        A = check_finite_result(A_compiled(args), where=where, arguments="q, v")
+        A = check_finite_result(self._A(args), where=where, arguments="q, v")
         B = check_finite_result(self._G(qp), where=where, arguments="q")
         return A, B
 
@@ -482,7 +489,7 @@ class CompiledNumerics:
         if model.constraints is None:
             raise ValueError(f"{where}: {model.name} was built without constraints")
         q = self.states(q, where=where)
-        out = self.compile(model.constraints)(self.arguments(q, parameters, where=where))
+        out = self._C(self.arguments(q, parameters, where=where))
         return check_finite_result(out, where=where, arguments="q")
 
     def evaluate(self, expression, q, parameters: Mapping | None = None, *, where: str) -> np.ndarray:
