@@ -33,27 +33,36 @@ def start(V):
     }
 
 
-@pytest.mark.parametrize("make", [law_a, lambda: nh.scenarios.scenario_b(poles=[-0.5] * 8).controller])
-def test_outer_law_commands_what_the_kinematic_loop_applies(make):
+CASES = {
+    "A": (law_a, REF),
+    "B": (lambda: nh.scenarios.scenario_b(poles=[-0.5] * 8).controller, REF),
+    "C": (lambda: nh.scenarios.scenario_c().controller, None),
+    "D": (lambda: nh.scenarios.scenario_d().controller, None),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_outer_law_commands_what_the_kinematic_loop_applies(case):
     # the generated command kernel, at the kinematic closed loop's own states, gives its inputs v
+    make, reference = CASES[case]
     law = make()
-    params = {"V": 1.5, "a": 3.0}
+    params = {"V": 1.5, "a": 3.0} if reference is not None else None
+    q0 = [0.0, 2.0, 0.0, 0.0, 0.0, 0.0] if reference is not None else [-3.0, 2.0, 1.0, 0.0, 0.0, 0.3]
     kin = nh.closed_loop.simulate_closed_loop(
-        law, "original", [0.0, 2.0, 0.0, 0.0, 0.0, 0.0], 10.0, reference=REF, reference_parameters=params,
+        law,
+        "original",
+        q0,
+        10.0,
+        reference=reference,
+        reference_parameters=params,
         timepts=np.linspace(0, 10, 11),
-    )  # fmt: skip
-    loop = compiled_kinematic_loop(law, REF)
-    p = np.concatenate(
-        [
-            compiled.parameter_vector(P0),
-            inner_parameter_vector(P0),
-            [*law.gain_values().values()],
-            [0, 0, 0, 0],
-        ]
     )
-    names = loop.reference_parameter_names
-    values = {"V": 1.5, "a": 3.0, "lam": 60.0, "depth": 0.0}
-    p[-len(names) :] = [values[n] for n in names]
+    loop = compiled_kinematic_loop(law, reference)
+    outer = [*law.gain_values().values()]
+    if reference is not None:
+        values = {"V": 1.5, "a": 3.0, "lam": 60.0, "depth": 0.0}
+        outer += [values[n] for n in loop.reference_parameter_names]
+    p = np.concatenate([compiled.parameter_vector(P0), inner_parameter_vector(P0), outer])
     out = np.empty(len(OBSERVATION_NAMES))
     for i, t in enumerate(kin.time):
         y = np.zeros(loop.n)
@@ -61,7 +70,8 @@ def test_outer_law_commands_what_the_kinematic_loop_applies(make):
         y[17 : 17 + loop.n_compensator] = kin.states[i, 6:]
         loop.observe(t, y, p, out)
         assert np.allclose(out[:4], kin.inputs[i], rtol=1e-9, atol=1e-9)
-        assert np.allclose(out[10:16], kin.reference_original_states[i], atol=1e-9)
+        if reference is not None:
+            assert np.allclose(out[10:16], kin.reference_original_states[i], atol=1e-9)
 
 
 commands = st.tuples(
