@@ -1319,7 +1319,9 @@ def _parking_amplitude(answer) -> Feedback:
     if close(value, (1.0 / ((1 / omega) ** 2 * 12.0 / 2)) ** (1 / 3), rtol=1e-6):
         return fail("the factor is (a / 2 omega)^2: the product of two sines halves the frequency scale.")
     if close(value, (1.0 / ((1 / (2 * omega)) ** 2 * 12.0)) ** (1 / 3), rtol=1e-6):
-        return fail("divide by 2! = 2 for the second level: the factor is (a / 2 omega)^k (2 pi / omega) / k!.")
+        return fail(
+            "divide by 2! = 2 for the second level: the factor is (a / 2 omega)^k (2 pi / omega) / k!."
+        )
     return fail(f"{_relative(value, truth)}; solve a^3 (1/(2 omega))^2 (2 pi/omega) / 2 = 1.")
 
 
@@ -1379,7 +1381,9 @@ def _homogeneous_rate(answer) -> Feedback:
     if close(value, truth / 2, rtol=1e-6):
         return fail("that is rho's rate, half of z's (z has weight 2); the question asks for z's rate.")
     if close(value, 2 * truth, rtol=1e-6):
-        return fail("the average of sin x cos x products brings a 1/2: lambda = a c omega / (2 (k^2 + omega^2)).")
+        return fail(
+            "the average of sin x cos x products brings a 1/2: lambda = a c omega / (2 (k^2 + omega^2))."
+        )
     return fail(f"{_relative(value, truth)}; lambda = a c omega / (2 (k^2 + omega^2)).")
 
 
@@ -1415,6 +1419,82 @@ def _sigma_gain(answer) -> Feedback:
     if close(value, -g1, rtol=1e-9):
         return fail("a sign: u2 = -g1 x2 - g2 xi3, so a positive g1 damps x2.")
     return fail(f"{_relative(value, g1)}; match the trace k - g1 to the poles' sum.")
+
+
+@exercise(
+    "05.03-3",
+    "how old is the state behind a held input",
+    r"""A digital controller samples every $h = 0.01$ s and reads a measurement delayed by $d = 3$ samples: the input it
+holds over $[t_k, t_k + h)$ is computed from the state at $t_{k-3}$. Just before $t_{k+1}$, how old (in seconds) is the
+state from which the input being applied was computed? (This worst-case age sets the ultimate bound of a tracker, as
+the robustness laboratory's sampling-and-delay figure shows.)""",
+    [
+        "The state was measured at $t_{k-d} = t_k - dh$; the input is still applied at $t_k + h$ (just before).",
+        "`nh.robustness.Perturbation(period=0.01, delay=3)` holds $h$ and $d$.",
+    ],
+    kind="a time in s",
+    solution="h, d = 0.01, 3\nanswer = (d + 1) * h",
+    mistakes=((0.03, "hold"), (0.035, "average"), (0.01, "delay")),
+)
+def _held_input_age(answer) -> Feedback:
+    from nonholonomic.robustness import Perturbation
+
+    value = as_number(answer, "a time in s")
+    p = Perturbation(period=0.01, delay=3)
+    truth = (p.delay + 1) * p.period
+    if close(value, truth, rtol=1e-9):
+        return ok(
+            f"{truth:g} s: d h for the delay plus one whole period for the hold; with d = 0 the worst age is h, "
+            "which is why the hold alone gives a bound proportional to h."
+        )
+    if close(value, p.delay * p.period, rtol=1e-9):
+        return fail("d h counts the delay only: the hold adds up to one more period before the next sample.")
+    if close(value, (p.delay + 0.5) * p.period, rtol=1e-9):
+        return fail(
+            "(d + 1/2) h is the average age over the interval; the question asks for the worst, just before "
+            "the next sample."
+        )
+    if close(value, p.period, rtol=1e-9):
+        return fail(
+            "h is the hold alone: add the delay, the measurement is d = 3 samples old when the input is computed."
+        )
+    return fail(f"{_relative(value, truth)}; add the delay d h and the hold h.")
+
+
+@exercise(
+    "05.03-4",
+    "the homogeneous law's noise exponent",
+    r"""The homogeneous norm $\rho = (\sum y_i^4 + z_1^2 + z_2^2)^{1/4}$ weighs $z$ with the dilation weight 2. A
+measurement error of size $\sigma$ in $z_1$ alone (the rest of the state at zero) has $\rho = \sigma^p$. What is $p$?
+(The laboratory measures the homogeneous law's ultimate bound growing like $\sigma^p$ for this reason.)""",
+    [
+        "Evaluate $\\rho$ at $y = 0$, $z = (\\sigma, 0)$.",
+        "`nh.controllers.homogeneous.POWER_DILATION.weights` gives the weights; $p$ is one over the weight of $z$.",
+    ],
+    kind="an exponent",
+    solution="answer = 1 / 2",
+    mistakes=((2.0, "weight"), (1.0, "linear"), (0.25, "fourth")),
+)
+def _noise_exponent(answer) -> Feedback:
+    from nonholonomic.controllers.homogeneous import POWER_DILATION, POWER_NORM
+
+    value = as_number(answer, "an exponent")
+    truth = 1.0 / max(POWER_DILATION.weights)
+    measured = float(np.log(POWER_NORM(np.array([0, 0, 0, 0, 1e-4, 0.0]))) / np.log(1e-4))
+    if close(value, truth, rtol=1e-9) and close(measured, truth, rtol=1e-9):
+        return ok(
+            "p = 1/2: rho = sigma^(1/2), so a small noise looks large to the homogeneous law (1e-4 in z is 1e-2 in "
+            "rho), and its bound grows like the square root of the noise."
+        )
+    if close(value, 2.0, rtol=1e-9):
+        return fail("2 is the weight of z itself; rho has degree one, so rho(z = sigma) = sigma^(1/weight).")
+    if close(value, 1.0, rtol=1e-9):
+        return fail(
+            "1 would hold for a linear (Euclidean) norm; rho takes the square root of |z|: (z1^2)^(1/4)."
+        )
+    if close(value, 0.25, rtol=1e-9):
+        return fail("1/4 is the fourth root alone; inside it z1 is squared: (sigma^2)^(1/4).")
+    return fail(f"{_relative(value, truth)}; evaluate rho at z = (sigma, 0) and the rest zero.")
 
 
 # ------------------------------------------------------------------------------------------- 05.04

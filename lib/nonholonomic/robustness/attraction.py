@@ -30,6 +30,8 @@ class AttractionMap:
     ultimate_bound : (n0, n1) array
         ``inf`` where the run stopped (singular, diverged...).
     status : (n0, n1) object array of Status
+    message : (n0, n1) object array of str
+        What each run did (where it stopped and why).
     tolerance : float
     """
 
@@ -39,6 +41,7 @@ class AttractionMap:
     converged: np.ndarray
     ultimate_bound: np.ndarray
     status: np.ndarray
+    message: np.ndarray
     tolerance: float
     case: RobustnessCase
     perturbation: Perturbation
@@ -139,6 +142,7 @@ def attraction_map(
         converged=(bound <= tolerance) & runs.completed.reshape(A.shape),
         ultimate_bound=bound,
         status=runs.status.reshape(A.shape),
+        message=runs.message.reshape(A.shape),
         tolerance=tolerance,
         case=case,
         perturbation=runs.perturbation,

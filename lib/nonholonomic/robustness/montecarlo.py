@@ -49,6 +49,8 @@ class SampledRuns:
     message : (N,) object array of str
     stop_time : (N,) array
         NaN for completed runs.
+    reference_original_states : (K + 1, 6) array
+        The AUV's reference ``q_d`` at the samples (the origin for a point stabilizer).
     gains : (N, 4) array
         The actuator gains of each run.
     metrics : dict of (N,) arrays
@@ -69,6 +71,7 @@ class SampledRuns:
     metrics: dict
     perturbation: Perturbation
     error_kind: str
+    reference_original_states: np.ndarray | None
     eps: float
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
@@ -523,6 +526,7 @@ def _assemble(
         metrics=measures,
         perturbation=perturbation,
         error_kind=error,
+        reference_original_states=qd[int(np.argmax(finite))].copy(),
         eps=eps,
         state_names=loop.state_names,
         input_names=loop.input_names,

@@ -47,7 +47,7 @@ def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", 
         ok = np.isfinite(y) & (y > 0)
         x = np.asarray(s.levels, dtype=float)
         if not ok.any():  # every run stopped at every level: a legend entry says so
-            ax.plot([], [], "x", label=f"{label} (every run stopped)")
+            ax.plot([], [], "x", label=f"{label.split(':')[0]}: every run stopped")
             continue
         (line,) = ax.plot(x[ok], y[ok], marker="o", label=label)
         if np.any(~ok):
@@ -65,7 +65,7 @@ def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", 
 
 
 def plot_attraction(m: AttractionMap, *, ax=None):
-    """The grid of offsets, converged (filled) or not (open), coloured by the ultimate bound.
+    """The grid of offsets: converged (filled squares) or not (open squares).
 
     Examples
     --------
@@ -77,19 +77,18 @@ def plot_attraction(m: AttractionMap, *, ax=None):
     """
     import matplotlib.pyplot as plt
 
+    from ..plotting import BOOK_COLORS
+
     if ax is None:
         _, ax = plt.subplots(figsize=(5.6, 4.4))
     A, B = np.meshgrid(m.values[0], m.values[1], indexing="ij")
-    bound = np.where(np.isfinite(m.ultimate_bound), m.ultimate_bound, np.nan)
     c = m.converged
-    if c.any():
-        sc = ax.scatter(A[c], B[c], c=np.log10(np.maximum(bound[c], 1e-12)), cmap="viridis", marker="s", s=60,
-                        label="converged")  # fmt: skip
-        plt.colorbar(sc, ax=ax, label="log10 ultimate bound")
-    if (~c).any():
-        ax.scatter(A[~c], B[~c], facecolors="none", edgecolors="#D55E00", marker="s", s=60,
-                   label="not converged")  # fmt: skip
-    for axis, name, unit in ((ax.xaxis, *m.axes[:1], m.units[0]), (ax.yaxis, m.axes[1], m.units[1])):
+    label = f"converged (bound <= {m.tolerance:g})"
+    ax.scatter(A[c], B[c], color=BOOK_COLORS[0], marker="s", s=60, label=label)
+    ax.scatter(
+        A[~c], B[~c], facecolors="none", edgecolors=BOOK_COLORS[1], marker="s", s=60, label="not converged"
+    )
+    for axis, name, unit in ((ax.xaxis, m.axes[0], m.units[0]), (ax.yaxis, m.axes[1], m.units[1])):
         axis.set_label_text(f"offset in {name}" + (f" ({unit})" if unit else ""))
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.15), ncol=2, frameon=False)
     return ax
@@ -117,7 +116,7 @@ def plot_robustness(sweeps: Mapping[str, dict]):
     left.get_legend().remove()
     stopped = [h for h in left.get_legend_handles_labels()[0] if "every run stopped" in h.get_label()]
     if stopped:  # the controllers without a curve say why
-        left.legend(handles=stopped, loc="lower right", frameon=False)
+        left.legend(handles=stopped, loc="center left", frameon=False, fontsize="small")
     left.set_title("noise (dashed: the noise-free sampled loop)")
     right.set_title("actuator saturation (noise-free)")
     right.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
