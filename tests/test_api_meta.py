@@ -30,7 +30,6 @@ INCOMPLETE = {
     "nonholonomic.book.checks",
     "nonholonomic.closed_loop",
     "nonholonomic.constraints",
-    "nonholonomic.controllability",
     "nonholonomic.controllers.approximate",
     "nonholonomic.controllers.base",
     "nonholonomic.controllers.discontinuous",

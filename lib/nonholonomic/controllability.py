@@ -79,6 +79,12 @@ class BracketField:
         Number of generators in the bracket (1 for a generator).
     generator : int or None
         For a generator, its index (0-based); ``None`` for a bracket.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> [(b.label, b.length, b.generator) for b in accessibility(unicycle()).basis]
+    [('g1', 1, 0), ('g2', 1, 1), ('[g1,g2]', 2, None)]
     """
 
     label: str
@@ -146,6 +152,12 @@ class SingularSet:
     solutions : dict
         For each factor in one state, its zero set in (-pi, pi] (a sympy set), when sympy can
         solve it.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import kinematic_car
+    >>> accessibility(kinematic_car()).singular_set.conditions()
+    ['cos(phi) = 0 (fields undefined)']
     """
 
     determinant: sp.Expr
@@ -159,7 +171,18 @@ class SingularSet:
         return not self.rank_drop and not self.undefined
 
     def conditions(self) -> list[str]:
-        """Readable conditions, for example ``["cos(theta) = 0 (fields undefined)"]``."""
+        """Readable conditions, for example ``["cos(theta) = 0 (fields undefined)"]``.
+
+        Returns
+        -------
+        list of str
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> accessibility(unicycle()).singular_set.conditions()
+        []
+        """
         rows = [f"{sp.sstr(f)} = 0 (rank drops)" for f in self.rank_drop]
         rows += [f"{sp.sstr(f)} = 0 (fields undefined)" for f in self.undefined]
         return rows
@@ -183,6 +206,13 @@ class Accessibility:
         The generators followed by the independent brackets chosen, in order.
     candidates : tuple of BracketField
         Every non-zero bracket computed (including dependent ones); used by :func:`rank_at`.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import kinematic_car
+    >>> acc = accessibility(kinematic_car())
+    >>> acc.controllable, acc.degree, acc.labels
+    (True, 3, ('g1', 'g2', '[g1,g2]', '[g1,[g1,g2]]'))
     """
 
     system: DriftlessSystem
@@ -248,7 +278,29 @@ class Accessibility:
     def rank_at(
         self, q, *, tol: float | None = None, parameters=None, where: str = "Accessibility.rank_at"
     ) -> int:
-        """Numeric rank of the distribution at ``q``; see :func:`rank_at`."""
+        """Numeric rank of the distribution at ``q``; see :func:`rank_at`.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            One configuration.
+        tol : float, optional
+            Relative singular-value threshold (default :data:`DEFAULT_RANK_TOLERANCE`).
+        parameters : mapping, optional
+            Parameter overrides.
+        where : str, optional
+            The caller, for messages.
+
+        Returns
+        -------
+        int
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> accessibility(unicycle()).rank_at([0.0, 0.0, 0.5])
+        3
+        """
         system = self.system
         tol = check_tolerance(tol, "tol", where=where, allow_none=True, default=DEFAULT_RANK_TOLERANCE)
         q = check_array(q, "q", where=where, shape=(..., system.n), labels=system.state_names)
@@ -362,6 +414,21 @@ def rank_at(system: DriftlessSystem, q, *, tol: float | None = None, parameters=
     non-zero column to unit length: singular values below ``tol * max(1, s_max)`` count as
     zero, ``tol`` defaulting to :data:`DEFAULT_RANK_TOLERANCE` (1e-9).
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    q : array_like, shape (n,)
+        One configuration.
+    tol : float, optional
+        Relative singular-value threshold.
+    parameters : mapping, optional
+        Parameter overrides.
+
+    Returns
+    -------
+    int
+
     Raises
     ------
     SingularConfigurationError
@@ -399,6 +466,12 @@ class NilpotencyReport:
         The nilpotency order k when every bracket of length k + 1 vanishes (then all longer
         brackets vanish too, so this is conclusive); None when a non-zero bracket exists at
         every length examined.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> nilpotency(unicycle(), max_length=3).max_length
+    3
     """
 
     nonzero: dict[int, tuple[str, ...]]
@@ -418,6 +491,17 @@ def nilpotency(system: DriftlessSystem, *, max_length: int = 4) -> NilpotencyRep
     configurations (values below 1e-10).  Left-normed brackets span all brackets of a given
     length, so the first length at which all vanish proves nilpotency.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+    max_length : int, optional
+        Longest bracket examined (default 4).
+
+    Returns
+    -------
+    NilpotencyReport
+
     Examples
     --------
     >>> from nonholonomic.models import unicycle
@@ -429,15 +513,15 @@ def nilpotency(system: DriftlessSystem, *, max_length: int = 4) -> NilpotencyRep
     max_length = check_integer(max_length, "max_length", where="nilpotency", minimum=1)
     sampler = _Sampler(system)
     states = system.states
-    generators = [BracketField(f"g{i + 1}", g, 1) for i, g in enumerate(system.fields)]
+    generators = [BracketField(f"g{i + 1}", g, 1, i) for i, g in enumerate(system.fields)]
     nonzero: dict[int, tuple[str, ...]] = {1: tuple(g.label for g in generators)}
     level = generators
     for length in range(2, max_length + 1):
         new = []
         for i, g in enumerate(generators):
             for b in level:
-                if length == 2 and int(b.label[1:]) - 1 <= i:
-                    continue
+                if b.generator is not None and b.generator <= i:
+                    continue  # [g_i, g_j] with j <= i is zero or a repeat up to sign
                 field_ = bracket(g.field, b.field, states, simplify=False)
                 if not sampler.is_zero(sampler.values(field_)):
                     new.append(BracketField(f"[{g.label},{b.label}]", field_, length))
@@ -453,6 +537,15 @@ def is_involutive(system: DriftlessSystem) -> bool:
 
     Static feedback linearization requires an involutive input distribution; a nonholonomic
     system never has one (seed §2.6.5).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system.
+
+    Returns
+    -------
+    bool
 
     Examples
     --------
@@ -517,6 +610,19 @@ def kalman_rank(A, B, *, tol: float | None = None) -> int:
 
     Uses :func:`control.ctrb`; singular values below ``tol * max(1, s_max)`` count as zero
     (``tol`` defaults to :data:`DEFAULT_RANK_TOLERANCE`).
+
+    Parameters
+    ----------
+    A : array_like
+        The square state matrix.
+    B : array_like
+        The input matrix.
+    tol : float, optional
+        Relative singular-value threshold.
+
+    Returns
+    -------
+    int
 
     Examples
     --------
