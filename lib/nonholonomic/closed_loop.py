@@ -32,6 +32,7 @@ from scipy.integrate import solve_ivp
 from .controllers.base import CHAINED_STATES, SIGNALS, Controller
 from .errors import SingularConfigurationError
 from .numeric import CompiledMatrix, compile_matrix
+from .sim.closed_loop_run import wrap_angles
 from .sim.plants import Plant, as_plant
 from .sim.result import BatchResult, ClosedLoopResult, Status
 from .singularity import DEFAULT_EVENT_MARGIN, Condition, start_sides
@@ -59,19 +60,6 @@ SOLVERS = ("auto", "compiled", "scipy")
 PLANTS = ("chained", "original", "power")
 
 _SIGNAL_SYMBOLS = tuple(SIGNALS[name] for name in SIGNAL_NAMES)
-
-
-def wrap_angles(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (-pi, pi].
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> wrap_angles(np.array([np.pi, -np.pi, 3 * np.pi / 2])).round(6)
-    array([ 3.141593,  3.141593, -1.570796])
-    """
-    wrapped = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
-    return np.where(wrapped == -np.pi, np.pi, wrapped)
 
 
 @dataclass(frozen=True)
@@ -289,6 +277,7 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
             v = transform.inputs_from_chained(q, u)
         except SingularConfigurationError:
             v = None
+    xd = ud = qd = vd = None
     if reference is not None:
         xd, ud = signal_block(signals, "xd"), signal_block(signals, "ud")
         try:
@@ -296,42 +285,14 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
             vd = transform.inputs_from_chained(qd, ud)
         except SingularConfigurationError:
             qd = vd = None
-    else:
-        xd, ud = np.zeros_like(x), np.zeros_like(u)
-        qd, vd = np.zeros_like(x), np.zeros_like(u)
-    chained_error = x - xd
-    original_error = None
-    if q is not None and qd is not None:
-        original_error = q - qd
-        original_error[:, 3:] = wrap_angles(original_error[:, 3:])
-    output_error = None
-    if loop.n_compensator and reference is not None:
-        z = x[:, [0, 2, 4, 5]]
-        output_error = z - signal_block(signals, "zd")
-    inputs = v if loop.plant == "original" and v is not None else u
-    return ClosedLoopResult(
-        time=time,
-        states=states,
-        inputs=inputs,
-        status=status,
-        message=message,
-        event_time=event_time,
-        state_names=loop.state_names,
-        input_names=("v", "wx", "wy", "wz") if loop.plant == "original" else ("u1", "u2", "u3", "u4"),
-        controller=controller,
-        plant=loop.plant,
-        chained_states=x,
-        chained_inputs=u,
-        original_states=q,
-        original_inputs=v,
-        reference_chained_states=xd if reference is not None else None,
-        reference_chained_inputs=ud if reference is not None else None,
-        reference_original_states=qd if reference is not None else None,
-        reference_original_inputs=vd if reference is not None else None,
-        chained_error=chained_error,
-        original_error=original_error,
-        output_error=output_error,
-    )
+    from .sim.closed_loop_run import closed_loop_result
+
+    return closed_loop_result(
+        time=time, states=states, status=status, message=message, event_time=event_time,
+        state_names=loop.state_names, plant_key=loop.plant, controller=controller, x=x, u=u, q=q, v=v,
+        xd=xd, ud=ud, qd=qd, vd=vd, zd=signal_block(signals, "zd"), has_compensator=bool(loop.n_compensator),
+        has_reference=reference is not None,
+    )  # fmt: skip
 
 
 def _check_start(loop, args0, margin):

@@ -19,7 +19,24 @@ DEFAULT_MAX_STEPS = 2_000_000
 _DOMAIN_TOLERANCE = 1e-6
 
 
-def _wrap(a: np.ndarray) -> np.ndarray:
+def wrap_angles(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi].
+
+    Parameters
+    ----------
+    a : array_like
+        Angles in radians.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> wrap_angles(np.array([np.pi, -np.pi, 3 * np.pi / 2])).round(6)
+    array([ 3.141593,  3.141593, -1.570796])
+    """
     wrapped = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
     return np.where(wrapped == -np.pi, np.pi, wrapped)
 
@@ -202,35 +219,88 @@ def assemble(
         v = obs["original_input"] if inside else None
     elif inside:
         q = obs["original_state"].copy()
-        q[:, 3] = _wrap(q[:, 3])
+        q[:, 3] = wrap_angles(q[:, 3])
         v = obs["original_input"]
     xd = ud = qd = vd = None
     if has_reference:
         xd, ud = signal_block(signals, "xd"), signal_block(signals, "ud")
         if bool(np.all(obs["reference_domain"] > _DOMAIN_TOLERANCE)):
             qd = obs["reference_original_state"].copy()
-            qd[:, 3] = _wrap(qd[:, 3])
+            qd[:, 3] = wrap_angles(qd[:, 3])
             vd = obs["reference_original_input"]
+    return closed_loop_result(
+        time=time, states=states, status=status, message=message, event_time=event_time,
+        state_names=loop.state_names, plant_key=plant.key, controller=controller, x=x, u=u, q=q, v=v,
+        xd=xd, ud=ud, qd=qd, vd=vd, zd=signal_block(signals, "zd"), has_compensator=loop.n > loop.n_plant,
+        has_reference=has_reference,
+    )  # fmt: skip
+
+
+def closed_loop_result(
+    *, time, states, status, message, event_time, state_names, plant_key, controller, x, u, q, v, xd, ud, qd,
+    vd, zd, has_compensator: bool, has_reference: bool,
+) -> ClosedLoopResult:  # fmt: skip
+    """One :class:`ClosedLoopResult` from the signals of a run, whichever path integrated it.
+
+    The errors are formed here once: ``x - x_d`` (chained), ``q - q_d`` with the angles wrapped (original,
+    when both are known; ``q`` itself without a reference) and ``z - z_d`` (outputs, for a compensator).
+
+    Parameters
+    ----------
+    time, states : numpy.ndarray
+        Output times and closed-loop states.
+    status, message, event_time
+        How the run ended.
+    state_names : tuple of str
+        The closed loop's states.
+    plant_key : str
+        ``"chained"``, ``"original"`` or ``"power"``.
+    controller : Controller
+        The law.
+    x, u : numpy.ndarray
+        Chained state and input along the run.
+    q, v : numpy.ndarray or None
+        Original state and input (None where unknown).
+    xd, ud, qd, vd : numpy.ndarray or None
+        The reference in both coordinates (None without one, or where unknown).
+    zd : numpy.ndarray
+        The reference outputs (used with a compensator).
+    has_compensator, has_reference : bool
+        Whether the law has a compensator state, and whether the run tracks a reference.
+
+    Returns
+    -------
+    ClosedLoopResult
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.ones((2, 6)); u = np.zeros((2, 4))
+    >>> r = closed_loop_result(time=np.arange(2.0), states=x, status=Status.COMPLETED, message="",
+    ...     event_time=None, state_names=tuple("abcdef"), plant_key="chained", controller=None, x=x, u=u,
+    ...     q=None, v=None, xd=None, ud=None, qd=None, vd=None, zd=np.zeros((2, 4)), has_compensator=False,
+    ...     has_reference=False)
+    >>> r.chained_error[0].tolist(), r.original_error
+    ([1.0, 1.0, 1.0, 1.0, 1.0, 1.0], None)
+    """
     chained_error = x - (xd if xd is not None else 0.0)
     original_error = None
     if q is not None and (qd is not None or not has_reference):
         original_error = q - (qd if qd is not None else 0.0)
-        original_error[:, 3:] = _wrap(original_error[:, 3:])
-    output_error = None
-    if loop.n > loop.n_plant and has_reference:
-        output_error = x[:, [0, 2, 4, 5]] - signal_block(signals, "zd")
-    inputs = v if plant.key == "original" and v is not None else u
+        original_error[:, 3:] = wrap_angles(original_error[:, 3:])
+    output_error = x[:, [0, 2, 4, 5]] - zd if has_compensator and has_reference else None
+    original = plant_key == "original"
     return ClosedLoopResult(
         time=time,
         states=states,
-        inputs=inputs,
+        inputs=v if original and v is not None else u,
         status=status,
         message=message,
         event_time=event_time,
-        state_names=loop.state_names,
-        input_names=("v", "wx", "wy", "wz") if plant.key == "original" else ("u1", "u2", "u3", "u4"),
+        state_names=state_names,
+        input_names=("v", "wx", "wy", "wz") if original else ("u1", "u2", "u3", "u4"),
         controller=controller,
-        plant=plant.key,
+        plant=plant_key,
         chained_states=x,
         chained_inputs=u,
         original_states=q,
