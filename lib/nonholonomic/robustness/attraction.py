@@ -33,6 +33,18 @@ class AttractionMap:
     message : (n0, n1) object array of str
         What each run did (where it stopped and why).
     tolerance : float
+    case : RobustnessCase
+        The case that was run.
+    perturbation : Perturbation
+        The perturbation of every run.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases
+    >>> m = attraction_map(book_cases(["A"])["A"].with_(t_final=4.0), ("y", "psi"), ([0.0], [0.0, 0.2]),
+    ...                    tolerance=1.0)
+    >>> m.axes, m.units, m.converged.shape
+    (('y', 'psi'), ('m', 'rad'), (1, 2))
     """
 
     axes: tuple[str, str]
@@ -54,6 +66,11 @@ class AttractionMap:
 
 def reference_start(case: RobustnessCase) -> np.ndarray:
     """The reference's state at t = 0 in the case's plant coordinates (the origin for a stabilizer).
+
+    Parameters
+    ----------
+    case : RobustnessCase
+        A case on the original or chained plant.
 
     Examples
     --------
@@ -106,6 +123,8 @@ def attraction_map(
         Default: the case's nominal one.
     tolerance : float
         A run converged if it completed with an ultimate bound at most this.
+    seed : int
+        Seed of the runs' noise (if the perturbation has any).
     options
         Passed to :func:`~nonholonomic.robustness.monte_carlo`.
 

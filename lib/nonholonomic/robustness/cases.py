@@ -38,6 +38,13 @@ class RobustnessCase:
         The level of ``time_to_epsilon``.
     title : str
         The label of figures (default: the scenario's key and the controller's name).
+
+    Examples
+    --------
+    >>> from nonholonomic.scenarios import scenario_a
+    >>> case = RobustnessCase(scenario_a(), t_final=10.0, period=0.002)
+    >>> case.key, case.tracker, case.label
+    ('A', True, 'A: approximate linearization')
     """
 
     scenario: object
@@ -66,18 +73,65 @@ class RobustnessCase:
         return self.scenario.reference is not None
 
     def with_(self, **changes) -> RobustnessCase:
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields (``t_final``, ``plant``, ``period``...).
+
+        Examples
+        --------
+        >>> book_cases(["A"])["A"].with_(t_final=5.0).t_final
+        5.0
+        """
         return replace(self, **changes)
 
     def perturbation(self, **fields) -> Perturbation:
-        """A :class:`Perturbation` with this case's sample period unless ``period`` is given."""
+        """A :class:`Perturbation` with this case's sample period unless ``period`` is given.
+
+        Parameters
+        ----------
+        **fields
+            Fields of :class:`Perturbation`.
+
+        Examples
+        --------
+        >>> book_cases(["C"])["C"].perturbation(noise=0.01).period
+        0.1
+        """
         fields.setdefault("period", self.period)
         return Perturbation(**fields)
 
     def initial_state(self):
+        """The scenario's initial state in this case's plant coordinates.
+
+        Examples
+        --------
+        >>> book_cases(["A"])["A"].initial_state().shape
+        (6,)
+        """
         return self.scenario.initial_state_for(self.plant)
 
     def run(self, perturbation: Perturbation | None = None, *, initial_state=None, **options) -> SampledRuns:
-        """:func:`~nonholonomic.robustness.monte_carlo` of this case (``options``: runs, seed...)."""
+        """:func:`~nonholonomic.robustness.monte_carlo` of this case.
+
+        Parameters
+        ----------
+        perturbation : Perturbation, optional
+            Default: :meth:`perturbation` (the nominal loop at this case's period).
+        initial_state : array, optional
+            Plant state(s) replacing the scenario's (one row, or one per run).
+        **options
+            Passed to :func:`~nonholonomic.robustness.monte_carlo` (``runs``, ``seed``, ``executor``,
+            ``t_final``, ``error``, ``eps``...).
+
+        Examples
+        --------
+        >>> runs = book_cases(["A"])["A"].run(runs=2, t_final=3.0)
+        >>> len(runs), bool(runs.completed.all())
+        (2, True)
+        """
         s = self.scenario
         return monte_carlo(
             s.controller,
@@ -151,6 +205,11 @@ BOOK_CASES: dict[str, Callable[[], RobustnessCase]] = {
 
 def book_cases(keys=None) -> dict[str, RobustnessCase]:
     """One case per controller of the book (the keys of :data:`BOOK_CASES`, or those given).
+
+    Parameters
+    ----------
+    keys : sequence of str, optional
+        Keys of :data:`BOOK_CASES` (default: all of them).
 
     Examples
     --------

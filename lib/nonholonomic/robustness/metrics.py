@@ -47,6 +47,15 @@ def _tail_start(t: np.ndarray, tail: float) -> int:
 def ultimate_bound(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
     """``max |e|`` over the last ``tail`` of the horizon, per run.
 
+    Parameters
+    ----------
+    t : (K + 1,) array
+        Sample times.
+    e : (N, K + 1) array
+        Error norms, one row per run.
+    tail : float
+        The final fraction of the horizon.
+
     Examples
     --------
     >>> t = np.linspace(0, 4, 5)
@@ -59,6 +68,15 @@ def ultimate_bound(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarr
 
 def time_to_epsilon(t: np.ndarray, e: np.ndarray, eps: float) -> np.ndarray:
     """The first sample time from which ``|e| <= eps`` to the end (``inf`` if it ends above ``eps``).
+
+    Parameters
+    ----------
+    t : (K + 1,) array
+        Sample times.
+    e : (N, K + 1) array
+        Error norms, one row per run.
+    eps : float
+        The level.
 
     Examples
     --------
@@ -81,6 +99,15 @@ def decay_rate(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
 
     The transient runs from the start to the first sample where ``|e|`` reaches twice the ultimate bound
     (the whole horizon if it never does).
+
+    Parameters
+    ----------
+    t : (K + 1,) array
+        Sample times.
+    e : (N, K + 1) array
+        Error norms, one row per run.
+    tail : float
+        The final fraction of the horizon of the ultimate bound.
 
     Examples
     --------
@@ -106,6 +133,13 @@ def decay_rate(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
 def integral_square_error(t: np.ndarray, e: np.ndarray) -> np.ndarray:
     """``int |e|^2 dt`` by trapezoids, per run.
 
+    Parameters
+    ----------
+    t : (K + 1,) array
+        Sample times.
+    e : (N, K + 1) array
+        Error norms, one row per run.
+
     Examples
     --------
     >>> integral_square_error(np.array([0.0, 1.0, 2.0]), np.array([[1.0, 1.0, 1.0]]))
@@ -118,6 +152,11 @@ def integral_square_error(t: np.ndarray, e: np.ndarray) -> np.ndarray:
 def peak_input(w: np.ndarray) -> np.ndarray:
     """``max |w_i|`` over samples and inputs, per run.
 
+    Parameters
+    ----------
+    w : (N, K, m) array
+        Inputs held over each interval.
+
     Examples
     --------
     >>> peak_input(np.array([[[1.0, -3.0], [0.5, 2.0]]]))
@@ -128,6 +167,11 @@ def peak_input(w: np.ndarray) -> np.ndarray:
 
 def rms_input(w: np.ndarray) -> np.ndarray:
     """``sqrt(mean_k |w_k|^2)`` (the Euclidean norm over inputs), per run.
+
+    Parameters
+    ----------
+    w : (N, K, m) array
+        Inputs held over each interval.
 
     Examples
     --------
@@ -140,6 +184,11 @@ def rms_input(w: np.ndarray) -> np.ndarray:
 def total_variation(w: np.ndarray) -> np.ndarray:
     """``sum_k sum_i |w_{k+1,i} - w_{k,i}|``, per run (chattering).
 
+    Parameters
+    ----------
+    w : (N, K, m) array
+        Inputs held over each interval.
+
     Examples
     --------
     >>> total_variation(np.array([[[0.0], [1.0], [0.0], [1.0]]]))
@@ -149,7 +198,28 @@ def total_variation(w: np.ndarray) -> np.ndarray:
 
 
 def metrics(t: np.ndarray, e: np.ndarray, w: np.ndarray, *, eps: float, tail: float = 0.25) -> dict:
-    """Every measure of this module, by the names of :data:`METRICS` (arrays of one value per run)."""
+    """Every measure of this module, by the names of :data:`METRICS` (arrays of one value per run).
+
+    Parameters
+    ----------
+    t : (K + 1,) array
+        Sample times.
+    e : (N, K + 1) array
+        Error norms.
+    w : (N, K, m) array
+        Applied inputs.
+    eps : float
+        The level of ``time_to_epsilon``.
+    tail : float
+        The final fraction of the horizon of the ultimate bound.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 4.0, 5)
+    >>> m = metrics(t, np.array([[4.0, 2, 1, 0.5, 0.25]]), np.ones((1, 4, 2)), eps=1.0)
+    >>> sorted(m) == sorted(METRICS), float(m["time_to_epsilon"][0]), float(m["total_variation"][0])
+    (True, 2.0, 0.0)
+    """
     return {
         "ultimate_bound": ultimate_bound(t, e, tail),
         "time_to_epsilon": time_to_epsilon(t, e, eps),

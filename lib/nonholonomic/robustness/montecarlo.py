@@ -56,6 +56,21 @@ class SampledRuns:
     metrics : dict of (N,) arrays
         The measures of :data:`~nonholonomic.robustness.metrics.METRICS`; ``ultimate_bound``,
         ``time_to_epsilon`` and ``decay_rate`` are ``inf``, ``inf`` and NaN for runs that did not complete.
+    perturbation : Perturbation
+    error_kind : str
+        What ``error`` measures (see :data:`ERRORS`).
+    eps : float
+        The level of ``time_to_epsilon``.
+    state_names, input_names : tuple of str
+    parameters : dict
+        What was run (controller, plant, horizon, reference, perturbation), for reports.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases
+    >>> runs = book_cases(["A"])["A"].run(runs=2, t_final=2.0)
+    >>> runs.states.shape, runs.inputs.shape, runs.input_names
+    ((2, 1001, 6), (2, 1000, 4), ('v', 'wx', 'wy', 'wz'))
     """
 
     time: np.ndarray
@@ -88,6 +103,13 @@ class SampledRuns:
         """Means over the completed runs of every measure, the completed fraction (JSON-ready: no inf).
 
         ``stop_reasons`` lists why the other runs stopped (the singular condition, divergence...).
+
+        Examples
+        --------
+        >>> from nonholonomic.robustness import book_cases
+        >>> s = book_cases(["A"])["A"].run(runs=2, t_final=2.0).summary()
+        >>> s["runs"], s["completed_fraction"], s["stop_reasons"]
+        (2, 1.0, [])
 
         A measure that is infinite for some completed run (``time_to_epsilon`` of a run that never gets
         within ``eps``) is reported as None, as is every measure when no run completed.
@@ -283,11 +305,25 @@ def monte_carlo(
         What the error norm and the measures use (see :data:`ERRORS`).
     eps, tail : float
         The level of ``time_to_epsilon`` and the final fraction of the horizon of the ultimate bound.
+    reference : FlatReference, optional
+        Required by the trackers.
+    reference_parameters : mapping, optional
+        Values of the reference's parameters.
+    initial_compensator : array, optional
+        The compensator's initial state (default: the controller's choice).
+    rtol, atol : float
+        Tolerances of the DOP853 between samples.
+    event_margin : float
+        A run stops where a singular quantity of the plant (or of the law, at the measurement) reaches it.
+    divergence_bound : float
+        A run stops as diverged where a state reaches this magnitude.
+    max_steps : int
+        Step limit of the integrator within one sample interval.
     executor : Executor or dask Client, optional
         Run the rows in chunks there (see :mod:`nonholonomic.sim.executors`); the results equal the
         in-process ones exactly.
-    Other parameters are those of :func:`nonholonomic.closed_loop.simulate_closed_loop`; ``max_steps``
-    limits the integrator's steps within one sample interval.
+    chunks : int, optional
+        Number of chunks on the executor (default :func:`~nonholonomic.sim.executors.default_chunks`).
 
     Examples
     --------

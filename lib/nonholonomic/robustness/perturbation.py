@@ -98,7 +98,18 @@ class Perturbation:
 
     # ----------------------------------------------------------------------------------- vectors
     def noise_vector(self, n: int) -> np.ndarray:
-        """The noise's standard deviation for each of ``n`` plant states."""
+        """The noise's standard deviation for each of ``n`` plant states.
+
+        Parameters
+        ----------
+        n : int
+            Number of plant states.
+
+        Examples
+        --------
+        >>> Perturbation(noise=0.1).noise_vector(3)
+        array([0.1, 0.1, 0.1])
+        """
         if isinstance(self.noise, tuple):
             if len(self.noise) != n:
                 from ..errors import ArgumentError
@@ -109,12 +120,33 @@ class Perturbation:
         return np.full(n, float(self.noise))
 
     def saturation_vector(self) -> np.ndarray:
+        """The four actuator limits.
+
+        Examples
+        --------
+        >>> Perturbation(saturation=(1, 2, 3, 4)).saturation_vector()
+        array([1., 2., 3., 4.])
+        """
         return np.broadcast_to(np.asarray(self.saturation, dtype=float), (4,)).copy()
 
     def gain_vector(self) -> np.ndarray:
+        """The four actuator gains.
+
+        Examples
+        --------
+        >>> Perturbation(gain=0.9).gain_vector()
+        array([0.9, 0.9, 0.9, 0.9])
+        """
         return np.broadcast_to(np.asarray(self.gain, dtype=float), (4,)).copy()
 
     def current_vector(self) -> np.ndarray:
+        """The current ``(c_x, c_y, c_z)`` in m/s.
+
+        Examples
+        --------
+        >>> Perturbation(current=(0.1, 0, 0)).current_vector()
+        array([0.1, 0. , 0. ])
+        """
         return np.asarray(self.current, dtype=float)
 
     # ------------------------------------------------------------------------------------ reports
@@ -131,11 +163,28 @@ class Perturbation:
         )
 
     def with_(self, **changes) -> Perturbation:
-        """A copy with some fields changed (checked again)."""
+        """A copy with some fields changed (checked again).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields.
+
+        Examples
+        --------
+        >>> NOMINAL.with_(delay=2).delay
+        2
+        """
         return replace(self, **changes)
 
     def as_dict(self) -> dict:
-        """JSON-ready fields (``inf`` written as ``None``)."""
+        """JSON-ready fields (``inf`` written as ``None``).
+
+        Examples
+        --------
+        >>> Perturbation(noise=0.01).as_dict()["saturation"] is None
+        True
+        """
 
         def clean(v):
             if isinstance(v, tuple):

@@ -28,6 +28,16 @@ def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", 
     Levels where no run completed are left out of the curve and marked with a cross above it; a
     controller none of whose runs completed gets a legend entry that says so.
 
+    Parameters
+    ----------
+    sweeps : mapping of str to Sweep
+        Curve labels and their sweeps (of one parameter).
+    metric : str
+        A measure of :data:`~nonholonomic.robustness.METRICS`.
+    ax : matplotlib Axes, optional
+    logx : bool
+        A logarithmic level axis (default True).
+
     Examples
     --------
     >>> from nonholonomic.robustness import book_cases, sweep
@@ -67,6 +77,11 @@ def plot_sweeps(sweeps: Mapping[str, Sweep], *, metric: str = "ultimate_bound", 
 def plot_attraction(m: AttractionMap, *, ax=None):
     """The grid of offsets: converged (filled squares) or not (open squares).
 
+    Parameters
+    ----------
+    m : AttractionMap
+    ax : matplotlib Axes, optional
+
     Examples
     --------
     >>> from nonholonomic.robustness import attraction_map, book_cases
@@ -100,6 +115,21 @@ def plot_robustness(sweeps: Mapping[str, dict]):
     ``sweeps`` maps a controller's key to ``{"case", "nominal", "noise", "saturation"}`` (the layout of
     :func:`nonholonomic.reproduce.robustness_section`'s input); the noise-free floor of each controller
     is drawn dashed in its colour.
+
+    Parameters
+    ----------
+    sweeps : mapping
+        Per controller key, ``{"case": RobustnessCase, "nominal": SampledRuns, "noise": Sweep,
+        "saturation": Sweep}``.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases, sweep
+    >>> a = book_cases(["A"])["A"].with_(t_final=3.0)
+    >>> entry = {"case": a, "nominal": a.run(), "noise": sweep(a, "noise", [0.01, 0.03], runs=1),
+    ...          "saturation": sweep(a, "saturation", [2.0, 20.0], runs=1)}
+    >>> len(plot_robustness({"A": entry}).axes)
+    2
     """
     import matplotlib.pyplot as plt
 

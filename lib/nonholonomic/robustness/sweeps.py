@@ -30,6 +30,13 @@ class Sweep:
         One Monte-Carlo batch per level (same seed: common random numbers).
     summaries : list of dict
         :meth:`SampledRuns.summary` per level.
+
+    Examples
+    --------
+    >>> from nonholonomic.robustness import book_cases
+    >>> s = sweep(book_cases(["A"])["A"].with_(t_final=4.0), "delay", [0, 1], runs=1)
+    >>> s.parameter, len(s.batches), s.levels.tolist()
+    ('delay', 2, [0.0, 1.0])
     """
 
     case: RobustnessCase
@@ -43,7 +50,20 @@ class Sweep:
         return self.metric("completed_fraction")
 
     def metric(self, name: str) -> np.ndarray:
-        """A measure's mean over the completed runs at each level (NaN where undefined)."""
+        """A measure's mean over the completed runs at each level (NaN where undefined).
+
+        Parameters
+        ----------
+        name : str
+            A key of :meth:`SampledRuns.summary` (a measure of :data:`METRICS`, ``completed_fraction``...).
+
+        Examples
+        --------
+        >>> from nonholonomic.robustness import book_cases
+        >>> s = sweep(book_cases(["A"])["A"].with_(t_final=4.0), "noise", [0.0, 0.05], runs=2)
+        >>> bool(s.metric("total_variation")[1] > s.metric("total_variation")[0])
+        True
+        """
         return np.array([np.nan if s[name] is None else s[name] for s in self.summaries], dtype=float)
 
     @property
@@ -51,7 +71,15 @@ class Sweep:
         return self.metric("ultimate_bound")
 
     def as_dict(self) -> dict:
-        """JSON-ready: the levels and, per measure, one value per level (None where undefined)."""
+        """JSON-ready: the levels and, per measure, one value per level (None where undefined).
+
+        Examples
+        --------
+        >>> from nonholonomic.robustness import book_cases
+        >>> d = sweep(book_cases(["A"])["A"].with_(t_final=4.0), "noise", [0.0, 0.01], runs=1).as_dict()
+        >>> d["parameter"], d["levels"], len(d["ultimate_bound"])
+        ('noise', [0.0, 0.01], 2)
+        """
         out: dict = {"parameter": self.parameter, "levels": [float(v) for v in self.levels]}
         for name in self.summaries[0]:
             out[name] = [s[name] for s in self.summaries]

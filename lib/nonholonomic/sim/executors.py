@@ -29,6 +29,11 @@ __all__ = ["batch_on_executor", "concatenate_batches", "default_chunks", "row_sl
 def default_chunks(executor, n_rows: int) -> int:
     """Chunks for ``n_rows`` rows: two per worker when the executor says how many it has, else 8.
 
+    Parameters
+    ----------
+    executor : Executor, dask Client or None
+    n_rows : int
+
     Examples
     --------
     >>> default_chunks(None, 100)
@@ -52,6 +57,10 @@ def default_chunks(executor, n_rows: int) -> int:
 
 def row_slices(n_rows: int, chunks: int) -> list[slice]:
     """``n_rows`` rows as ``chunks`` contiguous slices of sizes differing by at most one.
+
+    Parameters
+    ----------
+    n_rows, chunks : int
 
     Examples
     --------
@@ -122,6 +131,8 @@ def run_chunks(
         ``None``: one chunk in this process.
     chunks : int, optional
         Number of chunks (default :func:`default_chunks`).
+    where : str
+        The calling function, for error messages.
 
     Examples
     --------
@@ -154,6 +165,11 @@ def run_chunks(
 
 def concatenate_batches(parts: Sequence):
     """One :class:`~nonholonomic.sim.result.BatchResult` from chunks of rows (same output times).
+
+    Parameters
+    ----------
+    parts : sequence of BatchResult
+        Chunks in row order.
 
     Examples
     --------
@@ -206,6 +222,30 @@ def batch_on_executor(
     Rows are those of ``simulate_batch`` (initial states, controllers and per-row reference parameters,
     broadcast to a common count ``N``); each chunk is an ordinary in-process ``simulate_batch`` call, so
     the result equals the in-process one exactly, row by row, statuses included.
+
+    Parameters
+    ----------
+    controller, plant, initial_states, t_final
+        As for ``simulate_batch``.
+    executor : Executor or dask Client
+    chunks : int, optional
+        Number of chunks (default :func:`default_chunks`).
+    reference_parameters : mapping, optional
+        Numbers, or one number per row.
+    **options
+        The other keywords of ``simulate_batch``.
+
+    Examples
+    --------
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> from nonholonomic.controllers import ApproximateLinearization
+    >>> from nonholonomic.trajectories import sinusoid
+    >>> x0 = np.array([[1, np.pi, 2, 0, 3, 0], [0.5, np.pi, 0.1, 0.2, 1.5, 0.1]])
+    >>> with ThreadPoolExecutor(2) as pool:
+    ...     b = batch_on_executor(ApproximateLinearization(), "chained", x0, 2.0, executor=pool,
+    ...                           reference=sinusoid())
+    >>> b.states.shape
+    (2, 101, 6)
     """
     where = "simulate_batch"
     _check_executor(executor, where)

@@ -40,7 +40,31 @@ PLANT_PARAMETERS = ("w1", "w2", "w3", "w4", "c_x", "c_y", "c_z")
 
 @dataclass(frozen=True)
 class CompiledSampledLoop:
-    """The compiled kernels of one sampled-data loop structure and their layout."""
+    """The compiled kernels of one sampled-data loop structure and their layout.
+
+    Parameters
+    ----------
+    law, law_events, plant, plant_events : Kernel
+        The compiled kernels of the module docstring.
+    plant_key : str
+    n_plant, n_compensator : int
+        Numbers of plant and compensator states.
+    state_names, input_names : tuple of str
+        Plant then compensator states; the plant's physical inputs.
+    gain_names, reference_parameter_names : tuple of str
+        The law's parameter layout (gains, then the reference's parameters).
+    law_event_descriptions, law_event_kinds, plant_event_descriptions : tuple of str
+        What each singular quantity means (kinds: ``"law"`` or ``"reference"``).
+
+    Examples
+    --------
+    >>> from nonholonomic.controllers import ApproximateLinearization
+    >>> from nonholonomic.sim import CHAINED
+    >>> from nonholonomic.trajectories import sinusoid
+    >>> loop = compiled_sampled_loop(ApproximateLinearization(), CHAINED, sinusoid())
+    >>> loop.n, loop.plant_event_descriptions
+    (6, ())
+    """
 
     law: object
     law_events: object
@@ -161,6 +185,12 @@ def _compiled(key: str, controller_factory, plant, reference_factory) -> Compile
 
 def compiled_sampled_loop(controller, plant, reference) -> CompiledSampledLoop:
     """The compiled sampled-data kernels of ``controller`` on ``plant`` tracking ``reference`` (None: origin).
+
+    Parameters
+    ----------
+    controller : Controller
+    plant : Plant
+    reference : FlatReference or None
 
     Examples
     --------
