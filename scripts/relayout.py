@@ -294,9 +294,9 @@ def _docstring_lines(text: str) -> set[int]:
             if token.type == tokenize.COMMENT:
                 lines.add(token.start[0] - 1)
             elif token.type == tokenize.STRING and token.string.lstrip("rRbBuU").startswith(('"""', "'''")):
-                if previous in (tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT, tokenize.NL):
+                if previous in (tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT):  # a statement of its own
                     lines.update(range(token.start[0] - 1, token.end[0]))
-            if token.type not in (tokenize.COMMENT,):
+            if token.type not in (tokenize.COMMENT, tokenize.NL):  # NL: a line break inside brackets
                 previous = token.type
     except (tokenize.TokenError, SyntaxError):  # pragma: no cover - not Python: wrap nothing
         return set()
