@@ -343,12 +343,8 @@ class CompiledNumerics:
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
-        parameters : mapping, optional
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
+        q, parameters, where
+            As for :meth:`guard`.
 
         Returns
         -------
@@ -374,10 +370,8 @@ class CompiledNumerics:
             One state or a batch.
         v : array_like
             Inputs, ``(m,)`` or broadcasting against the batch.
-        parameters : mapping, optional
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
+        parameters, where
+            As for :meth:`guard`.
 
         Returns
         -------
@@ -417,10 +411,8 @@ class CompiledNumerics:
             One state or a batch.
         v : array_like
             Inputs, broadcasting against the batch.
-        parameters : mapping, optional
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
+        parameters, where
+            As for :meth:`guard`.
 
         Returns
         -------
@@ -461,12 +453,8 @@ class CompiledNumerics:
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
-        parameters : mapping, optional
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
+        q, parameters, where
+            As for :meth:`guard`.
 
         Returns
         -------
@@ -499,12 +487,8 @@ class CompiledNumerics:
         ----------
         expression : sympy.Matrix or convertible
             What to evaluate.
-        q : array_like
-            One state or a batch.
-        parameters : mapping, optional
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
+        q, parameters, where
+            As for :meth:`guard`.
 
         Returns
         -------
