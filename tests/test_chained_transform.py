@@ -130,7 +130,10 @@ def test_along_a_motion_the_chained_form_holds():
 def test_hypothesis_random_states_of_the_car(seed):
     T = chained_transform(nh.models.kinematic_car(wheelbase=1.3))
     q = T.sample_states(np.random.default_rng(seed), 1, margin=0.02)
-    assert T.push_forward_gap(q) < 1e-10, "push-forward at a random state"
+    # the maps carry 1/cos(theta)^3 (and cos(phi)); their round-off grows as the state nears the boundary
+    distance = min(np.cos(q[0, 2]), np.cos(q[0, 3]))
+    gap = T.push_forward_gap(q)
+    assert gap < 1e-13 / distance**3, f"push-forward gap {gap:.3g} at {q[0]} (boundary cosine {distance:.3g})"
     assert np.max(np.abs(T.from_chained(T.to_chained(q)) - q)) < 1e-9, "round trip at a random state"
 
 

@@ -37,7 +37,11 @@ if os.environ.get("NONHOLONOMIC_UI_NOTEBOOKS"):
 
 OPEN_TIMEOUT_MS = 90_000  # page load and kernel start
 RUN_ALL_TIMEOUT_MS = 300_000  # nbmake's limit per cell; a whole notebook takes far less, even when shared
-REDRAW_TIMEOUT_MS = 2_000  # the issue's bound for a slider move to show a new figure
+REDRAW_TIMEOUT_MS = 2_000  # the issue's bound for a slider move to show a new figure (quiet machine)
+#: How long to wait for the redraw at all.  The suite runs notebooks on every core beside this test, and a
+#: wall-clock bound means nothing on a saturated machine: there a slow redraw fails only if it never comes;
+#: the update's own speed is measured in benchmarks/bench_simulation.py (explorer update).
+REDRAW_LOADED_TIMEOUT_MS = 15_000
 QUIET_MS = 2_000  # an explorer is settled when its figure has not changed for this long
 SETTLE_TIMEOUT_MS = 60_000
 KEY_PRESSES = 3
@@ -204,13 +208,18 @@ def move_slider_and_check_redraw(page, explorer, notebook: str, shot_prefix) -> 
         page.keyboard.press(key)
     try:
         page.wait_for_function(FIGURE_CHANGED_JS, arg=[explorer.element_handle(), src_before],
-                               timeout=REDRAW_TIMEOUT_MS, polling=50)
+                               timeout=REDRAW_LOADED_TIMEOUT_MS, polling=50)
     except Exception as error:
         explorer.screenshot(path=f"{shot_prefix}-after.png")
-        raise AssertionError(f"the figure did not change within {REDRAW_TIMEOUT_MS / 1000:.0f} s of "
+        raise AssertionError(f"the figure did not change within {REDRAW_LOADED_TIMEOUT_MS / 1000:.0f} s of "
                              f"{KEY_PRESSES}x {key} on the slider (readout {value_before!r} -> "
                              f"{readout.inner_text()!r})") from error
     redraw = time.monotonic() - started
+    load = os.getloadavg()[0] / (os.cpu_count() or 1)
+    assert redraw <= REDRAW_TIMEOUT_MS / 1000 or load >= 0.75, (
+        f"{notebook}: the figure took {redraw:.1f} s to change on a quiet machine "
+        f"({load:.2f} load per core); the bound is {REDRAW_TIMEOUT_MS / 1000:.0f} s"
+    )
     wait_until_settled(page, explorer, notebook)  # the later key presses' redraws land too
     explorer.screenshot(path=f"{shot_prefix}-after.png")
     value_after = readout.inner_text()
