@@ -54,7 +54,7 @@ def car_with_trailer(wheelbase: float = 1.0, hitch: float = 1.0) -> DriftlessSys
     >>> truck = car_with_trailer(wheelbase=2.0, hitch=1.5)
     >>> truck.fields[0].T
     Matrix([[cos(theta), sin(theta), tan(phi)/l, 0, sin(theta - theta1)/d]])
-    >>> truck.parameters
+    >>> dict(truck.parameters)
     {l: 2.0, d: 1.5}
     >>> truck.constraints.shape
     (3, 5)

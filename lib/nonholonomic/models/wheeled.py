@@ -57,7 +57,7 @@ def kinematic_car(wheelbase: float = 1.0) -> DriftlessSystem:
     >>> car = kinematic_car(wheelbase=2.0)
     >>> car.fields[0].T
     Matrix([[cos(theta), sin(theta), tan(phi)/l, 0]])
-    >>> car.parameters
+    >>> dict(car.parameters)
     {l: 2.0}
     >>> car.singularities
     (Singularity('cos(phi) = 0'),)
