@@ -38,9 +38,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import nonholonomic as nh
-from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop
-from nonholonomic.scenarios import scenario_a
+from nonholonomic.book.scenarios import scenario_a
 from nonholonomic.sim import dop853
+from nonholonomic.sim.closed_loop import simulate_batch, simulate_closed_loop
 
 RTOL, ATOL, T_FINAL = 1e-8, 1e-10, 20.0
 A, OMEGA = 1.0, math.pi

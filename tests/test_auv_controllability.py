@@ -11,9 +11,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.lie import ad, bracket
-from nonholonomic.numeric import compile_matrix
-from nonholonomic.symbolic import is_zero, trig_reduce
+from nonholonomic.core.lie import ad, bracket
+from nonholonomic.core.numeric import compile_matrix
+from nonholonomic.core.symbolic import is_zero, trig_reduce
 
 VEHICLE = nh.models.auv()
 X, Y, Z, PHI, THETA, PSI = VEHICLE.states

@@ -11,10 +11,10 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
 import nonholonomic as nh
+from nonholonomic.core.numeric import compile_matrix
+from nonholonomic.core.symbolic import is_zero, trig_reduce
+from nonholonomic.core.system import DEFAULT_SINGULAR_TOLERANCE
 from nonholonomic.models.auv import vee
-from nonholonomic.numeric import compile_matrix
-from nonholonomic.symbolic import is_zero, trig_reduce
-from nonholonomic.system import DEFAULT_SINGULAR_TOLERANCE
 
 VEHICLE = nh.models.auv()
 X, Y, Z, PHI, THETA, PSI = VEHICLE.states

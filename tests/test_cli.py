@@ -9,8 +9,8 @@ import time
 import matplotlib
 import pytest
 
-from nonholonomic.errors import ArgumentError, ArgumentTypeError
-from nonholonomic.reproduce import prepare_output, save_figure
+from nonholonomic.book.reproduce import prepare_output, save_figure
+from nonholonomic.core.errors import ArgumentError, ArgumentTypeError
 
 matplotlib.use("Agg")
 

@@ -9,10 +9,10 @@ from scipy.linalg import expm
 
 import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
-from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop, wrap_angles
-from nonholonomic.controllers import ApproximateLinearization, DynamicExtension, PowerFormStabilizer
-from nonholonomic.scenarios import scenario_a, scenario_b, scenario_c
-from nonholonomic.trajectories import sinusoid
+from nonholonomic.book.scenarios import scenario_a, scenario_b, scenario_c
+from nonholonomic.control.controllers import ApproximateLinearization, DynamicExtension, PowerFormStabilizer
+from nonholonomic.control.trajectories import sinusoid
+from nonholonomic.sim.closed_loop import simulate_batch, simulate_closed_loop, wrap_angles
 
 
 @pytest.fixture(scope="module")

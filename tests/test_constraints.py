@@ -6,8 +6,13 @@ import pytest
 import sympy as sp
 
 import nonholonomic as nh
-from nonholonomic.constraints import constraint_residual, from_constraints, input_change, null_space_basis
-from nonholonomic.symbolic import is_zero
+from nonholonomic.core.constraints import (
+    constraint_residual,
+    from_constraints,
+    input_change,
+    null_space_basis,
+)
+from nonholonomic.core.symbolic import is_zero
 
 
 @pytest.mark.parametrize("name", ["unicycle", "car", "auv"])

@@ -10,7 +10,7 @@ from strategies import states_for
 
 import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
-from nonholonomic.controllability import (
+from nonholonomic.analysis.controllability import (
     accessibility,
     is_involutive,
     kalman_rank,
@@ -18,8 +18,8 @@ from nonholonomic.controllability import (
     nilpotency,
     rank_at,
 )
-from nonholonomic.lie import bracket
-from nonholonomic.symbolic import is_zero
+from nonholonomic.core.lie import bracket
+from nonholonomic.core.symbolic import is_zero
 
 
 def test_known_growth_vectors(unicycle, car, auv):

@@ -8,14 +8,14 @@ import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
-from nonholonomic.controllers import (
+from nonholonomic.control.controllers import (
     ApproximateLinearization,
     DynamicExtension,
     PowerFormStabilizer,
     Saturation,
     smooth_saturation,
 )
-from nonholonomic.controllers.base import SIGNALS, chain_gains_from_poles
+from nonholonomic.control.controllers.base import SIGNALS, chain_gains_from_poles
 
 real_pole = st.floats(-6.0, -0.2)
 

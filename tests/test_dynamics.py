@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import nonholonomic as nh
+from nonholonomic.core.errors import ArgumentError
 from nonholonomic.dynamics import coriolis, damping, equations, mass, restoring
 from nonholonomic.dynamics import rhs as compiled
 from nonholonomic.dynamics.parameters import TorpedoParameters
-from nonholonomic.errors import ArgumentError
 
 DATA = Path(__file__).parent / "data"
 P0 = TorpedoParameters()

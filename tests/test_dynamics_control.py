@@ -10,12 +10,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
+from nonholonomic.core.errors import ArgumentError
 from nonholonomic.dynamics import rhs as compiled
 from nonholonomic.dynamics.inner_loop import inner_commands, inner_parameter_vector
 from nonholonomic.dynamics.kinematic_control import simulate_kinematic_control, torpedo_reference
 from nonholonomic.dynamics.kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
 from nonholonomic.dynamics.parameters import TorpedoParameters
-from nonholonomic.errors import ArgumentError
 
 P0 = TorpedoParameters()
 REF = torpedo_reference(1.5, 3.0, 60.0)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import nonholonomic as nh
 from nonholonomic import controllers
-from nonholonomic.errata import chapter2 as c2
+from nonholonomic.book.errata import chapter2 as c2
 
 KEYS = c2.KEYS
 

@@ -8,7 +8,7 @@ import numpy as np
 
 import nonholonomic as nh
 from nonholonomic import forms
-from nonholonomic.errata import chapter3_forms as c3
+from nonholonomic.book.errata import chapter3_forms as c3
 
 KEYS = c3.KEYS
 

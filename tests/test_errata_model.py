@@ -7,7 +7,7 @@ import re
 import numpy as np
 
 import nonholonomic as nh
-from nonholonomic.errata import chapter3_model as c3
+from nonholonomic.book.errata import chapter3_model as c3
 
 KEYS = c3.KEYS
 

@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 
 import nonholonomic as nh
 from nonholonomic import averaging
-from nonholonomic.closed_loop import simulate_closed_loop
-from nonholonomic.controllers import DynamicExtension, PowerFormStabilizer, extension
-from nonholonomic.errata import chapter4_stabilization as c4
-from nonholonomic.trajectories import sinusoid
+from nonholonomic.book.errata import chapter4_stabilization as c4
+from nonholonomic.control.controllers import DynamicExtension, PowerFormStabilizer, extension
+from nonholonomic.control.trajectories import sinusoid
+from nonholonomic.sim.closed_loop import simulate_closed_loop
 
 KEYS = c4.KEYS
 

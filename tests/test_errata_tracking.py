@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 import nonholonomic as nh
 from nonholonomic import forms
-from nonholonomic.controllers import ApproximateLinearization
-from nonholonomic.controllers.base import SIGNALS
-from nonholonomic.errata import chapter4_tracking as c4
-from nonholonomic.trajectories import sinusoid
+from nonholonomic.book.errata import chapter4_tracking as c4
+from nonholonomic.control.controllers import ApproximateLinearization
+from nonholonomic.control.controllers.base import SIGNALS
+from nonholonomic.control.trajectories import sinusoid
 
 KEYS = c4.KEYS
 T = forms.auv_chained()

@@ -12,7 +12,7 @@ import pytest
 import sympy as sp
 
 import nonholonomic as nh
-import nonholonomic.exercises as exercises
+import nonholonomic.book.exercises as exercises
 
 CHAPTER_NOTEBOOKS = (
     "01.00",

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 
 import nonholonomic as nh
 from nonholonomic import forms
-from nonholonomic.symbolic import is_zero
+from nonholonomic.core.symbolic import is_zero
 
 T = forms.auv_chained()
 X, Y, Z, PHI, THETA, PSI = T.states

@@ -5,10 +5,10 @@ Each *target* is one argument of one public function.  Hypothesis draws malforme
 ragged lists, unsorted and non-finite time grids, bad keyword values) and the call runs under a
 time limit.  The outcome must be one of
 
-* a library error (:class:`nonholonomic.errors.NonholonomicError`, also a ``ValueError`` or
+* a library error (:class:`nonholonomic.core.errors.NonholonomicError`, also a ``ValueError`` or
   ``TypeError``) whose message names the argument, or
 * for values that could be legitimate (huge but finite numbers), a finite result of the right shape,
-  or a :class:`~nonholonomic.errors.SingularConfigurationError`.
+  or a :class:`~nonholonomic.core.errors.SingularConfigurationError`.
 
 Never a hang, a foreign error from deep inside numpy, scipy or sympy, or a silently wrong answer
 (an unambiguously malformed value that is accepted).  The counts of each outcome are printed at the
@@ -38,7 +38,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.errors import NonholonomicError, SingularConfigurationError
+from nonholonomic.core.errors import NonholonomicError, SingularConfigurationError
 
 # modules the library imports lazily: loaded now, never under the alarm
 for _module in ("control", "scipy.integrate", "scipy.interpolate", "scipy.optimize", "nonholonomic.sim"):

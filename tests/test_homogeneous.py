@@ -1,5 +1,5 @@
 """Exponential point stabilization: the dilation, the homogeneous norm, the homogeneous law and the
-discontinuous sigma-process law (lib/nonholonomic/controllers/homogeneous.py, discontinuous.py)."""
+discontinuous sigma-process law (lib/nonholonomic/control/controllers/homogeneous.py, discontinuous.py)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.closed_loop import closed_loop, simulate_closed_loop
-from nonholonomic.controllers import HomogeneousStabilizer, PowerFormStabilizer, SigmaProcessStabilizer
-from nonholonomic.controllers.homogeneous import (
+from nonholonomic.analysis.diagnostics import fit_decay
+from nonholonomic.book.scenarios import scenario_c, scenario_d
+from nonholonomic.control.controllers import (
+    HomogeneousStabilizer,
+    PowerFormStabilizer,
+    SigmaProcessStabilizer,
+)
+from nonholonomic.control.controllers.homogeneous import (
     CHAINED_DILATION,
     CHAINED_NORM,
     POWER_DILATION,
@@ -21,10 +26,9 @@ from nonholonomic.controllers.homogeneous import (
     HomogeneousNorm,
     homogeneous_degree,
 )
-from nonholonomic.diagnostics import fit_decay
-from nonholonomic.errors import ArgumentError, SingularConfigurationError
+from nonholonomic.core.errors import ArgumentError, SingularConfigurationError
 from nonholonomic.forms import chained_to_power
-from nonholonomic.scenarios import scenario_c, scenario_d
+from nonholonomic.sim.closed_loop import closed_loop, simulate_closed_loop
 
 coordinate = st.floats(-10, 10, allow_nan=False)
 states6 = st.lists(coordinate, min_size=6, max_size=6).map(np.array)
@@ -353,8 +357,8 @@ def test_the_decay_figure_reports_each_curves_time_to_the_level():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from nonholonomic.diagnostics import time_to_fraction
-    from nonholonomic.figures import make_decay_figure
+    from nonholonomic.analysis.diagnostics import time_to_fraction
+    from nonholonomic.book.figures import make_decay_figure
 
     t_fast, t_slow = np.linspace(0, 20, 401), np.linspace(0, 500, 2001)
     curves = {"fast": (t_fast, 3 * np.exp(-t_fast)), "slow": (t_slow, (1 + t_slow) ** -0.5)}

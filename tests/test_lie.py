@@ -10,8 +10,8 @@ import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
-from nonholonomic.lie import ad, bracket, lie_derivative
-from nonholonomic.symbolic import is_zero
+from nonholonomic.core.lie import ad, bracket, lie_derivative
+from nonholonomic.core.symbolic import is_zero
 
 Q = sp.symbols("q1 q2 q3", real=True)
 # A small dictionary of smooth functions; random fields are random combinations of them.

@@ -11,9 +11,9 @@ from scipy.integrate import solve_ivp
 
 import nonholonomic as nh
 from nonholonomic import linearization as lin
-from nonholonomic.lie import bracket
-from nonholonomic.numeric import compile_matrix
-from nonholonomic.symbolic import is_zero
+from nonholonomic.core.lie import bracket
+from nonholonomic.core.numeric import compile_matrix
+from nonholonomic.core.symbolic import is_zero
 
 VEHICLE = nh.models.auv()
 Q_D, V_D = lin.reference_symbols(VEHICLE)

@@ -9,8 +9,8 @@ from hypothesis import given
 from strategies import inputs_for, states_for
 
 import nonholonomic as nh
-from nonholonomic.constraints import constraint_residual
-from nonholonomic.numeric import compile_matrix
+from nonholonomic.core.constraints import constraint_residual
+from nonholonomic.core.numeric import compile_matrix
 
 MODELS = {
     "unicycle": nh.models.unicycle(),

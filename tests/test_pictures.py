@@ -8,8 +8,8 @@ import pytest
 import sympy as sp
 
 import nonholonomic as nh
-import nonholonomic.pictures as pictures
-import nonholonomic.viewer  # nh.viewer below
+import nonholonomic.book.pictures as pictures
+import nonholonomic.book.viewer  # nh.viewer below
 
 
 @pytest.fixture(autouse=True)

@@ -6,7 +6,7 @@ import json
 import subprocess
 import sys
 
-from nonholonomic.figures import FIGURES, figure_file_name
+from nonholonomic.book.figures import FIGURES, figure_file_name
 
 
 def test_reproduce_writes_every_figure_and_the_documented_summary(tmp_path):

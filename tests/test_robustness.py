@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop
-from nonholonomic.errors import ArgumentError, ArgumentTypeError
+from nonholonomic.book.scenarios import scenario_a, scenario_b
+from nonholonomic.core.errors import ArgumentError, ArgumentTypeError
 from nonholonomic.robustness import Perturbation, attraction_map, book_cases, monte_carlo, sweep
 from nonholonomic.robustness.metrics import decay_rate, time_to_epsilon, ultimate_bound
-from nonholonomic.scenarios import scenario_a, scenario_b
+from nonholonomic.sim.closed_loop import simulate_batch, simulate_closed_loop
 from nonholonomic.sim.result import Status
 
 

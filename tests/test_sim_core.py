@@ -15,12 +15,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.closed_loop import simulate_batch, simulate_closed_loop
-from nonholonomic.controllers import ApproximateLinearization, DynamicExtension
+from nonholonomic.control.controllers import ApproximateLinearization, DynamicExtension
+from nonholonomic.control.trajectories import TIME, sinusoid
 from nonholonomic.sim import Status
+from nonholonomic.sim.closed_loop import simulate_batch, simulate_closed_loop
 from nonholonomic.sim.codegen import kernel_source, module_source
-from nonholonomic.simulation import simulate
-from nonholonomic.trajectories import TIME, sinusoid
+from nonholonomic.sim.simulation import simulate
 
 
 def relative_gap(a: np.ndarray, b: np.ndarray, scale: np.ndarray | None = None) -> float:
@@ -131,7 +131,7 @@ def test_singularity_event_time_matches_scipy():
 
 # ------------------------------------------------------------------------------------- runs never hang
 def test_a_nan_parameter_is_refused_naming_it():
-    from nonholonomic.errors import ArgumentError
+    from nonholonomic.core.errors import ArgumentError
 
     with pytest.raises(ArgumentError, match=r"reference_parameters\['a'\]"):
         simulate_closed_loop(
@@ -203,7 +203,7 @@ def test_batch_over_gains_and_parameters():
 
 
 def test_batch_refuses_mixed_structures():
-    from nonholonomic.controllers import PowerFormStabilizer
+    from nonholonomic.control.controllers import PowerFormStabilizer
 
     with pytest.raises(ValueError, match="same structure"):
         simulate_batch(

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 
 import nonholonomic as nh
 from nonholonomic import SingularConfigurationError
-from nonholonomic.controllability import accessibility
-from nonholonomic.numeric import compile_matrix
-from nonholonomic.simulation import bracket_motion, flow, simulate
+from nonholonomic.analysis.controllability import accessibility
+from nonholonomic.core.numeric import compile_matrix
+from nonholonomic.sim.simulation import bracket_motion, flow, simulate
 
 
 def test_unicycle_circle_matches_closed_form(unicycle):

@@ -9,9 +9,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.errors import InadmissibleReferenceError
-from nonholonomic.simulation import simulate
-from nonholonomic.trajectories import TIME, FlatReference, sinusoid
+from nonholonomic.control.trajectories import TIME, FlatReference, sinusoid
+from nonholonomic.core.errors import InadmissibleReferenceError
+from nonholonomic.sim.simulation import simulate
 
 
 @given(st.floats(0.1, 2.0), st.floats(0.3, 6.0), st.floats(0.0, 10.0))

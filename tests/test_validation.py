@@ -1,4 +1,5 @@
-"""nonholonomic.validation and nonholonomic.errors, and every example of issue 11 that lives in the library.
+"""nonholonomic.core.validation and nonholonomic.core.errors, and every example of issue 11 that lives in the
+library.
 
 Each example of the issue is a test here: what used to hang, return a silently wrong answer or fail deep
 inside numpy, scipy or sympy now gives a library error that names the function and the argument, or the
@@ -18,7 +19,7 @@ from hypothesis.extra import numpy as hnp
 
 import nonholonomic as nh
 from nonholonomic import validation as v
-from nonholonomic.errors import (
+from nonholonomic.core.errors import (
     ArgumentError,
     ArgumentIndexError,
     ArgumentTypeError,

@@ -12,7 +12,7 @@ import sympy as sp
 from mpl_toolkits.mplot3d import proj3d
 
 import nonholonomic as nh
-import nonholonomic.viewer as viewer
+import nonholonomic.book.viewer as viewer
 from nonholonomic.models.auv import rotation_matrix
 
 RNG = np.random.default_rng(1010)

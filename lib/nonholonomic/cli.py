@@ -1,7 +1,7 @@
 """The command line, ``python -m nonholonomic``: parses its arguments before importing anything heavy.
 
 ``--help`` and argument errors answer at once; only ``reproduce`` imports the simulations
-(:mod:`nonholonomic.reproduce`) and matplotlib.
+(:mod:`nonholonomic.book.reproduce`) and matplotlib.
 """
 
 from __future__ import annotations
@@ -60,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "reproduce":
-        from .errors import NonholonomicError
-        from .reproduce import reproduce
+        from .book.reproduce import reproduce
+        from .core.errors import NonholonomicError
 
         try:
             reproduce(args.out, quiet=args.quiet)

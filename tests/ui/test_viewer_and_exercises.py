@@ -29,7 +29,7 @@ VIEWER_NOTEBOOK = "00.00-Index.ipynb"
 EXERCISE_NOTEBOOK = "01.00-Driftless-and-Underactuated-Systems.ipynb"
 EXERCISE = "01.00-3"
 
-# The viewer (nonholonomic.viewer.Viewer.widget): VBox([HBox([Play, IntSlider]), Label, Image]).
+# The viewer (nonholonomic.book.viewer.Viewer.widget): VBox([HBox([Play, IntSlider]), Label, Image]).
 VIEWER = ".jp-OutputArea-output > .widget-vbox:has(.widget-play):has(img)"
 PLAY_BUTTON = ".widget-play button"
 PICTURE = "img"

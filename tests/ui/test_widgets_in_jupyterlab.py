@@ -54,7 +54,7 @@ INPUT_PROMPT = ".jp-CodeCell .jp-InputPrompt"
 ERROR_OUTPUT = ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']"
 STDERR_OUTPUT = ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']"
 # An explorer: a top-level VBox in a cell output with a slider among its controls and an image in
-# its output widget (nonholonomic.widgets.Explorer: [title], HBox(controls), Output).
+# its output widget (nonholonomic.book.widgets.Explorer: [title], HBox(controls), Output).
 EXPLORER = (
     ".jp-OutputArea-output > .widget-vbox"
     ":has(.widget-slider .noUi-handle):has(> .widget-output .jp-RenderedImage img)"

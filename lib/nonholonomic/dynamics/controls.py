@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ArgumentError
-from ..validation import check_array, check_time_grid
+from ..core.errors import ArgumentError
+from ..core.validation import check_array, check_time_grid
 from .actuators import CONTROL_NAMES, rudder_and_planes
 from .parameters import TorpedoParameters
 
@@ -32,7 +32,7 @@ def check_controls(
     >>> check_controls([0.0, 0.0, 0.0, 0.0, 2000.0], TorpedoParameters(), where="demo")
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: demo: controls[4] (n_rpm) must be within +-1525 rpm ...; got 2000.0
+    nonholonomic.core.errors.ArgumentError: demo: controls[4] (n_rpm) must be within +-1525 rpm ...; got ...
     """
     array = check_array(values, name, where=where, shape=(..., 5), labels=CONTROL_NAMES)
     rows = array.reshape(-1, 5)

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError
+from ..core.errors import ArgumentError
+from ..core.validation import check_array, check_final_time, check_time_grid
 from ..sim.result import Status
-from ..validation import check_array, check_final_time, check_time_grid
 from .actuators import CONTROL_NAMES
 from .inner_loop import InnerLoopGains, inner_parameter_vector
 from .kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
@@ -44,7 +44,7 @@ def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: fl
     >>> sorted(map(str, ref.parameters))
     ['V', 'a', 'depth', 'lam']
     """
-    from ..trajectories import TIME, FlatReference
+    from ..control.trajectories import TIME, FlatReference
 
     V, A, L, Z = sp.symbols("V a lam depth", real=True)
     t = TIME
@@ -152,7 +152,7 @@ def simulate_kinematic_control(
     max_step: float = 0.5,
     max_steps: int = 5_000_000,
 ) -> KinematicControlResult:
-    """``controller`` (any of :mod:`nonholonomic.controllers`) as the outer loop of the torpedo.
+    """``controller`` (any of :mod:`nonholonomic.control.controllers`) as the outer loop of the torpedo.
 
     Parameters
     ----------
@@ -183,8 +183,8 @@ def simulate_kinematic_control(
     >>> run.status, bool(run.metrics()["final error to reference (m)"] < 0.5)
     (<Status.COMPLETED: 'completed'>, True)
     """
+    from ..control.trajectories import SIGNAL_NAMES
     from ..sim import dop853
-    from ..trajectories import SIGNAL_NAMES
 
     where = "simulate_kinematic_control"
     t_final = check_final_time(t_final, where=where)
@@ -274,7 +274,7 @@ def simulate_kinematic_control(
 
 
 def _outer_parameters(loop, controller, reference, reference_parameters, where) -> np.ndarray:
-    from ..validation import check_scalar
+    from ..core.validation import check_scalar
 
     gains = {s.name: float(v) for s, v in controller.gain_values().items()}
     values = [gains[g] for g in loop.gain_names]

@@ -1,6 +1,7 @@
 """Kinematic controllers on the dynamic torpedo: outer kinematic law, inner loop, one compiled closed loop.
 
-The outer loop is any chapter-4 controller (:mod:`nonholonomic.controllers`) evaluated at the torpedo's
+The outer loop is any chapter-4 controller (:mod:`nonholonomic.control.controllers`) evaluated at the
+torpedo's
 measured pose ``eta`` as if it were the kinematic AUV's state ``q``: its chained input ``u`` goes through
 the input map ``beta(q)^-1`` to the commanded kinematic inputs ``(v, omega_x, omega_y, omega_z)``.  The
 inner loop (:mod:`~nonholonomic.dynamics.inner_loop`) turns them into fin and propeller commands, and the
@@ -98,12 +99,12 @@ class CompiledKinematicLoop:
 
 
 def _generate(controller, reference) -> tuple[str, dict]:
-    from ..controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
     from ..forms import auv_chained
     from ..sim.cache import library_fingerprint
     from ..sim.codegen import KERNEL_SIGNATURE, kernel_source, module_source
     from ..sim.plants import ORIGINAL
-    from ..trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
 
     model = ORIGINAL.model()
     T = auv_chained()

@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ArgumentError
+from ..core.errors import ArgumentError
+from ..core.validation import check_array, check_final_time, check_scalar, check_time_grid
 from ..sim.result import Result, Status
-from ..validation import check_array, check_final_time, check_scalar, check_time_grid
 from .actuators import CONTROL_NAMES, rudder_and_planes  # noqa: F401 (doctests)
 from .controls import ControlSchedule, check_controls
 from .mass import added_mass_matrix, mass_matrix, rigid_body_mass_matrix

@@ -1,7 +1,7 @@
 """Normal forms of driftless systems: chained form and power form (seed §3.3, §4.5.2).
 
 * :mod:`~nonholonomic.forms.chained` - :func:`chained_form`, the multi-chain single-generator
-  chained form as a :class:`~nonholonomic.system.DriftlessSystem` (seed eq. (3.19), (3.24))
+  chained form as a :class:`~nonholonomic.core.system.DriftlessSystem` (seed eq. (3.19), (3.24))
 * :mod:`~nonholonomic.forms.auv_chained` - :func:`auv_chained`, the AUV's coordinate and input
   transformation to the chained form (2, 2, 1) (seed eq. (3.21)-(3.25)), with its inverses
   and domain of validity

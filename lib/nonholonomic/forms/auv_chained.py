@@ -6,7 +6,7 @@ Construction (seed eq. (3.21)-(3.23), with the index slips of (3.22) corrected):
   (seed eq. (3.21)), normalised so that ``L_f1 x = 1``; ``f2, f3, f4 = g2, g3, g4``.
 * ``h1 = x, h2 = y, h3 = z`` and ``h4 = (r32 - r23) / (1 + trace R)``.
 * ``x1 = h1, x2 = L_f1 h2, x3 = h2, x4 = L_f1 h3, x5 = h3, x6 = h4`` (Lie derivatives computed
-  with :func:`nonholonomic.lie.lie_derivative`), which gives
+  with :func:`nonholonomic.core.lie.lie_derivative`), which gives
 
       x = (x, tan psi, y, -tan(theta) sec(psi), z, (r32 - r23)/(1 + trace R)).
 
@@ -52,7 +52,7 @@ and ``v = beta(q)^{-1} u``:
 with ``det beta = (1 + r11)/((1 + trace R) r11^2)``.  Both are derived symbolically from the
 model in :class:`AUVChainedTransform` and checked against these compact forms.  The seed's
 printed u3 and u4 (one coefficient each) and its wx (denominator and one coefficient) differ
-from these; see :mod:`nonholonomic.errata.chapter3_forms`.
+from these; see :mod:`nonholonomic.book.errata.chapter3_forms`.
 """
 
 from __future__ import annotations
@@ -62,12 +62,12 @@ from functools import cache, cached_property
 import numpy as np
 import sympy as sp
 
-from ..lie import lie_derivative
+from ..core.lie import lie_derivative
+from ..core.numeric import compile_matrix
+from ..core.symbolic import is_zero, trig_reduce
+from ..core.system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
+from ..core.validation import check_bool, check_finite_result, check_tolerance
 from ..models import auv, rotation_matrix
-from ..numeric import compile_matrix
-from ..symbolic import is_zero, trig_reduce
-from ..system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
-from ..validation import check_bool, check_finite_result, check_tolerance
 from .chained import ChainedSystem, as_rows, chained_form, finish, pair_rows, refuse
 
 __all__ = ["AUVChainedTransform", "auv_chained"]
@@ -130,7 +130,7 @@ class AUVChainedTransform:
     >>> T.to_chained([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 2.0]])
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.SingularConfigurationError: auv_chained.to_chained: outside the domain: ... row 1, ...
+    nonholonomic.core.errors.SingularConfigurationError: auv_chained.to_chained: outside the domain: ... ...
     """
 
     def __init__(self, tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> None:

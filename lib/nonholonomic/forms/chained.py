@@ -28,10 +28,10 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError, ArgumentIndexError, ArgumentTypeError
-from ..singularity import Condition, refuse_singular
-from ..system import DriftlessSystem
-from ..validation import check_array, check_integer
+from ..core.errors import ArgumentError, ArgumentIndexError, ArgumentTypeError
+from ..core.singularity import Condition, refuse_singular
+from ..core.system import DriftlessSystem
+from ..core.validation import check_array, check_integer
 
 __all__ = ["MAX_STATES", "ChainStructure", "ChainedSystem", "chain_structure", "chained_form"]
 
@@ -146,7 +146,7 @@ def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
 
 
 class ChainedSystem(DriftlessSystem):
-    """A chained-form :class:`~nonholonomic.system.DriftlessSystem` that knows its chains.
+    """A chained-form :class:`~nonholonomic.core.system.DriftlessSystem` that knows its chains.
 
     Built by :func:`chained_form`; ``structure`` tells which state is in which chain.
     """
@@ -219,7 +219,7 @@ def as_rows(values, size: int, *, name: str, what: str) -> tuple[np.ndarray, boo
     """``values`` as a float array of shape (N, size) and whether it was a single row.
 
     Accepts shape ``(size,)`` (one) or ``(N, size)`` (a batch); anything else, or a
-    non-finite entry, is an :class:`~nonholonomic.errors.ArgumentError` naming ``name`` (the map)
+    non-finite entry, is an :class:`~nonholonomic.core.errors.ArgumentError` naming ``name`` (the map)
     and ``what`` (the argument).
     """
     array = check_array(values, what, where=name, shape=(..., size), ndim=(1, 2), allow_empty=True)
@@ -267,7 +267,7 @@ def refuse(
 
     Guard k holds where ``values[:, k] > tolerance``; ``conditions[k]`` is its text (for example
     ``"cos(psi) > 0"``) and the states it involves.  The refusal is the library's one singularity
-    guard, :func:`nonholonomic.singularity.refuse_singular`, on domain conditions.
+    guard, :func:`nonholonomic.core.singularity.refuse_singular`, on domain conditions.
 
     Parameters
     ----------
@@ -290,7 +290,7 @@ def refuse(
     >>> refuse("f", np.array([[0.5], [-0.5]]), [("cos(psi) > 0", ("psi",))], False, domain="", tolerance=1e-6)
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.SingularConfigurationError: f: outside the domain: cos(psi) > 0 fails; here ...
+    nonholonomic.core.errors.SingularConfigurationError: f: outside the domain: cos(psi) > 0 fails; here ...
     """
     values = np.asarray(values, dtype=float)
     refuse_singular(

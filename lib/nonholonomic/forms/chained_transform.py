@@ -64,11 +64,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError, NonholonomicError, SingularConfigurationError
-from ..numeric import compile_matrix
-from ..symbolic import denominator_factors, is_zero, to_sin_cos, trig_reduce
-from ..system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
-from ..validation import check_array, check_expression, check_instance, check_integer, check_tolerance
+from ..core.errors import ArgumentError, NonholonomicError, SingularConfigurationError
+from ..core.numeric import compile_matrix
+from ..core.symbolic import denominator_factors, is_zero, to_sin_cos, trig_reduce
+from ..core.system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
+from ..core.validation import check_array, check_expression, check_instance, check_integer, check_tolerance
 from .chained import ChainedSystem, as_rows, chained_form, finish, pair_rows, refuse
 
 __all__ = ["CONDITIONS", "ChainedTransform", "NotConvertibleError", "chained_transform"]
@@ -279,7 +279,7 @@ def _distributions(ctx: _Context, f1: sp.Matrix, f2: sp.Matrix) -> tuple[list, d
 
 def _growth_note(ctx: _Context) -> str:
     """The growth vector, when it already rules out every chained form (which has (2, 3, ..., n))."""
-    from ..controllability import accessibility
+    from ..analysis.controllability import accessibility
 
     try:
         growth = accessibility(ctx.system).growth_vector

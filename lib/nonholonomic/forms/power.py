@@ -39,10 +39,10 @@ from math import factorial
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError
-from ..numeric import compile_matrix
-from ..system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
-from ..validation import check_finite_result, check_integer, check_tolerance
+from ..core.errors import ArgumentError
+from ..core.numeric import compile_matrix
+from ..core.system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
+from ..core.validation import check_finite_result, check_integer, check_tolerance
 from .auv_chained import AUVChainedTransform, auv_chained
 from .chained import ChainedSystem, ChainStructure, as_rows, chain_structure, chained_form, finish, pair_rows
 
@@ -58,7 +58,7 @@ __all__ = [
 
 
 class PowerSystem(DriftlessSystem):
-    """A power-form :class:`~nonholonomic.system.DriftlessSystem` that knows its chains.
+    """A power-form :class:`~nonholonomic.core.system.DriftlessSystem` that knows its chains.
 
     Attributes
     ----------

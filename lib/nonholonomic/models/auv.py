@@ -18,11 +18,11 @@ from functools import cache
 
 import sympy as sp
 
-from ..constraints import from_constraints
-from ..errors import ArgumentError, ArgumentTypeError
-from ..symbolic import trig_reduce
-from ..system import DriftlessSystem
-from ..validation import check_expression, check_matrix
+from ..core.constraints import from_constraints
+from ..core.errors import ArgumentError, ArgumentTypeError
+from ..core.symbolic import trig_reduce
+from ..core.system import DriftlessSystem
+from ..core.validation import check_expression, check_matrix
 
 __all__ = ["auv", "euler_rate_matrix", "rotation_matrix", "skew", "vee"]
 

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..constraints import from_constraints
-from ..system import DriftlessSystem
-from ..validation import check_scalar
+from ..core.constraints import from_constraints
+from ..core.system import DriftlessSystem
+from ..core.validation import check_scalar
 
 __all__ = ["car_with_trailer", "trailer_position"]
 

@@ -37,10 +37,10 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError
+from ..core.errors import ArgumentError
+from ..core.validation import check_array, check_scalar
 from ..forms.chained import ChainedSystem, ChainStructure
 from ..forms.power import PowerSystem, chained_to_power
-from ..validation import check_array, check_scalar
 from .steering import Plan, _check_path, transform_for
 
 __all__ = ["flat_system", "steer_flat"]
@@ -209,7 +209,7 @@ def _polynomial_outputs(flat, traj, basis, T: float):
 
 def _input_column(flat, polynomials) -> sp.Matrix:
     """The chained inputs as sympy expressions of time (for the compiled integrator)."""
-    from ..trajectories import TIME
+    from ..control.trajectories import TIME
 
     structure = flat.structure
     z = []

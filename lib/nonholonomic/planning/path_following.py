@@ -15,7 +15,7 @@ the curve ``p_d(lambda)``, at a speed of its own choosing.  The law here:
 * the roll rate about b, which does not move b, keeps the roll angle at zero: ``phi' = -k_phi phi``.
 
 The law is a sympy column of the states ``(q, lambda)`` and of named gains, so the closed loop compiles
-once (:func:`nonholonomic.simulation.simulate`) and gains and speeds change without recompiling.
+once (:func:`nonholonomic.sim.simulation.simulate`) and gains and speeds change without recompiling.
 :class:`HelixPath` is the example path, a helix around the x axis (whose chained coordinates stay defined:
 the vehicle never heads across the x axis); :meth:`HelixPath.reference` gives the same curve as a timed
 reference for the tracking controllers of Chapter 4.
@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
+from ..core.system import DriftlessSystem
+from ..core.validation import check_array, check_scalar
 from ..models import auv, rotation_matrix
-from ..system import DriftlessSystem
-from ..validation import check_array, check_scalar
 
 __all__ = ["HelixPath", "PathFollower"]
 
@@ -106,12 +106,12 @@ class HelixPath:
     def reference(self, speed: float):
         """The same curve travelled at ``speed`` m/s from lambda = 0, as a timed reference.
 
-        A :class:`~nonholonomic.trajectories.FlatReference`.
+        A :class:`~nonholonomic.control.trajectories.FlatReference`.
 
         Flat outputs of the AUV's chained form: ``x1 = x = c t``, ``x3 = y``, ``x5 = z``, ``x6 = 0`` with
         ``c = speed / |p'|`` (so that the speed along the curve is ``speed``).
         """
-        from ..trajectories import TIME, FlatReference
+        from ..control.trajectories import TIME, FlatReference
 
         speed = check_scalar(speed, "speed", where="HelixPath.reference", positive=True)
         c = speed / self.speed_factor
@@ -169,7 +169,7 @@ class PathFollower:
         self.system, self.law = _build(self.vehicle, self.path, self.speed, self.lookahead, self.gains)
 
     def parameters(self, **overrides) -> dict:
-        """Parameter values for :func:`nonholonomic.simulation.simulate` (speed, lookahead, gains)."""
+        """Parameter values for :func:`nonholonomic.sim.simulation.simulate` (speed, lookahead, gains)."""
         values = {"V": self.speed, "Delta": self.lookahead, **self.gains}
         values.update(overrides)
         return {p: values[p.name] for p in self.system.parameters}
@@ -180,7 +180,7 @@ class PathFollower:
         ``overrides`` change the speed ``V``, the look-ahead ``Delta`` or a gain for this run (without
         recompiling).
         """
-        from ..simulation import simulate
+        from ..sim.simulation import simulate
 
         q0 = check_array(q0, "q0", where="PathFollower.simulate", shape=(6,))
         lam0 = float(self.path.closest_parameter(q0[:3])) if lam0 is None else float(lam0)

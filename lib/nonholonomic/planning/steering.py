@@ -24,7 +24,7 @@ Steps or segments with nothing to do are skipped.  The plan lands on ``Phi(qf)``
 coordinates (to round-off); the system's inputs are ``v(t) = beta(q(t))^{-1} u(t)`` along the planned
 ``q(t) = Phi^{-1}(x(t))``.  Integrating the system with them from q0 lands on qf to integration accuracy
 (the tests check 1e-6).  :meth:`Plan.input_expression` gives the same inputs as a sympy column that the
-compiled integrator of :func:`nonholonomic.simulation.simulate` accepts.
+compiled integrator of :func:`nonholonomic.sim.simulation.simulate` accepts.
 
 Examples
 --------
@@ -49,10 +49,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..errors import ArgumentError, SingularConfigurationError
+from ..core.errors import ArgumentError, SingularConfigurationError
+from ..core.system import DriftlessSystem
+from ..core.validation import check_array, check_choice, check_integer, check_scalar
 from ..forms.chained import ChainedSystem, ChainStructure
-from ..system import DriftlessSystem
-from ..validation import check_array, check_choice, check_integer, check_scalar
 from .series import Series
 
 __all__ = ["METHODS", "IdentityTransform", "Plan", "sinusoid_gain", "steer", "transform_for"]
@@ -429,7 +429,7 @@ class Plan:
         )
 
     def input_function(self, *, on_state: bool = False):
-        """The inputs as a callable ``f(t, q)`` for :func:`nonholonomic.simulation.simulate` (scipy path).
+        """The inputs as a callable ``f(t, q)`` for :func:`nonholonomic.sim.simulation.simulate` (scipy path).
 
         ``on_state=False`` (default): ``v(t)`` of :meth:`inputs`, a function of time only (q is ignored).
         ``on_state=True``: ``beta(q)^{-1} u(t)``, the same inputs written on the state (as
@@ -459,8 +459,9 @@ class Plan:
         return g
 
     def chained_input_expression(self) -> sp.Matrix:
-        """The chained inputs u(t) as a sympy column of :data:`nonholonomic.trajectories.TIME` (Piecewise)."""
-        from ..trajectories import TIME
+        """The chained inputs u(t) as a sympy column of :data:`nonholonomic.control.trajectories.TIME`
+        (Piecewise)."""
+        from ..control.trajectories import TIME
 
         column = getattr(self, "_chained_input_column", None)
         if column is not None:

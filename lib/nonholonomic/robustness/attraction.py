@@ -78,9 +78,9 @@ def reference_start(case: RobustnessCase) -> np.ndarray:
     >>> np.round(reference_start(book_cases(["A"])["A"].with_(plant="chained")), 4)
     array([0.    , 3.1416, 0.    , 0.    , 1.    , 0.    ])
     """
+    from ..control.trajectories import SIGNAL_BLOCKS
     from ..sim.closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, compiled_closed_loop
     from ..sim.plants import as_plant
-    from ..trajectories import SIGNAL_BLOCKS
 
     s = case.scenario
     plant = as_plant(case.plant)
@@ -93,7 +93,7 @@ def reference_start(case: RobustnessCase) -> np.ndarray:
     xd = out[OBSERVATION_SLICES["signals"]][SIGNAL_BLOCKS["xd"]]
     if plant.key == "chained":
         return xd.copy()
-    from ..errors import ArgumentError
+    from ..core.errors import ArgumentError
 
     raise ArgumentError("reference_start", "case", "a case on the original or chained plant", case.plant)
 
@@ -136,8 +136,8 @@ def attraction_map(
     >>> m.converged.shape, bool(m.converged[0, 0])
     ((2, 2), True)
     """
-    from ..errors import ArgumentError
-    from ..validation import check_array, check_scalar
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array, check_scalar
 
     where = "attraction_map"
     tolerance = check_scalar(tolerance, "tolerance", where=where, positive=True)

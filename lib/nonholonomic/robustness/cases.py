@@ -1,11 +1,11 @@
 """The book's controllers as robustness cases: a scenario, a plant, a horizon, a sample period, a measure.
 
-A :class:`RobustnessCase` wraps a :class:`~nonholonomic.scenarios.Scenario` (controller, reference,
+A :class:`RobustnessCase` wraps a :class:`~nonholonomic.book.scenarios.Scenario` (controller, reference,
 initial state) with what a robustness experiment adds: the plant (the AUV itself by default, where a
 current means something), the horizon, the nominal sample period and the error measure.  :func:`book_cases`
 returns one case per controller of the book; :data:`BOOK_CASES` maps keys to the factories it calls, so a
 new controller joins every robustness table by one entry (a scenario ``D`` of
-:mod:`nonholonomic.scenarios` is one such entry).
+:mod:`nonholonomic.book.scenarios` is one such entry).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class RobustnessCase:
 
     Examples
     --------
-    >>> from nonholonomic.scenarios import scenario_a
+    >>> from nonholonomic.book.scenarios import scenario_a
     >>> case = RobustnessCase(scenario_a(), t_final=10.0, period=0.002)
     >>> case.key, case.tracker, case.label
     ('A', True, 'A: approximate linearization')
@@ -151,19 +151,19 @@ class RobustnessCase:
 # A and B: the seed's start, 10 s (their transients end within 4 s), sampled at 500 Hz (the hold's own
 # error, about 8 h times the reference's speed, stays below 2 cm)
 def _case_a() -> RobustnessCase:
-    from ..scenarios import scenario_a
+    from ..book.scenarios import scenario_a
 
     return RobustnessCase(scenario_a(), t_final=10.0, period=0.002)
 
 
 def _case_b() -> RobustnessCase:
-    from ..scenarios import scenario_b
+    from ..book.scenarios import scenario_b
 
     return RobustnessCase(scenario_b(), t_final=10.0, period=0.002)
 
 
 def _case_c() -> RobustnessCase:
-    from ..scenarios import FASTER_SATURATION, scenario_c
+    from ..book.scenarios import FASTER_SATURATION, scenario_c
 
     # the faster levels park in about 500 s; 10 Hz sampling is ample for a manoeuvre this slow
     return RobustnessCase(scenario_c(saturation=FASTER_SATURATION, t_final=600.0), t_final=600.0, period=0.1,
@@ -171,14 +171,14 @@ def _case_c() -> RobustnessCase:
 
 
 def _case_d() -> RobustnessCase:
-    from ..scenarios import scenario_d
+    from ..book.scenarios import scenario_d
 
     return RobustnessCase(scenario_d(), t_final=60.0, period=0.01)
 
 
 def _case_sigma() -> RobustnessCase:
-    from ..controllers import SigmaProcessStabilizer
-    from ..scenarios import scenario_c
+    from ..book.scenarios import scenario_c
+    from ..control.controllers import SigmaProcessStabilizer
 
     # Astolfi's law from scenario C's start, over 30 s (x1 decays like exp(-t); later the law's own margin
     # on x1 / rho, which the noise-free run reaches at about 40 s, would end the run)
@@ -217,7 +217,7 @@ def book_cases(keys=None) -> dict[str, RobustnessCase]:
     >>> [(k, c.controller.name, c.plant) for k, c in cases.items()]  # doctest: +ELLIPSIS
     [('A', ..., 'original'), ('C', ..., 'original')]
     """
-    from ..validation import check_choice
+    from ..core.validation import check_choice
 
     keys = list(BOOK_CASES) if keys is None else list(keys)
     for k in keys:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..controllers.base import Controller
+from ..control.controllers.base import Controller
 from ..sim.result import Status
 from .metrics import METRICS, metrics
 from .perturbation import NOMINAL, Perturbation
@@ -130,8 +130,8 @@ class SampledRuns:
 
 
 def _plant_rows(value, n_plant, names, runs):
-    from ..errors import ArgumentError
-    from ..validation import check_array
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array
 
     S = np.atleast_2d(check_array(value, "initial_state", where=_WHERE, ndim=(1, 2)))
     if S.shape[1] != n_plant:
@@ -147,7 +147,7 @@ def _plant_rows(value, n_plant, names, runs):
 
 def _sides(loop, S: np.ndarray, margin: float) -> np.ndarray:
     """Signs of the plant's singular quantities at the start of each row; refuse a start within the margin."""
-    from ..singularity import Condition, start_sides
+    from ..core.singularity import Condition, start_sides
 
     N = S.shape[0]
     n_events = len(loop.plant_event_descriptions)
@@ -288,7 +288,7 @@ def monte_carlo(
     Parameters
     ----------
     controller : Controller
-        Any controller of :mod:`nonholonomic.controllers`.
+        Any controller of :mod:`nonholonomic.control.controllers`.
     plant : Plant or {"chained", "original", "power"}
     initial_state : (n,) or (N, n) array
         Plant state(s) at t = 0; one row is shared by every run.
@@ -327,7 +327,7 @@ def monte_carlo(
 
     Examples
     --------
-    >>> from nonholonomic.scenarios import scenario_a
+    >>> from nonholonomic.book.scenarios import scenario_a
     >>> a = scenario_a(t_final=10.0)
     >>> noisy = monte_carlo(a.controller, "original", a.initial_state_for("original"), 10.0,
     ...                     reference=a.reference, reference_parameters=a.reference_parameters,
@@ -340,8 +340,8 @@ def monte_carlo(
     >>> bool(np.all(noisy.metrics["ultimate_bound"] > ideal.metrics["ultimate_bound"]))
     True
     """
-    from ..closed_loop import _check_run, _checked_plant
-    from ..validation import check_choice, check_instance, check_integer, check_scalar
+    from ..core.validation import check_choice, check_instance, check_integer, check_scalar
+    from ..sim.closed_loop import _check_run, _checked_plant
 
     plant = _checked_plant(plant, _WHERE)
     t_final = _check_run(
@@ -365,7 +365,7 @@ def monte_carlo(
     h = perturbation.period
     K = int(round(t_final / h))
     if K < 1 or perturbation.delay >= K:
-        from ..errors import ArgumentError
+        from ..core.errors import ArgumentError
 
         raise ArgumentError(
             _WHERE,
@@ -374,7 +374,7 @@ def monte_carlo(
             received_text=f"period {h:g} s, delay {perturbation.delay} samples, t_final {t_final:g} s",
         )
     if np.any(perturbation.current_vector()) and plant.key != "original":
-        from ..errors import ArgumentError
+        from ..core.errors import ArgumentError
 
         raise ArgumentError(
             _WHERE,
@@ -394,7 +394,7 @@ def monte_carlo(
     N = S.shape[0]
     n = loop.n
     if N * (K + 1) * (n + 6) > _MAX_NUMBERS:
-        from ..errors import ArgumentError
+        from ..core.errors import ArgumentError
 
         raise ArgumentError(
             _WHERE,
@@ -409,7 +409,7 @@ def monte_carlo(
         )
     P = np.array(np.broadcast_to(p, (N, p.size)))
     if loop.n_compensator:
-        from ..validation import check_array
+        from ..core.validation import check_array
 
         if initial_compensator is None:
             xi0 = controller.initial_compensator(initial_signals(closed, P[:1])[0])
@@ -489,9 +489,9 @@ def _assemble(
     bound,
     max_steps,
 ) -> SampledRuns:
+    from ..control.trajectories import SIGNAL_BLOCKS
     from ..sim import dop853_batch
     from ..sim.closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES
-    from ..trajectories import SIGNAL_BLOCKS
 
     Y, W = raw["Y"], raw["W"]
     N = Y.shape[0]

@@ -12,8 +12,8 @@ _WHERE = "Perturbation"
 
 
 def _vector(value, name: str, size: int, *, positive: bool = False, allow_inf: bool = False) -> tuple:
-    from ..errors import ArgumentError
-    from ..validation import check_array
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array
 
     a = check_array(value, name, where=_WHERE, ndim=(0, 1), finite=not allow_inf)
     if np.any(np.isnan(a)):
@@ -64,7 +64,7 @@ class Perturbation:
     >>> Perturbation(period=0.0)
     Traceback (most recent call last):
     ...
-    nonholonomic.errors.ArgumentError: Perturbation: period must be a positive finite number; got 0.0
+    nonholonomic.core.errors.ArgumentError: Perturbation: period must be a positive finite number; got 0.0
     """
 
     noise: float | tuple = 0.0
@@ -76,7 +76,7 @@ class Perturbation:
     delay: int = 0
 
     def __post_init__(self) -> None:
-        from ..validation import check_integer, check_positive, check_scalar
+        from ..core.validation import check_integer, check_positive, check_scalar
 
         noise = np.ndim(self.noise) and len(self.noise)
         if noise:
@@ -112,7 +112,7 @@ class Perturbation:
         """
         if isinstance(self.noise, tuple):
             if len(self.noise) != n:
-                from ..errors import ArgumentError
+                from ..core.errors import ArgumentError
 
                 raise ArgumentError(_WHERE, "noise", f"a number or {n} numbers (one per plant state)",
                                     received_text=f"{len(self.noise)} numbers")  # fmt: skip
@@ -195,8 +195,8 @@ class Perturbation:
 
 
 def _vector_signed(value, name: str, size: int) -> tuple:
-    from ..errors import ArgumentError
-    from ..validation import check_array
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array
 
     a = check_array(value, name, where=_WHERE, shape=(size,))
     if a.shape != (size,):  # pragma: no cover - check_array enforces the shape

@@ -92,7 +92,7 @@ def plot_attraction(m: AttractionMap, *, ax=None):
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import BOOK_COLORS
+    from ..book.plotting import BOOK_COLORS
 
     if ax is None:
         _, ax = plt.subplots(figsize=(5.6, 4.4))
@@ -113,7 +113,7 @@ def plot_robustness(sweeps: Mapping[str, dict]):
     """Two panels, one curve per controller: the ultimate bound against noise and against saturation.
 
     ``sweeps`` maps a controller's key to ``{"case", "nominal", "noise", "saturation"}`` (the layout of
-    :func:`nonholonomic.reproduce.robustness_section`'s input); the noise-free floor of each controller
+    :func:`nonholonomic.book.reproduce.robustness_section`'s input); the noise-free floor of each controller
     is drawn dashed in its colour.
 
     Parameters

@@ -122,8 +122,8 @@ def sweep(
     >>> bool(np.all(np.diff(s.ultimate_bound) > 0))
     True
     """
-    from ..errors import ArgumentError
-    from ..validation import check_array, check_choice
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array, check_choice
 
     check_choice(parameter, "parameter", where="sweep", choices=_FIELDS)
     if parameter == "current":

@@ -115,8 +115,8 @@ class CompiledClosedLoop:
         Reference parameters are checked like arguments (real numbers; finite unless ``finite=False``, as
         for the rows of a batch, which fail on their own).
         """
-        from ..errors import ArgumentError
-        from ..validation import check_scalar
+        from ..core.errors import ArgumentError
+        from ..core.validation import check_scalar
 
         gains = {s.name: float(v) for s, v in controller.gain_values().items()}
         missing = [g for g in self.gain_names if g not in gains]
@@ -144,9 +144,9 @@ def _event_kind(description: str) -> str:
 
 
 def _generate(controller, plant, reference) -> tuple[str, dict]:
-    from ..controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
     from ..forms import auv_chained
-    from ..trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
 
     model = plant.model()
     T = auv_chained()

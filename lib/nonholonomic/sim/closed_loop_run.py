@@ -6,8 +6,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..singularity import Condition, start_sides
-from ..trajectories import SIGNAL_BLOCKS, signal_block
+from ..control.trajectories import SIGNAL_BLOCKS, signal_block
+from ..core.singularity import Condition, start_sides
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
 
@@ -422,7 +422,7 @@ def parameter_rows(
         )
     scalars = {}
     arrays = {}
-    from ..validation import check_array
+    from ..core.validation import check_array
 
     for name, value in (reference_parameters or {}).items():
         a = check_array(value, f"reference_parameters[{name!r}]", where="simulate_batch", finite=False)
@@ -431,7 +431,7 @@ def parameter_rows(
         elif a.shape == (N,):
             arrays[name] = a
         else:
-            from ..errors import ArgumentError
+            from ..core.errors import ArgumentError
 
             raise ArgumentError(
                 "simulate_batch", f"reference_parameters[{name!r}]", f"a number or {N} numbers (one per row)",

@@ -10,7 +10,7 @@ everything in this process, as one chunk.
 * :func:`run_chunks` submits ``function(**shared, **rows_of_chunk)`` for every chunk and returns the
   results in row order (a library error raised in a worker is raised here with its type and message);
 * :func:`concatenate_batches` joins :class:`~nonholonomic.sim.result.BatchResult` chunks;
-* :func:`batch_on_executor` is :func:`nonholonomic.closed_loop.simulate_batch` on an executor.
+* :func:`batch_on_executor` is :func:`nonholonomic.sim.closed_loop.simulate_batch` on an executor.
 
 Work functions must be importable module-level functions (workers of a process pool unpickle them by
 name); each worker compiles nothing it finds in the kernel cache on disk.
@@ -75,7 +75,7 @@ def row_slices(n_rows: int, chunks: int) -> list[slice]:
 
 
 def _check_executor(executor, where: str) -> None:
-    from ..errors import ArgumentTypeError
+    from ..core.errors import ArgumentTypeError
 
     if executor is not None and not callable(getattr(executor, "submit", None)):
         expected = "None or an executor with submit() (concurrent.futures, dask.distributed.Client)"
@@ -98,7 +98,7 @@ class _Failure:
 
 
 def _call(function: Callable, kwargs: dict):
-    from ..errors import NonholonomicError
+    from ..core.errors import NonholonomicError
 
     try:
         return function(**kwargs)
@@ -143,7 +143,7 @@ def run_chunks(
     [array([0. , 0.3]), array([0.7, 1. ])]
     """
     _check_executor(executor, where)
-    from ..validation import check_integer
+    from ..core.validation import check_integer
 
     if chunks is None:
         chunks = default_chunks(executor, n_rows)
@@ -201,7 +201,7 @@ def concatenate_batches(parts: Sequence):
 
 
 def _batch_chunk(**kwargs):
-    from ..closed_loop import simulate_batch
+    from .closed_loop import simulate_batch
 
     return simulate_batch(**kwargs)
 
@@ -217,7 +217,7 @@ def batch_on_executor(
     reference_parameters: Mapping | None = None,
     **options,
 ):
-    """:func:`~nonholonomic.closed_loop.simulate_batch` with its rows split over ``executor``.
+    """:func:`~nonholonomic.sim.closed_loop.simulate_batch` with its rows split over ``executor``.
 
     Rows are those of ``simulate_batch`` (initial states, controllers and per-row reference parameters,
     broadcast to a common count ``N``); each chunk is an ordinary in-process ``simulate_batch`` call, so
@@ -238,8 +238,8 @@ def batch_on_executor(
     Examples
     --------
     >>> from concurrent.futures import ThreadPoolExecutor
-    >>> from nonholonomic.controllers import ApproximateLinearization
-    >>> from nonholonomic.trajectories import sinusoid
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
     >>> x0 = np.array([[1, np.pi, 2, 0, 3, 0], [0.5, np.pi, 0.1, 0.2, 1.5, 0.1]])
     >>> with ThreadPoolExecutor(2) as pool:
     ...     b = batch_on_executor(ApproximateLinearization(), "chained", x0, 2.0, executor=pool,

@@ -1,4 +1,4 @@
-"""Generated, compiled open-loop runs of any :class:`~nonholonomic.system.DriftlessSystem`.
+"""Generated, compiled open-loop runs of any :class:`~nonholonomic.core.system.DriftlessSystem`.
 
 ``q' = G(q) v`` with ``v`` either constant (its entries are parameters of the kernel, so a new input never
 recompiles) or a sympy column in the time, the states and the system's parameters.  The kernels:
@@ -53,7 +53,7 @@ def _system_key(system) -> str:
 
 
 def _generate(system, inputs: sp.Matrix | None) -> tuple[str, dict]:
-    from ..trajectories import TIME
+    from ..control.trajectories import TIME
 
     constant = inputs is None
     v_symbols = tuple(sp.Symbol(f"_v{i}", real=True) for i in range(system.m))
@@ -114,7 +114,7 @@ def compiled_open_loop(system, inputs: sp.Matrix | None = None) -> CompiledOpenL
     ValueError
         If ``inputs`` has the wrong length or symbols other than t, the states and the parameters.
     """
-    from ..trajectories import TIME
+    from ..control.trajectories import TIME
 
     if inputs is not None:
         inputs = sp.Matrix(inputs)

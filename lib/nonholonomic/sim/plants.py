@@ -97,7 +97,7 @@ def as_plant(plant: Plant | str) -> Plant:
 
 @cache
 def _model(key: str) -> PlantModel:
-    from ..controllers.base import CHAINED_STATES
+    from ..control.controllers.base import CHAINED_STATES
     from ..forms import auv_chained, chained_form, chained_to_power, power_form
 
     by_name = {s.name: s for s in CHAINED_STATES}

@@ -94,7 +94,7 @@ class Result:
 
 @dataclass
 class BatchResult:
-    """Many runs on one time grid (see :func:`nonholonomic.closed_loop.simulate_batch`).
+    """Many runs on one time grid (see :func:`nonholonomic.sim.closed_loop.simulate_batch`).
 
     Attributes
     ----------
@@ -182,7 +182,7 @@ class BatchResult:
 
 @dataclass(kw_only=True)
 class ClosedLoopResult(Result):
-    """One closed-loop run (see :func:`nonholonomic.closed_loop.simulate_closed_loop`).
+    """One closed-loop run (see :func:`nonholonomic.sim.closed_loop.simulate_closed_loop`).
 
     Besides the fields of :class:`Result` (``states``: plant then compensator states; ``inputs``: the
     inputs applied to the plant, v for the original plant and u otherwise):

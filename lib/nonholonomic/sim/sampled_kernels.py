@@ -58,9 +58,9 @@ class CompiledSampledLoop:
 
     Examples
     --------
-    >>> from nonholonomic.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
     >>> from nonholonomic.sim import CHAINED
-    >>> from nonholonomic.trajectories import sinusoid
+    >>> from nonholonomic.control.trajectories import sinusoid
     >>> loop = compiled_sampled_loop(ApproximateLinearization(), CHAINED, sinusoid())
     >>> loop.n, loop.plant_event_descriptions
     (6, ())
@@ -87,9 +87,9 @@ class CompiledSampledLoop:
 
 
 def _generate(controller, plant, reference) -> tuple[str, dict]:
-    from ..controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.trajectories import SIGNAL_NAMES, TIME
     from ..forms import auv_chained
-    from ..trajectories import SIGNAL_NAMES, TIME
     from .closed_loop_kernels import _event_kind
 
     model = plant.model()
@@ -194,9 +194,9 @@ def compiled_sampled_loop(controller, plant, reference) -> CompiledSampledLoop:
 
     Examples
     --------
-    >>> from nonholonomic.controllers import DynamicExtension
+    >>> from nonholonomic.control.controllers import DynamicExtension
     >>> from nonholonomic.sim import ORIGINAL
-    >>> from nonholonomic.trajectories import sinusoid
+    >>> from nonholonomic.control.trajectories import sinusoid
     >>> loop = compiled_sampled_loop(DynamicExtension(), ORIGINAL, sinusoid())
     >>> loop.n_plant, loop.n_compensator, loop.input_names
     (6, 2, ('v', 'wx', 'wy', 'wz'))

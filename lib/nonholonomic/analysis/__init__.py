@@ -1,0 +1,1 @@
+"""Analysis of a model: controllability (LARC, Kalman, Gramian), linearization, decay fits."""

@@ -1,0 +1,164 @@
+"""Errata of the seed thesis, kept as data and checked live.
+
+Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
+equation, what the seed prints, the correct form, a severity and a ``check`` function that
+evaluates both versions and reports whether the seed's fails where the correct one holds.
+The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds an ``ENTRIES``
+tuple, built from the generic checkers of :mod:`~nonholonomic.book.errata.checks` (formula residuals at random
+states, ranks, simulations; bespoke code only where the property is none of these).  Nothing registers
+itself on import: :func:`all_errata` reads the tables, plus any erratum a reader adds with :func:`register`,
+and :func:`run_checks` evaluates every check.
+
+Examples
+--------
+>>> entries = all_errata()
+>>> all(isinstance(e, Erratum) for e in entries)
+True
+>>> all(result.passed for result in run_checks())
+True
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+
+__all__ = ["CHAPTERS", "SEVERITIES", "CheckResult", "Erratum", "all_errata", "register", "run_checks"]
+
+#: The chapter modules whose ``ENTRIES`` tables make the library's errata, in the seed's order.
+CHAPTERS = ("chapter2", "chapter3_model", "chapter3_forms", "chapter4_tracking", "chapter4_stabilization")
+
+#: Allowed severities, from mild to serious.
+SEVERITIES = ("typo", "incomplete", "wrong maths")
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """Outcome of an erratum's check.
+
+    Attributes
+    ----------
+    seed_holds : bool
+        Whether the seed's printed version satisfies the property tested.
+    correct_holds : bool
+        Whether the library's corrected version satisfies it.
+    detail : str
+        What was evaluated (for example a residual norm at random states).
+    """
+
+    seed_holds: bool
+    correct_holds: bool
+    detail: str = ""
+
+    @property
+    def passed(self) -> bool:
+        """An erratum is confirmed when the seed's version fails and the correct one holds."""
+        return (not self.seed_holds) and self.correct_holds
+
+
+@dataclass(frozen=True)
+class Erratum:
+    """One discrepancy between the seed and the verified library.
+
+    Attributes
+    ----------
+    key : str
+        A short unique identifier, for example ``"3.2-r13"``.
+    equation : str
+        The seed's equation number or section, for example ``"(3.2)"``.
+    seed : str
+        What the seed prints (LaTeX allowed).
+    correct : str
+        The correct form (LaTeX allowed).
+    severity : str
+        One of :data:`SEVERITIES`.
+    explanation : str
+        Why the seed is wrong and how the library resolves it.
+    check : callable returning CheckResult
+        Evaluates the seed's and the correct version live.
+    how_checked : str
+        One sentence on how the check decides.
+    """
+
+    key: str
+    equation: str
+    seed: str
+    correct: str
+    severity: str
+    explanation: str
+    check: Callable[[], CheckResult]
+    how_checked: str
+
+    def __post_init__(self) -> None:
+        if self.severity not in SEVERITIES:
+            raise ValueError(f"severity must be one of {SEVERITIES}; got {self.severity!r}")
+
+
+_ADDED: dict[str, Erratum] = {}  # errata added by a reader with register()
+
+
+def _library() -> dict[str, Erratum]:
+    entries: dict[str, Erratum] = {}
+    for chapter in CHAPTERS:
+        for entry in importlib.import_module(f"{__name__}.{chapter}").ENTRIES:
+            if entry.key in entries:
+                raise ValueError(f"two errata have the key {entry.key!r}")
+            entries[entry.key] = entry
+    return entries
+
+
+def register(erratum: Erratum) -> Erratum:
+    """Add an erratum of your own to :func:`all_errata` (keys must be unique).
+
+    Parameters
+    ----------
+    erratum : Erratum
+        The entry, with a live ``check``.
+
+    Returns
+    -------
+    Erratum
+        The same entry.
+
+    Examples
+    --------
+    >>> confirmed = lambda: CheckResult(False, True, "demo")
+    >>> mine = Erratum("x-demo", "(9.9)", "a", "b", "typo", "demo", confirmed, "demo")
+    >>> register(mine) is mine, "x-demo" in {e.key for e in all_errata()}
+    (True, True)
+    >>> _ = _ADDED.pop("x-demo")
+    """
+    library = _library()
+    known = _ADDED.get(erratum.key) or library.get(erratum.key)
+    if known is not None and known is not erratum:
+        raise ValueError(f"an erratum with key {erratum.key!r} is already registered")
+    if erratum.key not in library:
+        _ADDED[erratum.key] = erratum
+    return erratum
+
+
+def all_errata() -> list[Erratum]:
+    """Every erratum (the chapters' tables and those a reader registered), in the seed's order.
+
+    Returns
+    -------
+    list of Erratum
+
+    Examples
+    --------
+    >>> len(all_errata()) >= 40
+    True
+    """
+
+    def order(e: Erratum):
+        digits = "".join(c if (c.isdigit() or c == ".") else " " for c in e.equation).split()
+        numbers = [float(x) for x in digits[0].split(".") if x] if digits else [99.0]
+        return (numbers, e.key)
+
+    return sorted({**_library(), **_ADDED}.values(), key=order)
+
+
+def run_checks() -> list[CheckResult]:
+    """Evaluate every erratum's check (in the order of :func:`all_errata`)."""
+    return [e.check() for e in all_errata()]

@@ -1,0 +1,305 @@
+"""Errata of the seed's chapters 1 and 2: eq. (1.1), §2.2, (2.3), §2.5, (2.15) and (2.19).
+
+Each entry's ``check`` evaluates the seed's statement live against the library's models and
+reports whether it fails where the corrected statement holds.  The numeric checks use fixed
+random states (reproducible); the symbolic ones use :mod:`nonholonomic.core.lie` and the chained-form
+dynamic extension of :mod:`nonholonomic.control.controllers.dynamic`.
+
+Confirmed correct (no entry): the unicycle and car constraints (2.16)-(2.18) and fields (2.17),
+(2.19) (``C(q) G(q) = 0`` is verified when the models are built); the bracket convention (2.10);
+the filtration (2.9).
+
+Examples
+--------
+>>> from nonholonomic.book.errata import chapter2
+>>> chapter2.KEYS
+('1.1-linear', '2.2-nullspace-dim', '2.3-shape', '2.5-chow-necessity', '2.15-compensator', '2.19-singular')
+>>> all(e.check().passed for e in chapter2.ENTRIES)
+True
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import sympy as sp
+
+from . import CheckResult, Erratum
+from .checks import EXACT
+
+__all__ = ["ENTRIES", "KEYS"]
+
+_SAMPLES = 16
+_TOL = EXACT  # closed forms in double precision (see nonholonomic.book.errata.checks)
+
+
+@cache
+def _models():
+    from ...models import auv, kinematic_car, unicycle
+
+    return {"unicycle": unicycle(), "car": kinematic_car(), "AUV": auv()}
+
+
+def _states(system, count: int = _SAMPLES, seed: int = 1221) -> np.ndarray:
+    return system.sample_states(np.random.default_rng(seed), count, margin=0.1)
+
+
+# ---------------------------------------------------------------------- (1.1)
+def _check_11_linear() -> CheckResult:
+    """g1 of the unicycle is not linear in q; every model's q' = G(q) v is linear in v."""
+    rng = np.random.default_rng(11)
+    uni = _models()["unicycle"]
+    g1 = uni.field_function(0)
+    q, p = _states(uni), _states(uni, seed=12)
+    a = rng.uniform(1.5, 3.0, (_SAMPLES, 1))
+    homogeneity = float(np.max(np.abs(g1(a * q) - a * g1(q))))
+    additivity = float(np.max(np.abs(g1(q + p) - g1(q) - g1(p))))
+    seed_holds = homogeneity < _TOL and additivity < _TOL
+    worst_input, worst_time = 0.0, True
+    for system in _models().values():
+        x = _states(system)
+        v, w = rng.uniform(-2, 2, (2, _SAMPLES, system.m))
+        b, c = rng.uniform(-2, 2, (2, _SAMPLES, 1))
+        gap = system.rhs(x, b * v + c * w) - b * system.rhs(x, v) - c * system.rhs(x, w)
+        worst_input = max(worst_input, float(np.max(np.abs(gap))))
+        # time invariant: the fields depend on the states and constant parameters only
+        worst_time &= system.G.free_symbols <= set(system.states) | set(system.parameters)
+    return CheckResult(
+        seed_holds,
+        worst_input < _TOL and worst_time,
+        f"unicycle g1 = (cos theta, sin theta, 0): max |g1(a q) - a g1(q)| = {homogeneity:.3g}, "
+        f"max |g1(q + p) - g1(q) - g1(p)| = {additivity:.3g}; G(q) v is linear in v "
+        f"(max superposition gap {worst_input:.2g} over unicycle, car, AUV) and has no explicit t",
+    )
+
+
+# ---------------------------------------------------------------------- (2.3) and §2.2
+def _check_23_shape() -> CheckResult:
+    shapes = {name: s.constraints.shape for name, s in _models().items()}
+    dims = {name: (s.n, s.n - s.m) for name, s in _models().items()}
+    seed_holds = all(shapes[name] == (n, n) for name, (n, _) in dims.items())
+    annihilates = True
+    for system in _models().values():
+        x = _states(system)
+        CG = np.einsum("...ij,...jk->...ik", system.constraints_numeric(x), system.G_numeric(x))
+        annihilates &= bool(np.max(np.abs(CG)) < _TOL)
+    correct_holds = annihilates and all(shapes[name] == (k, n) for name, (n, k) in dims.items())
+    listed = ", ".join(
+        f"{name} {r}x{c} (n = {dims[name][0]}, k = {dims[name][1]})" for name, (r, c) in shapes.items()
+    )
+    return CheckResult(seed_holds, correct_holds, f"C(q) shapes: {listed}; C(q) G(q) = 0 at random states")
+
+
+def _check_22_nullspace() -> CheckResult:
+    rows = []
+    for name, system in _models().items():
+        C = system.constraints_numeric(_states(system))
+        k = {int(np.linalg.matrix_rank(M)) for M in C}
+        nullity = {system.n - r for r in k}
+        rows.append((name, system.n, k, nullity))
+    seed_holds = all(nullity == {n - 1} for _, n, _, nullity in rows)
+    correct_holds = all(len(k) == 1 and nullity == {n - next(iter(k))} for _, n, k, nullity in rows)
+    detail = "; ".join(
+        f"{name}: n = {n}, rank C = k = {sorted(k)[0]}, null space dimension {sorted(nullity)[0]} "
+        f"(n - 1 = {n - 1})"
+        for name, n, k, nullity in rows
+    )
+    return CheckResult(seed_holds, correct_holds, f"at {_SAMPLES} random states each: {detail}")
+
+
+# ---------------------------------------------------------------------- (2.19)
+def _check_219_singular() -> CheckResult:
+    from ...analysis.controllability import accessibility
+    from ...core.errors import SingularConfigurationError
+
+    car = _models()["car"]
+    singular_set = accessibility(car).singular_set
+    zeros = set()
+    for factor in singular_set.undefined:
+        zeros |= set(singular_set.solutions.get(factor, set()))
+    g1 = car.field_function(0)
+    theta_rate = []
+    for eps in (1e-2, 1e-4):
+        q = np.array([[0.0, 0.0, 0.0, np.pi / 2 - eps], [0.0, 0.0, 0.0, -np.pi / 2 + eps]])
+        theta_rate.append(np.abs(g1(q)[:, 2]))
+    # g1 unbounded: theta' = tan(phi)/l grows like 1/eps at both ends
+    growth = theta_rate[1] / theta_rate[0]
+    unbounded = bool(np.all(growth > 50))
+    refused = 0
+    for phi in (np.pi / 2, -np.pi / 2):
+        try:
+            car.check_configuration([0.0, 0.0, 0.0, phi])
+        except SingularConfigurationError:
+            refused += 1
+    seed_holds = zeros == {sp.pi / 2} and not unbounded
+    correct_holds = zeros == {sp.pi / 2, -sp.pi / 2} and unbounded and refused == 2
+    return CheckResult(
+        seed_holds,
+        correct_holds,
+        f"car singular set: {'; '.join(singular_set.conditions())}, zeros in (-pi, pi]: "
+        f"{sorted(zeros, key=float)}; |theta'| per unit v at pi/2 - 1e-4 over pi/2 - 1e-2: "
+        f"{growth.round(1).tolist()} (both ends, unbounded); refuses phi = +-pi/2: {refused == 2}",
+    )
+
+
+# ---------------------------------------------------------------------- §2.5
+def _flat_system():
+    """q1' = v1, q2' = exp(-1/q1^2) v2: smooth, not analytic at q1 = 0."""
+    from ...core.system import DriftlessSystem
+
+    q1, q2 = sp.symbols("q1 q2", real=True)
+    return DriftlessSystem((q1, q2), [[1, 0], [0, sp.exp(-1 / q1**2)]], name="flat counterexample")
+
+
+def _check_25_chow() -> CheckResult:
+    from ...analysis.controllability import rank_at
+    from ...core.lie import ad, bracket
+    from ...sim.simulation import flow
+
+    system = _flat_system()
+    q1, q2 = system.states
+    g1, g2 = system.fields
+    # the brackets: ad_g1^k g2 = (0, f^(k)(q1)); brackets of two of them vanish identically
+    chain = [ad(g1, g2, system.states, k) for k in range(6)]
+    at_zero = [sp.limit(field[1], q1, 0) for field in chain]
+    cross = [bracket(chain[i], chain[j], system.states) for i in range(3) for j in range(i + 1, 4)]
+    cross_zero = all(sp.simplify(b) == sp.zeros(2, 1) for b in cross)
+    larc_fails_at_zero = all(value == 0 for value in at_zero) and cross_zero
+    larc_holds_elsewhere = rank_at(system, [1.0, 0.0]) == 2
+    # yet (0, 0) -> (0, 1): drive q1 to 1, move q2 where exp(-1/q1^2) = 1/e, drive back
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = flow(system, [0.0, 0.0], [1.0, 0.0], 1.0)
+        q = flow(system, q, [0.0, np.e], 1.0)
+        q = flow(system, q, [-1.0, 0.0], 1.0)
+    reached = float(np.max(np.abs(q - np.array([0.0, 1.0]))))
+    controllable_at_zero = reached < EXACT
+    # the corrected statement: the field is smooth but not analytic at 0 (zero Taylor series, f != 0)
+    not_analytic = all(value == 0 for value in at_zero) and g2[1].subs(q1, 1) != 0
+    seed_holds = not (controllable_at_zero and larc_fails_at_zero)  # "necessary": controllable => LARC
+    return CheckResult(
+        seed_holds,
+        larc_holds_elsewhere and not_analytic and controllable_at_zero,
+        f"q1' = v1, q2' = exp(-1/q1^2) v2: ad_g1^k g2 at q1 = 0 is {at_zero} (k = 0..5) and brackets "
+        f"between them vanish: dim Delta_c = 1 on q1 = 0; rank 2 at q1 = 1; the three-leg manoeuvre "
+        f"(0, 0) -> (0, 1) misses by {reached:.2g}; exp(-1/q1^2) has a zero Taylor series at 0 "
+        "(not analytic)",
+    )
+
+
+# ---------------------------------------------------------------------- (2.15)
+def _check_215_compensator() -> CheckResult:
+    from ...control.controllers import DynamicExtension
+    from ...control.controllers.base import CHAINED_STATES
+
+    nu = len(DynamicExtension.compensator_states)
+    H = DynamicExtension.static_decoupling_matrix()
+    D = DynamicExtension.decoupling_matrix()
+    n, m = len(CHAINED_STATES), H.shape[1]
+    outputs = len(DynamicExtension.outputs())
+    determinant = DynamicExtension.decoupling_determinant()
+    # seed: zeta = c + d r is algebraic, so v = a(q, c + d r) + b r is a static feedback whose
+    # decoupling matrix is H (rank 2 < 4); and r in R^nu cannot span the outputs' second derivatives
+    static_rank = H.rank()
+    seed_holds = static_rank == outputs and nu >= outputs
+    zeta1 = sp.Symbol("zeta1", real=True)
+    full_state = 2 * outputs == n + nu  # no internal dynamics left
+    correct_holds = D.shape == (outputs, m) and sp.simplify(determinant - zeta1**2) == 0 and full_state
+    return CheckResult(
+        seed_holds,
+        bool(correct_holds),
+        f"AUV chained form (n = {n}, m = {m}): static decoupling matrix rank {static_rank} < {outputs}; with "
+        f"zeta' = c + d r (nu = {nu} integrators) z'' = D r has D of shape {D.shape}, det D = {determinant}: "
+        f"r has m = {m} components, not nu = {nu}; relative degrees 2 x {outputs} = n + nu = {n + nu}",
+    )
+
+
+# ---------------------------------------------------------------------- the entries
+ENTRIES: tuple[Erratum, ...] = (
+    Erratum(
+        key="1.1-linear",
+        equation="(1.1)",
+        seed=r"the vector fields $g_i(q)$ are smooth and linear time invariant",
+        correct=r"the $g_i(q)$ are smooth and time invariant but nonlinear in $q$; "
+        r"$\dot q = G(q)\,v$ is linear in the input $v$ (control-affine, driftless)",
+        severity="typo",
+        explanation="cos(theta), tan(phi)/l and the AUV's Euler-angle terms are not linear in q (a linear "
+        "field would vanish at q = 0, while g1(0) = (1, 0, 0) for the unicycle). What is linear is the "
+        "dependence on v; the nonlinearity in q is what lets brackets recover the missing directions.",
+        check=_check_11_linear,
+        how_checked="Homogeneity and additivity of the unicycle's g1 at random states, superposition in v "
+        "of q' = G(q) v for the three models.",
+    ),
+    Erratum(
+        key="2.2-nullspace-dim",
+        equation="§2.2",
+        seed=r"the instantaneous mobility is restricted to the $(n-1)$-dimensional null space of $C(q)$",
+        correct=r"the null space of $C(q)$ has dimension $n - k = m$ ($= n - 1$ only when $k = 1$)",
+        severity="wrong maths",
+        explanation="k independent constraints remove k directions. The car (n = 4, k = 2) has a "
+        "two-dimensional null space, not three; the AUV (n = 6, k = 2) four, not five. The seed's next "
+        "sentence has the right n - k.",
+        check=_check_22_nullspace,
+        how_checked="n - rank C(q) at random states of the three models, compared with n - 1 and n - k.",
+    ),
+    Erratum(
+        key="2.3-shape",
+        equation="(2.3)",
+        seed=r"$C(q) \in \mathbb{R}^{n\times n}$",
+        correct=r"$C(q) \in \mathbb{R}^{k\times n}$, one row $a_i^T(q)$ per constraint, $k < n$",
+        severity="typo",
+        explanation="C stacks the k row vectors a_i^T of (2.2); an invertible n x n matrix would forbid "
+        "every motion.",
+        check=_check_23_shape,
+        how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k = 2), "
+        "and C(q) G(q) = 0 at random states.",
+    ),
+    Erratum(
+        key="2.5-chow-necessity",
+        equation="§2.5",
+        seed=r"Chow's theorem provides both a necessary and sufficient condition for controllability",
+        correct=r"$\dim\Delta_c(q_0) = n$ is sufficient; it is necessary when the fields are analytic "
+        r"(e.g. $\dot q_1 = v_1,\ \dot q_2 = e^{-1/q_1^2} v_2$ is controllable, yet $\dim\Delta_c = 1$ "
+        r"on $q_1 = 0$)",
+        severity="incomplete",
+        explanation="For smooth fields the rank can drop on a set the flows cross: every bracket of the "
+        "counterexample is (0, f^(k)(q1)) with f = exp(-1/q1^2), all zero at q1 = 0, yet (0, a) -> (0, b) "
+        "by moving q2 away from the line. The book's models are analytic, so for them (off their singular "
+        "sets) the LARC is also necessary.",
+        check=_check_25_chow,
+        how_checked="Brackets of the counterexample at q1 = 0 by sympy limits, its rank at q1 = 1, and the "
+        "simulated three-leg manoeuvre from (0, 0) to (0, 1).",
+    ),
+    Erratum(
+        key="2.15-compensator",
+        equation="(2.15)",
+        seed=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
+        r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^\nu$",
+        correct=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \dot\zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
+        r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^m$",
+        severity="typo",
+        explanation="Without the dot the 'compensator' has no state and is a static feedback, which cannot "
+        "linearize a nonholonomic system; the auxiliary input has one component per linearizing output "
+        "(m), not one per compensator state. For the AUV nu = 2 and m = 4.",
+        check=_check_215_compensator,
+        how_checked="The AUV's chained-form dynamic extension (seed §4.4): rank of the static decoupling "
+        "matrix, shape and determinant of the dynamic one.",
+    ),
+    Erratum(
+        key="2.19-singular",
+        equation="(2.19)",
+        seed=r"the model is not defined at $\phi = \pi/2$, where $g_1$ is discontinuous",
+        correct=r"the model is undefined on $\cos\phi = 0$, i.e. $\phi = \pm\pi/2$, where $g_1$ is unbounded "
+        r"($\dot\theta = v_1\tan\phi/l$)",
+        severity="incomplete",
+        explanation="tan(phi) has poles at both +pi/2 and -pi/2 (steering fully left or right); g1 is not "
+        "merely discontinuous but unbounded there. It is a singularity of the rear-drive parametrization, "
+        "not of the constraints.",
+        check=_check_219_singular,
+        how_checked="The car's singular set from nh.controllability.accessibility (zeros of cos(phi)), the "
+        "growth of theta' near both poles, and check_configuration refusing both.",
+    ),
+)
+
+KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
+

@@ -1,0 +1,321 @@
+"""The three simulation scenarios of the seed's Chapter 4, ready to run on any plant.
+
+* **A** (seed §4.3.1): approximate linearization, reference (4.7) with a = 1, omega = pi, poles all at -2,
+  plant initial chained state ``x(0) = (1, a omega, 2, 0, 3, 0)`` (the seed labels these values x_d(0),
+  but the reference starts at (4.10) = (0, a omega, 0, 0, 1, 0)), horizon 20 s.
+* **B** (seed §4.4.3): dynamic extension, same reference and plant initial state, compensator
+  ``zeta(0) = (1, 0)``, poles at -2 (k_v = k_p = 4), horizon 20 s.
+* **C** (seed §4.5.4): power-form stabilization with c1 = c2 = 2 from ``y(0) = (-5, -2, -7, -5)``,
+  ``z1(0) = z2(0) = 1``.  The *seed* variant is the law as printed; the book presents the *corrected*
+  variant (see :mod:`nonholonomic.control.controllers.time_varying`), saturated with the levels of §4.5.4
+  (:data:`SEED_SATURATION`), over 2,500 s: long enough to park (the position stays within 5 cm of the
+  target from about 1,620 s on).  :data:`FASTER_SATURATION` is a set of levels that parks in about
+  500 s (see its description).
+
+* **D** (beyond the seed): the homogeneous rho-exponential stabilizer
+  (:class:`~nonholonomic.control.controllers.HomogeneousStabilizer`) from scenario C's initial state, over 60
+  s
+  (integrated with ``atol = 1e-14``, so that the decay is resolved down to rho ~ 1e-8).
+
+A :class:`Scenario` keeps its initial state in chained (A, B) or power (C) coordinates and maps it into
+the coordinates of whichever plant is simulated.
+
+Examples
+--------
+>>> run = scenario_a(t_final=5.0).run("chained")
+>>> print(run.status)
+completed
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..control.controllers import (
+    ApproximateLinearization,
+    Controller,
+    DynamicExtension,
+    HomogeneousStabilizer,
+    PowerFormStabilizer,
+    Saturation,
+    SigmaProcessStabilizer,
+)
+from ..control.trajectories import FlatReference, sinusoid
+from ..sim.closed_loop import ClosedLoopResult, simulate_closed_loop
+
+__all__ = [
+    "FASTER_SATURATION",
+    "SEED_SATURATION",
+    "Scenario",
+    "scenario_a",
+    "scenario_b",
+    "scenario_c",
+    "scenario_d",
+]
+
+#: The saturation levels of seed §4.5.4, in the library's reading (see :class:`Saturation`).
+SEED_SATURATION = Saturation()
+
+#: Levels that park scenario C about three times sooner than the seed's (arrival within 5 cm at about
+#: 500 s instead of 1,620 s).  While saturated, the averaged law moves z_j at c_j delta_rho delta_j / 4,
+#: so the seed's delta_z2 = 0.1 makes depth five times slower than the lateral channel (delta_z1 = 0.5).
+#: Here both channels get 0.5, and delta_rho = 0.5 doubles the oscillation that drives them.  The price is
+#: in the attitude and surge oscillations, whose amplitudes the bounds set: pitch within about
+#: 0.62 rad (35 deg, the chart ends at 90 deg) and surge within about 0.64 m/s after the first 10 s.
+#: Larger bounds buy little: the last centimetres follow the unsaturated, algebraic law whatever the
+#: bounds (with all three at 1 the arrival is at about 410 s, with pitch oscillations of 55 deg).
+FASTER_SATURATION = Saturation(rho=0.5, z1=0.5, z2=0.5, eps=0.001)
+
+_C_SUMMARY_TIMES = (0, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 1500, 2000, 2500)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A controller, a reference (or the origin), an initial state and a horizon.
+
+    Attributes
+    ----------
+    key : str
+        ``"A"``, ``"B"`` or ``"C"``.
+    controller : Controller
+    initial_state : tuple of float
+        Chained coordinates (scenarios A, B) or power coordinates (C); see ``coordinates``.
+    coordinates : {"chained", "power"}
+    t_final : float
+    reference : FlatReference or None
+    reference_parameters : dict
+    initial_compensator : tuple or None
+    summary_times : tuple of float
+        The times reported in ``summary.json``.
+    time_grid : {"uniform", "log"}
+        The output times :meth:`run` uses when none are given: 50 per second ("uniform"), or 100 per
+        second over the first 10 s and 4 per second after that ("log", for long runs shown on a
+        logarithmic time axis).
+    atol : float or None
+        The absolute tolerance :meth:`run` uses when none is given (None: the simulator's default).
+    """
+
+    key: str
+    title: str
+    controller: Controller
+    initial_state: tuple[float, ...]
+    coordinates: str
+    t_final: float
+    reference: FlatReference | None = None
+    reference_parameters: dict = field(default_factory=dict)
+    initial_compensator: tuple[float, ...] | None = None
+    summary_times: tuple[float, ...] = (0, 1, 2, 5, 10, 20)
+    time_grid: str = "uniform"
+    atol: float | None = None
+
+    def __post_init__(self) -> None:
+        from ..core.validation import check_choice, check_final_time
+
+        where = f"scenario_{self.key.lower()}"
+        object.__setattr__(self, "t_final", check_final_time(self.t_final, where=where))
+        check_choice(self.time_grid, "time_grid", where=where, choices=("uniform", "log"))
+
+    def initial_state_for(self, plant: str) -> np.ndarray:
+        """The initial state in the coordinates of ``plant`` ("chained", "original" or "power")."""
+        from ..core.errors import ArgumentError
+        from ..forms import auv_chained, chained_to_power
+        from ..sim.plants import as_plant
+
+        try:
+            key = as_plant(plant).key
+        except (ValueError, TypeError):
+            expected = "one of 'chained', 'original', 'power' or a Plant"
+            raise ArgumentError(f"Scenario {self.key}.initial_state_for", "plant", expected, plant) from None
+        s = np.asarray(self.initial_state, dtype=float)
+        power = chained_to_power((2, 2, 1))
+        x = power.from_power(s) if self.coordinates == "power" else s
+        if key == "chained":
+            return x
+        if key == "power":
+            return power.to_power(x)
+        return auv_chained().from_chained(x)
+
+    def with_(self, **changes) -> Scenario:
+        """A copy with some fields changed (for sweeps and widgets)."""
+        return replace(self, **changes)
+
+    def times(self) -> np.ndarray:
+        """The output times of :meth:`run` when none are given (see ``time_grid``).
+
+        Examples
+        --------
+        >>> grid = scenario_c(t_final=100.0).times()
+        >>> float(grid[1]), float(grid[-1]), len(grid)
+        (0.01, 100.0, 1361)
+        """
+        if self.time_grid == "log":
+            fine = np.linspace(0.0, min(10.0, self.t_final), int(100 * min(10.0, self.t_final)) + 1)
+            if self.t_final <= 10.0:
+                return fine
+            coarse = np.linspace(10.0, self.t_final, int(4 * (self.t_final - 10.0)) + 1)
+            return np.unique(np.concatenate([fine, coarse[1:]]))
+        return np.linspace(0.0, self.t_final, round(50 * self.t_final) + 1)
+
+    def run(self, plant: str = "chained", **options) -> ClosedLoopResult:
+        """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.sim.closed_loop.simulate_closed_loop`
+        (the output times default to :meth:`times`)."""
+        if options.get("timepts") is None:
+            options["timepts"] = self.times()
+        if self.atol is not None and options.get("atol") is None:
+            options["atol"] = self.atol
+        return simulate_closed_loop(
+            self.controller,
+            plant,
+            self.initial_state_for(plant),
+            self.t_final,
+            reference=self.reference,
+            reference_parameters=self.reference_parameters or None,
+            initial_compensator=self.initial_compensator,
+            **options,
+        )
+
+    def parameters(self) -> dict:
+        """Gains, poles and initial states, for reports."""
+        ctrl = self.controller
+        out: dict = {
+            "controller": repr(ctrl),
+            "t_final": self.t_final,
+            "initial_state": list(self.initial_state),
+        }
+        out["initial_state_coordinates"] = self.coordinates
+        if hasattr(ctrl, "poles"):
+            out["poles"] = [complex(p).real if complex(p).imag == 0 else str(complex(p)) for p in ctrl.poles]
+        if isinstance(ctrl, ApproximateLinearization):
+            out["gains"] = dict(zip([f"k{i}" for i in range(1, 7)], ctrl.gains.tolist()))
+        if isinstance(ctrl, DynamicExtension):
+            out["gains"] = {"kp": ctrl.kp.tolist(), "kv": ctrl.kv.tolist()}
+        if isinstance(ctrl, PowerFormStabilizer):
+            out["gains"] = {"c1": ctrl.c1, "c2": ctrl.c2}
+            out["variant"] = ctrl.variant
+            sat = ctrl.saturation
+            out["saturation"] = (
+                None if sat is None else {"rho": sat.rho, "z1": sat.z1, "z2": sat.z2, "eps": sat.eps}
+            )
+        if isinstance(ctrl, HomogeneousStabilizer):
+            out["gains"] = {"k": ctrl.k, "a": ctrl.a, "c1": ctrl.c1, "c2": ctrl.c2, "omega": ctrl.omega}
+        if isinstance(ctrl, SigmaProcessStabilizer):
+            out["gains"] = {
+                "k": ctrl.k,
+                "k6": ctrl.k6,
+                "g1": float(ctrl.gains[0]),
+                "g2": float(ctrl.gains[1]),
+            }
+        if self.reference is not None:
+            out["reference"] = self.reference.name
+            out["reference_parameters"] = {
+                str(k): v for k, v in {**self.reference.parameters, **self.reference_parameters}.items()
+            }
+        if self.initial_compensator is not None:
+            out["initial_compensator"] = list(self.initial_compensator)
+        return out
+
+
+def _reference(a: float, omega: float) -> FlatReference:
+    return sinusoid(a=a, omega=omega)
+
+
+def scenario_a(
+    *,
+    poles=None,
+    a: float = 1.0,
+    omega: float = np.pi,
+    offset: tuple[float, ...] | None = None,
+    t_final: float = 20.0,
+) -> Scenario:
+    """Scenario A: approximate linearization (seed §4.3.1).
+
+    ``offset`` replaces the seed's plant-minus-reference offset ``x(0) - x_d(0) = (1, 0, 2, 0, 2, 0)``.
+    """
+    offset = (1.0, 0.0, 2.0, 0.0, 2.0, 0.0) if offset is None else tuple(offset)
+    start = np.array([0.0, a * omega, 0.0, 0.0, 1.0, 0.0]) + np.asarray(offset, dtype=float)
+    return Scenario(
+        key="A",
+        title="approximate linearization (seed §4.3.1)",
+        controller=ApproximateLinearization(poles=poles),
+        initial_state=tuple(start.tolist()),
+        coordinates="chained",
+        t_final=t_final,
+        reference=_reference(1.0, np.pi),
+        reference_parameters={"a": a, "omega": omega},
+    )
+
+
+def scenario_b(
+    *,
+    poles=None,
+    a: float = 1.0,
+    omega: float = np.pi,
+    offset: tuple[float, ...] | None = None,
+    initial_compensator: tuple[float, float] = (1.0, 0.0),
+    t_final: float = 20.0,
+) -> Scenario:
+    """Scenario B: dynamic extension (seed §4.4.3) with the offset of scenario A."""
+    base = scenario_a(a=a, omega=omega, offset=offset, t_final=t_final)
+    return replace(
+        base,
+        key="B",
+        title="exact linearization by dynamic extension (seed §4.4.3)",
+        controller=DynamicExtension(poles=poles),
+        initial_compensator=tuple(float(v) for v in initial_compensator),
+    )
+
+
+def scenario_c(
+    *,
+    variant: str = "corrected",
+    c1: float = 2.0,
+    c2: float = 2.0,
+    saturation: Saturation | None = SEED_SATURATION,
+    y0: tuple[float, float, float, float] = (-5.0, -2.0, -7.0, -5.0),
+    z0: tuple[float, float] = (1.0, 1.0),
+    t_final: float = 2500.0,
+) -> Scenario:
+    """Scenario C: time-varying point stabilization in power form (seed §4.5.4), over 2,500 s by default."""
+    return Scenario(
+        key="C",
+        title=f"time-varying point stabilization, {variant} law (seed §4.5.4)",
+        controller=PowerFormStabilizer(c1=c1, c2=c2, variant=variant, saturation=saturation),
+        initial_state=(*map(float, y0), *map(float, z0)),
+        coordinates="power",
+        t_final=t_final,
+        summary_times=(*(t for t in _C_SUMMARY_TIMES if t < t_final), t_final),
+        time_grid="log",
+    )
+
+
+def scenario_d(
+    *,
+    k: float = 1.0,
+    a: float = 1.0,
+    c1: float = 2.0,
+    c2: float = 2.0,
+    omega: float = 1.0,
+    y0: tuple[float, float, float, float] = (-5.0, -2.0, -7.0, -5.0),
+    z0: tuple[float, float] = (1.0, 1.0),
+    t_final: float = 60.0,
+) -> Scenario:
+    """Scenario D: the homogeneous rho-exponential stabilizer from scenario C's initial state (60 s).
+
+    Examples
+    --------
+    >>> d = scenario_d()
+    >>> d.initial_state == scenario_c().initial_state, d.coordinates, d.t_final
+    (True, 'power', 60.0)
+    """
+    return Scenario(
+        key="D",
+        title="homogeneous rho-exponential stabilization (M'Closkey & Murray), from scenario C's start",
+        controller=HomogeneousStabilizer(k=k, a=a, c1=c1, c2=c2, omega=omega),
+        initial_state=(*map(float, y0), *map(float, z0)),
+        coordinates="power",
+        t_final=t_final,
+        summary_times=(*(t for t in (0, 1, 2, 5, 10, 20, 30, 40, 50) if t < t_final), t_final),
+        atol=1e-14,
+    )
