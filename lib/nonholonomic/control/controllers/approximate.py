@@ -100,9 +100,35 @@ class ApproximateLinearization(Controller):
         ).astype(complex)
 
     def gain_values(self) -> dict[sp.Symbol, float]:
+        """The gain symbols ``k1..k6`` of the law and their values.
+
+        Examples
+        --------
+        >>> ApproximateLinearization().gain_values()
+        {k1: 2.0, k2: 4.0, k3: 4.0, k4: 4.0, k5: 4.0, k6: 2.0}
+        """
         return dict(zip(_GAINS, self.gains.tolist()))
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
+        """``(u, xi_dot)``: the law (4.16)-(4.17) ``u = u_d - K(t) (x - x_d)``, and no compensator.
+
+        Returns
+        -------
+        u : sympy.Matrix
+            The four chained inputs, in the chained state, the reference signals and ``k1..k6``.
+        xi_dot : sympy.Matrix
+            An empty 0 x 1 column (the law is static).
+
+        Examples
+        --------
+        >>> u, xi_dot = ApproximateLinearization().law()
+        >>> u[0]
+        -k1*(x1 - xd1) + ud1
+        >>> u[1]
+        -k2*(x2 - xd2) - k3*(x3 - xd3)/ud1 + ud2
+        >>> xi_dot.shape
+        (0, 1)
+        """
         x = sp.Matrix(CHAINED_STATES)
         xd = sp.Matrix([SIGNALS[f"xd{i}"] for i in range(1, 7)])
         ud = sp.Matrix([SIGNALS[f"ud{i}"] for i in range(1, 5)])
@@ -115,12 +141,28 @@ class ApproximateLinearization(Controller):
         return ud + ue, sp.zeros(0, 1)
 
     def events(self) -> tuple[ControllerEvent, ...]:
+        """Where the law is undefined: ``u_d1 = 0`` (the scheduled gains divide by it).
+
+        Examples
+        --------
+        >>> [event.expression for event in ApproximateLinearization().events()]
+        [ud1]
+        """
         return (ControllerEvent(SIGNALS["ud1"], "u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)"),)
 
     # ------------------------------------------------------------------ analysis
     @staticmethod
     def error_dynamics() -> tuple[sp.Matrix, sp.Matrix]:
-        """A(t), B(t) of the linearized error system (seed eq. (4.14)), in the signals."""
+        """A(t), B(t) of the linearized error system (seed eq. (4.14)), in the signals.
+
+        Examples
+        --------
+        >>> A, B = ApproximateLinearization.error_dynamics()
+        >>> A[2, 1], A[4, 3], A.shape
+        (ud1, ud1, (6, 6))
+        >>> B[:, 0].T
+        Matrix([[1, 0, xd2, 0, xd4, 0]])
+        """
         ud1, xd2, xd4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
         A = sp.zeros(6, 6)
         A[2, 1] = ud1
@@ -132,7 +174,13 @@ class ApproximateLinearization(Controller):
 
     @staticmethod
     def gain_matrix() -> sp.Matrix:
-        """K(t) with ``u_e = -K e`` (seed eq. (4.18)), in the gain symbols and u_d1."""
+        """K(t) with ``u_e = -K e`` (seed eq. (4.18)), in the gain symbols and u_d1.
+
+        Examples
+        --------
+        >>> ApproximateLinearization.gain_matrix()[1, :]
+        Matrix([[0, k2, k3/ud1, 0, 0, 0]])
+        """
         k1, k2, k3, k4, k5, k6 = _GAINS
         ud1 = SIGNALS["ud1"]
         return sp.Matrix(
@@ -146,7 +194,14 @@ class ApproximateLinearization(Controller):
 
     @classmethod
     def closed_loop_matrix(cls) -> sp.Matrix:
-        """``A - B K`` (the corrected seed eq. (4.19))."""
+        """``A - B K`` (the corrected seed eq. (4.19)).
+
+        Examples
+        --------
+        >>> M = ApproximateLinearization.closed_loop_matrix()
+        >>> M[0, 0], M[2, 0], M[5, 5]  # -k1, -x_d2 k1, -k6: the seed prints +k1, +x_d2 k1, +k6
+        (-k1, -k1*xd2, -k6)
+        """
         A, B = cls.error_dynamics()
         return A - B * cls.gain_matrix()
 
@@ -154,10 +209,23 @@ class ApproximateLinearization(Controller):
     def characteristic_polynomial(cls, s: sp.Symbol | None = None) -> sp.Expr:
         """``det(s I - (A - B K))``, factored: free of u_d1 and of the reference.
 
+        Parameters
+        ----------
+        s : sympy.Symbol, optional
+            The Laplace variable (default ``Symbol("s")``).
+
+        Raises
+        ------
+        ArgumentTypeError
+            If ``s`` is neither a sympy Symbol nor None.
+
         Examples
         --------
         >>> ApproximateLinearization.characteristic_polynomial()
         (k1 + s)*(k6 + s)*(k2*s + k3 + s**2)*(k4*s + k5 + s**2)
+        >>> import sympy as sp
+        >>> ApproximateLinearization.characteristic_polynomial(sp.Symbol("lam"))
+        (k1 + lam)*(k6 + lam)*(k2*lam + k3 + lam**2)*(k4*lam + k5 + lam**2)
         """
         if s is not None and not isinstance(s, sp.Symbol):
             raise ArgumentTypeError("characteristic_polynomial", "s", "a sympy Symbol (or None)", s)

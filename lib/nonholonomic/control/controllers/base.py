@@ -28,7 +28,24 @@ SIGNALS: dict[str, sp.Symbol] = {name: sp.Symbol(name, real=True) for name in SI
 
 @dataclass(frozen=True)
 class ControllerEvent:
-    """A configuration where the law is undefined: ``expression = 0``."""
+    """A configuration where the law is undefined: ``expression = 0``.
+
+    The closed-loop simulation stops when ``expression`` crosses zero, and reports ``description``.
+
+    Parameters
+    ----------
+    expression : sympy.Expr
+        A scalar in the time, the chained state, the compensator state and the reference signals.
+    description : str
+        What happens there, for the user (for example ``"u_d1 = 0 (the gains blow up)"``).
+
+    Examples
+    --------
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> event = ApproximateLinearization().events()[0]
+    >>> event.expression, event.description
+    (ud1, 'u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)')
+    """
 
     expression: sp.Expr
     description: str
@@ -39,6 +56,23 @@ class Controller:
 
     Subclasses set ``name``, ``compensator_states`` (names), ``needs_reference`` and implement
     :meth:`law`, :meth:`events` and :meth:`gain_values`.
+
+    Examples
+    --------
+    A law that applies the reference inputs unchanged (open loop), written as a controller:
+
+    >>> import sympy as sp
+    >>> class Feedforward(Controller):
+    ...     name = "feedforward"
+    ...     def gain_values(self):
+    ...         return {}
+    ...     def law(self):
+    ...         return sp.Matrix([SIGNALS[f"ud{i}"] for i in range(1, 5)]), sp.zeros(0, 1)
+    >>> ctrl = Feedforward()
+    >>> ctrl.law()[0].T
+    Matrix([[ud1, ud2, ud3, ud4]])
+    >>> ctrl.events(), ctrl.compensator_symbols, ctrl.time
+    ((), (), t)
     """
 
     name = "controller"
@@ -63,24 +97,99 @@ class Controller:
         return TIME
 
     def gain_values(self) -> dict[sp.Symbol, float]:
-        """Symbols of the law's parameters and their current values."""
+        """Symbols of the law's parameters and their current values.
+
+        The closed-loop code takes the gains as run-time arguments, so changing them does not recompile.
+
+        Examples
+        --------
+        >>> from nonholonomic.control.controllers import DynamicExtension
+        >>> DynamicExtension().gain_values()
+        {kp1: 4.0, kp2: 4.0, kp3: 4.0, kp4: 4.0, kv1: 4.0, kv2: 4.0, kv3: 4.0, kv4: 4.0}
+        >>> Controller().gain_values()
+        Traceback (most recent call last):
+        ...
+        NotImplementedError
+        """
         raise NotImplementedError
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
-        """``(u, xi_dot)`` as sympy columns in t, x, xi, the signals and the gain symbols."""
+        """``(u, xi_dot)`` as sympy columns in t, x, xi, the signals and the gain symbols.
+
+        ``u`` holds the four chained inputs; ``xi_dot`` the derivative of the compensator state
+        (``len(compensator_states)`` rows, 0 for a static law).
+
+        Examples
+        --------
+        >>> from nonholonomic.control.controllers import DynamicExtension
+        >>> u, xi_dot = DynamicExtension().law()
+        >>> u[0], u[3], xi_dot.shape
+        (zeta1, zeta2, (2, 1))
+        """
         raise NotImplementedError
 
     def events(self) -> tuple[ControllerEvent, ...]:
-        """Where the law is undefined."""
+        """Where the law is undefined (none by default).
+
+        Examples
+        --------
+        >>> Controller().events()
+        ()
+        >>> from nonholonomic.control.controllers import DynamicExtension
+        >>> [event.expression for event in DynamicExtension().events()]
+        [zeta1]
+        """
         return ()
 
     def initial_compensator(self, signals0: np.ndarray) -> np.ndarray:
-        """Default compensator state at t = 0 given the reference signals at t = 0."""
+        """Default compensator state at t = 0 given the reference signals at t = 0.
+
+        Parameters
+        ----------
+        signals0 : numpy.ndarray
+            The reference signals at t = 0, in the order of
+            :data:`nonholonomic.control.trajectories.SIGNAL_NAMES` (22 values).
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per compensator state; zeros unless a subclass knows better.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> Controller().initial_compensator(np.zeros(22))
+        array([], dtype=float64)
+        """
         return np.zeros(len(self.compensator_states))
 
 
 def check_poles(poles, count: int, name: str = "poles", *, where: str, layout: str = "") -> np.ndarray:
     """``count`` finite complex poles as an array (strings, None and NaN refused).
+
+    Parameters
+    ----------
+    poles : array_like
+        The poles to check (real or complex numbers).
+    count : int
+        How many there must be.
+    name : str, optional
+        The argument's name in error messages.
+    where : str
+        The function named in error messages.
+    layout : str, optional
+        Appended to the expected text of the error message, to say how the poles are grouped
+        (for example ``" (x1 | x2, x3 | x4, x5 | x6)"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The poles as a 1-D complex array of length ``count``.
+
+    Raises
+    ------
+    ArgumentError
+        For anything but ``count`` finite numbers.
 
     Examples
     --------
@@ -116,6 +225,21 @@ def chain_gains_from_poles(poles, *, integrators: int, where: str = "chain_gains
     repeated poles (:func:`control.place` refuses a pole repeated more than rank(B) = 1 times).
     The gains are checked finite and Hurwitz: poles so large that the coefficients overflow (about
     ``|p| > 1e150``) are refused, never turned into ``nan`` gains.
+
+    Parameters
+    ----------
+    poles : array_like
+        ``integrators`` poles in the open left half-plane, complex ones with their conjugates.
+    integrators : int
+        The length of the chain (at least 1).
+    where : str, optional
+        The function named in error messages.
+
+    Returns
+    -------
+    numpy.ndarray
+        The gains ``K`` (``integrators`` floats), the coefficients of ``prod (s - p_i)`` after the
+        leading one.
 
     Raises
     ------

@@ -54,6 +54,25 @@ _K, _K6, _G1, _G2 = sp.symbols("sk sk6 sg1 sg2", real=True)
 def sigma_gains(k: float, poles, *, where: str = "sigma_gains") -> np.ndarray:
     """``(g1, g2)`` placing the poles of ``[[-g1, -g2], [-k, k]]`` (the blown-up chain, python-control).
 
+    Parameters
+    ----------
+    k : float
+        The positive rate of ``x1`` (``u1 = -k x1``); the blown-up chain is ``xi' = -k x2 + k xi``.
+    poles : pair of complex
+        The two closed-loop poles of the chain: in the open left half-plane, real or a conjugate pair.
+    where : str, optional
+        The function named in error messages.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(g1, g2)`` with ``u2 = -g1 x2 - g2 xi3``.
+
+    Raises
+    ------
+    ArgumentError
+        For a non-positive ``k`` or poles that are not two stable, real or conjugate numbers.
+
     Examples
     --------
     >>> import numpy as np
@@ -86,6 +105,14 @@ class SigmaProcessStabilizer(Controller):
         run away from the singular set.
     k6 : float
         Rate of ``x6``.
+
+    Examples
+    --------
+    >>> ctrl = SigmaProcessStabilizer(k=1.0, poles=(-2.0, -3.0), k6=1.0)
+    >>> ctrl
+    SigmaProcessStabilizer(k=1.0, poles=(-2.0, -3.0), k6=1.0)
+    >>> ctrl.law()[0][1]  # discontinuous at x1 = 0
+    -sg1*x2 - sg2*x3/x1
     """
 
     name = "discontinuous sigma-process stabilizer"
@@ -104,10 +131,27 @@ class SigmaProcessStabilizer(Controller):
         return (*super().structure_key, "sigma x1", CHAINED_NORM.p, RHO_FLOOR)
 
     def gain_values(self) -> dict[sp.Symbol, float]:
+        """The symbols ``sk, sk6, sg1, sg2`` (k, k6, g1, g2) and their values.
+
+        Examples
+        --------
+        >>> SigmaProcessStabilizer().gain_values()
+        {sk: 1.0, sk6: 1.0, sg1: 6.0, sg2: -12.0}
+        """
         g1, g2 = (float(g) for g in self.gains)
         return {_K: self.k, _K6: self.k6, _G1: g1, _G2: g2}
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
+        """``(u, xi_dot)``: ``u = (-k x1, -g1 x2 - g2 x3/x1, -g1 x4 - g2 x5/x1, -k6 x6)``, no compensator.
+
+        Examples
+        --------
+        >>> u, xi_dot = SigmaProcessStabilizer().law()
+        >>> u.T
+        Matrix([[-sk*x1, -sg1*x2 - sg2*x3/x1, -sg1*x4 - sg2*x5/x1, -sk6*x6]])
+        >>> xi_dot.shape
+        (0, 1)
+        """
         x1, x2, x3, x4, x5, x6 = CHAINED_STATES
         u = sp.Matrix(
             [
@@ -120,6 +164,16 @@ class SigmaProcessStabilizer(Controller):
         return u, sp.zeros(0, 1)
 
     def events(self) -> tuple[ControllerEvent, ...]:
+        """Where the law is undefined: ``x1 / rho = 0``, rho the chained homogeneous norm (floored).
+
+        Dividing by rho makes the event margin a relative distance to the singular set ``x1 = 0``.
+
+        Examples
+        --------
+        >>> (event,) = SigmaProcessStabilizer().events()
+        >>> event.expression
+        x1/Max(1.0e-100, (x1**4 + x2**4 + x3**2 + x4**4 + x5**2 + x6**4)**(1/4))
+        """
         x1 = CHAINED_STATES[0]
         rho = sp.Max(CHAINED_NORM.expression(CHAINED_STATES), RHO_FLOOR)
         return (ControllerEvent(x1 / rho, "x1 = 0 (the sigma-process x3/x1, x5/x1 is undefined)"),)

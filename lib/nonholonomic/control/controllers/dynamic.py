@@ -62,17 +62,43 @@ class DynamicExtension(Controller):
         self.kp = np.array([g[1] for g in gains])
 
     def gain_values(self) -> dict[sp.Symbol, float]:
+        """The PD gains ``kp1..kp4``, ``kv1..kv4`` of the law (4.30) and their values.
+
+        Examples
+        --------
+        >>> DynamicExtension(poles=[-1, -2] * 4).gain_values()
+        {kp1: 2.0, kp2: 2.0, kp3: 2.0, kp4: 2.0, kv1: 3.0, kv2: 3.0, kv3: 3.0, kv4: 3.0}
+        """
         return {**dict(zip(_KP, self.kp.tolist())), **dict(zip(_KV, self.kv.tolist()))}
 
     @staticmethod
     def outputs() -> sp.Matrix:
-        """The linearizing outputs ``z = (x1, x3, x5, x6)`` (seed eq. (4.22))."""
+        """The linearizing outputs ``z = (x1, x3, x5, x6)`` (seed eq. (4.22)).
+
+        Examples
+        --------
+        >>> DynamicExtension.outputs().T
+        Matrix([[x1, x3, x5, x6]])
+        """
         x = CHAINED_STATES
         return sp.Matrix([x[0], x[2], x[4], x[5]])
 
     @staticmethod
     def static_decoupling_matrix() -> sp.Matrix:
-        """H(x) of ``z' = H(x) u`` (seed eq. (4.23)); singular (rank 2)."""
+        """H(x) of ``z' = H(x) u`` (seed eq. (4.23)); singular (rank 2).
+
+        Examples
+        --------
+        >>> H = DynamicExtension.static_decoupling_matrix()
+        >>> H
+        Matrix([
+        [ 1, 0, 0, 0],
+        [x2, 0, 0, 0],
+        [x4, 0, 0, 0],
+        [ 0, 0, 0, 1]])
+        >>> H.rank()
+        2
+        """
         from ...forms import chained_form
 
         chained = chained_form((2, 2, 1))
@@ -82,7 +108,17 @@ class DynamicExtension(Controller):
 
     @staticmethod
     def decoupling_matrix() -> sp.Matrix:
-        """D(x, zeta) of ``z'' = D (r1, u2, u3, r4)`` (seed eq. (4.27)), derived by differentiation."""
+        """D(x, zeta) of ``z'' = D (r1, u2, u3, r4)`` (seed eq. (4.27)), derived by differentiation.
+
+        Examples
+        --------
+        >>> DynamicExtension.decoupling_matrix()
+        Matrix([
+        [ 1,     0,     0, 0],
+        [x2, zeta1,     0, 0],
+        [x4,     0, zeta1, 0],
+        [ 0,     0,     0, 1]])
+        """
         from .extension import extended_system
 
         state, inputs, field = extended_system()  # (x, zeta), (r1, u2, u3, r4), u1 = zeta1, u4 = zeta2
@@ -93,10 +129,33 @@ class DynamicExtension(Controller):
 
     @classmethod
     def decoupling_determinant(cls) -> sp.Expr:
-        """``det D = zeta1^2``: the compensator is singular where zeta1 = u1 = 0."""
+        """``det D = zeta1^2``: the compensator is singular where zeta1 = u1 = 0.
+
+        Examples
+        --------
+        >>> DynamicExtension.decoupling_determinant()
+        zeta1**2
+        """
         return sp.factor(cls.decoupling_matrix().det())
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
+        """``(u, xi_dot)``: the inputs (4.29) and the compensator ``zeta' = (r1, r4)`` with the PD law (4.30).
+
+        Returns
+        -------
+        u : sympy.Matrix
+            ``(zeta1, (r2 - x2 r1)/zeta1, (r3 - x4 r1)/zeta1, zeta2)``.
+        xi_dot : sympy.Matrix
+            ``(r1, r4)``, with ``r_i = z_di'' + k_vi (z_di' - z_i') + k_pi (z_di - z_i)``.
+
+        Examples
+        --------
+        >>> u, xi_dot = DynamicExtension().law()
+        >>> u[0], u[3]
+        (zeta1, zeta2)
+        >>> xi_dot[0]
+        kp1*(-x1 + zd1) + kv1*(zd1_dot - zeta1) + zd1_ddot
+        """
         x = CHAINED_STATES
         zeta1, zeta2 = self.compensator_symbols
         z = self.outputs()
@@ -111,12 +170,40 @@ class DynamicExtension(Controller):
         return u, sp.Matrix([r[0], r[3]])
 
     def events(self) -> tuple[ControllerEvent, ...]:
+        """Where the law is undefined: ``zeta1 = 0`` (the decoupling matrix is singular).
+
+        Examples
+        --------
+        >>> [event.expression for event in DynamicExtension().events()]
+        [zeta1]
+        """
         return (
             ControllerEvent(self.compensator_symbols[0], "zeta1 = 0 (the decoupling matrix is singular)"),
         )
 
     def initial_compensator(self, signals0: np.ndarray) -> np.ndarray:
-        """The seed's initialization (4.32): ``zeta(0) = (z_d1'(0), z_d4'(0))``."""
+        """The seed's initialization (4.32): ``zeta(0) = (z_d1'(0), z_d4'(0))``.
+
+        Parameters
+        ----------
+        signals0 : numpy.ndarray
+            The reference signals at t = 0, in the order of
+            :data:`nonholonomic.control.trajectories.SIGNAL_NAMES` (22 values).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(zeta1(0), zeta2(0))``: the reference's ``z_d1'`` and ``z_d4'`` at t = 0.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.trajectories import SIGNAL_NAMES
+        >>> signals0 = np.zeros(len(SIGNAL_NAMES))
+        >>> signals0[SIGNAL_NAMES.index("zd1_dot")], signals0[SIGNAL_NAMES.index("zd4_dot")] = 1.5, -0.5
+        >>> DynamicExtension().initial_compensator(signals0)
+        array([ 1.5, -0.5])
+        """
         from ..trajectories import SIGNAL_NAMES
 
         index = {n: i for i, n in enumerate(SIGNAL_NAMES)}

@@ -79,6 +79,16 @@ RHO_FLOOR = 1e-100
 class Dilation:
     """The dilation ``delta_lambda(s)_i = lambda^{r_i} s_i`` with positive integer weights ``r_i``.
 
+    Parameters
+    ----------
+    weights : sequence of int
+        The weights ``r_i``, one per coordinate (at least one, each a positive integer).
+
+    Raises
+    ------
+    ArgumentError
+        For an empty sequence or a weight that is not a positive integer.
+
     Examples
     --------
     >>> d = Dilation((1, 2))
@@ -107,7 +117,29 @@ class Dilation:
         return len(self.weights)
 
     def __call__(self, states, scale: float) -> np.ndarray:
-        """``delta_scale`` applied to a state or to rows of states."""
+        """``delta_scale`` applied to a state or to rows of states.
+
+        Parameters
+        ----------
+        states : array_like
+            One state (shape ``(n,)``) or rows of states (shape ``(T, n)``), ``n`` the number of weights.
+        scale : float
+            The positive factor ``lambda``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``lambda^{r_i} s_i``, of the shape of ``states``.
+
+        Examples
+        --------
+        >>> Dilation((1, 1, 2))([1.0, -2.0, 0.5], 2.0).tolist()
+        [2.0, -4.0, 2.0]
+        >>> Dilation((1, 2))([1.0, 1.0], -1.0)
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.ArgumentError: Dilation: scale must be a positive finite number; got -1.0
+        """
         where = "Dilation"
         s = check_array(states, "states", where=where, ndim=(1, 2))
         if s.shape[-1] != self.dimension:
@@ -116,7 +148,28 @@ class Dilation:
         return s * lam ** np.asarray(self.weights, dtype=float)
 
     def symbolic(self, symbols: Sequence[sp.Symbol], scale: sp.Expr) -> dict[sp.Symbol, sp.Expr]:
-        """The substitution ``s_i -> scale^{r_i} s_i`` (for symbolic homogeneity checks)."""
+        """The substitution ``s_i -> scale^{r_i} s_i`` (for symbolic homogeneity checks).
+
+        Parameters
+        ----------
+        symbols : sequence of sympy.Symbol
+            One symbol per weight.
+        scale : sympy.Expr
+            The factor ``lambda`` (usually a positive symbol).
+
+        Returns
+        -------
+        dict
+            ``{s_i: scale**r_i * s_i}``, for :meth:`sympy.Basic.xreplace`.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> a, b = sp.symbols("a b", real=True)
+        >>> lam = sp.Symbol("lam", positive=True)
+        >>> Dilation((1, 2)).symbolic([a, b], lam)
+        {a: a*lam, b: b*lam**2}
+        """
         if len(symbols) != self.dimension:
             raise ArgumentError("Dilation.symbolic", "symbols", f"{self.dimension} symbols", symbols)
         return {s: scale**r * s for s, r in zip(symbols, self.weights)}
@@ -130,6 +183,18 @@ class HomogeneousNorm:
 
     ``p`` must be a multiple of every weight's double (so that each term ``s_i^(p / r_i)`` is an even
     power, a polynomial: rho is then smooth away from the origin).
+
+    Parameters
+    ----------
+    dilation : Dilation
+        The dilation rho is homogeneous for.
+    p : int, optional
+        The exponent; default the least common multiple of twice the weights.
+
+    Raises
+    ------
+    ArgumentError
+        For a ``p`` that is not a positive multiple of every weight's double.
 
     Examples
     --------
@@ -155,14 +220,41 @@ class HomogeneousNorm:
         self.exponents = tuple(p // r for r in dilation.weights)
 
     def expression(self, symbols: Sequence[sp.Symbol]) -> sp.Expr:
-        """rho as a sympy expression of ``symbols`` (a sum of even powers under a p-th root)."""
+        """rho as a sympy expression of ``symbols`` (a sum of even powers under a p-th root).
+
+        Parameters
+        ----------
+        symbols : sequence of sympy.Symbol
+            One symbol per weight of the dilation.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> a, b = sp.symbols("a b", real=True)
+        >>> HomogeneousNorm(Dilation((1, 2))).expression([a, b])
+        (a**4 + b**2)**(1/4)
+        """
         if len(symbols) != self.dilation.dimension:
             expected = f"{self.dilation.dimension} symbols (one per weight)"
             raise ArgumentError("HomogeneousNorm.expression", "symbols", expected, symbols)
         return sp.Add(*(s**e for s, e in zip(symbols, self.exponents))) ** sp.Rational(1, self.p)
 
     def __call__(self, states) -> np.ndarray:
-        """rho of a state (a float array of shape ()) or of rows of states (shape (T,))."""
+        """rho of a state (a float array of shape ()) or of rows of states (shape (T,)).
+
+        Parameters
+        ----------
+        states : array_like
+            One state (shape ``(n,)``) or rows of states (shape ``(T, n)``), ``n`` the number of weights.
+
+        Examples
+        --------
+        >>> rho = HomogeneousNorm(Dilation((1, 2)))
+        >>> rho([[0.0, 4.0], [1.0, 0.0], [0.0, 0.0]]).tolist()
+        [2.0, 1.0, 0.0]
+        >>> float(rho([1e-200, 0.0]))  # no underflow: the fourth power would be 0
+        1e-200
+        """
         s = check_array(states, "states", where="HomogeneousNorm", ndim=(1, 2))
         if s.shape[-1] != self.dilation.dimension:
             raise ArgumentError("HomogeneousNorm", "states", f"{self.dilation.dimension} entries", states)
@@ -192,6 +284,25 @@ def homogeneous_degree(expression: sp.Expr, symbols: Sequence[sp.Symbol], dilati
 
     Decided symbolically for ``lambda > 0`` (``Max`` guards, such as the law's rho floor, are not
     homogeneous: remove them first).
+
+    Parameters
+    ----------
+    expression : sympy.Expr
+        A nonzero expression of ``symbols`` (other symbols, such as the time, are left alone).
+    symbols : sequence of sympy.Symbol
+        The coordinates the dilation acts on, one per weight.
+    dilation : Dilation
+        The dilation.
+
+    Returns
+    -------
+    int or None
+        The degree, or None if the expression is not homogeneous for this dilation.
+
+    Raises
+    ------
+    ArgumentError
+        For the expression 0 (homogeneous of every degree).
 
     Examples
     --------
@@ -270,12 +381,38 @@ class HomogeneousStabilizer(Controller):
         return (*super().structure_key, POWER_DILATION.weights, POWER_NORM.p, RHO_FLOOR)
 
     def gain_values(self) -> dict[sp.Symbol, float]:
+        """The symbols ``hk, ha, hc1, hc2, homega`` (k, a, c1, c2, omega) and their values.
+
+        Examples
+        --------
+        >>> HomogeneousStabilizer(omega=2.0).gain_values()
+        {hk: 1.0, ha: 1.0, hc1: 2.0, hc2: 2.0, homega: 2.0}
+        """
         return {_K: self.k, _A: self.a, _C1: self.c1, _C2: self.c2, _OMEGA: self.omega}
 
     def power_law(self, *, floor: bool = True) -> tuple[sp.Matrix, tuple[sp.Symbol, ...]]:
         """The law as a column in power symbols ``(y1..y4, z1, z2)`` and those symbols.
 
-        ``floor=False`` leaves rho unguarded (for symbolic homogeneity checks).
+        Parameters
+        ----------
+        floor : bool, optional
+            True (default) divides by ``max(rho, RHO_FLOOR)`` as the compiled law does; False leaves
+            rho unguarded (for symbolic homogeneity checks).
+
+        Returns
+        -------
+        u : sympy.Matrix
+            The four inputs.
+        symbols : tuple of sympy.Symbol
+            ``(y1, y2, y3, y4, z1, z2)``.
+
+        Examples
+        --------
+        >>> u, s = HomogeneousStabilizer().power_law(floor=False)
+        >>> u[1]
+        hc1*z1*cos(homega*t)/(y1**4 + y2**4 + y3**4 + y4**4 + z1**2 + z2**2)**(1/4) - hk*y2
+        >>> [homogeneous_degree(ui, s, POWER_DILATION) for ui in u]  # every input has degree one
+        [1, 1, 1, 1]
         """
         s = sp.symbols("y1:5 z1:3", real=True)
         u = self._law_in(s, floor)
@@ -296,15 +433,36 @@ class HomogeneousStabilizer(Controller):
         )
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
+        """``(u, xi_dot)``: :meth:`power_law` (with the rho floor) in the chained state; no compensator.
+
+        Examples
+        --------
+        >>> u, xi_dot = HomogeneousStabilizer().law()
+        >>> u[3], xi_dot.shape
+        (-hk*x6, (0, 1))
+        """
         from .time_varying import power_coordinates
 
         return self._law_in(tuple(power_coordinates()), True), sp.zeros(0, 1)
 
     def events(self) -> tuple[ControllerEvent, ...]:
+        """None: the law is continuous everywhere (rho is floored in its divisions).
+
+        Examples
+        --------
+        >>> HomogeneousStabilizer().events()
+        ()
+        """
         return ()
 
     def averaged_rate(self) -> float:
-        """The averaged decay rate of z: ``a min(c1, c2) omega / (2 (k^2 + omega^2))`` (rho's is half)."""
+        """The averaged decay rate of z: ``a min(c1, c2) omega / (2 (k^2 + omega^2))`` (rho's is half).
+
+        Examples
+        --------
+        >>> HomogeneousStabilizer(k=1.0, a=1.0, c1=2.0, c2=1.0, omega=2.0).averaged_rate()  # 2 / 10
+        0.2
+        """
         return self.a * min(self.c1, self.c2) * self.omega / (2 * (self.k**2 + self.omega**2))
 
     def __repr__(self) -> str:

@@ -33,6 +33,27 @@ def smooth_saturation(s, eps, delta):
     ``s - sign(s) m + sign(s) w g(m / w)`` with ``m = max(|s| - eps, 0)`` and ``w = delta - eps``,
     which equals the definition above for every s.
 
+    Parameters
+    ----------
+    s : sympy.Expr or array_like
+        The argument: a sympy expression, or finite numbers.
+    eps : float or sympy.Expr
+        Half-width of the linear zone, ``0 < eps < delta`` when numeric.
+    delta : float or sympy.Expr
+        The bound: ``|sigma(s)| < delta``.
+
+    Returns
+    -------
+    sympy.Expr or numpy.ndarray
+        sigma(s), of the kind of ``s``.
+
+    Raises
+    ------
+    ArgumentError
+        For numeric levels that are not ``0 < eps < delta``.
+    ArgumentTypeError
+        For a numeric ``s`` with symbolic levels.
+
     Examples
     --------
     >>> import numpy as np
@@ -40,6 +61,10 @@ def smooth_saturation(s, eps, delta):
     array([ 0.0005, -0.0005])
     >>> bool(np.all(np.abs(smooth_saturation(np.linspace(-100, 100, 11), 0.001, 0.5)) < 0.5))
     True
+    >>> import sympy as sp
+    >>> s, eps, delta = sp.symbols("s eps delta", positive=True)
+    >>> smooth_saturation(s, eps, delta).subs({s: sp.Rational(1, 2), eps: 1, delta: 2})  # linear zone
+    1/2
     """
     where = "smooth_saturation"
     symbolic_levels = isinstance(eps, sp.Basic) or isinstance(delta, sp.Basic)
@@ -75,6 +100,31 @@ class Saturation:
     sigma(z1) and sigma(z2) are 0.26, 0.5 and 0.1".  Our reading: 0.26, 0.5 and 0.1 are the bounds of
     the three saturations and 0.001 is the half-width ``eps`` of their linear zone (the seed uses delta
     for both the bound and the linear zone, which cannot both be 0.001 and 0.26).
+
+    Parameters
+    ----------
+    rho : float, optional
+        Bound of sigma(rho(z)) (default 0.26).
+    z1 : float, optional
+        Bound of sigma(z1) (default 0.5).
+    z2 : float, optional
+        Bound of sigma(z2) (default 0.1).
+    eps : float, optional
+        Half-width of the linear zone of the three saturations (default 0.001); every bound exceeds it.
+
+    Raises
+    ------
+    ArgumentError
+        For a level that is not a positive number, or a bound not larger than ``eps``.
+
+    Examples
+    --------
+    >>> Saturation()  # the seed's levels, §4.5.4
+    Saturation(rho=0.26, z1=0.5, z2=0.1, eps=0.001)
+    >>> Saturation(z2=0.0005)
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: Saturation: z2 must be larger than eps = 0.001 ...
     """
 
     rho: float = 0.26

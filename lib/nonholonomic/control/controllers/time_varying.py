@@ -93,6 +93,16 @@ class PowerFormStabilizer(Controller):
         return (*super().structure_key, self.variant, self.saturation is not None)
 
     def gain_values(self) -> dict[sp.Symbol, float]:
+        """The gains ``c1, c2`` and, when saturated, the levels ``sat_eps, sat_rho, sat_z1, sat_z2``.
+
+        Examples
+        --------
+        >>> PowerFormStabilizer().gain_values()
+        {c1: 2.0, c2: 2.0}
+        >>> from nonholonomic.control.controllers import Saturation
+        >>> PowerFormStabilizer(saturation=Saturation()).gain_values()
+        {c1: 2.0, c2: 2.0, sat_eps: 0.001, sat_rho: 0.26, sat_z1: 0.5, sat_z2: 0.1}
+        """
         values = {_C[0]: self.c1, _C[1]: self.c2}
         if self.saturation is not None:
             sat = self.saturation
@@ -100,6 +110,23 @@ class PowerFormStabilizer(Controller):
         return values
 
     def law(self) -> tuple[sp.Matrix, sp.Matrix]:
+        """``(u, xi_dot)``: the law (4.39) (or (4.40)) in the chained state and t; no compensator.
+
+        ``u = (-y1 + rho (cos t -+ sin t), -y2 + c1 z1 cos t, -y3 + c2 z2 cos t, -y4)`` with the power
+        coordinates of :func:`power_coordinates` and ``rho = z1^2 + z2^2 + y4^2`` (``-`` for the seed's
+        variant, ``+`` for the corrected one); with a saturation, rho, z1 and z2 pass through
+        :func:`~nonholonomic.control.controllers.saturation.smooth_saturation`.
+
+        Examples
+        --------
+        >>> u, xi_dot = PowerFormStabilizer().law()
+        >>> u[1], u[3]
+        (c1*(x1*x2 - x3)*cos(t) - x2, -x6)
+        >>> u[0]
+        -x1 + (-sin(t) + cos(t))*(x6**2 + (x1*x2 - x3)**2 + (x1*x4 - x5)**2)
+        >>> PowerFormStabilizer(variant="corrected").law()[0][0]
+        -x1 + (sin(t) + cos(t))*(x6**2 + (x1*x2 - x3)**2 + (x1*x4 - x5)**2)
+        """
         t = self.time
         y1, y2, y3, y4, z1, z2 = power_coordinates()
         rho = z1**2 + z2**2 + y4**2  # the seed's z3 is y4
