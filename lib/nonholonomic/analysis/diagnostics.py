@@ -37,6 +37,14 @@ class DecayFit:
         ``p`` in ``|e| ~ t^(-p)`` (positive for decay).
     algebraic_r2 : float
         R^2 of the log-log fit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 20, 201)
+    >>> fit = fit_decay(t, 3 * np.exp(-2 * t))
+    >>> round(fit.exponential_rate, 6), round(fit.exponential_r2, 6), fit.window
+    (2.0, 1.0, (10.0, 20.0))
     """
 
     window: tuple[float, float]
@@ -51,6 +59,14 @@ class DecayFit:
         return "exponential" if self.exponential_r2 >= self.algebraic_r2 else "algebraic"
 
     def as_dict(self) -> dict:
+        """The fields as a JSON-ready dictionary, with ``window`` as a list and the ``better`` verdict.
+
+        Examples
+        --------
+        >>> fit = DecayFit((1.0, 2.0), 0.1, 0.5, 1.5, 0.9)
+        >>> fit.as_dict()["window"], fit.as_dict()["better"]
+        ([1.0, 2.0], 'algebraic')
+        """
         return {**asdict(self), "window": list(self.window), "better": self.better}
 
 
@@ -105,9 +121,11 @@ def settling_time(time, values, level: float) -> float | None:
     Parameters
     ----------
     time : (T,) array
+        Increasing sample times.
     values : (T,) or (T, k) array
         Magnitudes or signed signals; with several columns, the largest magnitude per time counts.
     level : float
+        The non-negative threshold; NaN samples count as above it.
 
     Examples
     --------
@@ -138,6 +156,16 @@ def settling_time(time, values, level: float) -> float | None:
 def time_to_fraction(time, values, fraction: float) -> float | None:
     """The time from which ``|values|`` stays at or below ``fraction`` of its first value (None if never).
 
+    Parameters
+    ----------
+    time : (T,) array
+        Increasing sample times.
+    values : (T,) array
+        The signal; its first magnitude ``|values[0]|`` is the reference.
+    fraction : float
+        Positive fraction of ``|values[0]|``; the level is ``fraction * |values[0]|`` and the answer is
+        :func:`settling_time` at that level.
+
     Examples
     --------
     >>> import numpy as np
@@ -155,6 +183,21 @@ def time_to_fraction(time, values, fraction: float) -> float | None:
 
 def period_envelope(time, values, period: float = 2 * np.pi) -> tuple[np.ndarray, np.ndarray]:
     """The largest ``|values|`` over each whole period ``[k T, (k + 1) T)``, and the periods' midpoints.
+
+    Parameters
+    ----------
+    time : (N,) array
+        Increasing sample times; periods are counted from ``time[0]``.
+    values : (N,) or (N, k) array
+        The signal; with several columns, the largest magnitude per time counts.
+    period : float, default 2 pi
+        The period ``T`` (positive).  An incomplete last period is dropped (if the run is shorter than
+        one period, the single partial period is kept).
+
+    Returns
+    -------
+    middle, peak : (P,) arrays
+        The midpoint time of each period and the largest magnitude within it.
 
     Examples
     --------

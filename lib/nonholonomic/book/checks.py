@@ -15,7 +15,21 @@ __all__ = ["DefaultChanged", "require_defaults"]
 
 
 class DefaultChanged(AssertionError):
-    """The checks were asked for after a reader changed a default that the claims depend on."""
+    """The checks were asked for after a reader changed a default that the claims depend on.
+
+    Raised by :func:`require_defaults`; it is an ``AssertionError``, so a notebook's ``checks`` cell fails
+    with its message rather than with a misleading numerical assertion.
+
+    Examples
+    --------
+    >>> issubclass(DefaultChanged, AssertionError)
+    True
+    >>> try:
+    ...     require_defaults({"N": 10}, N=30)
+    ... except DefaultChanged as error:
+    ...     print("N = 10 (default 30)" in str(error))
+    True
+    """
 
 
 def _same(value, default) -> bool:

@@ -112,7 +112,37 @@ def _parameters(parameters, where: str) -> dict:
 
 
 def constraint_residual(C: sp.Matrix, G: sp.Matrix) -> sp.Matrix:
-    """``C(q) G(q)`` simplified entry by entry: the zero matrix for an admissible basis."""
+    """``C(q) G(q)`` simplified entry by entry: the zero matrix for an admissible basis.
+
+    Parameters
+    ----------
+    C : sympy.Matrix
+        The k x n constraint matrix of ``C(q) q' = 0``.
+    G : sympy.Matrix
+        An n x m matrix whose columns are candidate input fields.
+
+    Returns
+    -------
+    sympy.Matrix
+        The k x m product ``C G``, each entry simplified (exactly 0 where it vanishes identically).
+
+    Raises
+    ------
+    ArgumentError
+        If ``G`` does not have as many rows as ``C`` has columns.
+
+    Examples
+    --------
+    The unicycle's fields satisfy its rolling constraint; a sideways field does not:
+
+    >>> import sympy as sp
+    >>> th = sp.Symbol("theta")
+    >>> C = sp.Matrix([[sp.sin(th), -sp.cos(th), 0]])
+    >>> constraint_residual(C, sp.Matrix([[sp.cos(th), 0], [sp.sin(th), 0], [0, 1]]))
+    Matrix([[0, 0]])
+    >>> constraint_residual(C, sp.Matrix([-sp.sin(th), sp.cos(th), 0]))
+    Matrix([[-1]])
+    """
     where = "constraint_residual"
     C = check_matrix(C, "C", where=where)
     G = check_matrix(G, "G", where=where)
@@ -233,8 +263,25 @@ def from_constraints(
 def input_change(G_from: sp.Matrix, G_to: sp.Matrix) -> sp.Matrix:
     """The matrix T(q) with ``G_to = G_from T``: how two bases of one distribution differ.
 
-    Inputs transform as ``v_from = T v_to``.  Raises ``ValueError`` if the columns of
-    ``G_to`` do not lie in the span of those of ``G_from``.
+    Inputs transform as ``v_from = T v_to``.
+
+    Parameters
+    ----------
+    G_from : sympy.Matrix
+        An n x m matrix of independent columns (the basis the inputs are changed from).
+    G_to : sympy.Matrix
+        An n x m' matrix whose columns lie in the span of the columns of ``G_from``.
+
+    Returns
+    -------
+    sympy.Matrix
+        The m x m' matrix ``T(q)``, simplified.
+
+    Raises
+    ------
+    ArgumentError
+        (a ``ValueError``) if ``G_from`` has dependent columns, if the row counts differ, or if the
+        columns of ``G_to`` do not lie in the span of those of ``G_from``.
 
     Examples
     --------

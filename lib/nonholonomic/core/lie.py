@@ -39,7 +39,25 @@ def _fields_and_states(fields: dict, states, where: str) -> tuple[list[sp.Matrix
 
 
 def simplify_field(field: sp.Matrix) -> sp.Matrix:
-    """Simplify every entry of a vector field (trigonometric identities included)."""
+    """Simplify every entry of a vector field (trigonometric identities included).
+
+    Parameters
+    ----------
+    field : sympy.Matrix or sequence of expressions
+        The field (any shape); zero entries are kept as they are.
+
+    Returns
+    -------
+    sympy.Matrix
+        The field with each entry passed through ``sympy.simplify`` and ``sympy.trigsimp``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> th = sp.Symbol("theta")
+    >>> simplify_field(sp.Matrix([sp.sin(th) ** 2 + sp.cos(th) ** 2, 0, 2 * sp.sin(th) * sp.cos(th)])).T
+    Matrix([[1, 0, sin(2*theta)]])
+    """
     field = check_matrix(field, "field", where="simplify_field")
     return field.applyfunc(lambda e: sp.trigsimp(sp.simplify(e)) if e != 0 else e)
 
@@ -88,6 +106,17 @@ def _bracket(f: sp.Matrix, g: sp.Matrix, states: tuple[sp.Symbol, ...], simplify
 def ad(f, g, states: Sequence[sp.Symbol], k: int = 1, *, simplify: bool = True) -> sp.Matrix:
     """The iterated bracket ``ad_f^k g = [f, [f, ... [f, g]]]`` with ``ad_f^0 g = g``.
 
+    Parameters
+    ----------
+    f, g : column vectors
+        Vector fields, each of shape (n, 1) in the symbols ``states``.
+    states : sequence of sympy.Symbol or str
+        The coordinates q, matched to the fields' symbols as in :func:`bracket`.
+    k : int, default 1
+        How many times to bracket with ``f`` (non-negative; 0 returns ``g``).
+    simplify : bool, optional
+        Simplify after each bracket (default True).
+
     Examples
     --------
     >>> import sympy as sp
@@ -112,6 +141,18 @@ def lie_derivative(h, f, states: Sequence[sp.Symbol], order: int = 1) -> sp.Expr
 
     ``h`` must be a scalar expression (for a vector of functions, take the derivative of each
     entry); ``states`` are matched to the symbols of h and f like in :func:`bracket`.
+
+    Parameters
+    ----------
+    h : sympy expression
+        The scalar function.
+    f : column vector
+        The vector field, of shape (n, 1).
+    states : sequence of sympy.Symbol or str
+        The coordinates q.
+    order : int, default 1
+        How many times to differentiate along ``f`` (non-negative; 0 returns ``h``).  Each step's
+        result is expanded.
 
     Examples
     --------

@@ -16,7 +16,27 @@ __all__ = ["denominator_factors", "is_zero", "to_sin_cos", "trig_reduce"]
 
 
 def to_sin_cos(expr: sp.Expr) -> sp.Expr:
-    """Rewrite tan, cot, sec and csc through sin and cos so that denominators show."""
+    """Rewrite tan, cot, sec and csc through sin and cos so that denominators show.
+
+    Parameters
+    ----------
+    expr : sympy expression or number
+        The expression to rewrite; nothing else in it changes.
+
+    Returns
+    -------
+    sympy.Expr
+        The same function, written with ``sin`` and ``cos`` only.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> th = sp.Symbol("theta")
+    >>> to_sin_cos(sp.tan(th) + sp.sec(th))
+    sin(theta)/cos(theta) + 1/cos(theta)
+    >>> sp.fraction(sp.together(to_sin_cos(sp.tan(th))))[1]
+    cos(theta)
+    """
     expr = check_expression(expr, "expr", where="to_sin_cos")
     expr = expr.replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
     expr = expr.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
@@ -28,6 +48,16 @@ def trig_reduce(expr) -> sp.Expr:
     """Reduce a rational expression in sines and cosines using ``sin^2 + cos^2 = 1``.
 
     Sums of angles are expanded first; the result is factored.
+
+    Parameters
+    ----------
+    expr : sympy expression or number
+        A rational expression in sines, cosines (and tan, cot, sec, csc) of any angles.
+
+    Returns
+    -------
+    sympy.Expr
+        The reduced, factored expression (exactly 0 for an identity that the reduction proves).
 
     Examples
     --------
@@ -74,6 +104,11 @@ def is_zero(expr) -> bool:
     neither simplifier could establish), so callers treat it as a failed check, never as a proof
     of non-zero.
 
+    Parameters
+    ----------
+    expr : sympy expression or number
+        The expression to test.
+
     Examples
     --------
     >>> import sympy as sp
@@ -104,6 +139,20 @@ def is_zero(expr) -> bool:
 
 def denominator_factors(matrix: sp.Matrix) -> list[sp.Expr]:
     """The distinct non-constant factors of the denominators of the entries of ``matrix``.
+
+    Factors that cannot vanish (exponentials, or factors sympy knows to be positive or negative) are left
+    out, and a factor equal to another up to sign is listed once: what remains are the expressions whose
+    zeros are singularities of the matrix.
+
+    Parameters
+    ----------
+    matrix : sympy.Matrix or sequence of expressions
+        The matrix (tan, sec, ... count through their cosine or sine denominators).
+
+    Returns
+    -------
+    list of sympy.Expr
+        The factors, in the order first met.
 
     Examples
     --------

@@ -91,7 +91,20 @@ class ChainStructure:
         return tuple(f"u{i + 1}" for i in range(self.m))
 
     def position(self, index: int) -> tuple[int, int] | None:
-        """``(chain, level)`` of state ``index`` (0-based, level 0 = top); None for the generator."""
+        """``(chain, level)`` of state ``index`` (0-based, level 0 = top); None for the generator.
+
+        Parameters
+        ----------
+        index : int
+            A 0-based state index in ``0..n-1``; anything else is an
+            :class:`~nonholonomic.core.errors.ArgumentIndexError`.
+
+        Examples
+        --------
+        >>> s = chain_structure((2, 2, 1))
+        >>> [s.position(i) for i in range(s.n)]
+        [None, (0, 0), (0, 1), (1, 0), (1, 1), (2, 0)]
+        """
         index = check_integer(index, "index", where="ChainStructure.position")
         for j, chain in enumerate(self.chains):
             if index in chain:
@@ -106,12 +119,27 @@ class ChainStructure:
 def chain_structure(chain_lengths: Sequence[int]) -> ChainStructure:
     """Validate ``chain_lengths`` and return the :class:`ChainStructure`.
 
+    Parameters
+    ----------
+    chain_lengths : sequence of int
+        Number of states in each chain, top included; each at least 1, at most ``MAX_STATES - 1``
+        states in all.
+
     Raises
     ------
     TypeError
         If ``chain_lengths`` is not a sequence of integers.
     ValueError
         If it is empty or a length is smaller than 1.
+
+    Examples
+    --------
+    >>> chain_structure((3,)).chains
+    ((1, 2, 3),)
+    >>> chain_structure([2, 0])
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: chain_structure: chain_lengths[1] must be at least 1 ...
     """
     where = "chain_structure"
     if isinstance(chain_lengths, (str, bytes)) or not isinstance(chain_lengths, Sequence):
@@ -149,6 +177,12 @@ class ChainedSystem(DriftlessSystem):
     """A chained-form :class:`~nonholonomic.core.system.DriftlessSystem` that knows its chains.
 
     Built by :func:`chained_form`; ``structure`` tells which state is in which chain.
+
+    Examples
+    --------
+    >>> auv = chained_form((2, 2, 1))
+    >>> isinstance(auv, ChainedSystem), auv.chain_lengths, auv.structure.chains
+    (True, (2, 2, 1), ((1, 2), (3, 4), (5,)))
     """
 
     structure: ChainStructure

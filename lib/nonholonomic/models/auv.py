@@ -32,6 +32,16 @@ _STATES = sp.symbols("x y z phi theta psi", real=True)
 def skew(w) -> sp.Matrix:
     """The skew-symmetric matrix S(w) with ``S(w) u = w x u`` (seed §3.1.2).
 
+    Parameters
+    ----------
+    w : sequence of 3 expressions
+        The vector ``(a, b, c)``; numbers or sympy expressions.
+
+    Returns
+    -------
+    sympy.Matrix
+        The 3 x 3 matrix ``[[0, -c, b], [c, 0, -a], [-b, a, 0]]``.
+
     Examples
     --------
     >>> import sympy as sp
@@ -54,7 +64,28 @@ def skew(w) -> sp.Matrix:
 
 
 def vee(S: sp.Matrix) -> sp.Matrix:
-    """Inverse of :func:`skew`: the vector w of a skew-symmetric matrix S(w)."""
+    """Inverse of :func:`skew`: the vector w of a skew-symmetric matrix S(w).
+
+    Parameters
+    ----------
+    S : sympy.Matrix
+        A 3 x 3 matrix; only its entries below the diagonal pattern ``S[2, 1], S[0, 2], S[1, 0]`` are read
+        (skew-symmetry is not checked).
+
+    Returns
+    -------
+    sympy.Matrix
+        The 3 x 1 column ``w``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> w = sp.Matrix(sp.symbols("a b c"))
+    >>> vee(skew(w)) == w
+    True
+    >>> vee(sp.Matrix([[0, -3, 2], [3, 0, -1], [-2, 1, 0]])).T
+    Matrix([[1, 2, 3]])
+    """
     S = check_matrix(S, "S", where="vee", shape=(3, 3))
     return sp.Matrix([S[2, 1], S[0, 2], S[1, 0]])
 
@@ -63,6 +94,16 @@ def rotation_matrix(phi=None, theta=None, psi=None) -> sp.Matrix:
     """``R = Rz(psi) Ry(theta) Rx(phi)``, body-to-inertial (seed eq. (3.1)-(3.2)).
 
     Called without arguments it uses the model's symbols.
+
+    Parameters
+    ----------
+    phi, theta, psi : sympy expression or number, optional
+        Roll, pitch and yaw; each one left out is the model's own symbol (``phi``, ``theta``, ``psi``).
+
+    Returns
+    -------
+    sympy.Matrix
+        The 3 x 3 rotation matrix from the body frame to the inertial frame.
 
     Examples
     --------

@@ -112,6 +112,17 @@ def trailer_position(system: DriftlessSystem) -> tuple[sp.Expr, sp.Expr]:
     Passed as ``h1, h2`` to :func:`nonholonomic.forms.chained_transform` it gives the classic chained form
     of the car with one trailer (the trailer's position, the tangent of its heading, ...).
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        A car with one trailer as built by :func:`car_with_trailer`: states named ``x``, ``y`` and
+        ``theta1``, and a parameter named ``d`` (the hitch length).
+
+    Returns
+    -------
+    (sympy.Expr, sympy.Expr)
+        The axle midpoint's coordinates in the system's own symbols.
+
     Examples
     --------
     >>> trailer_position(car_with_trailer())

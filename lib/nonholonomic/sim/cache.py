@@ -83,6 +83,33 @@ def load_or_build(structure_key: str, build: Callable[[], tuple[str, dict]]) -> 
     ``build()`` returns ``(source, layout)``: the generated module's source and a JSON-serialisable
     description of its kernels (argument and output names).  The source is written under its own hash, so
     two structures that generate the same code share one compiled module.
+
+    Parameters
+    ----------
+    structure_key : str
+        What determines the generated code; combined with :func:`library_fingerprint`, so a change of the
+        library's source invalidates every entry.
+    build : callable
+        Called with no arguments, only when no valid entry exists; returns ``(source, layout)``.  A damaged
+        entry (unreadable JSON, missing module file) is rebuilt.
+
+    Returns
+    -------
+    (module, dict)
+        The imported generated module and its layout.
+
+    Examples
+    --------
+    A toy "kernel" module; the second call finds the entry and does not call ``build``:
+
+    >>> calls = []
+    >>> def build():
+    ...     calls.append(1)
+    ...     return "VALUE = 42\\n", {"names": ["VALUE"]}
+    >>> module, layout = load_or_build("docs-example", build)
+    >>> again, _ = load_or_build("docs-example", build)
+    >>> module.VALUE, layout, again is module, len(calls) <= 1
+    (42, {'names': ['VALUE']}, True, True)
     """
     root = cache_dir()
     key = hashlib.sha256(f"{library_fingerprint()}|{structure_key}".encode()).hexdigest()[:24]

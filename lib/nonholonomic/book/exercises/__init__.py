@@ -43,12 +43,35 @@ if len(_BY_ID) != len(EXERCISES):  # pragma: no cover - a registration error
 
 
 def ids() -> list[str]:
-    """Every exercise id, in the book's order."""
+    """Every exercise id, in the book's order.
+
+    Examples
+    --------
+    >>> ids()[:3]
+    ['01.00-1', '01.00-2', '01.00-3']
+    >>> len(ids()) == len(set(ids())) == len(EXERCISES)
+    True
+    """
     return [e.id for e in EXERCISES]
 
 
 def get(exercise_id: str) -> Exercise:
-    """The exercise with this id (a KeyError names the notebook's exercises when it does not exist)."""
+    """The exercise with this id (a KeyError names the notebook's exercises when it does not exist).
+
+    Parameters
+    ----------
+    exercise_id : str
+        ``"NN.MM-k"``.
+
+    Examples
+    --------
+    >>> get("01.00-1").notebook
+    '01.00'
+    >>> get("04.02-9")
+    Traceback (most recent call last):
+    ...
+    KeyError: "no exercise '04.02-9'; there are 04.02-1, 04.02-2, 04.02-3"
+    """
     try:
         return _BY_ID[exercise_id]
     except KeyError:
@@ -58,20 +81,87 @@ def get(exercise_id: str) -> Exercise:
 
 
 def for_notebook(notebook: str) -> list[Exercise]:
-    """The exercises of one notebook ("04.02")."""
+    """The exercises of one notebook ("04.02").
+
+    Parameters
+    ----------
+    notebook : str
+        The notebook's number ``"NN.MM"``; a notebook without exercises gives an empty list.
+
+    Examples
+    --------
+    >>> [e.id for e in for_notebook("04.02")]
+    ['04.02-1', '04.02-2', '04.02-3']
+    >>> for_notebook("00.00")
+    []
+    """
     return [e for e in EXERCISES if e.notebook == notebook]
 
 
 def check(exercise_id: str, answer) -> Feedback:
-    """Check ``answer`` to exercise ``exercise_id``; the Feedback says what is wrong and why."""
+    """Check ``answer`` to exercise ``exercise_id``; the Feedback says what is wrong and why.
+
+    Parameters
+    ----------
+    exercise_id : str
+        ``"NN.MM-k"`` (an unknown id is a KeyError, see :func:`get`).
+    answer : object
+        The reader's answer; ``...`` (the untouched stub) and answers of the wrong kind give a failing
+        Feedback, never an exception.
+
+    Returns
+    -------
+    Feedback
+        True in a boolean context when the answer is right; printed, it says why.
+
+    Examples
+    --------
+    >>> bool(check("04.02-3", 1.0)), bool(check("04.02-3", 0.5))
+    (True, False)
+    >>> print(check("04.02-3", "one metre"))
+    04.02-3: not yet. ...
+    """
     return get(exercise_id).check(answer)
 
 
 def solution(exercise_id: str) -> str:
-    """The reference solution of an exercise, as code."""
+    """The reference solution of an exercise, as code.
+
+    Parameters
+    ----------
+    exercise_id : str
+        ``"NN.MM-k"``.
+
+    Returns
+    -------
+    str
+        A code cell that defines the solution as a function, calls it and checks its answer.
+
+    Examples
+    --------
+    >>> print(solution("01.00-1").splitlines()[-1])
+    nh.exercises.check("01.00-1", answer)
+    """
     return get(exercise_id).solution
 
 
 def markdown(exercise_id: str) -> str:
-    """The statement and hints of an exercise, as markdown."""
+    """The statement and hints of an exercise, as markdown.
+
+    Parameters
+    ----------
+    exercise_id : str
+        ``"NN.MM-k"``.
+
+    Returns
+    -------
+    str
+        The title and statement, with each hint in a collapsed ``<details>`` block.
+
+    Examples
+    --------
+    >>> text = markdown("01.00-1")
+    >>> "rank of its Kalman matrix" in text, "<details>" in text
+    (True, True)
+    """
     return get(exercise_id).markdown()

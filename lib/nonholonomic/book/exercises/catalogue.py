@@ -44,7 +44,46 @@ def _solution(exercise_id: str, code: str) -> str:
 
 
 def exercise(id, title, statement, hints, *, stub="", kind="your answer", solution, mistakes=()):
-    """Register the decorated checker as an exercise."""
+    """Register the decorated checker as an exercise (a decorator factory).
+
+    Parameters
+    ----------
+    id : str
+        ``"NN.MM-k"``: the notebook and the exercise's number in it.
+    title : str
+        A short title.
+    statement : str
+        The statement (markdown with LaTeX); surrounding whitespace is stripped.
+    hints : sequence of str
+        Hints, shown one by one in collapsed blocks.
+    stub : str, optional
+        Code the stub cell starts with (before ``answer = ...`` and the call of the checker).
+    kind : str, default "your answer"
+        What the reader replaces ``...`` with, as the stub's first comment says ("an integer").
+    solution : str
+        Code of a reference solution that sets ``answer``; it is wrapped in a function so that running it
+        leaves the notebook's variables alone.
+    mistakes : sequence of (answer, phrase), optional
+        Typical wrong answers and a phrase their feedback must contain (the tests check it).
+
+    Returns
+    -------
+    callable
+        The decorator: it appends an :class:`Exercise` to :data:`EXERCISES` and returns the checker
+        unchanged.
+
+    Examples
+    --------
+    >>> @exercise("99.00-1", "two", "What is $1 + 1$?", ["Count."], kind="an integer",
+    ...           solution="answer = 2", mistakes=[(3, "not 3")])
+    ... def _two(answer):
+    ...     return ok("2 it is.") if answer == 2 else fail(f"{answer}: not {answer}.")
+    >>> registered = EXERCISES.pop()  # keep the book's catalogue as it was
+    >>> registered.id, registered.stub.splitlines()[0]
+    ('99.00-1', '# Exercise 99.00-1: replace ... with an integer')
+    >>> bool(registered.check(2)), bool(registered.check(3))
+    (True, False)
+    """
 
     def register(checker):
         EXERCISES.append(
