@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -83,6 +85,34 @@ def test_original_plant_stops_at_gimbal_lock():
     # cos(theta) = 1/sqrt(1 + (800 t)^2) reaches 1e-3 at t = sqrt(1e6 - 1)/800
     assert run.time[-1] == pytest.approx(np.sqrt(1e6 - 1) / 800, rel=1e-3)
     assert np.all(np.isfinite(run.states))
+
+
+def test_scipy_path_stopping_before_the_first_output_time_reports_the_stop():
+    """The dive meets gimbal lock at t = 1.25 s, before the first requested output time (2 s)."""
+    t = nh.trajectories.TIME
+    ref = nh.trajectories.FlatReference(t, 0 * t, 400 * t**2, 0 * t, name="dive")
+    q0 = ref.original_states([0.0])[0]
+    run = simulate_closed_loop(
+        ApproximateLinearization(), "original", q0, 5.0, reference=ref, timepts=[2.0, 5.0], solver="scipy"
+    )
+    assert run.status == "singular" and "cos(theta)" in run.message
+    assert run.time.shape == (1,) and run.time[0] == pytest.approx(np.sqrt(1e6 - 1) / 800, rel=1e-3)
+    assert np.all(np.isfinite(run.states))
+
+
+@pytest.mark.parametrize(
+    ("q0", "quantity"), [((0, 0, 0, 0, 0, 2.5), "cos(psi)"), ((0, 0, 0, 0.3, -2.0, 0.1), "cos(theta)")]
+)
+def test_original_plant_refuses_a_start_outside_the_chained_domain(q0, quantity):
+    """Outside cos(psi) > 0, cos(theta) > 0 the law would run on a mirrored branch of Phi: refused by name."""
+    ctrl, ref, got = ApproximateLinearization(), sinusoid(), re.escape(quantity) + " = -"
+    with pytest.raises(nh.errors.ArgumentError, match=rf"initial_state must be inside .*{got}"):
+        simulate_closed_loop(ctrl, "original", q0, 1.0, reference=ref)
+    with pytest.raises(nh.errors.ArgumentError, match=rf"initial_states .*{got}.* in row 1"):
+        simulate_batch(ctrl, "original", np.array([[0, 0, 0, 0, 0, 0.2], q0]), 1.0, reference=ref)
+    # the same state is legitimate on the chained plant (any finite x is)
+    run = simulate_closed_loop(ctrl, "chained", q0, 1.0, reference=ref)
+    assert run.status == "completed"
 
 
 def test_point_stabilizer_seed_law_escapes_and_corrected_saturated_converges():

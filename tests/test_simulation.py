@@ -46,6 +46,14 @@ def test_car_steering_into_singularity_stops(car):
     assert abs(np.cos(result.states[-1, 3])) == pytest.approx(1e-3, rel=1e-6)
 
 
+def test_scipy_stop_before_the_first_output_time_is_reported(car):
+    """Steering into phi = pi/2 stops at t = 0.0698 s, before the first output time requested (4 s)."""
+    result = simulate(car, [0, 0, 0, 1.5], 5.0, lambda t, q: np.array([1.0, 1.0]), timepts=[4.0, 5.0])
+    assert result.status == "singular"
+    assert result.time.shape == (1,) and 0.0 < result.time[0] < 0.1
+    assert np.cos(result.states[-1, 3]) == pytest.approx(1e-3, rel=1e-2)
+
+
 def test_bad_arguments(unicycle, auv):
     with pytest.raises(ValueError, match="positive"):
         simulate(unicycle, [0, 0, 0], 0.0, [1, 0])

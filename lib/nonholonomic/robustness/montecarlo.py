@@ -391,6 +391,9 @@ def monte_carlo(
     closed = compiled_closed_loop(controller, plant, reference)
     assert closed.parameter_names == (*loop.gain_names, *loop.reference_parameter_names)
     S = _plant_rows(initial_state, loop.n_plant, loop.state_names[: loop.n_plant], runs)
+    from ..sim.closed_loop import check_in_chained_domain
+
+    check_in_chained_domain(S, plant.key, where=_WHERE, argument="initial_state")
     N = S.shape[0]
     n = loop.n
     if N * (K + 1) * (n + 6) > _MAX_NUMBERS:

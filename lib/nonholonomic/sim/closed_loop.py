@@ -36,7 +36,7 @@ from ..core.numeric import CompiledMatrix, compile_matrix
 from ..core.singularity import DEFAULT_EVENT_MARGIN, Condition, start_sides
 from .closed_loop_run import wrap_angles
 from .plants import Plant, as_plant
-from .result import BatchResult, ClosedLoopResult, Status
+from .result import BatchResult, ClosedLoopResult, Status, solution_arrays
 
 __all__ = [
     "DEFAULT_EVENT_MARGIN",
@@ -228,7 +228,62 @@ def _max_steps(value, where: str) -> int:
 def _plant_state(initial_state, n_plant: int, plant_key: str, names, where: str = "simulate_closed_loop"):
     from ..core.validation import check_array
 
-    return check_array(initial_state, "initial_state", where=where, shape=(n_plant,), labels=tuple(names))
+    s0 = check_array(initial_state, "initial_state", where=where, shape=(n_plant,), labels=tuple(names))
+    check_in_chained_domain(s0, plant_key, where=where, argument="initial_state")
+    return s0
+
+
+_DOMAIN_LABELS = ("cos(psi)", "cos(theta)", "1 + trace(R)")
+
+
+def check_in_chained_domain(states, plant_key: str, *, where: str, argument: str) -> None:
+    """Refuse a start of the original plant outside the chained coordinates' domain.
+
+    The original plant computes the law at ``x = Phi(q)``, which is defined on cos(psi) > 0,
+    cos(theta) > 0 and 1 + trace(R) > 0 only; a start on the far side of that boundary would run on a
+    mirrored branch of Phi and track the wrong pose, so it is refused (a start within the event margin
+    of the boundary is refused later as singular).  The other plants' states are not checked.
+
+    Parameters
+    ----------
+    states : numpy.ndarray
+        One state (6,) or rows (N, 6) of the plant.
+    plant_key : str
+        The plant's key; only ``"original"`` is checked.
+    where, argument : str
+        The function and argument the error names.
+
+    Raises
+    ------
+    ArgumentError
+        If a state lies outside the domain.
+
+    Examples
+    --------
+    >>> check_in_chained_domain([0, 0, 0, 0, 0, 0.5], "original", where="f", argument="initial_state")
+    >>> check_in_chained_domain([0, 0, 0, 0, 0, 2.5], "original", where="f", argument="initial_state")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: f: initial_state must be inside the domain of the chained ...
+    """
+    if plant_key != "original":
+        return
+    from ..core.errors import ArgumentError
+    from ..forms import auv_chained
+
+    margins = np.atleast_2d(auv_chained().domain_margins(states))
+    outside = margins < 0.0
+    if not outside.any():
+        return
+    row, k = (int(i) for i in np.argwhere(outside)[0])
+    at = f" in row {row}" if np.ndim(states) == 2 else ""
+    raise ArgumentError(
+        where,
+        argument,
+        "inside the domain of the chained coordinates (cos(psi) > 0, cos(theta) > 0, 1 + trace(R) > 0), "
+        "where the law's x = Phi(q) is defined",
+        received_text=f"{_DOMAIN_LABELS[k]} = {float(margins[row, k]):.4g}{at}",
+    )
 
 
 def _with_compensator(s0, controller, n_compensator: int, initial_compensator, signals0,
@@ -346,12 +401,14 @@ def _simulate_scipy(
         sol = solve_ivp(
             rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events
         )
-    time, states = sol.t, sol.y.T.reshape(len(sol.t), loop.n)
+    time, states = solution_arrays(sol, loop.n)
     status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
     if not sol.success:  # the integrator gave up: finite-time escape or extreme stiffness
         status = Status.DIVERGED
         last = time[-1] if len(time) else 0.0
         message = f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})"
+        if not len(time):  # it gave up before the first output time: the last state it had is the start
+            time, states = np.zeros(1), np.asarray(s0, dtype=float)[None, :]
     elif sol.status == 1:
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
         t_stop = float(sol.t_events[k][0])
@@ -613,9 +670,14 @@ def simulate_batch(
     from ..core.validation import check_array
 
     S = np.atleast_2d(check_array(initial_states, "initial_states", where=where, ndim=(1, 2)))
+    if S.shape[-1] == 6:
+        check_in_chained_domain(S, plant.key, where=where, argument="initial_states")
     if not compiled:
         if len(controllers) > 1 or len(scalar_parameters) != len(reference_parameters or {}):
-            raise ValueError("per-row gains and parameters need the compiled solver (solver='auto')")
+            from ..core.errors import ArgumentError
+
+            raise ArgumentError(where, "solver", "'auto' or 'compiled' (with DOP853) for per-row gains or "
+                                "reference parameters", solver)  # fmt: skip
         return _batch_scipy(
             controllers[0], plant, S, t_final, reference, reference_parameters, initial_compensator, times,
             rtol, atol, method, event_margin,

@@ -250,3 +250,36 @@ class ClosedLoopResult(Result):
             input_labels=[f"u{i}" for i in range(1, 5)],
             title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
         )
+
+
+def solution_arrays(sol, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Output times ``(T,)`` and states ``(T, n)`` of a :func:`scipy.integrate.solve_ivp` solution.
+
+    scipy leaves ``sol.y`` a list when the run stops before the first requested output time; here that
+    is an empty ``(0, n)`` array, so the caller can report the stop (an event, a divergence) it met.
+
+    Parameters
+    ----------
+    sol : scipy.integrate OdeResult
+        The solution.
+    n : int
+        The number of states.
+
+    Returns
+    -------
+    time : numpy.ndarray
+    states : numpy.ndarray
+
+    Examples
+    --------
+    >>> from scipy.integrate import solve_ivp
+    >>> stop = lambda t, y: y[0] - 0.5
+    >>> stop.terminal = True
+    >>> sol = solve_ivp(lambda t, y: -y, (0.0, 5.0), [1.0], t_eval=[4.0, 5.0], events=stop)
+    >>> [a.shape for a in solution_arrays(sol, 1)]
+    [(0,), (0, 1)]
+    """
+    time = np.asarray(sol.t, dtype=float).reshape(-1)
+    if not len(time):
+        return time, np.zeros((0, n))
+    return time, np.asarray(sol.y, dtype=float).T.reshape(len(time), n)

@@ -30,7 +30,7 @@ from ..core.validation import (
     check_time_grid,
     check_tolerance,
 )
-from .result import Result, Status
+from .result import Result, Status, solution_arrays
 
 __all__ = ["DEFAULT_EVENT_MARGIN", "SOLVERS", "SimulationResult", "bracket_motion", "flow", "simulate"]
 
@@ -326,7 +326,7 @@ def _simulate_scipy(run: _Run, law: InputLaw) -> SimulationResult:
         ) from stop.error  # fmt: skip
     if not sol.success:
         raise RuntimeError(f"{system.name}: integration failed: {sol.message}")
-    time, states = sol.t, sol.y.T
+    time, states = solution_arrays(sol, system.n)
     status, message = Status.COMPLETED, f"completed the horizon of {run.t_final:g} s"
     if sol.status == 1:
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
