@@ -64,7 +64,6 @@ INCOMPLETE = {
     "nonholonomic.sim.open_loop",
     "nonholonomic.sim.plants",
     "nonholonomic.sim.result",
-    "nonholonomic.control.trajectories",
     "nonholonomic.core.validation",
     "nonholonomic.book.viewer",
     "nonholonomic.book.widgets",

@@ -73,11 +73,30 @@ SIGNAL_BLOCKS: dict[str, slice] = {
 def signal_block(signals, name: str):
     """The block ``name`` (a key of :data:`SIGNAL_BLOCKS`) of a signal vector or array of them.
 
+    Parameters
+    ----------
+    signals : numpy.ndarray
+        A signal vector (shape ``(22,)``) or an array of them (shape ``(..., 22)``).
+    name : str
+        ``"xd"``, ``"ud"``, ``"zd"``, ``"zd_dot"`` or ``"zd_ddot"``.
+
+    Returns
+    -------
+    numpy.ndarray
+        A view of the block along the last axis.
+
+    Raises
+    ------
+    ValueError
+        For an unknown block name.
+
     Examples
     --------
     >>> import numpy as np
     >>> signal_block(np.arange(22.0), "ud")
     array([6., 7., 8., 9.])
+    >>> signal_block(np.zeros((5, 22)), "zd_ddot").shape
+    (5, 4)
     """
     if name not in SIGNAL_BLOCKS:
         raise ValueError(f"signal_block: no block {name!r}; the blocks are {sorted(SIGNAL_BLOCKS)}")
@@ -134,6 +153,7 @@ class FlatReference:
         Parameters and their default values (for example the amplitude and frequency); values are
         checked against the symbols' assumptions (a ``positive=True`` symbol refuses 0).
     name : str, optional
+        Used in messages (default ``"reference"``).
 
     Examples
     --------
@@ -206,6 +226,25 @@ class FlatReference:
         of ``t``, all finite; anything else is refused when the reference is evaluated, with an
         error naming the callable (``outputs[1]`` for x3).
 
+        Parameters
+        ----------
+        outputs : sequence of 4 callables
+            The flat outputs x1, x3, x5, x6, each ``t -> (value, d/dt, d2/dt2)``.
+        name : str, optional
+            Used in messages (default ``"reference"``).
+
+        Returns
+        -------
+        CallableReference
+            A reference without parameters, evaluated in numpy.
+
+        Raises
+        ------
+        ArgumentTypeError
+            If ``outputs`` is not a sequence of four items.
+        ArgumentError
+            If one of them is not callable.
+
         Examples
         --------
         >>> import numpy as np
@@ -270,6 +309,25 @@ class FlatReference:
 
         The parameters are checked here, once; the returned function does no checking (it runs in
         integration loops).
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            Values of some of the reference's parameters (symbols or names); the others keep their defaults.
+
+        Returns
+        -------
+        callable
+            ``t -> signals``: a scalar time gives shape (22,), an array of times (T,) gives (T, 22).
+
+        Examples
+        --------
+        >>> ref = sinusoid(a=1.0, omega=np.pi)
+        >>> f = ref.signal_function({"a": 2.0})
+        >>> f(0.0).shape, f(np.array([0.0, 0.5])).shape
+        ((22,), (2, 22))
+        >>> float(f(0.0)[SIGNAL_NAMES.index("xd2")])  # a omega
+        6.283185307179586
         """
         where = f"{self.name}.signal_function"
         p = self._parameter_vector(parameters, where)
@@ -287,6 +345,13 @@ class FlatReference:
     def signals(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
         """The signal vector at times ``t`` (scalar -> (22,), array (T,) -> (T, 22)).
 
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s], finite.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+
         Raises
         ------
         ArgumentError
@@ -295,6 +360,18 @@ class FlatReference:
         InadmissibleReferenceError
             At a time where the reference is undefined (``x_d1' = 0``, where x_d2 and x_d4 divide
             by it).
+
+        Examples
+        --------
+        >>> ref = sinusoid()
+        >>> ref.signals(0.5).shape, ref.signals([0.0, 0.5]).shape
+        ((22,), (2, 22))
+        >>> signal_block(ref.signals(0.0), "zd_dot").round(6)  # (x1', x3', x5', x6') = (1, a omega, 0, 0)
+        array([1.      , 3.141593, 0.      , 0.      ])
+        >>> FlatReference(TIME**2, TIME, sp.Integer(0), sp.Integer(0)).signals(0.0)  # x_d1' = 2 t
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.InadmissibleReferenceError: reference.signals: ... undefined at t = 0 s ...
         """
         where = f"{self.name}.signals"
         t = check_array(t, "t", where=where, allow_empty=True)
@@ -304,21 +381,76 @@ class FlatReference:
         return self.signal_function(parameters)(t)
 
     def chained_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
-        """x_d(t) of seed eq. (4.2), shape (T, 6)."""
+        """x_d(t) of seed eq. (4.2), shape (T, 6).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s]; a scalar gives one row.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+
+        Examples
+        --------
+        >>> sinusoid().chained_states([0.0, 0.25], parameters={"omega": 2.0}).round(6)
+        array([[0.      , 2.      , 0.      , 0.      , 1.      , 0.      ],
+               [0.25    , 1.755165, 0.479426, 0.      , 1.      , 0.      ]])
+        """
         return signal_block(np.atleast_2d(self.signals(t, parameters=parameters)), "xd")
 
     def chained_inputs(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
-        """u_d(t) of seed eq. (4.3), shape (T, 4)."""
+        """u_d(t) of seed eq. (4.3), shape (T, 4).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s]; a scalar gives one row.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+
+        Examples
+        --------
+        >>> sinusoid().chained_inputs(0.5).round(6)  # u_d2 = -a omega^2 sin(omega t)
+        array([[ 1.      , -9.869604,  0.      ,  0.      ]])
+        """
         return signal_block(np.atleast_2d(self.signals(t, parameters=parameters)), "ud")
 
     def original_states(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
-        """q_d(t) = (x, y, z, phi, theta, psi) through the inverse chained map (seed eq. (4.4))."""
+        """q_d(t) = (x, y, z, phi, theta, psi) through the inverse chained map (seed eq. (4.4)).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s]; a scalar gives one row.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+
+        Examples
+        --------
+        >>> sinusoid().original_states([0.0, 0.5]).round(6)
+        array([[ 0.      ,  0.      ,  1.      ,  0.      , -0.      ,  1.262627],
+               [ 0.5     ,  1.      ,  1.      ,  0.      , -0.      ,  0.      ]])
+        """
         from ..forms import auv_chained
 
         return auv_chained().from_chained(self.chained_states(t, parameters=parameters))
 
     def original_inputs(self, t, *, parameters: Mapping | None = None) -> np.ndarray:
-        """v_d(t) = (v, wx, wy, wz) through the inverse input map (seed eq. (4.5))."""
+        """v_d(t) = (v, wx, wy, wz) through the inverse input map (seed eq. (4.5)).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [s]; a scalar gives one row.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+
+        Examples
+        --------
+        >>> sinusoid().original_inputs([0.0, 0.5]).round(6)
+        array([[ 3.296908,  0.      ,  0.      ,  0.      ],
+               [ 1.      ,  0.      ,  0.      , -9.869604]])
+        """
         from ..forms import auv_chained
 
         q = self.original_states(t, parameters=parameters)
@@ -339,9 +471,18 @@ class FlatReference:
         change of its derivative ``x_d1''``, where s has a local extremum: a speed that *touches*
         zero between two samples without changing sign is found there.
 
-        ``signals``, if given, is a function ``t -> (len(t), 22)`` signal array that evaluates this reference
-        with ``parameters`` (the compiled closed loops pass their own kernel; default: this reference's
-        compiled signal function).
+        Parameters
+        ----------
+        t_final : float
+            The horizon [s], positive and finite.
+        parameters : mapping, optional
+            Values of some of the reference's parameters; the others keep their defaults.
+        samples : int, optional
+            Number of sample times in ``[0, t_final]`` (2 to :data:`MAX_SAMPLES`, default 4001).
+        signals : callable, optional
+            A function ``t -> (len(t), 22)`` signal array that evaluates this reference with
+            ``parameters`` (the compiled closed loops pass their own kernel; default: this reference's
+            compiled signal function).
 
         Raises
         ------
@@ -572,6 +713,13 @@ def sinusoid(a: float = 1.0, omega: float = np.pi) -> FlatReference:
     """The seed's sinusoidal reference (4.7): ``x1 = t, x3 = a sin(omega t), x5 = 1, x6 = 0``.
 
     ``a`` and ``omega`` are parameters of the compiled reference, so changing them costs nothing.
+
+    Parameters
+    ----------
+    a : float, optional
+        Default amplitude of ``x3`` (parameter ``"a"``).
+    omega : float, optional
+        Default angular frequency [rad/s] (parameter ``"omega"``).
 
     Examples
     --------
