@@ -29,7 +29,6 @@ ROOT = Path(__file__).resolve().parent.parent
 INCOMPLETE = {
     "nonholonomic.sim.codegen",
     "nonholonomic.sim.closed_loop",
-    "nonholonomic.dynamics.actuators",
     "nonholonomic.dynamics.controls",
     "nonholonomic.dynamics.coriolis",
     "nonholonomic.dynamics.damping",
@@ -37,9 +36,6 @@ INCOMPLETE = {
     "nonholonomic.dynamics.inner_loop",
     "nonholonomic.dynamics.kinematic_control",
     "nonholonomic.dynamics.kinematic_loop",
-    "nonholonomic.dynamics.mass",
-    "nonholonomic.dynamics.parameters",
-    "nonholonomic.dynamics.restoring",
     "nonholonomic.dynamics.rhs",
     "nonholonomic.dynamics.vehicle",
     "nonholonomic.book.errata",

@@ -35,6 +35,20 @@ def rudder_and_planes(delta_r: float, delta_s: float, n_rpm: float) -> np.ndarra
     """The five controls of a rudder angle ``delta_r`` and a stern-plane angle ``delta_s`` (rad), as the
     reference simulator's step scenario distributes them: ``(d_r, -d_r, -d_s, d_s, n)``.
 
+    Parameters
+    ----------
+    delta_r : float
+        Rudder angle (rad); positive turns to starboard.
+    delta_s : float
+        Stern-plane angle (rad); negative climbs.
+    n_rpm : float
+        Propeller command (rpm).
+
+    Returns
+    -------
+    numpy.ndarray
+        The five controls in the order of :data:`CONTROL_NAMES` (not saturated here).
+
     Examples
     --------
     >>> rudder_and_planes(0.1, -0.05, 1000.0).tolist()
@@ -45,6 +59,21 @@ def rudder_and_planes(delta_r: float, delta_s: float, n_rpm: float) -> np.ndarra
 
 def fin_forces(nu_r, deltas, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """Generalized force (6,) of the four fins at deflections ``deltas`` (rad) in the relative flow ``nu_r``.
+
+    Parameters
+    ----------
+    nu_r : array_like
+        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (only u, v, w are used).
+    deltas : array_like
+        The four fin deflections (rad), in the order of :data:`~nonholonomic.dynamics.parameters.FIN_NAMES`
+        (used as given: the limit applies to the fin states, not here).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(X, Y, Z, K, M, N)`` in body axes about the CO (N, N m).
 
     Examples
     --------
@@ -69,11 +98,29 @@ def fin_forces(nu_r, deltas, parameters: TorpedoParameters | None = None) -> np.
 def propeller_forces(speed: float, n_rpm: float, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """Generalized force (6,) of the propeller at ``n_rpm`` (saturated) and water speed ``speed``.
 
+    Parameters
+    ----------
+    speed : float
+        Speed through the water ``U`` (m/s); the advance speed is ``wake_factor * speed``.
+    n_rpm : float
+        Propeller speed (rpm), clipped to ``[-n_max, n_max]``.
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``((1 - t) X, 0, 0, roll_scale K, 0, 0)`` (N, N m).
+
     Examples
     --------
     >>> tau = propeller_forces(2.5, 1525.0)
     >>> round(float(tau[0]), 2), bool(tau[3] > 0)
     (41.2, True)
+    >>> bool(np.all(propeller_forces(2.5, 3000.0) == tau))    # the command saturates at n_max
+    True
+    >>> propeller_forces(0.0, -1000.0).round(4)               # reversing: no advance term
+    array([-44.992 ,   0.    ,   0.    ,  -0.1073,   0.    ,   0.    ])
     """
     p = parameters or TorpedoParameters()
     pr = p.propeller

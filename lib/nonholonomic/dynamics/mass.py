@@ -29,6 +29,16 @@ __all__ = [
 def skew(a) -> np.ndarray:
     """The cross-product matrix: ``skew(a) @ b == np.cross(a, b)``.
 
+    Parameters
+    ----------
+    a : array_like
+        A 3-vector.
+
+    Returns
+    -------
+    numpy.ndarray
+        The skew-symmetric 3 x 3 matrix ``S(a)``.
+
     Examples
     --------
     >>> a, b = np.array([1.0, 2.0, 3.0]), np.array([-1.0, 0.5, 2.0])
@@ -41,6 +51,16 @@ def skew(a) -> np.ndarray:
 
 def transformation_matrix(r) -> np.ndarray:
     """``H(r) = [[I, S(r)^T], [0, I]]``, moving velocities from the CO to the point ``r``.
+
+    Parameters
+    ----------
+    r : array_like
+        The point (m), a 3-vector in body axes from the CO.
+
+    Returns
+    -------
+    numpy.ndarray
+        The 6 x 6 matrix ``H(r)``.
 
     Examples
     --------
@@ -58,6 +78,13 @@ def lamb_k_factors(a: float, b: float) -> tuple[float, float, float]:
 
     ``k1`` scales the added mass in surge, ``k2`` in sway and heave, ``k'`` the added inertia in pitch
     and yaw (relative to the displaced fluid's mass and the spheroid's ``I_y``).
+
+    Parameters
+    ----------
+    a : float
+        Semi-major axis (m), along the body's x axis.
+    b : float
+        Semi-minor axis (m), ``0 < b < a``.
 
     Examples
     --------
@@ -78,6 +105,11 @@ def lamb_k_factors(a: float, b: float) -> tuple[float, float, float]:
 def rigid_body_mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``M_RB`` expressed in the CO: ``H(r_bg)^T diag(m, m, m, I_x, I_y, I_z) H(r_bg)``.
 
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
     Examples
     --------
     >>> M = rigid_body_mass_matrix()
@@ -93,6 +125,11 @@ def rigid_body_mass_matrix(parameters: TorpedoParameters | None = None) -> np.nd
 
 def added_mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``M_A = diag(m k1, m k2, m k2, r44 I_x, k' I_y, k' I_y)`` in the CO.
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
 
     Examples
     --------
@@ -110,6 +147,11 @@ def added_mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray
 
 def mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``M = M_RB + M_A`` (symmetric positive definite).
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
 
     Examples
     --------

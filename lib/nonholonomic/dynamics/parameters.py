@@ -34,6 +34,15 @@ _HOERNER_CD = (
 def hoerner_cross_flow_coefficient(beam: float, draft: float) -> float:
     """Hoerner's 2-D cross-flow drag coefficient, interpolated in ``beam / (2 draft)``.
 
+    Outside the digitized range the end values are used.
+
+    Parameters
+    ----------
+    beam : float
+        Width B of the section (m).
+    draft : float
+        Draft T of the section (m), positive.
+
     Examples
     --------
     >>> round(hoerner_cross_flow_coefficient(0.19, 0.19), 4)   # a circular section
@@ -49,6 +58,29 @@ class Fin:
     ``angle`` (rad) places the fin around the body's x axis, measured from +y towards +z (0: the
     fin on +y, pi/2: on +z (the bottom)); the lift of a positive deflection ``delta`` is
     ``f = 1/2 rho S C_L delta U_plane^2`` along ``(0, sin a, -cos a)``.
+
+    Parameters
+    ----------
+    name : str
+        Used in labels (see :data:`FIN_NAMES`).
+    area : float
+        Planform area S_fin (m^2).
+    lift_coefficient : float
+        C_L per radian of deflection.
+    x : float
+        Longitudinal position of the centre of pressure (m), negative aft.
+    radius : float
+        Distance of the centre of pressure from the x axis (m).
+    angle : float
+        Placement around the x axis (rad), from +y towards +z.
+
+    Examples
+    --------
+    >>> fin = TorpedoParameters().fins[0]
+    >>> fin.name, fin.x, fin.radius
+    ('top rudder', -0.8, 0.1)
+    >>> fin.position.round(6).tolist(), fin.direction.round(6).tolist()   # at 270 deg: on top, lift to -y
+    ([-0.8, -0.0, -0.1], [0.0, -1.0, 0.0])
     """
 
     name: str
@@ -71,7 +103,39 @@ class Fin:
 
 @dataclass(frozen=True)
 class Propeller:
-    """A single-screw propeller: thrust and roll moment from linearized K_T(J_a), K_Q(J_a)."""
+    """A single-screw propeller: thrust and roll moment from linearized K_T(J_a), K_Q(J_a).
+
+    Parameters
+    ----------
+    diameter : float, optional
+        D (m), 5.5 inches.
+    thrust_deduction : float, optional
+        t: the body feels ``(1 - t)`` times the thrust.
+    wake_factor : float, optional
+        The advance speed is ``V_a = wake_factor * U``.
+    kt_0, kq_0 : float, optional
+        K_T and K_Q at ``J_a = 0``.
+    kt_max, kq_max : float, optional
+        K_T and K_Q at ``J_a = ja_max``.
+    ja_max : float, optional
+        The advance number at 2.5 m/s and 1525 rpm.
+    roll_scale : float, optional
+        Factor of the propeller's roll moment (the reference takes 1/10 to match trials).
+    n_max : float, optional
+        rpm limit.
+    time_constant : float, optional
+        T_n (s) of the first-order lag of the rpm.
+
+    Examples
+    --------
+    >>> pr = Propeller()
+    >>> pr.diameter, pr.n_max, pr.time_constant
+    (0.14, 1525.0, 0.1)
+    >>> Propeller(n_max=1200.0) == TorpedoParameters().propeller
+    False
+    >>> TorpedoParameters().propeller.n_max
+    1525.0
+    """
 
     diameter: float = 0.14  #: D (m), 5.5 inches
     thrust_deduction: float = 0.1  #: t
@@ -106,11 +170,65 @@ class TorpedoParameters:
     Derived quantities (mass, inertia, areas) are properties, so a changed length or diameter
     changes them consistently.  Use :func:`dataclasses.replace` (or :meth:`with_current`) for variants.
 
+    Parameters
+    ----------
+    length : float, optional
+        L (m).
+    diameter : float, optional
+        Cylinder diameter D (m).
+    rho : float, optional
+        Water density (kg/m^3).
+    gravity : float, optional
+        g (m/s^2).
+    r_bg : tuple of 3 float, optional
+        Centre of gravity from the CO (m).
+    r_bb : tuple of 3 float, optional
+        Centre of buoyancy from the CO (m).
+    buoyancy_ratio : float, optional
+        B / W (1: neutrally buoyant).
+    drag_coefficient : float, optional
+        C_d of the hull on its frontal area (Allen et al. 2000).
+    roll_added_inertia_ratio : float, optional
+        ``A_44 = ratio * I_x``.
+    t_surge : float, optional
+        Linear surge damping time constant (s).
+    t_sway : float, optional
+        Linear sway (and heave) damping time constant (s).
+    zeta_roll : float, optional
+        Relative damping in roll.
+    zeta_pitch : float, optional
+        Relative damping in pitch.
+    t_yaw : float, optional
+        Linear yaw damping time constant (s).
+    linear_damping_decay : float, optional
+        Surge and sway linear damping scale with ``exp(-decay * U_r)``.
+    oswald_efficiency : float, optional
+        e in the induced drag ``C_L^2 / (pi e AR)``.
+    cross_flow_strips : int, optional
+        Strips of the cross-flow drag integral.
+    munk_terms : bool, optional
+        Keep the added-mass Coriolis terms the reference drops (see :mod:`~.coriolis`).
+    fin_time_constant : float, optional
+        T_delta (s) of the fins' first-order lag.
+    fin_limit : float, optional
+        ``|delta| <= fin_limit`` (rad), 15 degrees.
+    fins : tuple of Fin, optional
+        The four tail fins, in the order of :data:`FIN_NAMES`.
+    propeller : Propeller, optional
+        The propeller.
+    current_speed : float, optional
+        V_c (m/s), horizontal, constant in the NED frame.
+    current_direction : float, optional
+        beta_c (rad), the direction the current flows to, from north.
+
     Examples
     --------
     >>> p = TorpedoParameters()
     >>> round(p.mass, 2), round(p.length, 2), round(p.diameter, 2)
     (31.04, 1.6, 0.19)
+    >>> from dataclasses import replace
+    >>> round(replace(p, length=2.0).mass, 2)    # derived quantities follow the geometry
+    38.8
     """
 
     length: float = 1.6  #: L (m)
@@ -196,5 +314,25 @@ class TorpedoParameters:
         return hoerner_cross_flow_coefficient(self.diameter, self.diameter)
 
     def with_current(self, speed: float, direction: float = 0.0) -> TorpedoParameters:
-        """The same vehicle in a current of ``speed`` m/s flowing towards ``direction`` rad."""
+        """The same vehicle in a current of ``speed`` m/s flowing towards ``direction`` rad.
+
+        Parameters
+        ----------
+        speed : float
+            Current speed V_c (m/s).
+        direction : float, optional
+            Direction beta_c (rad) the current flows to, from north (default 0: northwards).
+
+        Returns
+        -------
+        TorpedoParameters
+            A copy; this one is unchanged (frozen).
+
+        Examples
+        --------
+        >>> import math
+        >>> p = TorpedoParameters().with_current(0.5, math.pi / 2)   # 0.5 m/s towards east
+        >>> p.current_speed, p.current_direction, TorpedoParameters().current_speed
+        (0.5, 1.5707963267948966, 0.0)
+        """
         return replace(self, current_speed=float(speed), current_direction=float(direction))

@@ -27,6 +27,20 @@ __all__ = ["restoring_forces", "restoring_potential"]
 def restoring_forces(phi: float, theta: float, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``g(eta)`` at roll ``phi`` and pitch ``theta`` (rad).
 
+    Parameters
+    ----------
+    phi : float
+        Roll angle (rad).
+    theta : float
+        Pitch angle (rad).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The six restoring forces and moments (N, N m), on the left-hand side of the equations.
+
     Examples
     --------
     >>> g = restoring_forces(0.1, 0.0)
@@ -54,10 +68,21 @@ def restoring_potential(phi: float, theta: float, parameters: TorpedoParameters 
     """Potential of the restoring moments of a neutrally buoyant body with the CG on the z axis below
     the CB: ``W (z_g - z_b) (1 - cos(phi) cos(theta))`` (J).
 
+    Parameters
+    ----------
+    phi : float
+        Roll angle (rad).
+    theta : float
+        Pitch angle (rad).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
     Examples
     --------
     >>> restoring_potential(0.0, 0.0)
     0.0
+    >>> round(restoring_potential(0.1, 0.2), 4)     # W z_g (1 - cos 0.1 cos 0.2), W z_g = 6.09 N m
+    0.1512
     """
     p = parameters or TorpedoParameters()
     return p.weight * (p.r_bg[2] - p.r_bb[2]) * (1.0 - math.cos(phi) * math.cos(theta))
