@@ -34,7 +34,13 @@ DROPPED_ADDED_MASS_ENTRIES = ((4, 0), (0, 4), (4, 2), (2, 4), (5, 0), (0, 5), (5
 
 
 def velocity_symbols() -> sp.Matrix:
-    """The column ``(u, v, w, p, q, r)`` of real sympy symbols."""
+    """The column ``(u, v, w, p, q, r)`` of real sympy symbols.
+
+    Examples
+    --------
+    >>> velocity_symbols().T
+    Matrix([[u, v, w, p, q, r]])
+    """
     return sp.Matrix(sp.symbols("u v w p q r", real=True))
 
 
@@ -78,6 +84,18 @@ def kirchhoff_coriolis(M: sp.Matrix, nu: sp.Matrix | None = None) -> sp.Matrix:
 def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """Numeric ``C(nu)`` of :func:`kirchhoff_coriolis` (``M`` is symmetrized first).
 
+    Parameters
+    ----------
+    M : array_like
+        A 6 x 6 mass matrix (rigid-body or added).
+    nu : array_like
+        The velocity ``(u, v, w, p, q, r)`` in body axes.
+
+    Returns
+    -------
+    numpy.ndarray
+        The skew-symmetric 6 x 6 matrix ``C(nu)``: ``C(nu) nu`` does no work.
+
     Examples
     --------
     >>> rng = np.random.default_rng(0)
@@ -103,12 +121,25 @@ def coriolis_matrix(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
 def without_munk_terms(C_A):
     """``C_A`` with the entries of :data:`DROPPED_ADDED_MASS_ENTRIES` set to zero (numpy or sympy).
 
+    Parameters
+    ----------
+    C_A : numpy.ndarray or sympy.Matrix
+        A 6 x 6 added-mass Coriolis matrix; it is copied, not changed.
+
+    Returns
+    -------
+    numpy.ndarray or sympy.Matrix
+        The copy without the eight entries (still skew-symmetric if ``C_A`` is).
+
     Examples
     --------
     >>> C = coriolis_matrix(np.diag([1.0, 30.0, 30.0, 0.1, 2.0, 2.0]), np.ones(6))
     >>> D = without_munk_terms(C)
     >>> bool(np.allclose(D, -D.T)), float(D[5, 1])
     (True, 0.0)
+    >>> C = kirchhoff_coriolis(sp.diag(*sp.symbols("m1:7")))
+    >>> C[5, 1], without_munk_terms(C)[5, 1]
+    (-m1*u, 0)
     """
     out = C_A.copy()
     for i, j in DROPPED_ADDED_MASS_ENTRIES:

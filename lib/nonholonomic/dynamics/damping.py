@@ -29,11 +29,21 @@ __all__ = ["cross_flow_drag", "lift_and_drag", "linear_damping_diagonal", "linea
 def linear_damping_diagonal(parameters: TorpedoParameters | None = None) -> np.ndarray:
     """The diagonal of the linear damping matrix at zero speed (N s/m, N m s/rad).
 
+    Surge, sway, heave and yaw from the time constants (``M_ii / T``); roll and pitch from the relative
+    damping of the pendulum modes (``2 zeta omega M_ii``, ``omega^2 = W (z_g - z_b) / M_ii``).
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
     Examples
     --------
     >>> d = linear_damping_diagonal()
     >>> bool(np.all(d > 0))
     True
+    >>> d.round(3)
+    array([ 1.593,  3.023,  3.023,  0.589, 10.787,  7.454])
     """
     p = parameters or TorpedoParameters()
     M = mass_matrix(p)
@@ -55,6 +65,15 @@ def linear_damping_diagonal(parameters: TorpedoParameters | None = None) -> np.n
 def linear_damping_matrix(nu_r, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``D(nu_r)``: :func:`linear_damping_diagonal` with surge and sway scaled by ``exp(-3 U_r)``.
 
+    ``U_r = |(u_r, v_r, w_r)|``; the rate 3 is ``parameters.linear_damping_decay``.
+
+    Parameters
+    ----------
+    nu_r : array_like
+        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (m/s, rad/s).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
     Examples
     --------
     >>> D0 = linear_damping_matrix(np.zeros(6)); D2 = linear_damping_matrix([2.0, 0, 0, 0, 0, 0])
@@ -72,6 +91,13 @@ def linear_damping_matrix(nu_r, parameters: TorpedoParameters | None = None) -> 
 
 def cross_flow_drag(nu_r, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """Strip-theory cross-flow force ``(0, Y, 0, 0, 0, N)`` (N, N m).
+
+    Parameters
+    ----------
+    nu_r : array_like
+        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (m/s, rad/s).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
 
     Examples
     --------
@@ -93,6 +119,13 @@ def cross_flow_drag(nu_r, parameters: TorpedoParameters | None = None) -> np.nda
 
 def lift_and_drag(nu_r, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """The hull's lift and drag in body axes ``(X, 0, Z, 0, 0, 0)`` (N).
+
+    Parameters
+    ----------
+    nu_r : array_like
+        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (m/s, rad/s).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
 
     Examples
     --------

@@ -34,11 +34,22 @@ __all__ = ["current_velocity", "euler_kinematics", "rotation", "state_derivative
 def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """The zyx rotation ``R = R_z(psi) R_y(theta) R_x(phi)`` from body to NED.
 
+    Parameters
+    ----------
+    phi : float
+        Roll (rad).
+    theta : float
+        Pitch (rad).
+    psi : float
+        Yaw (rad).
+
     Examples
     --------
     >>> R = rotation(0.1, -0.2, 0.3)
     >>> bool(np.allclose(R @ R.T, np.eye(3)))
     True
+    >>> (rotation(0.0, 0.0, np.pi / 2) @ [1.0, 0.0, 0.0]).round(6)   # heading east: body x is east
+    array([0., 1., 0.])
     """
     cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
                               math.cos(psi), math.sin(psi))  # fmt: skip
@@ -53,6 +64,18 @@ def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
 
 def euler_kinematics(eta, nu) -> np.ndarray:
     """``eta' = J(eta) nu`` (singular at theta = +-pi/2).
+
+    Parameters
+    ----------
+    eta : array_like
+        Position and attitude ``(x, y, z, phi, theta, psi)`` (NED, zyx Euler angles).
+    nu : array_like
+        Body velocity ``(u, v, w, p, q, r)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``eta'`` (6,): the NED velocity and the Euler angle rates.
 
     Examples
     --------
@@ -69,12 +92,24 @@ def euler_kinematics(eta, nu) -> np.ndarray:
 def current_velocity(eta, nu, parameters: TorpedoParameters | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(nu_c, nu_c')``: the current in body axes and its rate for a current constant in NED.
 
+    Parameters
+    ----------
+    eta : array_like
+        Position and attitude ``(x, y, z, phi, theta, psi)``.
+    nu : array_like
+        Body velocity ``(u, v, w, p, q, r)`` (its angular part turns the current in body axes).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+
     Examples
     --------
     >>> p = TorpedoParameters().with_current(0.5, 0.0)
     >>> nu_c, d = current_velocity(np.zeros(6), np.zeros(6), p)
     >>> nu_c.tolist()
     [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> nu_c, d = current_velocity([0, 0, 0, 0, 0, np.pi / 2], [0, 0, 0, 0, 0, 0.1], p)  # heading east
+    >>> nu_c.round(6), d.round(6)           # the northward current flows to port; yawing turns it
+    (array([ 0. , -0.5,  0. ,  0. ,  0. ,  0. ]), array([-0.05, -0.  ,  0.  ,  0.  ,  0.  ,  0.  ]))
     """
     p = parameters or TorpedoParameters()
     eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
@@ -85,6 +120,16 @@ def current_velocity(eta, nu, parameters: TorpedoParameters | None = None) -> tu
 
 def state_derivative(y, controls, parameters: TorpedoParameters | None = None) -> np.ndarray:
     """``y'`` (17,) at the state ``y`` (17,) under the commanded ``controls`` (5,), in matrix form.
+
+    Parameters
+    ----------
+    y : array_like
+        The state (17): ``eta`` (6), ``nu`` (6), the four fin angles (rad) and the propeller rpm.
+    controls : array_like
+        The five commands, in the order of :data:`~nonholonomic.dynamics.actuators.CONTROL_NAMES`
+        (saturated here: fins at ``fin_limit``, rpm at ``n_max``).
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
 
     Examples
     --------

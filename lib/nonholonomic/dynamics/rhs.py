@@ -42,11 +42,27 @@ _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy", "fastmath": Fa
 def parameter_vector(parameters: TorpedoParameters | None = None, controls=None) -> np.ndarray:
     """The flat parameter vector of :func:`torpedo_model` (commands first, zero if not given).
 
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle (default ``TorpedoParameters()``).
+    controls : array_like, optional
+        The five commands written into the first entries (default zeros).
+
+    Returns
+    -------
+    numpy.ndarray
+        :data:`N_PARAMETERS` floats in the layout of the module docstring.
+
     Examples
     --------
     >>> p = parameter_vector()
     >>> p.shape, bool(np.isfinite(p).all())
     ((178,), True)
+    >>> parameter_vector(controls=[0.1, -0.1, 0.0, 0.0, 1525.0])[CMD : CMD + 5].tolist()
+    [0.1, -0.1, 0.0, 0.0, 1525.0]
+    >>> parameter_vector(TorpedoParameters().with_current(0.5, np.pi / 2))[CURRENT : CURRENT + 3].round(6)
+    array([0. , 0.5, 0. ])
     """
     pr = parameters or TorpedoParameters()
     p = np.zeros(N_PARAMETERS)
