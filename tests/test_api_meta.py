@@ -38,8 +38,6 @@ INCOMPLETE = {
     "nonholonomic.book.errata.chapter4_stabilization",
     "nonholonomic.book.errata.chapter4_tracking",
     "nonholonomic.book.figures",
-    "nonholonomic.forms.auv_chained",
-    "nonholonomic.forms.chained_transform",
     "nonholonomic.forms.power",
     "nonholonomic.analysis.linearization",
     "nonholonomic.book.pictures",
@@ -55,7 +53,6 @@ INCOMPLETE = {
     "nonholonomic.sim.open_loop",
     "nonholonomic.sim.plants",
     "nonholonomic.sim.result",
-    "nonholonomic.core.validation",
     "nonholonomic.book.viewer",
     "nonholonomic.book.widgets",
 }

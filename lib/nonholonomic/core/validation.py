@@ -66,6 +66,11 @@ _NON_FINITE_SYMPY = (sp.zoo, sp.oo, -sp.oo, sp.nan)
 def format_index(index) -> str:
     """An array index as plain integers: ``(1, 2)``, never ``(np.int64(1), np.int64(2))``.
 
+    Parameters
+    ----------
+    index : int or sequence of int
+        An index as numpy returns it (``np.argwhere`` rows, numpy integers).
+
     Examples
     --------
     >>> import numpy as np
@@ -257,6 +262,16 @@ def _real_array(value, name: str, where: str, expected_numbers: str) -> np.ndarr
 def check_finite_result(value: np.ndarray, *, where: str, arguments: str) -> np.ndarray:
     """Refuse a computed result that overflowed (inf or nan from finite, but huge, arguments).
 
+    Parameters
+    ----------
+    value : numpy.ndarray
+        The computed result; a float or complex array with an inf or nan is refused, anything else is
+        returned as it is.
+    where : str
+        The function, for messages.
+    arguments : str
+        The arguments that were too large, as the message names them (``"q, v"``).
+
     Examples
     --------
     >>> import numpy as np
@@ -318,6 +333,12 @@ def check_scalar(
 
     Parameters
     ----------
+    value : real number
+        A Python, numpy or sympy real number (strings and booleans are refused).
+    name, where : str
+        The argument and the function, for messages.
+    finite : bool, default True
+        Refuse ``nan`` and ``inf``.
     positive, nonnegative : bool
         Require ``value > 0`` or ``value >= 0``.
     low, high : float, optional
@@ -362,6 +383,13 @@ def check_scalar(
 def check_positive(value, name: str, *, where: str) -> float:
     """A positive finite number (a horizon, a length, a gain).
 
+    Parameters
+    ----------
+    value : real number
+        The number to check.
+    name, where : str
+        The argument and the function, for messages.
+
     Examples
     --------
     >>> check_positive(-1, "t_final", where="simulate")
@@ -374,6 +402,17 @@ def check_positive(value, name: str, *, where: str) -> float:
 
 def check_tolerance(value, name: str, *, where: str, allow_none: bool = False, default: float | None = None):
     """A positive finite tolerance or margin; ``None`` gives ``default`` when ``allow_none``.
+
+    Parameters
+    ----------
+    value : real number or None
+        The tolerance.
+    name, where : str
+        The argument and the function, for messages.
+    allow_none : bool, default False
+        Accept ``None`` and return ``default`` for it.
+    default : float, optional
+        What ``None`` stands for.
 
     Examples
     --------
@@ -399,6 +438,17 @@ def check_integer(
     expected: str | None = None,
 ) -> int:
     """An integer (Python or numpy; a float only when it is integral), within bounds.
+
+    Parameters
+    ----------
+    value : int, numpy integer or integral float
+        The number to check (booleans are refused).
+    name, where : str
+        The argument and the function, for messages.
+    minimum, maximum : int, optional
+        Inclusive bounds.
+    expected : str, optional
+        Replaces the automatic description of what is expected.
 
     Examples
     --------
@@ -435,6 +485,13 @@ def check_integer(
 def check_bool(value, name: str, *, where: str) -> bool:
     """``True`` or ``False`` (numpy booleans included), never a truthy string.
 
+    Parameters
+    ----------
+    value : bool or numpy.bool_
+        The flag to check.
+    name, where : str
+        The argument and the function, for messages.
+
     Examples
     --------
     >>> check_bool("no", "simplify", where="bracket")
@@ -449,6 +506,15 @@ def check_bool(value, name: str, *, where: str) -> bool:
 
 def check_choice(value, name: str, *, where: str, choices: Sequence):
     """One of ``choices`` (compared with ``==``; unhashable values are refused cleanly).
+
+    Parameters
+    ----------
+    value : object
+        The value to check; it must be of the same type as the choice it equals.
+    name, where : str
+        The argument and the function, for messages.
+    choices : sequence
+        The accepted values.
 
     Examples
     --------
@@ -468,6 +534,15 @@ def check_choice(value, name: str, *, where: str, choices: Sequence):
 # ----------------------------------------------------------------------------- time
 def check_final_time(value, name: str = "t_final", *, where: str) -> float:
     """A horizon: a positive finite number of seconds.
+
+    Parameters
+    ----------
+    value : real number
+        The horizon in seconds.
+    name : str, default "t_final"
+        The argument, for messages.
+    where : str
+        The function, for messages.
 
     Examples
     --------
@@ -495,6 +570,19 @@ def check_time_grid(
 
     Values within ``1e-9 * max(1, |stop|)`` outside the interval (round-off of ``linspace``) are
     clipped into it; anything further out is refused.
+
+    Parameters
+    ----------
+    value : array_like
+        The times, 1-D.
+    name, where : str
+        The argument and the function, for messages.
+    start, stop : float or None
+        The interval the times must lie in (``None``: unbounded on that side); default ``[0, inf)``.
+    strictly_increasing : bool, default True
+        Refuse repeated times (otherwise non-decreasing is enough).
+    min_size : int, default 1
+        The fewest times accepted.
 
     Examples
     --------
@@ -598,6 +686,10 @@ def check_parameters(
         Call-time values, keyed by the parameter symbols or their names.
     defaults : mapping of sympy.Symbol to float
         The owner's parameters and their default values.
+    name : str, default "parameters"
+        The argument, for messages.
+    where : str
+        The function, for messages.
     owner : str, optional
         Who owns the parameters, for the message (default ``where``).
 
@@ -664,6 +756,10 @@ def check_parameter_vector(
         The argument's name in messages (default ``"parameters"``).
     where : str
         The function that checks, for messages.
+    name : str, default "parameters"
+        The argument, for messages.
+    where : str
+        The function, for messages.
     owner : str, optional
         Who owns the parameters, for the message (default ``where``).
 
@@ -828,6 +924,19 @@ def check_symbols(
     name matches a symbol of the expressions with different assumptions is refused: sympy would
     treat them as unrelated and every derivative would silently be zero.
 
+    Parameters
+    ----------
+    states : sequence of sympy.Symbol or str
+        The coordinates.
+    name, where : str
+        The argument and the function, for messages.
+    expressions : iterable of sympy expressions or matrices, optional
+        Whose symbols names are matched to.
+    distinct : bool, default True
+        Refuse a coordinate given twice.
+    allow_empty : bool, default False
+        Accept an empty sequence.
+
     Examples
     --------
     >>> import sympy as sp
@@ -907,6 +1016,14 @@ def _contains_text(value, depth: int = 0) -> bool:
 def check_expression(value, name: str, *, where: str) -> sp.Expr:
     """A scalar sympy expression (numbers are accepted; strings and matrices are not).
 
+    Parameters
+    ----------
+    value : sympy expression or number
+        Strings are refused (sympy would parse them into symbols without
+        assumptions); a 1 x 1 matrix is taken as its entry.
+    name, where : str
+        The argument and the function, for messages.
+
     Examples
     --------
     >>> import sympy as sp
@@ -959,6 +1076,19 @@ def check_matrix(
 
     ``column=True`` accepts a flat list for an (n, 1) column.  ``shape`` entries may be None.
 
+    Parameters
+    ----------
+    value : sympy.Matrix, nested lists or numpy.ndarray
+        The matrix; entries must be finite sympy expressions or numbers.
+    name, where : str
+        The argument and the function, for messages.
+    shape : (int or None, int or None), optional
+        The expected shape; None for any size along that axis.
+    square : bool, default False
+        Require as many rows as columns.
+    column : bool, default False
+        Accept a flat sequence as an (n, 1) column.
+
     Examples
     --------
     >>> import sympy as sp
@@ -1003,6 +1133,15 @@ def check_matrix(
 def check_callable(value, name: str, *, where: str, expected: str = "a callable") -> Callable:
     """A callable (function, lambda, object with ``__call__``).
 
+    Parameters
+    ----------
+    value : object
+        The callable to check.
+    name, where : str
+        The argument and the function, for messages.
+    expected : str, default "a callable"
+        What the message says is expected.
+
     Examples
     --------
     >>> check_callable(3.0, "q_ref", where="along_reference", expected="a callable of time t")
@@ -1018,6 +1157,19 @@ def check_callable(value, name: str, *, where: str, expected: str = "a callable"
 def check_returned(value, name: str, *, where: str, shape: Sequence | None = None, finite: bool = True):
     """What a user's callable returned (``name`` says the call, for example ``"q_ref(1.5)"``).
 
+    Parameters
+    ----------
+    value : array_like
+        What the callable returned.
+    name : str
+        The call, for messages (``"q_ref(1.5)"``).
+    where : str
+        The function, for messages.
+    shape : tuple, optional
+        Expected shape, as in :func:`check_array`.
+    finite : bool, default True
+        Refuse ``nan`` and ``inf``.
+
     Examples
     --------
     >>> check_returned([0.0, float("nan")], "v_ref(0.5)", where="LTVLinearization.A", shape=(2,))
@@ -1030,6 +1182,17 @@ def check_returned(value, name: str, *, where: str, shape: Sequence | None = Non
 
 def check_instance(value, name: str, *, where: str, types, expected: str | None = None):
     """``value`` if it is an instance of ``types``; else an :class:`ArgumentTypeError`.
+
+    Parameters
+    ----------
+    value : object
+        The object to check.
+    name, where : str
+        The argument and the function, for messages.
+    types : type or tuple of types
+        The accepted types.
+    expected : str, optional
+        What the message says is expected (default: the types' names).
 
     Examples
     --------
@@ -1048,6 +1211,15 @@ def check_instance(value, name: str, *, where: str, types, expected: str | None 
 
 def check_rng(value, name: str = "rng", *, where: str):
     """A numpy random generator (``np.random.default_rng(seed)``) or a legacy ``RandomState``.
+
+    Parameters
+    ----------
+    value : numpy.random.Generator or numpy.random.RandomState
+        The generator (a seed is refused: pass ``np.random.default_rng(seed)``).
+    name : str, default "rng"
+        The argument, for messages.
+    where : str
+        The function, for messages.
 
     Examples
     --------
@@ -1070,6 +1242,16 @@ def check_hurwitz(coefficients, name: str, *, where: str, received=None) -> np.n
 
     Use it on gains computed from poles: extreme poles give infinite or ``nan`` gains (the
     polynomial's coefficients overflow), which must be refused before any simulation.
+
+    Parameters
+    ----------
+    coefficients : array_like
+        ``k_1 .. k_n`` of ``s^n + k_1 s^(n-1) + ... + k_n``.
+    name, where : str
+        The argument and the function, for messages.
+    received : object, optional
+        What the message shows as received (for example the poles the gains were computed from);
+        default the coefficients.
 
     Examples
     --------

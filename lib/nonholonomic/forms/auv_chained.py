@@ -207,6 +207,20 @@ class AUVChainedTransform:
         """``(cos psi, cos theta, 1 + trace R)`` at q: all three must exceed the tolerance.
 
         Shape (3,) for one state, (N, 3) for a batch; no check is made (for plots of the domain).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> T = auv_chained()
+        >>> T.domain_margins(np.zeros(6))
+        array([1., 1., 4.])
+        >>> T.domain_margins([0, 0, 0, 0, 0, np.pi / 2]).round(12)  # heading along y: cos(psi) = 0
+        array([0., 1., 2.])
         """
         rows, single = as_rows(q, 6, name="auv_chained.domain_margins", what="q")
         return finish(self._guards(rows)[..., 0], single)
@@ -228,19 +242,61 @@ class AUVChainedTransform:
         """Return q as an array, or raise :class:`~nonholonomic.SingularConfigurationError` outside D.
 
         For a batch the error names the first offending row (attribute ``row`` and the message).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+
+        Examples
+        --------
+        >>> T = auv_chained()
+        >>> T.check_domain([0.0, 0.0, 0.0, 0.1, 0.2, 0.3])
+        array([0. , 0. , 0. , 0.1, 0.2, 0.3])
+        >>> T.check_domain([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 2.0]])
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.SingularConfigurationError: auv_chained.check_domain: outside the domain: cos(psi) > 0 fails; here cos(psi) = -0.416 in row 1, ...
         """
         rows, single = self._checked(q, "auv_chained.check_domain")
         return finish(rows, single)
 
     def in_domain(self, q) -> np.ndarray | bool:
-        """Boolean mask (or bool) of the states inside D (at more than the tolerance from its boundary)."""
+        """Boolean mask (or bool) of the states inside D (at more than the tolerance from its boundary).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+
+        Examples
+        --------
+        >>> T = auv_chained()
+        >>> T.in_domain([0, 0, 0, 0, 0, 0]), T.in_domain([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 2.0]]).tolist()
+        (True, [True, False])
+        """
         margins = np.asarray(self.domain_margins(q))
         inside = np.all(margins > self.tolerance, axis=-1)
         return bool(inside) if inside.ndim == 0 else inside
 
     # ------------------------------------------------------------------ maps
     def to_chained(self, q) -> np.ndarray:
-        """Chained coordinates x = Phi(q) (seed eq. (3.23)) of one state (6,) or a batch (N, 6)."""
+        """Chained coordinates x = Phi(q) (seed eq. (3.23)) of one state (6,) or a batch (N, 6).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            Each must lie in the domain D (see :meth:`check_domain`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> T = auv_chained()
+        >>> x = T.to_chained([1.0, 2.0, 3.0, 0.0, 0.0, np.pi / 4])  # yawed by 45 degrees: x2 = tan(psi) = 1
+        >>> x.round(12) + 0.0
+        array([1., 1., 2., 0., 3., 0.])
+        """
         rows, single = self._checked(q, "auv_chained.to_chained")
         out = check_finite_result(self._map(rows)[..., 0], where="auv_chained.to_chained", arguments="q")
         return finish(out, single)
@@ -252,6 +308,24 @@ class AUVChainedTransform:
         on the branch ``(alpha - pi, alpha + pi)`` (``wrap=False``); theta and psi lie in
         (-pi/2, pi/2).  Raises :class:`~nonholonomic.SingularConfigurationError` when x is so
         large that its preimage is within the tolerance of the boundary of D.
+
+        Parameters
+        ----------
+        x : array_like, shape (6,) or (N, 6)
+            Chained coordinates (any finite values).
+        wrap : bool, default True
+            Return phi wrapped to (-pi, pi] instead of on the branch around alpha.
+
+        Examples
+        --------
+        >>> T = auv_chained()
+        >>> x = [0.0, 1.5, 0.0, -1.5, 0.0, 20.0]
+        >>> T.from_chained(x).round(4)
+        array([ 0.    ,  0.    ,  0.    , -2.8592,  0.694 ,  0.9828])
+        >>> float(T.from_chained(x, wrap=False)[3].round(4))  # the same roll, on the branch (alpha - pi, alpha + pi)
+        3.424
+        >>> T.to_chained(T.from_chained(x)).round(9) + 0.0
+        array([ 0. ,  1.5,  0. , -1.5,  0. , 20. ])
         """
         name = "auv_chained.from_chained"
         wrap = check_bool(wrap, "wrap", where=name)
@@ -276,17 +350,64 @@ class AUVChainedTransform:
         return finish(q, single)
 
     def jacobian_at(self, q) -> np.ndarray:
-        """``d x/d q`` at one state (6, 6) or a batch (N, 6, 6)."""
+        """``d x/d q`` at one state (6, 6) or a batch (N, 6, 6).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> T = auv_chained()
+        >>> q = [0.0, 0.0, 0.0, 0.3, -0.2, 0.4]
+        >>> J = T.jacobian_at(q)
+        >>> J.shape, bool(np.isclose(np.linalg.det(J), float(T.jacobian_determinant.subs(dict(zip(T.states, q))))))
+        ((6, 6), True)
+        """
         rows, single = self._checked(q, "auv_chained.jacobian_at")
         out = check_finite_result(self._jacobian(rows), where="auv_chained.jacobian_at", arguments="q")
         return out[0] if single else out
 
     def inputs_to_chained(self, q, v) -> np.ndarray:
-        """Chained inputs ``u = beta(q) v`` (seed eq. (3.25), corrected); v = (v, wx, wy, wz)."""
+        """Chained inputs ``u = beta(q) v`` (seed eq. (3.25), corrected); v = (v, wx, wy, wz).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+        v : array_like, shape (4,) or (N, 4)
+            AUV inputs ``(v, wx, wy, wz)``; a single state or input is paired with every row of
+            the other argument's batch.
+
+        Examples
+        --------
+        At the origin ``R = I``: ``u = (v, wz, -wy, wx / 2)``.
+
+        >>> import numpy as np
+        >>> auv_chained().inputs_to_chained(np.zeros(6), [1.0, 0.1, -0.2, 0.3])
+        array([1.  , 0.3 , 0.2 , 0.05])
+        """
         return self._apply(self._beta, q, v, "auv_chained.inputs_to_chained", "v")
 
     def inputs_from_chained(self, q, u) -> np.ndarray:
-        """AUV inputs ``v = beta(q)^{-1} u`` (the inverse printed after seed eq. (3.25), corrected)."""
+        """AUV inputs ``v = beta(q)^{-1} u`` (the inverse printed after seed eq. (3.25), corrected).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+        u : array_like, shape (4,) or (N, 4)
+            Chained inputs ``(u1, u2, u3, u4)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> T = auv_chained()
+        >>> T.inputs_from_chained(np.zeros(6), [1.0, 0.3, 0.2, 0.05])
+        array([ 1. ,  0.1, -0.2,  0.3])
+        """
         return self._apply(self._beta_inverse, q, u, "auv_chained.inputs_from_chained", "u")
 
     def _apply(self, matrix, q, w, name: str, what: str) -> np.ndarray:
@@ -312,6 +433,12 @@ class AUVChainedTransform:
 
 def auv_chained(tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> AUVChainedTransform:
     """The AUV's chained-form transformation (seed eq. (3.23)-(3.25)), built once and cached.
+
+    Parameters
+    ----------
+    tolerance : float, optional
+        Distance to the domain boundary below which the maps refuse a state (positive); one transformation
+        is cached per tolerance.
 
     Examples
     --------

@@ -103,6 +103,22 @@ class NotConvertibleError(NonholonomicError, ValueError):
         The system's name.
     attempts : tuple of str
         What was tried (one line per choice of h1) and why it failed.
+
+    Parameters
+    ----------
+    message : str
+        The sentence shown (it names the function, the system and the failed condition).
+    condition, system, attempts
+        Stored as the attributes above.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> try:
+    ...     chained_transform(nh.models.auv())
+    ... except NotConvertibleError as error:
+    ...     print(error.condition, isinstance(error, ValueError))
+    two inputs True
     """
 
     def __init__(self, message: str, *, condition: str, system: str, attempts: Sequence[str] = ()) -> None:
@@ -812,6 +828,26 @@ class ChainedTransform:
         The push-forward gap at 200 random states of the domain (see :meth:`push_forward_gap`).
     tolerance : float
         Distance to the domain's boundary below which the maps refuse a state.
+
+    Parameters
+    ----------
+    ctx, candidate
+        The search's internal state and the conversion it chose (built by :func:`chained_transform`;
+        not for direct use).
+    attempts, tolerance
+        Stored as the attributes above.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import nonholonomic as nh
+    >>> T = chained_transform(nh.models.unicycle())
+    >>> T.h, T.identity_proved, T.singular_conditions
+    ((theta, x*sin(theta) - y*cos(theta)), True, ())
+    >>> T.beta
+    Matrix([
+    [0,                         1],
+    [1, -x*sin(theta) + y*cos(theta)]])
     """
 
     def __init__(
@@ -889,6 +925,21 @@ class ChainedTransform:
         Each entry's gap is divided by ``1 + `` the sum of the magnitudes of the terms that make it up (near
         the
         boundary of the domain the terms are large and cancel), so round-off counts as ~1e-16.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+            Each must lie in the domain.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T.push_forward_gap([q, [0.0, 0.0, 1.0]]) < 1e-12
+        True
         """
         rows, _ = self._checked(q, "chained_transform.push_forward_gap")
         J = self._jacobian(rows)
@@ -915,7 +966,20 @@ class ChainedTransform:
         )
 
     def domain_margins(self, q) -> np.ndarray:
-        """The singular factors at q, signed to be positive inside the domain: shape (k,) or (N, k)."""
+        """The singular factors at q, signed to be positive inside the domain: shape (k,) or (N, k).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))  # states (x, y, theta, phi)
+        >>> T.singular_conditions, T.domain_margins([0.0, 0.0, 0.3, 0.2]).round(4)
+        (('cos(phi) > 0', 'cos(theta) > 0'), array([0.9801, 0.9553]))
+        """
         rows, single = as_rows(q, self.system.n, name="chained_transform.domain_margins", what="q")
         if self._guards is None:
             return finish(np.ones((len(rows), 0)), single)
@@ -936,18 +1000,65 @@ class ChainedTransform:
         return rows, single
 
     def check_domain(self, q) -> np.ndarray:
-        """Return q as an array, or raise :class:`~nonholonomic.SingularConfigurationError` outside."""
+        """Return q as an array, or raise :class:`~nonholonomic.SingularConfigurationError` outside.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))  # states (x, y, theta, phi)
+        >>> T.check_domain([0.0, 0.0, 2.0, 0.0])
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.SingularConfigurationError: chained_transform.check_domain: outside the domain: cos(theta) > 0 fails; ...
+        """
         rows, single = self._checked(q, "chained_transform.check_domain")
         return finish(rows, single)
 
     def in_domain(self, q) -> np.ndarray | bool:
-        """Boolean mask (or bool) of the states inside the domain (by more than the tolerance)."""
+        """Boolean mask (or bool) of the states inside the domain (by more than the tolerance).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))  # states (x, y, theta, phi)
+        >>> T.in_domain([0.0, 0.0, 0.3, 0.2]), T.in_domain([[0, 0, 0.3, 0.2], [0, 0, 2.0, 0]]).tolist()
+        (True, [True, False])
+        """
         margins = np.asarray(self.domain_margins(q))
         inside = np.all(margins > self.tolerance, axis=-1)
         return bool(inside) if inside.ndim == 0 else inside
 
     def sample_states(self, rng: np.random.Generator, count: int, *, margin: float = 0.05) -> np.ndarray:
-        """``count`` random states (from ``state_ranges``) inside the domain by at least ``margin``."""
+        """``count`` random states (from ``state_ranges``) inside the domain by at least ``margin``.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The random generator.
+        count : int
+            How many states (non-negative).
+        margin : float, default 0.05
+            How far inside the domain (and inside the system's ``state_ranges``) every state lies.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))
+        >>> q = T.sample_states(np.random.default_rng(0), 5)
+        >>> q.shape, bool(np.all(T.domain_margins(q) > 0.05))
+        ((5, 4), True)
+        """
         count = check_integer(count, "count", where="chained_transform.sample_states", minimum=0)
         kept: list[np.ndarray] = []
         for _ in range(200):
@@ -961,7 +1072,23 @@ class ChainedTransform:
 
     # ---------------------------------------------------------------------------- maps
     def to_chained(self, q) -> np.ndarray:
-        """Chained coordinates ``x = Phi(q)`` of one state (n,) or a batch (N, n)."""
+        """Chained coordinates ``x = Phi(q)`` of one state (n,) or a batch (N, n).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+            Each must lie in the domain.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T.to_chained(q).round(4)  # (theta, x cos(theta) + y sin(theta), x sin(theta) - y cos(theta))
+        array([ 0.3   ,  1.5464, -1.6152])
+        """
         rows, single = self._checked(q, "chained_transform.to_chained")
         return finish(self._map(rows)[..., 0], single)
 
@@ -971,6 +1098,7 @@ class ChainedTransform:
         Parameters
         ----------
         x : array_like, shape (n,) or (N, n)
+            Chained coordinates.
         guess : array_like, optional
             Starting states for Newton's method (default: the reference configuration); used only when
             there is no closed-form inverse.
@@ -979,6 +1107,14 @@ class ChainedTransform:
         ------
         SingularConfigurationError
             When the preimage is outside the domain (or Newton's method finds none).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> T.from_chained([0.3, 1.5463769, -1.61515277]).round(6)
+        array([1. , 2. , 0.3])
         """
         name = "chained_transform.from_chained"
         rows, single = as_rows(x, self.system.n, name=name, what="x")
@@ -1020,17 +1156,68 @@ class ChainedTransform:
         return q
 
     def jacobian_at(self, q) -> np.ndarray:
-        """``dPhi/dq`` at one state (n, n) or a batch (N, n, n)."""
+        """``dPhi/dq`` at one state (n, n) or a batch (N, n, n).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+            Each must lie in the domain.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T.jacobian_at(q)[0]  # x1 = theta
+        array([0., 0., 1.])
+        """
         rows, single = self._checked(q, "chained_transform.jacobian_at")
         out = self._jacobian(rows)
         return out[0] if single else out
 
     def inputs_to_chained(self, q, v) -> np.ndarray:
-        """Chained inputs ``u = beta(q) v``."""
+        """Chained inputs ``u = beta(q) v``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+        v : array_like, shape (2,) or (N, 2)
+            The system's inputs; a single state or input is paired with every row of the other argument's batch.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> u = T.inputs_to_chained(q, [1.0, 0.5])  # v = (forward speed, turn rate): u1 = theta' = 0.5
+        >>> u.round(4)
+        array([0.5   , 1.8076])
+        """
         return self._apply(self._beta, q, v, "chained_transform.inputs_to_chained", "v")
 
     def inputs_from_chained(self, q, u) -> np.ndarray:
-        """The system's inputs ``v = beta(q)^{-1} u``."""
+        """The system's inputs ``v = beta(q)^{-1} u``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            State(s) of the system.
+        u : array_like, shape (2,) or (N, 2)
+            Chained inputs; a single state or input is paired with every row of the other argument's batch.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T.inputs_from_chained(q, T.inputs_to_chained(q, [1.0, 0.5]))
+        array([1. , 0.5])
+        """
         return self._apply(self._beta_inverse, q, u, "chained_transform.inputs_from_chained", "u")
 
     def _apply(self, matrix, q, w, name: str, what: str) -> np.ndarray:
@@ -1041,7 +1228,24 @@ class ChainedTransform:
         return finish(out, single_q and single_w)
 
     def input_expression(self, u: sp.Matrix) -> sp.Matrix:
-        """``beta(q)^{-1} u`` as a sympy column (``u`` a column of two expressions, for example of time)."""
+        """``beta(q)^{-1} u`` as a sympy column (``u`` a column of two expressions, for example of time).
+
+        Parameters
+        ----------
+        u : sympy.Matrix or sequence of two expressions
+            The chained inputs ``(u1, u2)``, for example functions of time of an open-loop steering law.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> import nonholonomic as nh
+        >>> T = chained_transform(nh.models.unicycle())
+        >>> t = sp.Symbol("t")
+        >>> T.input_expression([1, sp.cos(t)])
+        Matrix([
+        [x*sin(theta) - y*cos(theta) + cos(t)],
+        [                                   1]])
+        """
         u = sp.Matrix(u)
         if u.shape != (2, 1):
             raise ArgumentError(
