@@ -256,7 +256,7 @@ class AUVChainedTransform:
         >>> T.check_domain([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 2.0]])
         Traceback (most recent call last):
         ...
-        nonholonomic.core.errors.SingularConfigurationError: auv_chained.check_domain: outside the domain: cos(psi) > 0 fails; here cos(psi) = -0.416 in row 1, ...
+        nonholonomic.core.errors.SingularConfigurationError: auv_chained.check_domain: ... in row 1, ...
         """
         rows, single = self._checked(q, "auv_chained.check_domain")
         return finish(rows, single)
@@ -322,7 +322,7 @@ class AUVChainedTransform:
         >>> x = [0.0, 1.5, 0.0, -1.5, 0.0, 20.0]
         >>> T.from_chained(x).round(4)
         array([ 0.    ,  0.    ,  0.    , -2.8592,  0.694 ,  0.9828])
-        >>> float(T.from_chained(x, wrap=False)[3].round(4))  # the same roll, on the branch (alpha - pi, alpha + pi)
+        >>> float(T.from_chained(x, wrap=False)[3].round(4))  # the same roll, branch (alpha - pi, alpha + pi)
         3.424
         >>> T.to_chained(T.from_chained(x)).round(9) + 0.0
         array([ 0. ,  1.5,  0. , -1.5,  0. , 20. ])
@@ -363,7 +363,8 @@ class AUVChainedTransform:
         >>> T = auv_chained()
         >>> q = [0.0, 0.0, 0.0, 0.3, -0.2, 0.4]
         >>> J = T.jacobian_at(q)
-        >>> J.shape, bool(np.isclose(np.linalg.det(J), float(T.jacobian_determinant.subs(dict(zip(T.states, q))))))
+        >>> det = float(T.jacobian_determinant.subs(dict(zip(T.states, q))))
+        >>> J.shape, bool(np.isclose(np.linalg.det(J), det))
         ((6, 6), True)
         """
         rows, single = self._checked(q, "auv_chained.jacobian_at")

@@ -1014,7 +1014,7 @@ class ChainedTransform:
         >>> T.check_domain([0.0, 0.0, 2.0, 0.0])
         Traceback (most recent call last):
         ...
-        nonholonomic.core.errors.SingularConfigurationError: chained_transform.check_domain: outside the domain: cos(theta) > 0 fails; ...
+        nonholonomic.core.errors.SingularConfigurationError: chained_transform.check_domain: ... cos(theta) ...
         """
         rows, single = self._checked(q, "chained_transform.check_domain")
         return finish(rows, single)
@@ -1185,7 +1185,8 @@ class ChainedTransform:
         q : array_like, shape (n,) or (N, n)
             State(s) of the system.
         v : array_like, shape (2,) or (N, 2)
-            The system's inputs; a single state or input is paired with every row of the other argument's batch.
+            The system's inputs; a single state or input is paired with every row of the other
+            argument's batch.
 
         Examples
         --------
@@ -1207,7 +1208,8 @@ class ChainedTransform:
         q : array_like, shape (n,) or (N, n)
             State(s) of the system.
         u : array_like, shape (2,) or (N, 2)
-            Chained inputs; a single state or input is paired with every row of the other argument's batch.
+            Chained inputs; a single state or input is paired with every row of the other argument's
+            batch.
 
         Examples
         --------
