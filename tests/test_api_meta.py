@@ -29,10 +29,6 @@ ROOT = Path(__file__).resolve().parent.parent
 INCOMPLETE = {
     "nonholonomic.sim.codegen",
     "nonholonomic.sim.closed_loop",
-    "nonholonomic.dynamics.inner_loop",
-    "nonholonomic.dynamics.kinematic_control",
-    "nonholonomic.dynamics.kinematic_loop",
-    "nonholonomic.dynamics.vehicle",
     "nonholonomic.book.errata",
     "nonholonomic.book.errata.chapter3_model",
     "nonholonomic.book.errata.chapter4_stabilization",

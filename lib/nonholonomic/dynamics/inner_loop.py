@@ -49,10 +49,23 @@ N_INNER = 24
 class InnerLoopGains:
     """Bandwidths (1/s) and integral gains (1/s^2) of the four channels, and the loop's limits.
 
+    Parameters
+    ----------
+    bandwidth : tuple of 4 float, optional
+        ``(k_u, k_p, k_q, k_r)`` (1/s): the proportional gains of surge, roll, pitch and yaw.
+    integral : tuple of 4 float, optional
+        ``k_I`` (1/s^2) of the same channels.
+    min_speed : float, optional
+        U_min (m/s): below it the fins are treated as at U_min (their authority ``b U_r^2`` vanishes).
+    roll_share : float, optional
+        Fraction of the fin limit the roll channel may use (steering comes first).
+
     Examples
     --------
     >>> InnerLoopGains().bandwidth
     (1.0, 2.0, 2.0, 2.0)
+    >>> InnerLoopGains(bandwidth=(0.5, 1.0, 1.0, 1.0), roll_share=0.2).roll_share
+    0.2
     """
 
     bandwidth: tuple[float, float, float, float] = (1.0, 2.0, 2.0, 2.0)  #: k_u, k_p, k_q, k_r
@@ -64,11 +77,26 @@ class InnerLoopGains:
 def inner_parameter_vector(parameters: TorpedoParameters, gains: InnerLoopGains | None = None) -> np.ndarray:
     """The inner loop's constants (see :func:`inner_commands`).
 
+    Layout (:data:`N_INNER` entries): bandwidths (4), integral gains (4), the diagonal mass
+    ``M_uu, M_pp, M_qq, M_rr`` (4) and linear damping (4) of the four channels, the hull's drag factor
+    ``1/2 rho S C_D0``, the fins' roll, pitch and yaw effectiveness at unit speed (3), ``U_min``, the
+    roll channel's fin limit, the pendulum stiffness ``W (z_g - z_b)`` and the damping's decay rate.
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters
+        The vehicle.
+    gains : InnerLoopGains, optional
+        The loop's gains (default ``InnerLoopGains()``).
+
     Examples
     --------
     >>> p = inner_parameter_vector(TorpedoParameters())
     >>> p.shape, bool(p[17] < 0), bool(p[18] < 0), bool(p[19] > 0)   # roll, pitch, yaw effectiveness
     ((24,), True, True, True)
+    >>> q = inner_parameter_vector(TorpedoParameters(), InnerLoopGains(bandwidth=(0.5, 1.0, 1.0, 1.0)))
+    >>> q[0:4].tolist(), round(float(q[21]), 4)     # the roll channel's limit: 0.4 x 15 deg
+    ([0.5, 1.0, 1.0, 1.0], 0.1047)
     """
     g = gains or InnerLoopGains()
     M = mass_matrix(parameters)

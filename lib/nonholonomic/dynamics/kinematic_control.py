@@ -38,11 +38,30 @@ def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: fl
     """The seed's sinusoid (4.7) in the torpedo's units: ``x = V t``, ``y = a sin(2 pi V t / lambda)``,
     ``z = depth``, roll zero.  ``V``, ``a``, ``lambda`` and ``depth`` are parameters of the compiled loop.
 
+    Parameters
+    ----------
+    speed : float, optional
+        V (m/s), the speed along x.
+    amplitude : float, optional
+        a (m), the amplitude of the sway.
+    wavelength : float, optional
+        lambda (m), the distance along x of one period.
+    depth : float, optional
+        The constant depth z (m, positive down).
+
+    Returns
+    -------
+    FlatReference
+        With the parameters ``V``, ``a``, ``lam`` and ``depth`` set to these values.
+
     Examples
     --------
     >>> ref = torpedo_reference(2.0, 5.0, 60.0)
     >>> sorted(map(str, ref.parameters))
     ['V', 'a', 'depth', 'lam']
+    >>> ref.original_states([0.0, 7.5]).round(3)   # a quarter wavelength on: 15 m ahead, 5 m to the side
+    array([[ 0.   ,  0.   ,  0.   ,  0.   ,  0.   ,  0.482],
+           [15.   ,  5.   ,  0.   ,  0.   ,  0.   ,  0.   ]])
     """
     from ..control.trajectories import TIME, FlatReference
 
@@ -60,7 +79,34 @@ def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: fl
 
 @dataclass
 class KinematicControlResult(TorpedoResult):
-    """A kinematic controller on the torpedo: :class:`TorpedoResult` plus the loop's signals."""
+    """A kinematic controller on the torpedo: :class:`TorpedoResult` plus the loop's signals.
+
+    Returned by :func:`simulate_kinematic_control`.
+
+    Parameters
+    ----------
+    time, states, inputs, status, message, event_time, state_names, input_names, current, parameters
+        As in :class:`TorpedoResult`; ``inputs`` are the inner loop's fin and rpm commands.
+    observations : (T, 20) array
+        The signals of :data:`~nonholonomic.dynamics.kinematic_loop.OBSERVATION_NAMES` at the output
+        times (read through the properties).
+    fin_limit : float
+        The vehicle's fin limit (rad).
+    n_max : float
+        The propeller's rpm limit.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> law = nh.controllers.ApproximateLinearization(poles=[-0.5] * 6)
+    >>> run = simulate_kinematic_control(law, 20.0, reference=torpedo_reference(1.5, 3.0, 60.0),
+    ...                                  eta0=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0], nu0=[1.5, 0, 0, 0, 0, 0],
+    ...                                  timepts=[0.0, 10.0, 20.0])
+    >>> run.kinematic_commands.shape, run.actuator_commands.shape, run.reference_pose.shape
+    ((3, 4), (3, 5), (3, 6))
+    >>> run.reference_pose[1, :3].round(3)          # x = V t, y = a sin(2 pi V t / lambda) at t = 10 s
+    array([15.,  3.,  0.])
+    """
 
     observations: np.ndarray = field(default_factory=lambda: np.zeros((0, len(OBSERVATION_NAMES))))
     fin_limit: float = math.radians(15.0)
@@ -104,8 +150,33 @@ class KinematicControlResult(TorpedoResult):
     def metrics(self, kinematic=None, *, after: float = 0.0) -> dict:
         """Constraint violation, tracking and saturation, over ``t >= after``.
 
-        ``kinematic`` (optional) is the same controller's run on the kinematic AUV, on the same output
-        times: its distance to the torpedo is the error against the kinematic ideal.
+        Parameters
+        ----------
+        kinematic : Result, optional
+            The same controller's run on the kinematic AUV (states ``(x, y, z, ...)``); the torpedo's
+            distance to it, interpolated at this run's output times, is the error against the kinematic
+            ideal (key ``"max distance to kinematic run (m)"``).
+        after : float, optional
+            Only output times ``t >= after`` count (s), to leave out a transient.
+
+        Returns
+        -------
+        dict
+            Named numbers: the largest sway and heave speeds, sideslip, angle of attack and roll, the
+            percentage of time each actuator channel was saturated, and (with a reference) the final and
+            rms distance to it.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> law = nh.controllers.ApproximateLinearization(poles=[-0.5] * 6)
+        >>> run = simulate_kinematic_control(law, 20.0, reference=torpedo_reference(1.5, 3.0, 60.0),
+        ...                                  eta0=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0], nu0=[1.5, 0, 0, 0, 0, 0])
+        >>> m = run.metrics()
+        >>> bool(m["max |v| (m/s)"] < 0.2), m["steering saturated (% of time)"]   # little sway, no saturation
+        (True, 0.0)
+        >>> bool(run.metrics(after=10.0)["rms error to reference (m)"] < m["rms error to reference (m)"])
+        True
         """
         keep = self.time >= after
         nu = self.nu[keep]
@@ -157,12 +228,15 @@ def simulate_kinematic_control(
     Parameters
     ----------
     controller : Controller
+        The outer law, evaluated at the torpedo's pose as if it were the kinematic AUV's state.
     t_final : float
+        Horizon (s).
     vehicle : Torpedo, optional
         Default :func:`~nonholonomic.dynamics.torpedo` (a current is a property of the vehicle).
     reference : FlatReference, optional
         None for point stabilization (the origin).
     reference_parameters : mapping, optional
+        Values of some of the reference's parameters, by name (the others keep their defaults).
     eta0, nu0 : (6,) arrays, optional
         Initial pose (default the reference's at t = 0, or the origin) and velocity (default rest).
     actuators0 : (5,) array, optional
@@ -170,8 +244,15 @@ def simulate_kinematic_control(
     initial_compensator : array, optional
         The dynamic extension's start (default the controller's, from the reference at t = 0).
     inner : InnerLoopGains, optional
+        The inner loop's gains (default ``InnerLoopGains()``).
     timepts : array, optional
         Output times (default every 0.1 s).
+    rtol, atol : float, optional
+        Relative and absolute tolerances of the DOP853 integrator.
+    max_step : float, optional
+        Largest step (s).
+    max_steps : int, optional
+        The run stops with status ``step_limit`` after this many steps.
 
     Examples
     --------

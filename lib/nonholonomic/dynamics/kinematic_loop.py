@@ -78,7 +78,42 @@ def observe(t, y, p, out):
 
 @dataclass(frozen=True)
 class CompiledKinematicLoop:
-    """The kernels of one outer-law structure on the torpedo, and their layout."""
+    """The kernels of one outer-law structure on the torpedo, and their layout.
+
+    Built by :func:`compiled_kinematic_loop`.  The state of the loop is the torpedo's 17 states, the
+    controller's compensator and the inner loop's 4 integrators (:attr:`n` in all); the parameter vector
+    is the torpedo's, the inner loop's, the gains, then the reference's parameters.
+
+    Parameters
+    ----------
+    rhs : Kernel
+        ``rhs(t, y, p, out)``: the closed loop's derivative.
+    events : Kernel
+        ``events(t, y, p, out)``: the singular quantities of the plant and the law (stop at zero).
+    observe : Kernel
+        ``observe(t, y, p, out)``: the signals of :data:`OBSERVATION_NAMES`.
+    n_compensator : int
+        Number of compensator states of the outer law.
+    gain_names : tuple of str
+        Names of the controller's gains, in the order of the parameter vector.
+    reference_parameter_names : tuple of str
+        Names of the reference's parameters, after the gains.
+    event_descriptions : tuple of str
+        What each event means, in the order of ``events``.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> from nonholonomic.dynamics import torpedo_reference
+    >>> law = nh.controllers.ApproximateLinearization(poles=[-0.5] * 6)
+    >>> loop = compiled_kinematic_loop(law, torpedo_reference(1.5, 3.0, 60.0))
+    >>> loop.n, loop.n_compensator, loop.gain_names
+    (21, 0, ('k1', 'k2', 'k3', 'k4', 'k5', 'k6'))
+    >>> loop.reference_parameter_names
+    ('V', 'a', 'lam', 'depth')
+    >>> loop.event_descriptions[-1]
+    'u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)'
+    """
 
     rhs: object
     events: object
@@ -202,7 +237,30 @@ def compiled_kinematic_loop(controller, reference) -> CompiledKinematicLoop:
     """The compiled loop of ``controller`` (outer) tracking ``reference`` (None: the origin) on the torpedo.
 
     Controllers of the same structure (gains aside) and references with the same expressions share one
-    compiled loop.
+    compiled loop.  The generated code is cached on disk (:mod:`nonholonomic.sim.cache`), so only the first
+    call of a structure compiles.
+
+    Parameters
+    ----------
+    controller : Controller
+        The outer law (any of :mod:`nonholonomic.control.controllers`).
+    reference : FlatReference or None
+        The reference it tracks; None for point stabilization at the origin.  Only symbolic references
+        can be compiled.
+
+    Returns
+    -------
+    CompiledKinematicLoop
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> from nonholonomic.dynamics import torpedo_reference
+    >>> slow = nh.controllers.ApproximateLinearization(poles=[-0.5] * 6)
+    >>> fast = nh.controllers.ApproximateLinearization(poles=[-2.0] * 6)
+    >>> ref = torpedo_reference(1.5, 3.0, 60.0)
+    >>> compiled_kinematic_loop(slow, ref) is compiled_kinematic_loop(fast, ref)   # gains are parameters
+    True
     """
     ref_key = "origin" if reference is None else repr(reference.structure_key)
     key = f"torpedo-kinematic-loop|{controller.structure_key!r}|{ref_key}"

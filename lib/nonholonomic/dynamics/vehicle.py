@@ -40,6 +40,23 @@ class TorpedoResult(Result):
     """A run of the torpedo: :class:`~nonholonomic.sim.Result` plus named views of the states.
 
     ``states`` holds ``(eta, nu, fin angles, rpm)`` (17 columns), ``inputs`` the commands.
+
+    Parameters
+    ----------
+    time, states, inputs, status, message, event_time, state_names, input_names
+        As in :class:`~nonholonomic.sim.Result`.
+    current : tuple of 2 float
+        ``(speed, direction)`` of the current (m/s, rad towards which it flows).
+    parameters : TorpedoParameters
+        The vehicle that ran (for the derived quantities such as :attr:`relative_velocity`).
+
+    Examples
+    --------
+    >>> run = torpedo().simulate([0, 0, 0, 0, 1525.0], 10.0, timepts=[0.0, 5.0, 10.0])
+    >>> type(run).__name__, run.time.tolist(), run.state_names[:6]
+    ('TorpedoResult', [0.0, 5.0, 10.0], ('x', 'y', 'z', 'phi', 'theta', 'psi'))
+    >>> run.eta.shape, run.nu.shape, run.fins.shape, run.rpm.shape, run.current
+    ((3, 6), (3, 6), (3, 4), (3,), (0.0, 0.0))
     """
 
     current: tuple[float, float] = (0.0, 0.0)  #: (speed, direction) of the current
@@ -122,7 +139,21 @@ class TorpedoResult(Result):
 
 
 class Torpedo:
-    """The 6-DOF torpedo ``M nu' + C(nu) nu + D(nu) nu + g(eta) = tau`` (see :func:`torpedo`)."""
+    """The 6-DOF torpedo ``M nu' + C(nu) nu + D(nu) nu + g(eta) = tau`` (see :func:`torpedo`).
+
+    Parameters
+    ----------
+    parameters : TorpedoParameters, optional
+        The vehicle's data (default ``TorpedoParameters()``).
+
+    Examples
+    --------
+    >>> from nonholonomic.dynamics.parameters import TorpedoParameters
+    >>> Torpedo(TorpedoParameters(length=2.0))
+    Torpedo(L=2 m, D=0.19 m, m=38.79 kg, current=0 m/s towards 0 deg)
+    >>> bool(np.allclose(Torpedo().M, Torpedo().M_RB + Torpedo().M_A))
+    True
+    """
 
     def __init__(self, parameters: TorpedoParameters | None = None) -> None:
         self.parameters = parameters or TorpedoParameters()
@@ -152,13 +183,57 @@ class Torpedo:
         return mass_matrix(self.parameters)
 
     def with_current(self, speed: float, direction: float = 0.0) -> Torpedo:
-        """The same vehicle in a current of ``speed`` m/s flowing towards ``direction`` (rad from north)."""
+        """The same vehicle in a current of ``speed`` m/s flowing towards ``direction`` (rad from north).
+
+        Parameters
+        ----------
+        speed : float
+            Current speed (m/s), non-negative.
+        direction : float, optional
+            The direction it flows towards (rad from north, default 0).
+
+        Returns
+        -------
+        Torpedo
+            A new vehicle; this one is unchanged.
+
+        Examples
+        --------
+        >>> torpedo().with_current(0.5, np.pi / 2)
+        Torpedo(L=1.6 m, D=0.19 m, m=31.03 kg, current=0.5 m/s towards 90 deg)
+        >>> torpedo().with_current(-1.0)
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.ArgumentError: Torpedo.with_current: speed must be ...; got -1.0
+        """
         speed = check_scalar(speed, "speed", where="Torpedo.with_current", nonnegative=True)
         direction = check_scalar(direction, "direction", where="Torpedo.with_current")
         return Torpedo(self.parameters.with_current(speed, direction))
 
     def derivative(self, state, controls) -> np.ndarray:
-        """The compiled ``y'`` (17,) at ``state`` (17,) under ``controls`` (5,)."""
+        """The compiled ``y'`` (17,) at ``state`` (17,) under ``controls`` (5,).
+
+        Parameters
+        ----------
+        state : array_like
+            The 17 states of :data:`STATE_NAMES`.
+        controls : array_like
+            The five commands of :data:`~nonholonomic.dynamics.actuators.CONTROL_NAMES`, within the limits.
+
+        Returns
+        -------
+        numpy.ndarray
+            The derivative, from the compiled model (the same as
+            :func:`~nonholonomic.dynamics.equations.state_derivative` in matrix form).
+
+        Examples
+        --------
+        >>> from nonholonomic.dynamics.equations import state_derivative
+        >>> y = np.zeros(17); y[6] = 2.0; y[16] = 1525.0
+        >>> dy = torpedo().derivative(y, [0, 0, 0, 0, 1525.0])
+        >>> bool(np.allclose(dy, state_derivative(y, [0, 0, 0, 0, 1525.0])))
+        True
+        """
         from .rhs import rhs
 
         y = check_array(state, "state", where="Torpedo.derivative", shape=(N_STATES,), labels=STATE_NAMES)
