@@ -11,7 +11,10 @@ Writes ``index.html`` (the chapter list with one-line summaries, taken from the 
 per notebook with its outputs and figures and previous / index / next links.  Everything needed to read the pages
 offline is copied next to them (MathJax from the ``jupyter-server-mathjax`` package); no network access is needed to
 build.  The widget explorers are exported as the figure they showed when the notebook ran: live sliders need a
-running kernel (``make lab``).  ``manifest.json`` records, per notebook, its page, the hash of the source
+running kernel (``make lab``).  A cell whose source JupyterLab shows collapsed (``jupyter.source_hidden``: the
+exercise solutions and the checks) is folded into a ``<details>`` the reader opens with a click (the template
+``scripts/html_template/book``, JupyterLab's with that one change); the vehicle viewer shows its offline player.
+``manifest.json`` records, per notebook, its page, the hash of the source
 that was executed and the execution's duration.
 """
 
@@ -29,6 +32,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
+TEMPLATES = Path(__file__).resolve().parent / "html_template"
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 ROW = re.compile(r"^\|\s*\[([^\]]+)\]\(([^)]+\.ipynb)\)\s*\|\s*(.+?)\s*\|\s*$")
 
@@ -38,6 +42,8 @@ NAV_STYLE = """
             background: #f3f5f8; border-bottom: 1px solid #d0d7de; font-size: 0.95em; }
 .book-nav a { text-decoration: none; color: #0b5cad; }
 .book-nav.bottom { border-top: 1px solid #d0d7de; border-bottom: none; margin-top: 2em; }
+details.book-hidden-source > summary { cursor: pointer; color: #0b5cad; font-family: sans-serif;
+                                       font-size: 0.9em; padding: 0.3em 0; }
 </style>
 """
 
@@ -135,7 +141,7 @@ def nav(prev: tuple[str, str] | None, nxt: tuple[str, str] | None, bottom: bool 
 def export(nb, pages: list[tuple[str, str]], position: int, out: Path) -> str:
     from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(template_name="lab")
+    exporter = HTMLExporter(template_name="book", extra_template_basedirs=[str(TEMPLATES)])
     exporter.mathjax_url = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
     static_outputs(nb)
     body, _ = exporter.from_notebook_node(nb)

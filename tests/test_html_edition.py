@@ -112,3 +112,106 @@ def test_the_builder_converts_and_never_executes(tmp_path):
     assert f"{third.name}: no execution" in refusal, refusal
     assert f"{first.name}:" not in refusal, f"{first.name} was refused although it matches: {refusal}"
     assert not (tmp_path / "html" / "index.html").exists(), "a refused build must write no index page"
+
+
+# ---------------------------------------------------------------------------- what a page shows
+#: The notebooks whose page must carry the vehicle viewer's offline player (issue 10: 00.00, 03.01, 04.02,
+#: 04.03, 04.04 and the chapter-5 notebooks).
+VIEWER_PAGES = ("00.00", "03.01", "04.02", "04.03", "04.04", "05.02", "05.03", "05.04")
+PLAYER = re.compile(r'<div class="nh-viewer" id="(nh-viewer-[0-9a-f]+)"')
+NETWORK = re.compile(r'(?:src=|import\()["\']?(?:https?:)?//[^"\' )]+')
+SOLUTION = re.compile(r'<details class="book-hidden-source book-solution">(.*?)</details>', re.S)
+
+
+def _builder():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("build_html", BUILDER)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _markdown_output(text: str):
+    return nbformat.v4.new_output("execute_result", data={"text/markdown": text, "text/plain": text},
+                                  execution_count=1)
+
+
+def test_a_page_folds_the_solution_keeps_the_checks_output_and_plays_the_viewer_offline():
+    """The builder's page of a small executed notebook: the viewer's widget view gives way to its offline
+    player; a solution (source and its "correct", which restates the answer) sits in a closed <details>,
+    the checks' source too while their output stays in view; the stub is shown open."""
+    import numpy as np
+
+    import nonholonomic.book.viewer as viewer
+
+    t = np.linspace(0.0, 2.0, 21)
+    q = np.column_stack([t, 0.3 * t, 0.1 * t, 0.2 * t, 0.05 * np.ones_like(t), 0.4 * t])
+    bundle = viewer.show((t, q), every=5)._repr_mimebundle_()
+    nb = nbformat.v4.new_notebook()
+    view = nbformat.v4.new_code_cell("nh.viewer.show(run)")
+    view.outputs = [nbformat.v4.new_output("display_data", data=bundle)]
+    stub = nbformat.v4.new_code_cell('answer = ...\nnh.exercises.check("99.99-1", answer)  # STUB')
+    stub.metadata["tags"] = ["exercise"]
+    stub.outputs = [_markdown_output("not yet: replace the `...`")]
+    solution = nbformat.v4.new_code_cell('answer = 42  # SOLUTION SOURCE\nnh.exercises.check("99.99-1", 42)')
+    solution.metadata.update(tags=["solution"], jupyter={"source_hidden": True})
+    solution.outputs = [_markdown_output("99.99-1: correct, the answer is 42 (SOLUTION OUTPUT)")]
+    checks = nbformat.v4.new_code_cell("assert True, 'CHECKS SOURCE'")
+    checks.metadata.update(tags=["checks"], jupyter={"source_hidden": True})
+    checks.outputs = [nbformat.v4.new_output("stream", name="stdout", text="CHECKS OUTPUT: claims hold\n")]
+    nb.cells = [nbformat.v4.new_markdown_cell("# A page"), view, stub, solution, checks]
+    nb.metadata["widgets"] = {"application/vnd.jupyter.widget-state+json": {"state": {}, "version_major": 2,
+                                                                            "version_minor": 0}}
+
+    page = _builder().export(nb, [("a.html", "A page")], 0, None)
+
+    assert "application/vnd.jupyter.widget-view+json" not in page and "jupyter-widgets" not in page, (
+        "the page must not need the widget manager (from unpkg.com) for the viewer"
+    )
+    assert not NETWORK.findall(page) and "unpkg" not in page and "cdnjs" not in page, (
+        f"the page must load nothing from the network; it loads {NETWORK.findall(page)[:3]}"
+    )
+    players = PLAYER.findall(page)
+    assert len(players) == 1, f"expected the viewer's offline player on the page; found {len(players)}"
+    player = page[page.index(players[0]) - 30:]
+    player = player[: player.index("</script>")]
+    assert re.search(r"var frames = \[\"/9j/", player) and "-play" in player and "-slider" in player, (
+        "expected the player's JPEG frames, play button and slider"
+    )
+    assert not re.search(r"https?:|//cdn", player), "the player must load nothing from the network"
+    folded = SOLUTION.findall(page)
+    assert len(folded) == 1 and "SOLUTION SOURCE" in folded[0] and "SOLUTION OUTPUT" in folded[0], (
+        "expected the solution's source and output inside one closed <details>"
+    )
+    assert "<details open" not in page, "nothing may be unfolded by default"
+    outside = SOLUTION.sub("", page)
+    assert "SOLUTION" not in outside, "the solution must not show outside its <details>"
+    assert "STUB" in outside and "not yet" in outside, "the stub and its feedback are shown"
+    fold = r"<details class=\"book-hidden-source\"><summary>The checks' code.*?</details>"
+    checks_fold = re.search(fold, page, re.S)
+    assert checks_fold and "CHECKS SOURCE" in checks_fold.group(0), "the checks' source is folded"
+    assert "CHECKS OUTPUT" in page.replace(checks_fold.group(0), ""), "the checks' output stays in view"
+
+
+def test_the_viewer_plays_offline_and_solutions_are_folded_on_every_page(edition):
+    """On the built edition: no page loads a script from the network, the pages of the notebooks with a
+    vehicle viewer carry its offline player, and every exercise's solution is folded (none shows outside
+    its <details>)."""
+    for notebook in NOTEBOOKS:
+        text = (edition / notebook.name.replace(".ipynb", ".html")).read_text(encoding="utf-8")
+        assert not NETWORK.findall(text), f"{notebook.name}: the page loads {NETWORK.findall(text)[:3]}"
+        if notebook.name[:5] in VIEWER_PAGES:
+            assert PLAYER.search(text) and "var frames = [" in text, (
+                f"expected the vehicle viewer's offline player on the page of {notebook.name}; found none"
+            )
+        cells = nbformat.read(notebook, as_version=4).cells
+        solutions = [c for c in cells if "solution" in c.metadata.get("tags", [])]
+        folded = SOLUTION.findall(text)
+        assert len(folded) == len(solutions), (
+            f"{notebook.name}: expected {len(solutions)} folded solutions, found {len(folded)}"
+        )
+        outside = SOLUTION.sub("", text)
+        # a solution cell opens with "# Exercise NN.MM-k: a solution (...)"; its comment must not show outside
+        leaked = [c.source.split(" (")[0] for c in solutions if c.source.split(" (")[0] in outside]
+        assert not leaked, f"{notebook.name}: solutions shown outside their <details>: {leaked}"
