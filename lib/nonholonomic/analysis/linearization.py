@@ -165,11 +165,8 @@ def kalman_matrix(A: sp.Matrix, B: sp.Matrix, blocks: int | None = None) -> sp.M
     """
     where = "linearization.kalman_matrix"
     A = check_matrix(A, "A", where=where, square=True)
-    B = check_matrix(B, "B", where=where, column=False)
-    if B.shape[0] != A.shape[0]:
-        raise ArgumentError(
-            where, "B", f"a matrix with as many rows as A ({A.shape[0]})", received_text=f"shape {B.shape}"
-        )
+    rows = A.shape[0]
+    B = check_matrix(B, "B", where=where, shape=(rows, None), shape_meaning=f"as many rows as A ({rows})")
     k = A.shape[0] if blocks is None else _blocks(blocks, where, "the Kalman matrix")
     columns = [B]
     for _ in range(k - 1):

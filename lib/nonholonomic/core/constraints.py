@@ -90,16 +90,8 @@ def null_space_basis(C: sp.Matrix, states: Sequence[sp.Symbol] | None = None) ->
     [Matrix([[cos(theta), sin(theta), 0]]), Matrix([[0, 0, 1]])]
     """
     where = "null_space_basis"
-    C = check_matrix(C, "C", where=where)
-    if states is not None:
-        states = _states(states, where)
-        if C.shape[1] != len(states):
-            raise ArgumentError(
-                where,
-                "C",
-                f"a matrix with one column per state ({len(states)})",
-                received_text=f"shape {C.shape}",
-            )
+    n = None if states is None else len(_states(states, where))
+    C = check_matrix(C, "C", where=where, shape=(None, n), shape_meaning=f"one column per state ({n})")
     return [_clear_denominators(v) for v in C.nullspace(simplify=True)]
 
 
@@ -145,14 +137,10 @@ def constraint_residual(C: sp.Matrix, G: sp.Matrix) -> sp.Matrix:
     """
     where = "constraint_residual"
     C = check_matrix(C, "C", where=where)
-    G = check_matrix(G, "G", where=where)
-    if C.shape[1] != G.shape[0]:
-        raise ArgumentError(
-            where,
-            "G",
-            f"a matrix with as many rows as C has columns ({C.shape[1]})",
-            received_text=f"shape {G.shape}",
-        )
+    n = C.shape[1]
+    G = check_matrix(
+        G, "G", where=where, shape=(n, None), shape_meaning=f"as many rows as C has columns ({n})"
+    )
     return (C * G).applyfunc(lambda e: 0 if is_zero(e) else sp.simplify(e))
 
 
@@ -193,11 +181,10 @@ def from_constraints(
     >>> x, y, th = sp.symbols("x y theta")
     >>> uni = from_constraints(sp.Matrix([[sp.sin(th), -sp.cos(th), 0]]), (x, y, th),
     ...                        inputs=("v", "omega"), name="unicycle")
-    >>> uni.G
+    >>> uni.G.T  # the fields, one per row
     Matrix([
-    [cos(theta), 0],
-    [sin(theta), 0],
-    [         0, 1]])
+    [cos(theta), sin(theta), 0],
+    [         0,          0, 1]])
     >>> from_constraints(sp.Matrix([[sp.sin(th), -sp.cos(th), 0]]), (x, y, th),
     ...                  basis=[[1, 0, 0], [0, 0, 1]])
     Traceback (most recent call last):
@@ -295,14 +282,10 @@ def input_change(G_from: sp.Matrix, G_to: sp.Matrix) -> sp.Matrix:
     """
     where = "input_change"
     G_from = check_matrix(G_from, "G_from", where=where)
-    G_to = check_matrix(G_to, "G_to", where=where)
-    if G_to.shape[0] != G_from.shape[0]:
-        raise ArgumentError(
-            where,
-            "G_to",
-            f"a matrix with as many rows as G_from ({G_from.shape[0]})",
-            received_text=f"shape {G_to.shape}",
-        )
+    n = G_from.shape[0]
+    G_to = check_matrix(
+        G_to, "G_to", where=where, shape=(n, None), shape_meaning=f"as many rows as G_from ({n})"
+    )
     gram = (G_from.T * G_from).applyfunc(sp.simplify)
     if is_zero(gram.det()):
         raise ArgumentError(

@@ -197,6 +197,7 @@ class CompiledNumerics:
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., n)``, finite.
 
         Examples
         --------
@@ -215,21 +216,19 @@ class CompiledNumerics:
         ----------
         v : array_like
             The inputs.
-        where : str
-            The caller, for messages.
-        name : str, optional
-            The argument's name in messages (default ``"v"``).
+        where, name
+            As for :meth:`states` (``name`` defaults to ``"v"``).
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., m)``, finite.
 
         Examples
         --------
-        >>> import sympy as sp
-        >>> x, th = sp.symbols("x theta")
-        >>> CompiledNumerics(SymbolicModel((x, th), [[1, 0]])).inputs([3], where="demo")
-        array([3.])
+        >>> from nonholonomic.models import unicycle
+        >>> unicycle().numerics.inputs([[3, 0], [1, 2]], where="demo").shape
+        (2, 2)
         """
         model = self.model
         return check_array(v, name, where=where, shape=(..., model.m), labels=model.inputs)
@@ -276,6 +275,7 @@ class CompiledNumerics:
         Returns
         -------
         numpy.ndarray or None
+            One value per singular factor of the model, ``None`` if it has none.
 
         Examples
         --------
@@ -294,14 +294,10 @@ class CompiledNumerics:
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
+        q, where, name
+            As for :meth:`states`.
         parameters : mapping or None
-            Overrides of the parameters.
-        where : str
-            The caller, for messages.
-        name : str, optional
-            The argument's name in messages (default ``"q"``).
+            Overrides of the parameters, checked like :meth:`parameter_vector`.
 
         Returns
         -------
@@ -340,7 +336,7 @@ class CompiledNumerics:
 
     # ------------------------------------------------------------------ evaluation
     def G(self, q, parameters: Mapping | None = None, *, where: str) -> np.ndarray:
-        """G(q), shape ``(..., n, m)``, refusing singular configurations.
+        """G(q), refusing singular configurations.
 
         Parameters
         ----------
@@ -350,6 +346,7 @@ class CompiledNumerics:
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., n, m)``: the fields g_1(q), ..., g_m(q) as columns.
 
         Examples
         --------
@@ -377,6 +374,7 @@ class CompiledNumerics:
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., n)``, the batch shape of the states and the inputs broadcast.
 
         Examples
         --------
@@ -450,16 +448,19 @@ class CompiledNumerics:
         return A, B
 
     def constraints(self, q, parameters: Mapping | None = None, *, where: str) -> np.ndarray:
-        """C(q), shape ``(..., k, n)``.
+        """C(q), the constraint matrix at one state or a batch.
 
         Parameters
         ----------
-        q, parameters, where
+        q : array_like
+            One state or a batch, checked but not guarded: C(q) is defined at singular configurations.
+        parameters, where
             As for :meth:`guard`.
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., k, n)``.
 
         Raises
         ------

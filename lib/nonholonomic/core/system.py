@@ -153,14 +153,8 @@ class DriftlessSystem:
         [a]]),)
         """
         where = "DriftlessSystem.from_matrix"
-        G = check_matrix(G, "G", where=where)
-        if isinstance(states, Sequence) and not isinstance(states, str) and G.shape[0] != len(states):
-            raise ArgumentError(
-                where,
-                "G",
-                f"a matrix with one row per state ({len(states)})",
-                received_text=f"shape {G.shape}",
-            )
+        n = len(states) if isinstance(states, Sequence) and not isinstance(states, str) else None
+        G = check_matrix(G, "G", where=where, shape=(n, None), shape_meaning=f"one row per state ({n})")
         return cls(states, [G[:, j] for j in range(G.shape[1])], **kwargs)
 
     # ------------------------------------------------------------------ the symbolic model
@@ -306,18 +300,17 @@ class DriftlessSystem:
         return self.numerics.guard(q, parameters, where=f"{self.name}.check_configuration")[0]
 
     def G_numeric(self, q, *, parameters: Mapping | None = None) -> np.ndarray:
-        """G(q) as an array of shape (..., n, m), refusing singular configurations.
+        """G(q) as an array, refusing singular configurations (see :meth:`CompiledNumerics.G`).
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
-        parameters : mapping, optional
-            Parameter overrides.
+        q, parameters
+            As for :meth:`check_configuration`.
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., n, m)``: the fields g_1(q)..g_m(q) as columns.
 
         Examples
         --------
@@ -330,18 +323,19 @@ class DriftlessSystem:
     def rhs(self, q, v, *, parameters: Mapping | None = None) -> np.ndarray:
         """The velocity ``q' = G(q) v`` for one state (n,) or a batch (N, n).
 
+        See :meth:`CompiledNumerics.rhs`.
+
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
+        q, parameters
+            As for :meth:`check_configuration`.
         v : array_like
             Inputs of shape (m,) or broadcasting against the batch, for example (N, m).
-        parameters : mapping, optional
-            Parameter overrides, checked like the values given at construction.
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., n)``.
 
         Examples
         --------
@@ -362,15 +356,14 @@ class DriftlessSystem:
 
         At an equilibrium (v = 0) A vanishes and the linearization is ``dq' = G(q) dv``
         (seed eq. (2.13)); along a moving reference A is the matrix of seed eq. (3.18).
+        See :meth:`CompiledNumerics.linearize`.
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
-        v : array_like
-            Inputs, broadcasting against the batch.
+        q, v
+            A state and an input, or batches of them that broadcast against each other.
         parameters : mapping, optional
-            Parameter overrides.
+            As for :meth:`check_configuration`.
 
         Returns
         -------
@@ -391,18 +384,19 @@ class DriftlessSystem:
         return self.numerics.linearize(q, v, parameters, where=f"{self.name}.linearize")
 
     def constraints_numeric(self, q, *, parameters: Mapping | None = None) -> np.ndarray:
-        """C(q) as an array of shape (..., k, n) (one state or a batch).
+        """C(q) as an array (see :meth:`CompiledNumerics.constraints`).
 
         Parameters
         ----------
         q : array_like
-            One state or a batch.
+            One state or a batch; unlike :meth:`rhs`, singular configurations are accepted.
         parameters : mapping, optional
-            Parameter overrides.
+            As for :meth:`check_configuration`.
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(..., k, n)``: one row per constraint.
 
         Examples
         --------
@@ -417,16 +411,13 @@ class DriftlessSystem:
 
         Parameters
         ----------
-        q : array_like
-            One state or a batch.
-        v : array_like
-            Inputs.
-        parameters : mapping, optional
-            Parameter overrides.
+        q, v, parameters
+            As for :meth:`rhs`.
 
         Returns
         -------
         numpy.ndarray
+            Shape ``(...)``: one value per state of the batch.
 
         Examples
         --------
@@ -446,20 +437,19 @@ class DriftlessSystem:
     def evaluate(self, expression, q, *, parameters: Mapping | None = None) -> np.ndarray:
         """Evaluate a symbolic field, bracket or matrix in the states at ``q`` (one or a batch).
 
-        The configuration is checked like :meth:`rhs`; the result has shape ``(..., *shape)``.
+        See :meth:`CompiledNumerics.evaluate`.
 
         Parameters
         ----------
         expression : sympy.Matrix or convertible
             An expression in the states and parameters.
-        q : array_like
-            One state or a batch.
-        parameters : mapping, optional
-            Parameter overrides.
+        q, parameters
+            As for :meth:`check_configuration`.
 
         Returns
         -------
         numpy.ndarray
+            One ``expression`` per state of the batch.
 
         Examples
         --------
@@ -506,25 +496,18 @@ class DriftlessSystem:
     def sample_states(self, rng: np.random.Generator, count: int, *, margin: float = 0.05) -> np.ndarray:
         """Draw ``count`` random states from ``state_ranges`` at least ``margin`` from singularities.
 
+        See :func:`~nonholonomic.core.sampling.sample_states` (the ``where`` of its messages is
+        ``"<name>.sample_states"``).
+
         Parameters
         ----------
-        rng : numpy.random.Generator
-            The random generator.
-        count : int
-            How many states.
-        margin : float, optional
-            Smallest ``|d(q)|`` kept (default 0.05).
+        rng, count, margin
+            As for :func:`~nonholonomic.core.sampling.sample_states`.
 
         Returns
         -------
         numpy.ndarray
             Shape ``(count, n)``.
-
-        Raises
-        ------
-        ArgumentError
-            For a negative or non-integer count, a negative or non-finite margin, or a margin so
-            large that no state of ``state_ranges`` is that far from the singular set.
 
         Examples
         --------

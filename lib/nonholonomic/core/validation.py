@@ -748,20 +748,8 @@ def check_parameter_vector(
 
     Parameters
     ----------
-    overrides : mapping or None
-        Call-time values, keyed by the parameter symbols or their names.
-    defaults : mapping of sympy.Symbol to float
-        The owner's parameters and their default values.
-    name : str, optional
-        The argument's name in messages (default ``"parameters"``).
-    where : str
-        The function that checks, for messages.
-    name : str, default "parameters"
-        The argument, for messages.
-    where : str
-        The function, for messages.
-    owner : str, optional
-        Who owns the parameters, for the message (default ``where``).
+    overrides, defaults, name, where, owner
+        As for :func:`check_parameters`.
 
     Returns
     -------
@@ -1071,10 +1059,12 @@ def check_matrix(
     shape: tuple[int | None, int | None] | None = None,
     square: bool = False,
     column: bool = False,
+    shape_meaning: str | None = None,
 ) -> sp.Matrix:
     """A sympy matrix (from a Matrix, nested lists or a numpy array) with finite entries.
 
-    ``column=True`` accepts a flat list for an (n, 1) column.  ``shape`` entries may be None.
+    ``column=True`` accepts a flat list for an (n, 1) column.  ``shape`` entries may be None;
+    ``shape_meaning`` says what the shape means in messages (for example ``"one row per state (3)"``).
 
     Parameters
     ----------
@@ -1125,7 +1115,8 @@ def check_matrix(
         rows, cols = shape
         if (rows is not None and matrix.shape[0] != rows) or (cols is not None and matrix.shape[1] != cols):
             want = "(" + ", ".join("N" if d is None else str(d) for d in shape) + ")"
-            raise ArgumentError(where, name, f"a matrix of shape {want}", received_text=received)
+            expected = f"a matrix with {shape_meaning}" if shape_meaning else f"a matrix of shape {want}"
+            raise ArgumentError(where, name, expected, received_text=received)
     return matrix
 
 

@@ -49,12 +49,15 @@ def ultimate_bound(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarr
 
     Parameters
     ----------
-    t : (K + 1,) array
-        Sample times.
-    e : (N, K + 1) array
-        Error norms, one row per run.
+    t, e : arrays
+        The sample times and error norms of the module docstring.
     tail : float
         The final fraction of the horizon.
+
+    Returns
+    -------
+    (N,) array
+        The bound of each run.
 
     Examples
     --------
@@ -71,12 +74,15 @@ def time_to_epsilon(t: np.ndarray, e: np.ndarray, eps: float) -> np.ndarray:
 
     Parameters
     ----------
-    t : (K + 1,) array
-        Sample times.
-    e : (N, K + 1) array
-        Error norms, one row per run.
+    t, e : arrays
+        The sample times and error norms of the module docstring.
     eps : float
         The level.
+
+    Returns
+    -------
+    (N,) array
+        A sample time per run, ``inf`` where the run ends above ``eps``.
 
     Examples
     --------
@@ -102,12 +108,15 @@ def decay_rate(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
 
     Parameters
     ----------
-    t : (K + 1,) array
-        Sample times.
-    e : (N, K + 1) array
-        Error norms, one row per run.
+    t, e : arrays
+        The sample times and error norms of the module docstring.
     tail : float
         The final fraction of the horizon of the ultimate bound.
+
+    Returns
+    -------
+    (N,) array
+        The rate (1/s) of each run, NaN for a transient of fewer than 3 positive samples.
 
     Examples
     --------
@@ -135,10 +144,13 @@ def integral_square_error(t: np.ndarray, e: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    t : (K + 1,) array
-        Sample times.
-    e : (N, K + 1) array
-        Error norms, one row per run.
+    t, e : arrays
+        The sample times and error norms of the module docstring.
+
+    Returns
+    -------
+    (N,) array
+        In the units of ``e`` squared times seconds.
 
     Examples
     --------
@@ -154,8 +166,12 @@ def peak_input(w: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    w : (N, K, m) array
-        Inputs held over each interval.
+    w : array
+        The applied inputs of the module docstring.
+
+    Returns
+    -------
+    (N,) array
 
     Examples
     --------
@@ -171,7 +187,12 @@ def rms_input(w: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     w : (N, K, m) array
-        Inputs held over each interval.
+        The applied inputs, as in :func:`peak_input`.
+
+    Returns
+    -------
+    (N,) array
+        The root mean square over the K intervals (each of the same length).
 
     Examples
     --------
@@ -187,7 +208,12 @@ def total_variation(w: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     w : (N, K, m) array
-        Inputs held over each interval.
+        Held inputs; ``K - 1`` jumps per run and input are summed.
+
+    Returns
+    -------
+    (N,) array
+        Zero for a constant input.
 
     Examples
     --------
@@ -202,16 +228,16 @@ def metrics(t: np.ndarray, e: np.ndarray, w: np.ndarray, *, eps: float, tail: fl
 
     Parameters
     ----------
-    t : (K + 1,) array
-        Sample times.
-    e : (N, K + 1) array
-        Error norms.
-    w : (N, K, m) array
-        Applied inputs.
+    t, e, w : arrays
+        The samples of the module docstring.
     eps : float
         The level of ``time_to_epsilon``.
     tail : float
-        The final fraction of the horizon of the ultimate bound.
+        As for :func:`ultimate_bound`.
+
+    Returns
+    -------
+    dict of str to (N,) array
 
     Examples
     --------

@@ -453,50 +453,49 @@ def monte_carlo(
     parts = run_chunks(_run_rows, N, rows=rows, shared=shared, executor=executor, chunks=chunks, where=_WHERE)
     raw = {k: np.concatenate([part[k] for part in parts], axis=0) for k in parts[0]}
     time = np.arange(K + 1) * h
-    return _assemble(
-        controller,
-        plant,
-        reference,
-        loop,
-        closed,
-        time,
-        raw,
-        P,
-        gains,
-        perturbation,
-        error=error,
+    t_final = K * h
+    Y, W = raw["Y"], raw["W"]
+    norm, chained_error, original_error, qd, finite = _observed_errors(closed, plant, time, Y, P, error)
+    status, message, stop_time = _row_statuses(loop, raw, t_final, float(divergence_bound), max_steps)
+    measures = metrics(time, np.where(np.isfinite(norm), norm, np.inf), W, eps=eps, tail=tail)
+    failed = np.array([s != Status.COMPLETED for s in status], dtype=bool)
+    measures["ultimate_bound"][failed] = np.inf
+    measures["time_to_epsilon"][failed] = np.inf
+    measures["decay_rate"][failed] = np.nan
+    return SampledRuns(
+        time=time,
+        states=Y,
+        inputs=W,
+        error=norm,
+        chained_error=chained_error,
+        original_error=original_error,
+        status=status,
+        message=message,
+        stop_time=stop_time,
+        gains=gains,
+        metrics=measures,
+        perturbation=perturbation,
+        error_kind=error,
+        reference_original_states=qd[int(np.argmax(finite))].copy(),
         eps=eps,
-        tail=tail,
-        t_final=K * h,
-        bound=float(divergence_bound),
-        max_steps=max_steps,
+        state_names=loop.state_names,
+        input_names=loop.input_names,
+        parameters={
+            "controller": repr(controller),
+            "plant": plant.key,
+            "t_final": t_final,
+            "reference": None if reference is None else repr(reference),
+            "perturbation": perturbation.as_dict(),
+        },
     )
 
 
-def _assemble(
-    controller,
-    plant,
-    reference,
-    loop,
-    closed,
-    time,
-    raw,
-    P,
-    gains,
-    perturbation,
-    *,
-    error,
-    eps,
-    tail,
-    t_final,
-    bound,
-    max_steps,
-) -> SampledRuns:
+def _observed_errors(closed, plant, time, Y, P, error):
+    """Chained and original errors of every row (NaN for rows that did not stay finite), their norm."""
     from ..control.trajectories import SIGNAL_BLOCKS
     from ..sim import dop853_batch
     from ..sim.closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES
 
-    Y, W = raw["Y"], raw["W"]
     N = Y.shape[0]
     offset = OBSERVATION_SLICES["signals"].start
     blocks = [
@@ -531,6 +530,12 @@ def _assemble(
         norm = np.linalg.norm(original_error, axis=-1)
     else:
         norm = np.linalg.norm(original_error[..., :3], axis=-1)
+    return norm, chained_error, original_error, qd, finite
+
+
+def _row_statuses(loop, raw, t_final, bound, max_steps):
+    """Status, message and stop time (NaN for completed rows) of every row of a batch."""
+    N = raw["Y"].shape[0]
     status = np.empty(N, dtype=object)
     message = np.empty(N, dtype=object)
     stop_time = np.full(N, np.nan)
@@ -546,34 +551,4 @@ def _assemble(
         )
         if status[r] != Status.COMPLETED:
             stop_time[r] = raw["t_stop"][r]
-    measures = metrics(time, np.where(np.isfinite(norm), norm, np.inf), W, eps=eps, tail=tail)
-    failed = np.array([s != Status.COMPLETED for s in status], dtype=bool)
-    measures["ultimate_bound"][failed] = np.inf
-    measures["time_to_epsilon"][failed] = np.inf
-    measures["decay_rate"][failed] = np.nan
-    return SampledRuns(
-        time=time,
-        states=Y,
-        inputs=W,
-        error=norm,
-        chained_error=chained_error,
-        original_error=original_error,
-        status=status,
-        message=message,
-        stop_time=stop_time,
-        gains=gains,
-        metrics=measures,
-        perturbation=perturbation,
-        error_kind=error,
-        reference_original_states=qd[int(np.argmax(finite))].copy(),
-        eps=eps,
-        state_names=loop.state_names,
-        input_names=loop.input_names,
-        parameters={
-            "controller": repr(controller),
-            "plant": plant.key,
-            "t_final": t_final,
-            "reference": None if reference is None else repr(reference),
-            "perturbation": perturbation.as_dict(),
-        },
-    )
+    return status, message, stop_time
