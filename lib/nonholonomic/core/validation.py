@@ -1078,6 +1078,9 @@ def check_matrix(
         Require as many rows as columns.
     column : bool, default False
         Accept a flat sequence as an (n, 1) column.
+    shape_meaning : str, optional
+        What ``shape`` means, for the message: ``"one row per state (3)"`` gives "must be a matrix
+        with one row per state (3)" instead of "must be a matrix of shape (3, N)".
 
     Examples
     --------
@@ -1092,6 +1095,10 @@ def check_matrix(
     Traceback (most recent call last):
     ...
     nonholonomic.core.errors.ArgumentTypeError: kalman_matrix: A must be a sympy Matrix or nested lists ...
+    >>> check_matrix([[1, 0]], "G", where="f", shape=(3, None), shape_meaning="one row per state (3)")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: f: G must be a matrix with one row per state (3); got a matrix ...
     """
     expected = "a sympy Matrix or nested lists of expressions"
     if value is None or isinstance(value, (str, bytes, dict, set)) or callable(value):
