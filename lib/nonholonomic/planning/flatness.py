@@ -79,6 +79,8 @@ def flat_system(system, *, name: str | None = None):
     ----------
     system : ChainedSystem or PowerSystem
         Built by :func:`nonholonomic.forms.chained_form` or :func:`nonholonomic.forms.power_form`.
+    name : str, optional
+        python-control's system name (default ``"<system name> (flat)"``).
 
     Returns
     -------
@@ -96,6 +98,9 @@ def flat_system(system, *, name: str | None = None):
     >>> x, u = flat.reverse(zflag)
     >>> bool(np.allclose(x, np.arange(6.0)) and np.allclose(u, [1.0, 0.5, -0.5, 0.2]))
     True
+    >>> chain = nh.forms.chained_form((2,))
+    >>> flat_system(chain).name, flat_system(chain, name="car").name
+    ('chained(2) (flat)', 'car')
     """
     import control.flatsys as fs
 
@@ -259,6 +264,8 @@ def steer_flat(
         chained state and input.
     timepts : array_like, optional
         Collocation times for the cost and constraints (default 30 points on [0, T]).
+    transform : optional
+        The chained-form transformation to use (default :func:`nonholonomic.planning.transform_for`).
 
     Returns
     -------

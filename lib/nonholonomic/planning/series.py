@@ -38,6 +38,21 @@ class Series:
         Coefficients by (power of t, harmonic number m).
     omega : float
         Base angular frequency (ignored by terms with m = 0).
+
+    Products are exact for series whose complex sum is already real (each harmonic ``m`` with the
+    conjugate coefficient at ``-m``), as the constructors build them: ``Re(a) Re(b) != Re(a b)`` otherwise.
+    Sums and products keep the ``omega`` of the left operand: combine only series of one base frequency
+    (the planners do).
+
+    Examples
+    --------
+    >>> f = Series({(1, 0): 2.0, (0, 1): 0.5, (0, -1): 0.5}, omega=2.0)     # 2 t + cos(2 t)
+    >>> f
+    Series(3 terms, omega=2)
+    >>> bool(np.isclose(f(0.5), 1.0 + np.cos(1.0)))
+    True
+    >>> bool(np.isclose((f * f - 2.0 * f)(0.5), (1.0 + np.cos(1.0)) ** 2 - 2 * (1.0 + np.cos(1.0))))
+    True
     """
 
     __slots__ = ("omega", "terms")
@@ -49,22 +64,80 @@ class Series:
     # -------------------------------------------------------------- constructors
     @classmethod
     def constant(cls, value: float, omega: float = 1.0) -> Series:
-        """The constant function."""
+        """The constant function.
+
+        Parameters
+        ----------
+        value : float
+            The constant.
+        omega : float, optional
+            The base frequency of the result (for sums and products with other series).
+
+        Examples
+        --------
+        >>> Series.constant(3.0)([0.0, 1.0])
+        array([3., 3.])
+        """
         return cls({(0, 0): value}, omega)
 
     @classmethod
     def polynomial(cls, coefficients, omega: float = 1.0) -> Series:
-        """``sum_p coefficients[p] t^p``."""
+        """``sum_p coefficients[p] t^p``.
+
+        Parameters
+        ----------
+        coefficients : sequence of float
+            The coefficients, lowest power first.
+        omega : float, optional
+            The base frequency of the result (for sums and products with other series).
+
+        Examples
+        --------
+        >>> p = Series.polynomial([1.0, 0.0, 2.0])     # 1 + 2 t^2
+        >>> float(p(2.0)), float(p.derivative()(2.0))
+        (9.0, 8.0)
+        """
         return cls({(p, 0): c for p, c in enumerate(coefficients)}, omega)
 
     @classmethod
     def sine(cls, amplitude: float, omega: float, harmonic: int = 1) -> Series:
-        """``amplitude sin(harmonic omega t)``."""
+        """``amplitude sin(harmonic omega t)``.
+
+        Parameters
+        ----------
+        amplitude : float
+            The amplitude.
+        omega : float
+            Base angular frequency (rad per unit time).
+        harmonic : int, optional
+            The multiple of ``omega`` (default 1).
+
+        Examples
+        --------
+        >>> float(Series.sine(2.0, np.pi, harmonic=2)(0.25))    # 2 sin(pi / 2)
+        2.0
+        """
         return cls({(0, harmonic): -0.5j * amplitude, (0, -harmonic): 0.5j * amplitude}, omega)
 
     @classmethod
     def cosine(cls, amplitude: float, omega: float, harmonic: int = 1) -> Series:
-        """``amplitude cos(harmonic omega t)``."""
+        """``amplitude cos(harmonic omega t)``.
+
+        Parameters
+        ----------
+        amplitude : float
+            The amplitude.
+        omega : float
+            Base angular frequency (rad per unit time).
+        harmonic : int, optional
+            The multiple of ``omega`` (default 1).
+
+        Examples
+        --------
+        >>> c = Series.cosine(1.0, np.pi)
+        >>> float(c(1.0)), float(c.derivative()(0.5))     # cos(pi), -pi sin(pi / 2)
+        (-1.0, -3.141592653589793)
+        """
         return cls({(0, harmonic): 0.5 * amplitude, (0, -harmonic): 0.5 * amplitude}, omega)
 
     # -------------------------------------------------------------- algebra
@@ -104,7 +177,18 @@ class Series:
     __rmul__ = __mul__
 
     def integral(self) -> Series:
-        """The antiderivative that vanishes at t = 0."""
+        """The antiderivative that vanishes at t = 0.
+
+        Computed term by term in closed form (``t^p e^{lam t}`` integrates to the same class).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> Series.sine(1.0, 1.0).integral().to_sympy(sp.Symbol("t"))
+        1.0 - 1.0*cos(1.0*t)
+        >>> float(Series.polynomial([1.0, 0.0, 2.0]).integral()(1.0))   # 1 + 2/3
+        1.6666666666666665
+        """
         terms: dict = {}
         constant = 0j
         for (p, m), c in self.terms.items():
@@ -121,7 +205,14 @@ class Series:
         return Series(terms, self.omega)
 
     def derivative(self) -> Series:
-        """``f'``."""
+        """``f'``.
+
+        Examples
+        --------
+        >>> f = Series.sine(1.0, 2.0) * Series.polynomial([0.0, 1.0], omega=2.0)   # t sin(2 t)
+        >>> bool(np.isclose(f.derivative()(0.3), np.sin(0.6) + 0.6 * np.cos(0.6)))
+        True
+        """
         terms: dict = {}
         for (p, m), c in self.terms.items():
             if p:
@@ -132,6 +223,23 @@ class Series:
 
     # -------------------------------------------------------------- evaluation
     def __call__(self, t) -> np.ndarray:
+        """The (real) values at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Local times of the segment.
+
+        Returns
+        -------
+        numpy.ndarray
+            Of the shape of ``t`` (0-d for a scalar).
+
+        Examples
+        --------
+        >>> Series.cosine(2.0, np.pi)([0.0, 0.5, 1.0]).round(12)
+        array([ 2.,  0., -2.])
+        """
         t = np.asarray(t, dtype=float)
         out = np.zeros(t.shape, dtype=complex)
         for (p, m), c in self.terms.items():
@@ -142,7 +250,22 @@ class Series:
         return out.real
 
     def to_sympy(self, t: sp.Symbol) -> sp.Expr:
-        """The function as a real sympy expression of ``t`` (floats as coefficients)."""
+        """The function as a real sympy expression of ``t`` (floats as coefficients).
+
+        Parameters
+        ----------
+        t : sympy.Symbol
+            The time symbol.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> t = sp.Symbol("t")
+        >>> Series.polynomial([1.0, 0.0, 2.0]).to_sympy(t)
+        2.0*t**2 + 1.0
+        >>> (Series.sine(2.0, 1.0) + 1.0).to_sympy(t)
+        2.0*sin(1.0*t) + 1.0
+        """
         expr = sp.Integer(0)
         pairs: dict = {}
         for (p, m), c in self.terms.items():
