@@ -37,7 +37,6 @@ INCOMPLETE = {
     "nonholonomic.forms.power",
     "nonholonomic.analysis.linearization",
     "nonholonomic.book.pictures",
-    "nonholonomic.planning.path_following",
     "nonholonomic.planning.steering",
     "nonholonomic.book.plotting",
     "nonholonomic.book.reproduce",

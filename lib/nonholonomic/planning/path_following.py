@@ -75,13 +75,48 @@ class HelixPath:
         self.speed_factor = float(np.sqrt(1.0 + (r * k) ** 2))
 
     def point(self, lam) -> np.ndarray:
-        """p(lambda) for an array of parameters, shape (N, 3)."""
+        """p(lambda) for an array of parameters, shape (N, 3).
+
+        Parameters
+        ----------
+        lam : float or array_like
+            Path parameters (m along x); a scalar gives shape (3,).
+
+        Examples
+        --------
+        >>> HelixPath(radius=2.0, wavenumber=0.5).point(np.pi).round(6)   # half a turn at lambda = pi
+        array([3.141593, 0.      , 2.      ])
+        """
         lam = np.asarray(lam, dtype=float)
         r, k = self.radius, self.wavenumber
         return np.stack([lam, r * np.cos(k * lam), r * np.sin(k * lam)], axis=-1)
 
     def closest_parameter(self, p) -> np.ndarray:
-        """The parameter of the closest point of the path (Newton's method from lambda = x)."""
+        """The parameter of the closest point of the path (Newton's method from lambda = x).
+
+        Newton's method on ``d/dlambda |p - p(lambda)|^2 / 2 = 0``, with steps clipped at 0.5: the local
+        minimum nearest to ``lambda = x``, which is the global one for points near the path.
+
+        Parameters
+        ----------
+        p : array_like
+            A point (3,) or points (N, 3), in metres.
+
+        Returns
+        -------
+        numpy.ndarray
+            The parameters, shape ``()`` or ``(N,)``.
+
+        Examples
+        --------
+        >>> h = HelixPath(radius=1.0, wavenumber=0.5)
+        >>> lam = h.closest_parameter([2.0, 0.0, 1.5])
+        >>> round(float(lam), 6)
+        2.304742
+        >>> bool(abs(np.dot([2.0, 0.0, 1.5] - h.point(lam), [1.0, -0.5 * np.sin(0.5 * lam),
+        ...                                                    0.5 * np.cos(0.5 * lam)])) < 1e-12)
+        True
+        """
         p = np.asarray(p, dtype=float)
         r, k = self.radius, self.wavenumber
         lam = p[..., 0].copy()
@@ -98,7 +133,24 @@ class HelixPath:
         return lam
 
     def distance(self, p) -> np.ndarray | float:
-        """Distance from points p (shape (3,) or (N, 3)) to the path."""
+        """Distance from points p (shape (3,) or (N, 3)) to the path.
+
+        Parameters
+        ----------
+        p : array_like
+            A point (3,) or points (N, 3), in metres.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            A float for one point, shape (N,) for several.
+
+        Examples
+        --------
+        >>> h = HelixPath(radius=1.0, wavenumber=0.5)
+        >>> h.distance([0.0, 1.0, 0.0]), h.distance([[0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]).tolist()
+        (0.0, [1.0, 1.0])
+        """
         p = np.asarray(p, dtype=float)
         d = np.linalg.norm(p - self.point(self.closest_parameter(p)), axis=-1)
         return float(d) if d.ndim == 0 else d
@@ -110,6 +162,19 @@ class HelixPath:
 
         Flat outputs of the AUV's chained form: ``x1 = x = c t``, ``x3 = y``, ``x5 = z``, ``x6 = 0`` with
         ``c = speed / |p'|`` (so that the speed along the curve is ``speed``).
+
+        Parameters
+        ----------
+        speed : float
+            Speed along the curve (m/s), positive.
+
+        Examples
+        --------
+        >>> ref = HelixPath(radius=1.0, wavenumber=0.5).reference(0.5)
+        >>> ref.name
+        'helix at 0.5 m/s'
+        >>> ref.original_states([0.0]).round(4) + 0.0     # at (0, r, 0), diving: z grows, theta < 0
+        array([[ 0.    ,  1.    ,  0.    ,  0.    , -0.4636,  0.    ]])
         """
         from ..control.trajectories import TIME, FlatReference
 
@@ -132,12 +197,20 @@ class PathFollower:
     Parameters
     ----------
     path : HelixPath
+        The path to follow.
     speed : float
         Surge speed V (m/s).
     lookahead : float
         Delta (m).
     gains : dict, optional
         ``k_lambda`` (1/s), ``k_b`` (1/s), ``k_phi`` (1/s); defaults 1.0, 2.0, 2.0.
+
+    Raises
+    ------
+    ArgumentError
+        For a speed, look-ahead or gain that is not a positive number.
+    ValueError
+        For an unknown gain name.
 
     Attributes
     ----------
@@ -146,6 +219,16 @@ class PathFollower:
         ``(v, wx, wy, wz, lam_rate)``; the speed, look-ahead and gains are its parameters.
     law : sympy.Matrix
         The inputs as functions of the states and parameters.
+
+    Examples
+    --------
+    >>> follower = PathFollower(HelixPath(radius=1.0, wavenumber=0.5), speed=0.5, gains={"k_b": 3.0})
+    >>> follower.system.state_names, follower.system.inputs[-1]
+    (('x', 'y', 'z', 'phi', 'theta', 'psi', 'lam'), 'lam_rate')
+    >>> follower.law[0]                   # the surge speed is the parameter V
+    V
+    >>> follower.gains
+    {'k_lambda': 1.0, 'k_b': 3.0, 'k_phi': 2.0}
     """
 
     path: HelixPath
@@ -169,7 +252,26 @@ class PathFollower:
         self.system, self.law = _build(self.vehicle, self.path, self.speed, self.lookahead, self.gains)
 
     def parameters(self, **overrides) -> dict:
-        """Parameter values for :func:`nonholonomic.sim.simulation.simulate` (speed, lookahead, gains)."""
+        """Parameter values for :func:`nonholonomic.sim.simulation.simulate` (speed, lookahead, gains).
+
+        Parameters
+        ----------
+        **overrides : float
+            New values by name (``V``, ``Delta``, ``k_lambda``, ``k_b``, ``k_phi``) for this call.
+
+        Returns
+        -------
+        dict
+            Keyed by the system's parameter symbols.
+
+        Examples
+        --------
+        >>> follower = PathFollower(HelixPath())
+        >>> follower.parameters()
+        {V: 0.5, Delta: 1.0, k_lambda: 1.0, k_b: 2.0, k_phi: 2.0}
+        >>> follower.parameters(V=1.0)
+        {V: 1.0, Delta: 1.0, k_lambda: 1.0, k_b: 2.0, k_phi: 2.0}
+        """
         values = {"V": self.speed, "Delta": self.lookahead, **self.gains}
         values.update(overrides)
         return {p: values[p.name] for p in self.system.parameters}
@@ -177,8 +279,34 @@ class PathFollower:
     def simulate(self, q0, t_final: float, *, lam0: float | None = None, timepts=None, **overrides):
         """Run the closed loop from the AUV state q0 (and lambda0, default the closest point of the path).
 
-        ``overrides`` change the speed ``V``, the look-ahead ``Delta`` or a gain for this run (without
-        recompiling).
+        Parameters
+        ----------
+        q0 : array_like
+            The AUV's initial state ``(x, y, z, phi, theta, psi)``.
+        t_final : float
+            Horizon (s).
+        lam0 : float, optional
+            Initial path parameter (default :meth:`HelixPath.closest_parameter` of the start).
+        timepts : array_like, optional
+            Output times (default that of :func:`~nonholonomic.sim.simulation.simulate`).
+        **overrides : float
+            Change the speed ``V``, the look-ahead ``Delta`` or a gain for this run (without recompiling).
+
+        Returns
+        -------
+        Result
+            The run of the 7 states ``(q, lambda)``.
+
+        Examples
+        --------
+        >>> helix = HelixPath(radius=1.0, wavenumber=0.5)
+        >>> follower = PathFollower(helix)
+        >>> run = follower.simulate([0, 1.5, 0.5, 0, 0, 0], 10.0, timepts=[0.0, 5.0, 10.0])
+        >>> run.status, bool(helix.distance(run.states[-1, :3]) < 0.01)   # started off the path
+        (<Status.COMPLETED: 'completed'>, True)
+        >>> fast = follower.simulate([0, 1.5, 0.5, 0, 0, 0], 10.0, timepts=[0.0, 10.0], V=1.0)
+        >>> bool(fast.states[-1, 0] > run.states[-1, 0])    # twice the speed: further along x
+        True
         """
         from ..sim.simulation import simulate
 
