@@ -66,6 +66,12 @@ class PowerSystem(DriftlessSystem):
         The chain lengths (the same as those of the chained form it comes from).
     z_index : dict of (int, int) to int
         ``(chain, level) -> state index`` of ``z_chain^level`` (levels from 1).
+
+    Examples
+    --------
+    >>> p = power_form((2, 2, 1))
+    >>> isinstance(p, PowerSystem), p.chain_lengths, p.z_index
+    (True, (2, 2, 1), {(0, 1): 4, (1, 1): 5})
     """
 
     structure: ChainStructure
@@ -89,6 +95,13 @@ def _power_names(structure: ChainStructure) -> tuple[tuple[str, ...], dict[tuple
 
 def power_form(chain_lengths: Sequence[int], *, name: str | None = None) -> PowerSystem:
     """The power form with the given chain lengths (seed eq. (4.36), (4.38)).
+
+    Parameters
+    ----------
+    chain_lengths : sequence of int
+        Number of states of each chain, top included, as for :func:`~nonholonomic.forms.chained.chained_form`.
+    name : str, optional
+        Name used in messages (default ``"power(2,2,1)"`` and so on).
 
     Examples
     --------
@@ -138,6 +151,11 @@ def power_coefficients(k: int) -> tuple[sp.Rational, ...]:
     (``x_1' = u_1``, ``(x^0)' = u_j``, ``(x^n)' = x^(n-1) u_1``) and solves the resulting
     linear equations for the c_n.
 
+    Parameters
+    ----------
+    k : int
+        The level, ``1 <= k <= MAX_LEVEL`` (a float, even an integral one, is refused).
+
     Examples
     --------
     >>> power_coefficients(1)
@@ -177,13 +195,20 @@ class ChainedToPower:
     Attributes
     ----------
     chained : ChainedSystem
+        The chained form, ``chained_form(chain_lengths)``.
     power : PowerSystem
+        The power form, ``power_form(chain_lengths)``.
     map : sympy.Matrix
         Power coordinates as polynomials in the chained states.
     inverse_map : sympy.Matrix
         Chained coordinates as polynomials in the power states.
     jacobian : sympy.Matrix
         ``d(power)/d(chained)`` (lower triangular in each chain, determinant ``+-1``).
+
+    Parameters
+    ----------
+    chain_lengths : sequence of int
+        Number of states of each chain, top included (use :func:`chained_to_power`, which caches).
 
     Examples
     --------
@@ -228,7 +253,19 @@ class ChainedToPower:
         self._name = f"chained_to_power{structure.chain_lengths}"
 
     def to_power(self, x) -> np.ndarray:
-        """Power coordinates of chained states (one (n,) or a batch (N, n))."""
+        """Power coordinates of chained states (one (n,) or a batch (N, n)).
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (N, n)
+            Chained states ``x1..xn``.
+
+        Examples
+        --------
+        >>> T = chained_to_power((2, 2, 1))
+        >>> T.to_power([1.0, 2.0, 3.0, 0.0, 0.0, 5.0])  # z1 = x1 x2 - x3 = -1
+        array([ 1.,  2.,  0.,  5., -1.,  0.])
+        """
         name = f"{self._name}.to_power"
         rows, single = as_rows(x, self.structure.n, name=name, what="x")
         with np.errstate(over="ignore", invalid="ignore"):
@@ -236,7 +273,21 @@ class ChainedToPower:
         return finish(check_finite_result(out, where=name, arguments="x"), single)
 
     def from_power(self, p) -> np.ndarray:
-        """Chained states of power coordinates (one (n,) or a batch (N, n))."""
+        """Chained states of power coordinates (one (n,) or a batch (N, n)).
+
+        Parameters
+        ----------
+        p : array_like, shape (n,) or (N, n)
+            Power coordinates ``(y1..ym, z1, ...)``.
+
+        Examples
+        --------
+        >>> T = chained_to_power((3,))
+        >>> T.inverse_map.T
+        Matrix([[y1, y2, y1*y2 - z1, y1**2*y2/2 - y1*z1 + z2]])
+        >>> T.from_power([1.0, 2.0, 0.5, 0.25])
+        array([1.  , 2.  , 1.5 , 0.75])
+        """
         name = f"{self._name}.from_power"
         rows, single = as_rows(p, self.structure.n, name=name, what="p")
         with np.errstate(over="ignore", invalid="ignore"):
@@ -244,11 +295,39 @@ class ChainedToPower:
         return finish(check_finite_result(out, where=name, arguments="p"), single)
 
     def inputs_to_power(self, x, u) -> np.ndarray:
-        """The power form's inputs: the chained inputs themselves (``y' = u`` for the tops)."""
+        """The power form's inputs: the chained inputs themselves (``y' = u`` for the tops).
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (N, n)
+            Chained state(s); only their shape is used (the inputs do not depend on the state).
+        u : array_like, shape (m,) or (N, m)
+            Chained inputs.
+
+        Examples
+        --------
+        >>> T = chained_to_power((2, 2, 1))
+        >>> T.inputs_to_power([[0.0] * 6, [1.0] * 6], [1.0, 2.0, 3.0, 4.0])  # one input for two states
+        array([[1., 2., 3., 4.],
+               [1., 2., 3., 4.]])
+        """
         return self._inputs(x, u, "inputs_to_power")
 
     def inputs_from_power(self, p, u) -> np.ndarray:
-        """The chained inputs: the power inputs themselves."""
+        """The chained inputs: the power inputs themselves.
+
+        Parameters
+        ----------
+        p : array_like, shape (n,) or (N, n)
+            Power coordinates; only their shape is used.
+        u : array_like, shape (m,) or (N, m)
+            Power-form inputs.
+
+        Examples
+        --------
+        >>> chained_to_power((2, 2, 1)).inputs_from_power([0.0] * 6, [1.0, 2.0, 3.0, 4.0])
+        array([1., 2., 3., 4.])
+        """
         return self._inputs(p, u, "inputs_from_power")
 
     def _inputs(self, state, u, method: str) -> np.ndarray:
@@ -264,6 +343,11 @@ class ChainedToPower:
 
 def chained_to_power(chain_lengths: Sequence[int]) -> ChainedToPower:
     """The chained -> power transformation for the given chain lengths (built once per pattern).
+
+    Parameters
+    ----------
+    chain_lengths : sequence of int
+        Number of states of each chain, top included.
 
     Examples
     --------
@@ -294,6 +378,12 @@ class AUVPowerTransform:
     map : sympy.Matrix
         The power coordinates as functions of the AUV state q.
 
+    Parameters
+    ----------
+    tolerance : float, optional
+        Passed to :func:`~nonholonomic.forms.auv_chained.auv_chained` (use :func:`auv_power`, which
+        caches).
+
     Examples
     --------
     >>> import numpy as np
@@ -315,23 +405,91 @@ class AUVPowerTransform:
         self.map = self.power_transform.map.xreplace(substitution)
 
     def to_power(self, q) -> np.ndarray:
-        """Power coordinates (y1, y2, y3, y4, z1, z2) of AUV states (one or a batch)."""
+        """Power coordinates (y1, y2, y3, y4, z1, z2) of AUV states (one or a batch).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> auv_power().to_power([1.0, 2.0, 3.0, 0.0, 0.0, np.pi / 4]).round(12) + 0.0  # z1 = x tan(psi) - y
+        array([ 1.,  1.,  0.,  0., -1., -3.])
+        """
         return self.power_transform.to_power(self.chained_transform.to_chained(q))
 
     def from_power(self, p, *, wrap: bool = True) -> np.ndarray:
-        """AUV states of power coordinates (one or a batch); see ``AUVChainedTransform.from_chained``."""
+        """AUV states of power coordinates (one or a batch); see ``AUVChainedTransform.from_chained``.
+
+        Parameters
+        ----------
+        p : array_like, shape (6,) or (N, 6)
+            Power coordinates ``(y1, y2, y3, y4, z1, z2)``.
+        wrap : bool, default True
+            Return the roll angle wrapped to (-pi, pi].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> T = auv_power()
+        >>> T.from_power([1.0, 1.0, 0.0, 0.0, -1.0, -3.0]).round(6) + 0.0
+        array([1.      , 2.      , 3.      , 0.      , 0.      , 0.785398])
+        """
         return self.chained_transform.from_chained(self.power_transform.from_power(p), wrap=wrap)
 
     def inputs_to_power(self, q, v) -> np.ndarray:
-        """Power-form inputs u of AUV inputs v at q (the chained inputs, seed eq. (3.25))."""
+        """Power-form inputs u of AUV inputs v at q (the chained inputs, seed eq. (3.25)).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+        v : array_like, shape (4,) or (N, 4)
+            AUV inputs ``(v, wx, wy, wz)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> auv_power().inputs_to_power(np.zeros(6), [1.0, 0.1, -0.2, 0.3])
+        array([1.  , 0.3 , 0.2 , 0.05])
+        """
         return self.chained_transform.inputs_to_chained(q, v)
 
     def inputs_from_power(self, q, u) -> np.ndarray:
-        """AUV inputs v of power-form inputs u at q."""
+        """AUV inputs v of power-form inputs u at q.
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+        u : array_like, shape (4,) or (N, 4)
+            Power-form inputs ``(u1, u2, u3, u4)`` (the chained inputs).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> auv_power().inputs_from_power(np.zeros(6), [1.0, 0.3, 0.2, 0.05])
+        array([ 1. ,  0.1, -0.2,  0.3])
+        """
         return self.chained_transform.inputs_from_chained(q, u)
 
     def check_domain(self, q) -> np.ndarray:
-        """The domain is that of the chained coordinates (the power map is global)."""
+        """The domain is that of the chained coordinates (the power map is global).
+
+        Returns ``q`` as an array, or raises :class:`~nonholonomic.SingularConfigurationError` outside it.
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+
+        Examples
+        --------
+        >>> auv_power().check_domain([0.0, 0.0, 0.0, 0.1, 0.2, 0.3])
+        array([0. , 0. , 0. , 0.1, 0.2, 0.3])
+        """
         return self.chained_transform.check_domain(q)
 
     def __repr__(self) -> str:
@@ -339,7 +497,19 @@ class AUVPowerTransform:
 
 
 def auv_power(tolerance: float = DEFAULT_SINGULAR_TOLERANCE) -> AUVPowerTransform:
-    """The AUV's power form (seed §4.5.2) as the composition AUV -> chained -> power (cached)."""
+    """The AUV's power form (seed §4.5.2) as the composition AUV -> chained -> power (cached).
+
+    Parameters
+    ----------
+    tolerance : float, optional
+        Distance to the boundary of the chained coordinates' domain below which the maps refuse a state.
+
+    Examples
+    --------
+    >>> T = auv_power()
+    >>> T is auv_power(), T.power.state_names
+    (True, ('y1', 'y2', 'y3', 'y4', 'z1', 'z2'))
+    """
     return _auv_power(check_tolerance(tolerance, "tolerance", where="auv_power"))
 
 
