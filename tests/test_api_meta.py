@@ -34,7 +34,6 @@ INCOMPLETE = {
     "nonholonomic.book.errata.chapter4_stabilization",
     "nonholonomic.book.errata.chapter4_tracking",
     "nonholonomic.book.figures",
-    "nonholonomic.analysis.linearization",
     "nonholonomic.book.pictures",
     "nonholonomic.planning.steering",
     "nonholonomic.book.plotting",

@@ -93,6 +93,11 @@ TimeFunction = Callable[[float], np.ndarray]
 def reference_symbols(system: DriftlessSystem) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
     """Symbols of the reference: states ``<name>_d`` and inputs ``v_d1, ..., v_dm`` (seed §3.2.2).
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model.
+
     Examples
     --------
     >>> from nonholonomic.models import unicycle
@@ -107,6 +112,13 @@ def reference_symbols(system: DriftlessSystem) -> tuple[tuple[sp.Symbol, ...], t
 
 def to_reference(system: DriftlessSystem, M) -> sp.Matrix:
     """Rewrite an expression in the states and input symbols of ``system`` in the reference symbols.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model.
+    M : sympy.Matrix
+        An expression matrix in ``system.states`` and ``system.input_symbols`` (parameters are kept).
 
     Examples
     --------
@@ -127,6 +139,11 @@ def symbolic_matrices(system: DriftlessSystem) -> tuple[sp.Matrix, sp.Matrix]:
     """A(q_d, v_d) and B(q_d) of seed eq. (3.18) in the reference symbols, simplified.
 
     ``A = d(G v)/dq = sum_i (dg_i/dq) v_di`` (all blocks) and ``B = G(q_d)``.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model.
 
     Examples
     --------
@@ -187,6 +204,13 @@ def silverman_matrix(system: DriftlessSystem, blocks: int = 2) -> sp.Matrix:
 
     Returned in the reference symbols of :func:`reference_symbols`.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model.
+    blocks : int, default 2
+        Number k of blocks ``M_0 .. M_(k-1)`` (positive).
+
     Examples
     --------
     >>> from nonholonomic.models import unicycle
@@ -221,6 +245,17 @@ def default_blocks(system: DriftlessSystem) -> int:
     (for the Kalman matrix by the Cayley-Hamilton argument; for the Silverman-Meadows matrix with
     constant inputs because ``M_(k+1) = -ad_f M_k`` and an ``ad_f``-invariant span stays
     invariant), so starting from rank m it is reached within ``n - m + 1`` blocks.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model (n states, m inputs).
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> default_blocks(nh.models.unicycle()), default_blocks(nh.models.kinematic_car())
+    (2, 3)
     """
     _system(system, "default_blocks")
     return system.n - system.m + 1
@@ -267,6 +302,13 @@ class RankCondition:
     -----
     When the rank is below n, the minor depends on the rows chosen and ``exact`` is usually
     False: the conditions then only say where that particular minor is non-zero.
+
+    Examples
+    --------
+    >>> from nonholonomic.models import unicycle
+    >>> condition = frozen_kalman_condition(unicycle())
+    >>> condition.matrix, condition.columns, condition.vanishing, condition.rank_where_vanishing
+    ('frozen Kalman', ('B[v]', 'B[omega]', 'AB[omega]'), (v_d1,), {v_d1: 2})
     """
 
     system: DriftlessSystem
@@ -294,7 +336,14 @@ class RankCondition:
         return all(r is not None and r < self.rank for r in self.rank_where_vanishing.values())
 
     def conditions(self) -> list[str]:
-        """Readable conditions, for example ``["v_d1 != 0", "cos(theta_d) != 0 (model defined)"]``."""
+        """Readable conditions, for example ``["v_d1 != 0", "cos(theta_d) != 0 (model defined)"]``.
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> frozen_kalman_condition(unicycle()).conditions()
+        ['v_d1 != 0']
+        """
         rows = [f"{sp.sstr(f)} != 0" for f in self.vanishing]
         rows += [f"{sp.sstr(f)} != 0 (model defined)" for f in self.undefined]
         return rows
@@ -306,7 +355,24 @@ class RankCondition:
         return compile_matrix(sp.Matrix(factors).subs(self.fixed), (*q_d, *v_d))
 
     def holds(self, q, v, *, tol: float = 1e-9) -> bool:
-        """Whether the condition holds at a reference state ``q`` and input ``v`` (numeric)."""
+        """Whether the condition holds at a reference state ``q`` and input ``v`` (numeric).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Reference state.
+        v : array_like, shape (m,)
+            Reference input.
+        tol : float, default 1e-9
+            A factor counts as non-zero when its magnitude exceeds ``tol``.
+
+        Examples
+        --------
+        >>> from nonholonomic.models import unicycle
+        >>> condition = frozen_kalman_condition(unicycle())  # v_d1 != 0
+        >>> condition.holds([0.0, 0.0, 0.0], [1.0, 0.0]), condition.holds([0.0, 0.0, 0.0], [0.0, 1.0])
+        (True, False)
+        """
         where = "RankCondition.holds"
         system = self.system
         q = check_array(q, "q", where=where, shape=(system.n,), labels=system.state_names)
@@ -606,6 +672,19 @@ def silverman_condition(
     linearization is controllable on every interval containing it; this, unlike the frozen-time
     test, is a theorem.
 
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model.
+    blocks : int, optional
+        Number of blocks of the Silverman-Meadows matrix (default :func:`default_blocks`).
+    fixed : mapping, optional
+        Reference symbols (or their names) held at given values, as in :func:`frozen_kalman_condition`.
+    samples : int, default 6
+        Number of random references used for generic ranks.
+    seed : int, default 0
+        Seed of the random references.
+
     Examples
     --------
     >>> from nonholonomic.models import unicycle
@@ -657,8 +736,19 @@ class LTVLinearization:
     Attributes
     ----------
     system : DriftlessSystem
+        The model.
     q_ref, v_ref : callable
         The reference state and input as functions of time.
+    parameters : dict
+        Parameter values overriding the system's defaults (checked when the object is built).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.models import unicycle
+    >>> L = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]), lambda t: np.array([1.0, 0.0]))
+    >>> isinstance(L, LTVLinearization), L.frozen_kalman_rank(0.5)
+    (True, 3)
     """
 
     def __init__(
@@ -698,7 +788,25 @@ class LTVLinearization:
     def matrices(
         self, t: float, *, where: str = "LTVLinearization.matrices"
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``(A(t), B(t))``; raises :class:`SingularConfigurationError` where the reference is singular."""
+        """``(A(t), B(t))``; raises :class:`SingularConfigurationError` where the reference is singular.
+
+        Parameters
+        ----------
+        t : float
+            Time (the reference callables are evaluated there).
+        where : str, optional
+            The function named in error messages.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> A, B = straight.matrices(1.0)
+        >>> (A + 0.0)[1], B[:, 0]  # y_e' = v_d1 theta_e; the first input drives along x
+        (array([0., 0., 1.]), array([1., 0., 0.]))
+        """
         last = self._last
         scalar = isinstance(t, (float, int)) and not isinstance(t, bool)
         if last is not None and scalar and last[0] == t:  # A(t) then B(t): one evaluation
@@ -720,29 +828,121 @@ class LTVLinearization:
             ) from error
 
     def A(self, t: float) -> np.ndarray:
-        """A(t) = d(G v)/dq at the reference (n x n)."""
+        """A(t) = d(G v)/dq at the reference (n x n).
+
+        Parameters
+        ----------
+        t : float
+            Time.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> float(straight.A(3.0)[1, 2])
+        1.0
+        """
         return self.matrices(t, where="LTVLinearization.A")[0]
 
     def B(self, t: float) -> np.ndarray:
-        """B(t) = G(q_ref(t)) (n x m)."""
+        """B(t) = G(q_ref(t)) (n x m).
+
+        Parameters
+        ----------
+        t : float
+            Time.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight.B(3.0)
+        array([[1., 0.],
+               [0., 0.],
+               [0., 1.]])
+        """
         return self.matrices(t, where="LTVLinearization.B")[1]
 
     def __iter__(self):
         return iter((self.A, self.B))
 
     def frozen_kalman_rank(self, t: float, *, tol: float | None = None) -> int:
-        """Rank of ``[B, AB, ..., A^(n-1) B]`` with A and B frozen at time t (seed §3.2.2)."""
+        """Rank of ``[B, AB, ..., A^(n-1) B]`` with A and B frozen at time t (seed §3.2.2).
+
+        Parameters
+        ----------
+        t : float
+            Time.
+        tol : float, optional
+            Rank tolerance of :func:`~nonholonomic.analysis.controllability.kalman_rank`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> at_rest = along_reference(unicycle(), lambda t: np.zeros(3), lambda t: np.zeros(2))
+        >>> straight.frozen_kalman_rank(0.0), at_rest.frozen_kalman_rank(0.0)
+        (3, 2)
+        """
         A, B = self.matrices(t, where="LTVLinearization.frozen_kalman_rank")
         return kalman_rank(A, B, tol=tol)
 
     def frozen_kalman_ranks(self, times: Sequence[float], *, tol: float | None = None) -> np.ndarray:
-        """:meth:`frozen_kalman_rank` at each time."""
+        """:meth:`frozen_kalman_rank` at each time.
+
+        Parameters
+        ----------
+        times : float or 1-D array_like
+            The times.
+        tol : float, optional
+            Rank tolerance.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight.frozen_kalman_ranks([0.0, 1.0, 2.0])
+        array([3, 3, 3])
+        """
         times = check_array(times, "times", where="LTVLinearization.frozen_kalman_ranks", ndim=(0, 1))
         return np.array([self.frozen_kalman_rank(t, tol=tol) for t in np.atleast_1d(times)], dtype=int)
 
     def gramian(self, t0: float, t1: float, **kwargs) -> np.ndarray:
         """The controllability Gramian on ``[t0, t1]``
-        (:func:`~nonholonomic.analysis.controllability.ltv_gramian`)."""
+        (:func:`~nonholonomic.analysis.controllability.ltv_gramian`).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The window, ``t1 > t0``.
+        **kwargs
+            ``rtol``, ``atol``, ``max_evaluations`` of
+            :func:`~nonholonomic.analysis.controllability.ltv_gramian`.
+
+        Examples
+        --------
+        Driving straight, the Gramian on [0, 1] is non-singular; at rest the sideways direction is lost:
+
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> np.round(straight.gramian(0.0, 1.0), 6)
+        array([[ 1.      ,  0.      ,  0.      ],
+               [ 0.      ,  0.333333, -0.5     ],
+               [ 0.      , -0.5     ,  1.      ]])
+        >>> at_rest = along_reference(unicycle(), lambda t: np.zeros(3), lambda t: np.zeros(2))
+        >>> np.linalg.eigvalsh(at_rest.gramian(0.0, 1.0)).round(12) + 0.0
+        array([0., 1., 1.])
+        """
         return ltv_gramian(self.A, self.B, t0, t1, **kwargs)
 
     def sliding_gramian_eigenvalues(self, starts: Sequence[float], window: float, **kwargs) -> np.ndarray:
@@ -750,6 +950,25 @@ class LTVLinearization:
 
         Returns an array of shape ``(len(starts), n)``; column 0 is the smallest eigenvalue, which
         is positive exactly when the linearization is controllable on that window.
+
+        Parameters
+        ----------
+        starts : 1-D array_like
+            Start times of the windows.
+        window : float
+            The windows' length in seconds (positive).
+        **kwargs
+            Passed to :meth:`gramian`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.models import unicycle
+        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
+        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight.sliding_gramian_eigenvalues([0.0, 1.0], 1.0).round(4)  # the same on every window
+        array([[0.0657, 1.    , 1.2676],
+               [0.0657, 1.    , 1.2676]])
         """
         where = "LTVLinearization.sliding_gramian_eigenvalues"
         window = check_scalar(
