@@ -43,7 +43,6 @@ INCOMPLETE = {
     "nonholonomic.sim.closed_loop_run",
     "nonholonomic.sim.open_loop",
     "nonholonomic.sim.plants",
-    "nonholonomic.sim.result",
     "nonholonomic.book.viewer",
     "nonholonomic.book.widgets",
 }

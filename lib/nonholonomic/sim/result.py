@@ -56,6 +56,16 @@ class Result:
     event_time : float or None
         When the run stopped early (None if it completed).
     state_names, input_names : tuple of str
+        Labels of the state and input columns.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> run = Result(t, np.column_stack([t, 2 * t]), np.ones((3, 1)), Status.COMPLETED, "reached t = 1 s",
+    ...              state_names=("x", "y"), input_names=("u",))
+    >>> run.completed, run.states[-1], run.event_time
+    (True, array([1., 2.]), None)
     """
 
     time: np.ndarray
@@ -76,7 +86,18 @@ class Result:
         return self.states, list(self.state_names)
 
     def to_response(self):
-        """The run as :class:`control.TimeResponseData` (states as outputs, unless a subclass says)."""
+        """The run as :class:`control.TimeResponseData` (states as outputs, unless a subclass says).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 1.0, 3)
+        >>> run = Result(t, np.column_stack([t, 2 * t]), np.ones((3, 1)), Status.COMPLETED, "reached t = 1 s",
+        ...              state_names=("x", "y"), input_names=("u",))
+        >>> response = run.to_response()
+        >>> response.outputs.shape, response.output_labels, response.title
+        ((2, 3), ['x', 'y'], 'reached t = 1 s')
+        """
         import control
 
         outputs, output_labels = self._response_outputs()
@@ -111,6 +132,25 @@ class BatchResult:
     chained_inputs : (N, T, 4) array or None
     stop_reason : (N,) object array of str
         The cause of each stop ("" for completed rows).
+    stop_time : (N,) array
+        The field behind ``event_time``.
+    state_names, input_names : tuple of str
+        Labels of the state and input columns.
+    extras : dict
+        Further per-batch arrays a runner records (empty by default).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> batch = BatchResult(
+    ...     time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
+    ...     status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
+    ...     stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
+    ...     message=np.array(["", "singular at t = 0.5 s"], dtype=object),
+    ...     inputs=np.ones((2, 3, 1)), input_names=("u",))
+    >>> len(batch), batch.completed
+    (2, array([ True, False]))
     """
 
     time: np.ndarray
@@ -140,7 +180,27 @@ class BatchResult:
         return len(self.status)
 
     def row(self, i: int) -> Result:
-        """Row ``i`` as a :class:`Result` (output times up to its stop)."""
+        """Row ``i`` as a :class:`Result` (output times up to its stop).
+
+        Parameters
+        ----------
+        i : int
+            The row; negative values count from the end, anything outside is an ``IndexError``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 1.0, 3)
+        >>> batch = BatchResult(
+        ...     time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
+        ...     status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
+        ...     stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
+        ...     message=np.array(["", "singular at t = 0.5 s"], dtype=object),
+        ...     inputs=np.ones((2, 3, 1)), input_names=("u",))
+        >>> stopped = batch.row(1)
+        >>> stopped.time, stopped.status, stopped.event_time, stopped.message
+        (array([0. , 0.5]), <Status.SINGULAR: 'singular'>, 0.5, 'singular at t = 0.5 s')
+        """
         i = int(i)
         if not -len(self) <= i < len(self):
             raise IndexError(f"the batch has {len(self)} rows; got row {i}")
@@ -161,7 +221,22 @@ class BatchResult:
         )
 
     def to_response(self):
-        """All rows as one :class:`control.TimeResponseData` with traces (states as outputs)."""
+        """All rows as one :class:`control.TimeResponseData` with traces (states as outputs).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 1.0, 3)
+        >>> batch = BatchResult(
+        ...     time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
+        ...     status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
+        ...     stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
+        ...     message=np.array(["", "singular at t = 0.5 s"], dtype=object),
+        ...     inputs=np.ones((2, 3, 1)), input_names=("u",))
+        >>> response = batch.to_response()
+        >>> response.states.shape, response.ntraces  # (states, traces, times)
+        ((2, 2, 3), 2)
+        """
         import control
 
         inputs = self.inputs if self.inputs is not None else self.chained_inputs
@@ -196,15 +271,37 @@ class ClosedLoopResult(Result):
         x and u in the chained coordinates.
     original_states, original_inputs : (T, 6), (T, 4) or None
         q and v of the AUV (None when a state left the chained map's domain).
-    reference_chained_states, reference_chained_inputs, reference_original_states,
-    reference_original_inputs : arrays or None
-        The reference at the output times (None for point stabilization).
+    reference_chained_states, reference_chained_inputs : arrays or None
+        The reference in the chained coordinates at the output times (None for point stabilization).
+    reference_original_states, reference_original_inputs : arrays or None
+        The same in the AUV's coordinates.
     chained_error, original_error : (T, 6)
         ``x - x_d`` and ``q - q_d`` with angle errors wrapped to (-pi, pi].
     output_error : (T, 4) or None
         ``z - z_d`` of the linearizing outputs (dynamic extension).
     parameters : dict
         What was run (for reports).
+    time, states, inputs, status, message, event_time, state_names, input_names
+        As in :class:`Result`.
+
+    Examples
+    --------
+    Results come from :func:`~nonholonomic.sim.closed_loop.simulate_closed_loop`; built by hand here:
+
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> zeros = lambda *shape: np.zeros(shape)
+    >>> run = ClosedLoopResult(
+    ...     time=t, states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
+    ...     message="reached t = 1 s",
+    ...     controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
+    ...     chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
+    ...     reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
+    ...     reference_original_inputs=None, original_error=None, output_error=None,
+    ...     chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
+    >>> run.completed, run.norm_at("chained_error", [0.0, 1.0])
+    (True, [5.0, 0.0])
     """
 
     controller: object
@@ -223,7 +320,41 @@ class ClosedLoopResult(Result):
     parameters: dict = field(default_factory=dict)
 
     def norm_at(self, which: str, times) -> list[float]:
-        """``||error||`` of ``which`` ("chained_error", "original_error", "output_error", ...) at times."""
+        """``||error||`` of ``which`` ("chained_error", "original_error", "output_error", ...) at times.
+
+        Parameters
+        ----------
+        which : str
+            The name of an array field with one row per output time.
+        times : iterable of float
+            Times within the run; the norm is interpolated linearly between output times.
+
+        Raises
+        ------
+        ValueError
+            If the field is None for this run, or a time is past the end of the run.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from types import SimpleNamespace
+        >>> t = np.linspace(0.0, 1.0, 3)
+        >>> zeros = lambda *shape: np.zeros(shape)
+        >>> run = ClosedLoopResult(
+        ...     time=t, states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
+        ...     message="reached t = 1 s",
+        ...     controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
+        ...     chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
+        ...     reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
+        ...     reference_original_inputs=None, original_error=None, output_error=None,
+        ...     chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
+        >>> run.norm_at("chained_error", [0.0, 0.25, 1.0])  # 5 at t = 0, 1 at t = 0.5
+        [5.0, 3.0, 0.0]
+        >>> run.norm_at("original_error", [0.0])
+        Traceback (most recent call last):
+        ...
+        ValueError: this run has no original_error
+        """
         values = getattr(self, which)
         if values is None:
             raise ValueError(f"this run has no {which}")
@@ -237,7 +368,26 @@ class ClosedLoopResult(Result):
 
     def to_response(self):
         """A :class:`control.TimeResponseData` with the plant and compensator states as states, the
-        chained inputs as inputs and the chained error as outputs."""
+        chained inputs as inputs and the chained error as outputs.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from types import SimpleNamespace
+        >>> t = np.linspace(0.0, 1.0, 3)
+        >>> zeros = lambda *shape: np.zeros(shape)
+        >>> run = ClosedLoopResult(
+        ...     time=t, states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
+        ...     message="reached t = 1 s",
+        ...     controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
+        ...     chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
+        ...     reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
+        ...     reference_original_inputs=None, original_error=None, output_error=None,
+        ...     chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
+        >>> response = run.to_response()
+        >>> response.output_labels[:2], response.title
+        (['e_x1', 'e_x2'], 'demo on the chained plant: reached t = 1 s')
+        """
         import control
 
         return control.TimeResponseData(
