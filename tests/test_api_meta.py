@@ -41,8 +41,6 @@ INCOMPLETE = {
     "nonholonomic.book.scenarios",
     "nonholonomic.sim.closed_loop_kernels",
     "nonholonomic.sim.closed_loop_run",
-    "nonholonomic.sim.open_loop",
-    "nonholonomic.sim.plants",
     "nonholonomic.book.viewer",
     "nonholonomic.book.widgets",
 }

@@ -25,7 +25,29 @@ __all__ = ["CompiledOpenLoop", "compiled_open_loop"]
 
 @dataclass(frozen=True)
 class CompiledOpenLoop:
-    """Kernels of one open-loop structure (see the module docstring)."""
+    """Kernels of one open-loop structure (see the module docstring).
+
+    Built by :func:`compiled_open_loop`; each kernel is called as ``kernel(t, q, p, out)`` and writes
+    its values into ``out``.
+
+    Parameters
+    ----------
+    rhs, events, observe : Kernel
+        The compiled ``G(q) v``, singular factors and input kernels.
+    n, m : int
+        Numbers of states and inputs.
+    constant_inputs : bool
+        Whether v is constant (then its entries lead ``p``) or a symbolic column.
+    event_descriptions, event_expressions : tuple of str
+        What each event kernel entry means ("cos(phi) = 0") and its expression.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> loop = compiled_open_loop(nh.models.unicycle())  # defined everywhere: no events
+    >>> loop.n, loop.m, loop.constant_inputs, loop.event_descriptions, loop.n_events
+    (3, 2, True, (), 0)
+    """
 
     rhs: object
     events: object
@@ -109,10 +131,52 @@ class _Holder:
 def compiled_open_loop(system, inputs: sp.Matrix | None = None) -> CompiledOpenLoop:
     """The compiled open loop of ``system`` with constant inputs (``inputs=None``) or the given column.
 
+    The kernels are generated, compiled and cached on disk (:mod:`nonholonomic.sim.cache`) once per
+    structure: a new constant input is a new parameter vector, not a new compilation.
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The model ``q' = G(q) v``.
+    inputs : sympy column of m expressions, optional
+        ``v(t, q)`` in the time symbol ``t`` (:data:`nonholonomic.control.trajectories.TIME`), the states
+        and the system's parameters (symbols of the same names are matched); None for constant inputs.
+
+    Returns
+    -------
+    CompiledOpenLoop
+
     Raises
     ------
     ValueError
         If ``inputs`` has the wrong length or symbols other than t, the states and the parameters.
+
+    Examples
+    --------
+    With constant inputs ``p = (v, parameters)``: the unicycle heading along y at speed 2 turning at 0.5:
+
+    >>> import numpy as np
+    >>> import nonholonomic as nh
+    >>> loop = compiled_open_loop(nh.models.unicycle())
+    >>> out = np.zeros(3)
+    >>> loop.rhs(0.0, np.array([0.0, 0.0, np.pi / 2]), np.array([2.0, 0.5]), out)
+    >>> out.round(12) + 0.0
+    array([0. , 2. , 0.5])
+
+    Inputs given as expressions (a feedback ``omega = -theta``), read back by ``observe``:
+
+    >>> import sympy as sp
+    >>> from nonholonomic.control.trajectories import TIME
+    >>> uni = nh.models.unicycle()
+    >>> loop = compiled_open_loop(uni, [sp.cos(TIME), -uni.states[2]])
+    >>> out = np.zeros(2)
+    >>> loop.observe(0.0, np.array([0.0, 0.0, 0.3]), np.zeros(0), out)
+    >>> loop.constant_inputs, out
+    (False, array([ 1. , -0.3]))
+    >>> compiled_open_loop(uni, [1, sp.Symbol("k")])
+    Traceback (most recent call last):
+    ...
+    ValueError: unicycle: symbolic inputs may use t, the states ('x', 'y', 'theta') and the ...; got ['k']
     """
     from ..control.trajectories import TIME
 

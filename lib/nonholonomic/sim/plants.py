@@ -22,7 +22,22 @@ __all__ = ["CHAINED", "ORIGINAL", "PLANTS", "POWER", "Plant", "PlantEvent", "Pla
 
 @dataclass(frozen=True)
 class PlantEvent:
-    """A singular quantity ``expression`` of the plant (the run stops where it reaches the margin)."""
+    """A singular quantity ``expression`` of the plant (the run stops where it reaches the margin).
+
+    Parameters
+    ----------
+    expression : sympy.Expr
+        The quantity, in the plant's states; the plant is singular where it vanishes.
+    description : str
+        The sentence a stopped run's message uses.
+
+    Examples
+    --------
+    >>> [event.description for event in ORIGINAL.model().events][1:]
+    ['cos(psi) = 0 (the chained coordinates are undefined)', '1 + trace R = 0 (x6 is undefined)']
+    >>> ORIGINAL.model().events[0].expression
+    cos(theta)
+    """
 
     expression: sp.Expr
     description: str
@@ -44,6 +59,17 @@ class PlantModel:
     original_state : sympy.Matrix
         The AUV state ``q`` as a function of the plant state.
     events : tuple of PlantEvent
+        The plant's singular quantities (none for the chained and power forms, defined everywhere).
+    state_units : tuple of str
+        The unit of each state ("m", "rad" or "" for a dimensionless coordinate), for plot labels.
+
+    Examples
+    --------
+    >>> model = CHAINED.model()
+    >>> model.states, model.state_units
+    ((x1, x2, x3, x4, x5, x6), ('m', '', 'm', '', 'm', ''))
+    >>> model.velocity.T  # the chained form (3.24) in the placeholder inputs
+    Matrix([[_u1, _u2, _u1*x2, _u3, _u1*x4, _u4]])
     """
 
     states: tuple[sp.Symbol, ...]
@@ -57,13 +83,34 @@ class PlantModel:
 
 @dataclass(frozen=True)
 class Plant:
-    """A plant of Chapter 4, named by ``key`` (``"chained"``, ``"original"`` or ``"power"``)."""
+    """A plant of Chapter 4, named by ``key`` (``"chained"``, ``"original"`` or ``"power"``).
+
+    Parameters
+    ----------
+    key : str
+        The plant's name, which selects its symbolic model.
+    description : str
+        What it is, for reports.
+
+    Examples
+    --------
+    >>> str(POWER), POWER.description, as_plant("power") is POWER
+    ('power', "the AUV's power form (4.38)", True)
+    """
 
     key: str
     description: str
 
     def model(self) -> PlantModel:
-        """The symbolic plant (derived once per process)."""
+        """The symbolic plant (derived once per process).
+
+        Examples
+        --------
+        >>> ORIGINAL.model().states
+        (x, y, z, phi, theta, psi)
+        >>> ORIGINAL.model() is ORIGINAL.model()
+        True
+        """
         return _model(self.key)
 
     def __str__(self) -> str:
@@ -78,6 +125,11 @@ PLANTS: dict[str, Plant] = {p.key: p for p in (CHAINED, ORIGINAL, POWER)}
 
 def as_plant(plant: Plant | str) -> Plant:
     """A :class:`Plant` from a plant or its name.
+
+    Parameters
+    ----------
+    plant : Plant or str
+        A plant, or one of the keys of :data:`PLANTS`.
 
     Examples
     --------
