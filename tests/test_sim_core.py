@@ -168,38 +168,82 @@ def test_law_singularity_stops_the_dynamic_extension():
 
 
 # -------------------------------------------------------------------------------------------- batches
-def test_batch_rows_equal_single_runs_and_fail_alone():
+@pytest.mark.parametrize("lanes", [1, None])
+def test_batch_rows_equal_single_runs_and_fail_alone(lanes):
     x0 = np.array([[1, np.pi, 2, 0, 3, 0], [0.5, np.pi, 0.1, 0.2, 1.5, 0.1], [1, np.pi, 2, 0, 3, 0]])
     batch = simulate_batch(
         ApproximateLinearization(), "chained", x0, 10.0, reference=sinusoid(),
-        reference_parameters={"a": [1.0, 1.0, float("nan")]},
+        reference_parameters={"a": [1.0, 1.0, float("nan")]}, lanes=lanes,
     )  # fmt: skip
     assert [str(s) for s in batch.status] == ["completed", "completed", "non-finite"]
     for row in (0, 1):
         single = simulate_closed_loop(
             ApproximateLinearization(), "chained", x0[row], 10.0, reference=sinusoid()
         )
-        np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(batch.chained_error[row], single.chained_error, rtol=0, atol=1e-12)
+        if lanes == 1:  # alone: the single run's step sequence, equal to round-off
+            np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(batch.chained_error[row], single.chained_error, rtol=0, atol=1e-12)
+        else:  # in lockstep: as close to the exact solution as the single run is, or closer
+            exact = simulate_closed_loop(
+                ApproximateLinearization(), "chained", x0[row], 10.0, reference=sinusoid(), rtol=1e-13,
+                atol=1e-14,
+            )  # fmt: skip
+            batch_error = np.max(np.abs(batch.states[row] - exact.states))
+            single_error = np.max(np.abs(single.states - exact.states))
+            assert batch_error < 1e-6, f"row {row}: lockstep batch is {batch_error:.2e} from the exact run"
+            assert batch_error <= 10 * max(single_error, 1e-9), (batch_error, single_error)
         assert batch.row(row).status == Status.COMPLETED
     assert np.isnan(batch.event_time[0]) and batch.event_time[2] == 0.0
     assert "not finite" in batch.message[2]
+
+
+def test_lockstep_rows_that_stop_early_are_the_single_runs():
+    """A group in which some rows meet the law's singularity: those rows are integrated again alone."""
+    sc = nh.scenarios.scenario_b(t_final=10.0)
+    x0 = sc.initial_state_for("chained")
+    offsets = np.linspace(0.0, 3.0, 40)  # x1 offsets >= e/2 meet zeta1 = 0 (04.03)
+    X0 = np.tile(x0, (40, 1))
+    X0[:, 0] += offsets
+    batch = simulate_batch(
+        sc.controller, "chained", X0, 10.0, reference=sc.reference,
+        initial_compensator=sc.initial_compensator, timepts=np.linspace(0, 10.0, 11),
+    )  # fmt: skip
+    statuses = {str(s) for s in batch.status}
+    assert statuses == {"completed", "singular"}, statuses
+    for row in (0, 39):
+        single = simulate_closed_loop(
+            sc.controller, "chained", X0[row], 10.0, reference=sc.reference,
+            initial_compensator=sc.initial_compensator, timepts=np.linspace(0, 10.0, 11),
+        )  # fmt: skip
+        assert batch.status[row] == single.status
+        if single.status == Status.SINGULAR:
+            assert batch.event_time[row] == single.event_time and batch.message[row] == single.message
+            k = len(single.time)  # the single run ends at the event; the batch row stays frozen there
+            np.testing.assert_array_equal(batch.states[row, :k], single.states)
+            frozen = np.broadcast_to(single.states[-1], (11 - k, 8))
+            np.testing.assert_array_equal(batch.states[row, k:], frozen)
+        else:
+            np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-6)
 
 
 def test_batch_over_gains_and_parameters():
     ctrls = [DynamicExtension(poles=[p] * 8) for p in (-1.0, -2.0)]
     sc = nh.scenarios.scenario_b(t_final=8.0)
     x0 = sc.initial_state_for("original")
-    batch = simulate_batch(
-        ctrls, "original", x0, 8.0, reference=sc.reference, reference_parameters={"a": [1.0, 0.5]},
-        initial_compensator=sc.initial_compensator,
-    )  # fmt: skip
+    alone, lockstep = (
+        simulate_batch(
+            ctrls, "original", x0, 8.0, reference=sc.reference, reference_parameters={"a": [1.0, 0.5]},
+            initial_compensator=sc.initial_compensator, lanes=lanes,
+        )
+        for lanes in (1, None)
+    )
     for row, (ctrl, a) in enumerate(zip(ctrls, (1.0, 0.5))):
         single = simulate_closed_loop(
             ctrl, "original", x0, 8.0, reference=sc.reference, reference_parameters={"a": a},
             initial_compensator=sc.initial_compensator,
         )  # fmt: skip
-        np.testing.assert_allclose(batch.states[row], single.states, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(alone.states[row], single.states, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(lockstep.states[row], single.states, rtol=0, atol=1e-6)
 
 
 def test_batch_refuses_mixed_structures():

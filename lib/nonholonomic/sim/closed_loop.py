@@ -598,12 +598,15 @@ def simulate_batch(
     outputs: bool = True,
     executor=None,
     chunks: int | None = None,
+    lanes: int | None = None,
 ) -> BatchResult:
     """Simulate many runs of one closed-loop structure: initial conditions, gains, reference parameters.
 
-    The rows run in parallel on all cores (compiled DOP853, each row with its own step control).  A row
-    that meets a singularity, diverges or meets a non-finite derivative stops with its own status and
-    message; the others are unaffected.
+    The rows run in parallel on all cores (compiled DOP853), in lockstep groups of ``lanes`` rows that
+    share one step size, controlled by the largest of their error norms (so each row is integrated at least
+    as accurately as the tolerances ask; see :mod:`nonholonomic.sim.dop853_lanes`).  A row that meets a
+    singularity, diverges or meets a non-finite derivative is integrated again on its own and stops with
+    its own status and message; the others are unaffected.
 
     Parameters
     ----------
@@ -618,6 +621,11 @@ def simulate_batch(
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Run the rows in ``chunks`` chunks on this executor (see :mod:`nonholonomic.sim.executors`); the
         result equals the in-process one row by row.  Default: in this process.
+    lanes : int, optional
+        Rows per lockstep group (default :data:`nonholonomic.sim.dop853_lanes.DEFAULT_LANES`, 16).
+        ``lanes=1`` integrates every row alone, with the step sequence of :func:`simulate_closed_loop`
+        (results equal to round-off); with more lanes rows agree with single runs to the order of the
+        tolerances, and a batch is several times faster.
     Other parameters are those of :func:`simulate_closed_loop`.
 
     Examples
@@ -647,8 +655,12 @@ def simulate_batch(
             reference=reference, reference_parameters=reference_parameters,
             initial_compensator=initial_compensator, timepts=timepts, rtol=rtol, atol=atol, method=method,
             event_margin=event_margin, divergence_bound=divergence_bound, solver=solver, max_steps=max_steps,
-            outputs=outputs,
+            outputs=outputs, lanes=lanes,
         )  # fmt: skip
+    if lanes is not None:
+        from ..core.validation import check_integer
+
+        lanes = check_integer(lanes, "lanes", where=where, minimum=1)
     plant = _checked_plant(plant, where)
     controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     if not controllers:
@@ -718,7 +730,7 @@ def simulate_batch(
     return run_batch(
         loop, np.ascontiguousarray(S), P, t_final, times, has_reference=reference is not None,
         rtol=float(rtol), atol=float(atol), margin=float(event_margin), bound=float(divergence_bound),
-        max_steps=max_steps, outputs=outputs,
+        max_steps=max_steps, outputs=outputs, lanes=lanes,
     )  # fmt: skip
 
 

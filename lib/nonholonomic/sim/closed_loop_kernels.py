@@ -8,7 +8,10 @@ with the plant and with the reference's signal expressions, generates three scal
 * ``rhs(t, y, p, out)``: the closed-loop derivative (plant and compensator states);
 * ``events(t, y, p, out)``: the signed singular quantities of the plant and of the law;
 * ``observe(t, y, p, out)``: everything a result reports, in the layout :data:`OBSERVATIONS`;
-* ``signals(t, y, p, out)``: the 22 reference signals alone (horizon checks, compensator start values).
+* ``signals(t, y, p, out)``: the 22 reference signals alone (horizon checks, compensator start values);
+* ``batch_outputs(t, y, p, out)``: the chained state, input and x_d alone (what a batch reports);
+* ``rhs_lanes(t, Y, P, OUT)``: ``rhs`` for several rows of a batch at once (columns of ``Y``), for the
+  lockstep integrator :mod:`nonholonomic.sim.dop853_lanes`.
 
 ``p`` holds the controller's gains (saturation levels included) and then the reference's parameters, by
 name, so new gains or a new amplitude never recompile.  Kernels are cached on disk; a fresh process that
@@ -25,7 +28,7 @@ import numpy as np
 import sympy as sp
 
 from .cache import load_or_build
-from .codegen import kernel_source, module_source
+from .codegen import kernel_source, lane_kernel_source, module_source
 
 __all__ = ["OBSERVATIONS", "CompiledClosedLoop", "compiled_closed_loop", "structure_key"]
 
@@ -71,6 +74,11 @@ class CompiledClosedLoop:
     Attributes
     ----------
     rhs, events, observe, signals : numba functions ``(t, y, p, out) -> None``
+    rhs_lanes : numba function ``(t, Y, P, OUT) -> None``
+        ``rhs`` on the columns of ``Y`` (rows of a batch); see
+        :func:`~nonholonomic.sim.codegen.lane_kernel_source`.
+    batch_outputs : numba function ``(t, y, p, out) -> None``
+        What a batch reports at each output time: chained state, chained input, x_d (16 values).
     state_names : tuple of str
         Plant states, then compensator states.
     n_plant : int
@@ -84,6 +92,8 @@ class CompiledClosedLoop:
     events: object
     observe: object
     signals: object
+    rhs_lanes: object
+    batch_outputs: object
     state_names: tuple[str, ...]
     n_plant: int
     parameter_names: tuple[str, ...]
@@ -200,8 +210,13 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
     states = (*model.states, *xi)
     kernels = {
         "rhs": kernel_source("rhs", rhs, time=TIME, states=states, parameters=parameters),
+        "rhs_lanes": lane_kernel_source("rhs_lanes", rhs, time=TIME, states=states, parameters=parameters),
         "events": kernel_source("events", event_matrix, time=TIME, states=states, parameters=parameters),
         "observe": kernel_source("observe", observe, time=TIME, states=states, parameters=parameters),
+        "batch_outputs": kernel_source(
+            "batch_outputs", sp.Matrix.vstack(model.chained_state, u, xd), time=TIME, states=states,
+            parameters=parameters,
+        ),
         "signals": kernel_source(
             "signals", sp.Matrix(signal_values), time=TIME, states=states, parameters=parameters
         ),
@@ -225,6 +240,7 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
 @cache
 def _compiled(key: str, controller_factory, plant, reference_factory) -> CompiledClosedLoop:
     from .dop853 import Kernel
+    from .dop853_lanes import LaneKernel
 
     module, layout = load_or_build(key, lambda: _generate(controller_factory(), plant, reference_factory()))
     return CompiledClosedLoop(
@@ -232,6 +248,8 @@ def _compiled(key: str, controller_factory, plant, reference_factory) -> Compile
         events=Kernel(module.events),
         observe=Kernel(module.observe),
         signals=Kernel(module.signals),
+        rhs_lanes=LaneKernel(module.rhs_lanes),
+        batch_outputs=Kernel(module.batch_outputs),
         state_names=tuple(layout["state_names"]),
         n_plant=int(layout["n_plant"]),
         parameter_names=(*layout["gain_names"], *layout["reference_parameter_names"]),

@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..control.trajectories import SIGNAL_BLOCKS, signal_block
+from ..control.trajectories import signal_block
 from ..core.singularity import Condition, start_sides
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
@@ -330,9 +330,17 @@ def run_batch(
     max_steps: int,
     max_step: float = np.inf,
     outputs: bool = True,
+    lanes: int | None = None,
 ) -> BatchResult:
-    """Integrate every row of ``S0`` (parameters ``P[row]``) in parallel; one row's failure is its own."""
-    from . import dop853, dop853_batch
+    """Integrate every row of ``S0`` (parameters ``P[row]``) in parallel; one row's failure is its own.
+
+    With ``lanes > 1`` rows are advanced in lockstep groups of that many (:mod:`.dop853_lanes`); rows that
+    stop early (events, divergence, non-finite, step limit) are integrated again alone, so their status,
+    message and stop time are exactly the one-row integrator's.  ``lanes=1`` integrates every row alone.
+    """
+    from . import dop853, dop853_batch, dop853_lanes
+
+    lanes = dop853_lanes.DEFAULT_LANES if lanes is None else int(lanes)
 
     N, n = S0.shape
     S0 = np.ascontiguousarray(S0, dtype=float)
@@ -346,15 +354,43 @@ def run_batch(
     t_stop = np.empty(N)
     event = np.empty(N, dtype=np.int64)
     steps = np.empty(N, dtype=np.int64)
-    dop853_batch.integrate_batch(
-        loop.rhs, loop.events, loop.n_events, S0, P, 0.0, float(t_final), timepts, rtol, atol, max_step, 0.0,
-        sides, margin, bound, max_steps, Y, Y_stop, code, n_out, t_stop, event, steps,
-    )  # fmt: skip
+    rows = np.arange(N)
+    if lanes > 1 and N > 1:
+        redo = np.zeros(N, dtype=np.bool_)
+        shared = bool(np.all(P == P[0]))
+        dop853_lanes.integrate_lanes(
+            loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, int(lanes), 0.0,
+            float(t_final), timepts, rtol, atol, max_step, 0.0, sides, margin, bound, max_steps, Y, Y_stop,
+            code, n_out, t_stop, event, steps, redo,
+        )  # fmt: skip
+        rows = np.flatnonzero(redo)
+    if rows.size:
+        k = rows.size
+        Y_r, Y_stop_r = np.empty((k, T, n)), np.empty((k, n))
+        code_r, n_out_r, event_r, steps_r = (np.empty(k, dtype=np.int64) for _ in range(4))
+        t_stop_r = np.empty(k)
+        S0_r, P_r, sides_r = (np.ascontiguousarray(a[rows]) for a in (S0, P, sides))
+        dop853_batch.integrate_batch(
+            loop.rhs, loop.events, loop.n_events, S0_r, P_r, 0.0, float(t_final), timepts, rtol, atol,
+            max_step, 0.0, sides_r, margin, bound, max_steps, Y_r, Y_stop_r, code_r, n_out_r, t_stop_r,
+            event_r, steps_r,
+        )  # fmt: skip
+        Y[rows], Y_stop[rows], code[rows], n_out[rows] = Y_r, Y_stop_r, code_r, n_out_r
+        t_stop[rows], event[rows], steps[rows] = t_stop_r, event_r, steps_r
     status = np.empty(N, dtype=object)
     message = np.empty(N, dtype=object)
     reason = np.empty(N, dtype=object)
     stop_time = np.full(N, np.nan)
-    for row in range(N):
+    completed = code == dop853.COMPLETED
+    if completed.any():  # one status and message for all completed rows
+        first = int(np.flatnonzero(completed)[0])
+        done = status_and_message(
+            dop853.COMPLETED, float(t_stop[first]), -1, loop, t_final,
+            bound=bound, max_steps=max_steps, y_stop=Y_stop[first],
+        )  # fmt: skip
+        for row in np.flatnonzero(completed):
+            status[row], message[row], reason[row] = done[0], done[1], ""
+    for row in np.flatnonzero(~completed):
         if n_out[row] < T:  # frozen at the state where the run ended
             Y[row, n_out[row] :] = Y_stop[row]
         status[row], message[row] = status_and_message(
@@ -372,16 +408,11 @@ def run_batch(
             reason[row] = ""
     error = inputs = None
     if outputs:
-        x_at, u_at = OBSERVATION_SLICES["chained_state"], OBSERVATION_SLICES["chained_input"]
-        offset, xd = OBSERVATION_SLICES["signals"].start, SIGNAL_BLOCKS["xd"]
-        xd_at = range(offset + xd.start, offset + xd.stop)
-        columns = [*range(x_at.start, x_at.stop), *range(u_at.start, u_at.stop), *xd_at]
-        columns = np.array(columns, dtype=np.int64)
+        columns = np.arange(16, dtype=np.int64)  # batch_outputs: chained state, chained input, x_d
         values = np.empty((N, T, len(columns)))
         finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
-        Yf = np.where(finite_rows[:, None, None], Y, 0.0)
-        Yf = np.ascontiguousarray(Yf)
-        dop853_batch.observe_rows(loop.observe, N_OBSERVATIONS, timepts, Yf, P, columns, values)
+        Yf = Y if finite_rows.all() else np.ascontiguousarray(np.where(finite_rows[:, None, None], Y, 0.0))
+        dop853_batch.observe_rows(loop.batch_outputs, len(columns), timepts, Yf, P, columns, values)
         values[~finite_rows] = np.nan
         x, inputs, xd = values[..., 0:6], values[..., 6:10], values[..., 10:16]
         error = x - xd if has_reference else x

@@ -443,11 +443,14 @@ class Kernel(types.WrapperAddressProtocol):
     call); calling the object from Python calls the compiled kernel.
     """
 
+    #: the numba function type the kernel is passed as
+    function_type = KERNEL
+
     def __init__(self, dispatcher) -> None:
         from numba.experimental.function_type import _get_wrapper_address
 
         self.dispatcher = dispatcher
-        self._signature = KERNEL.signature
+        self._signature = self.function_type.signature
         self._address = _get_wrapper_address(dispatcher, self._signature)
 
     def __wrapper_address__(self) -> int:

@@ -55,12 +55,15 @@ def default_chunks(executor, n_rows: int) -> int:
     return max(1, min(n_rows, 2 * workers))
 
 
-def row_slices(n_rows: int, chunks: int) -> list[slice]:
-    """``n_rows`` rows as ``chunks`` contiguous slices of sizes differing by at most one.
+def row_slices(n_rows: int, chunks: int, align: int = 1) -> list[slice]:
+    """``n_rows`` rows as ``chunks`` contiguous slices of nearly equal sizes.
 
     Parameters
     ----------
     n_rows, chunks : int
+    align : int
+        Every slice but the last starts and ends at a multiple of ``align`` (a batch's lockstep groups of
+        rows then stay whole, so a chunked batch equals the whole one row by row).
 
     Examples
     --------
@@ -68,9 +71,13 @@ def row_slices(n_rows: int, chunks: int) -> list[slice]:
     [slice(0, 2, None), slice(2, 5, None)]
     >>> row_slices(2, 5)
     [slice(0, 1, None), slice(1, 2, None)]
+    >>> row_slices(40, 3, align=16)
+    [slice(0, 16, None), slice(16, 32, None), slice(32, 40, None)]
     """
     chunks = max(1, min(int(chunks), int(n_rows)))
     edges = np.linspace(0, n_rows, chunks + 1).round().astype(int)
+    if align > 1:
+        edges = np.minimum((edges + align - 1) // align * align, n_rows)
     return [slice(int(a), int(b)) for a, b in pairwise(edges) if b > a]
 
 
@@ -115,6 +122,7 @@ def run_chunks(
     executor=None,
     chunks: int | None = None,
     where: str = "run_chunks",
+    align: int = 1,
 ) -> list:
     """``function(**shared, **{k: v[chunk]})`` for every chunk of rows, results in row order.
 
@@ -133,6 +141,8 @@ def run_chunks(
         Number of chunks (default :func:`default_chunks`).
     where : str
         The calling function, for error messages.
+    align : int
+        Chunk boundaries at multiples of ``align`` (see :func:`row_slices`).
 
     Examples
     --------
@@ -150,7 +160,7 @@ def run_chunks(
     chunks = check_integer(chunks, "chunks", where=where, minimum=1)
     tasks = [
         {**(shared or {}), **{name: value[s] for name, value in rows.items()}}
-        for s in row_slices(n_rows, chunks if executor is not None else 1)
+        for s in row_slices(n_rows, chunks if executor is not None else 1, align)
     ]
     if executor is None:
         results = [_call(function, kwargs) for kwargs in tasks]
@@ -286,8 +296,12 @@ def batch_on_executor(
         shared["_scalars"] = shared_parameters
     else:
         shared["reference_parameters"] = reference_parameters
+    from .dop853_lanes import DEFAULT_LANES
+
+    lanes = options.get("lanes")
+    align = DEFAULT_LANES if lanes is None else int(lanes)
     parts = run_chunks(
-        _batch_rows, N, rows=rows, shared=shared, executor=executor, chunks=chunks, where=where
+        _batch_rows, N, rows=rows, shared=shared, executor=executor, chunks=chunks, where=where, align=align
     )
     return concatenate_batches(parts)
 

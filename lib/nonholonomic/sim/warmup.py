@@ -13,7 +13,7 @@ import time
 
 def main() -> None:
     start = time.perf_counter()
-    from . import dop853, dop853_batch  # noqa: F401 - importing compiles or loads the cached code
+    from . import dop853, dop853_batch, dop853_lanes  # noqa: F401 - importing compiles or loads the cached code
 
     print(f"nonholonomic: compiled integrator ready in {time.perf_counter() - start:.1f} s")
 

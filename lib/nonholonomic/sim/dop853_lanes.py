@@ -1,0 +1,433 @@
+"""Batches in lockstep: several rows of a batch advanced by one DOP853 step together ("lanes").
+
+A step of :func:`nonholonomic.sim.dop853.integrate` is latency-bound: each of its twelve stages waits for
+the previous stage's right-hand side, and a small closed loop leaves the processor idle most of the time.
+Rows of a batch are independent, so :func:`integrate_lanes` advances a group of rows (the lanes) with one
+step size: each stage evaluates a *lane kernel* (see :func:`nonholonomic.sim.codegen.lane_kernel_source`)
+on all lanes at once, the stage sums run over contiguous lane columns, and the reference's signals, which
+depend only on time when the rows share their parameters, are computed once per stage for the group.
+
+The step size is controlled by the largest of the lanes' error norms (each lane's norm is scipy's), so every
+lane is integrated at least as accurately as its tolerances ask; the step sequence differs from a row
+integrated alone, and the results agree with it to the order of the tolerances, not to round-off.
+
+Anything out of the ordinary is left to the one-row integrator, whose semantics are the reference: a lane
+whose start or stage is not finite, whose event margin or divergence bound is crossed, or whose group reaches
+the step limit or a step below round-off, is marked in ``redo`` and stops taking part in the group; the
+caller integrates those rows again with :func:`nonholonomic.sim.dop853_batch.integrate_batch`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import types
+
+from .dop853 import (
+    _A,
+    _A_COLUMNS,
+    _A_COUNT,
+    _B,
+    _C,
+    _D,
+    _E3,
+    _E5,
+    _EXPONENT,
+    _MAX_FACTOR,
+    _MIN_FACTOR,
+    _N_EXTENDED,
+    _N_STAGES,
+    _OPTIONS,
+    _POWER,
+    _SAFETY,
+    _STEP_OPTIONS,
+    COMPLETED,
+    KERNEL,
+    Kernel,
+    _f8,
+    _initial_step,
+    _margin_values,
+    _mat,
+    _vec,
+)
+
+__all__ = ["DEFAULT_LANES", "LANE_KERNEL", "LaneKernel", "integrate_lanes"]
+
+#: A lane kernel ``(t, Y (n, lanes), P (n_p, lanes or 1), OUT (n, lanes)) -> None``.
+LANE_KERNEL = types.FunctionType(types.void(_f8, _mat, _mat, _mat))
+
+#: Rows per group (measured on scenario A: 1 -> 16 lanes cut the time per row 3.4x, 32 lanes 3.9x; wider
+#: groups share one step size among more rows, which costs steps when the rows differ).
+DEFAULT_LANES = 16
+
+_cube = types.float64[:, :, ::1]
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _stage_state(K, s, y, h, tmp):
+    """``tmp = y + h sum_j A[s, j] K[j]`` for every lane (the same sums, in the same order, as one row's)."""
+    n, L = y.shape
+    for i in range(n):
+        for lane in range(L):
+            tmp[i, lane] = 0.0
+    for q in range(_A_COUNT[s]):
+        j = _A_COLUMNS[s, q]
+        a = _A[s, j]
+        for i in range(n):
+            for lane in range(L):
+                tmp[i, lane] += K[j, i, lane] * a
+    for i in range(n):
+        for lane in range(L):
+            tmp[i, lane] = y[i, lane] + tmp[i, lane] * h
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _rk_step(rhs, t, y, f, h, P, K, y_new, tmp):
+    n, L = y.shape
+    for i in range(n):
+        for lane in range(L):
+            K[0, i, lane] = f[i, lane]
+    for s in range(1, _N_STAGES):
+        _stage_state(K, s, y, h, tmp)
+        rhs(t + _C[s] * h, tmp, P, K[s])
+    for i in range(n):
+        for lane in range(L):
+            acc = 0.0
+            for j in range(_N_STAGES):
+                acc += K[j, i, lane] * _B[j]
+            y_new[i, lane] = y[i, lane] + h * acc
+    rhs(t + h, y_new, P, K[_N_STAGES])
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _error_norms(K, h, y, y_new, rtol, atol, out):
+    """Each lane's error norm (scipy's); ``inf`` where the lane's new state or derivative is not finite."""
+    n, L = y.shape
+    for lane in range(L):
+        e5 = 0.0
+        e3 = 0.0
+        finite = True
+        for i in range(n):
+            scale = atol + max(abs(y[i, lane]), abs(y_new[i, lane])) * rtol
+            a5 = 0.0
+            a3 = 0.0
+            for j in range(_N_STAGES + 1):
+                a5 += K[j, i, lane] * _E5[j]
+                a3 += K[j, i, lane] * _E3[j]
+            a5 /= scale
+            a3 /= scale
+            e5 += a5 * a5
+            e3 += a3 * a3
+            if not math.isfinite(K[_N_STAGES, i, lane]):
+                finite = False
+        if e5 == 0.0 and e3 == 0.0:
+            value = 0.0
+        else:
+            value = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+        out[lane] = value if (finite and math.isfinite(value)) else np.inf
+
+
+@numba.njit(**_OPTIONS)
+def _dense_coefficients(rhs, t_old, h, y_old, y, f, P, K, F, tmp):
+    n, L = y.shape
+    for s in range(_N_STAGES + 1, _N_EXTENDED):
+        _stage_state(K, s, y_old, h, tmp)
+        rhs(t_old + _C[s] * h, tmp, P, K[s])
+    for i in range(n):
+        for lane in range(L):
+            dy = y[i, lane] - y_old[i, lane]
+            F[0, i, lane] = dy
+            F[1, i, lane] = h * K[0, i, lane] - dy
+            F[2, i, lane] = 2.0 * dy - h * (f[i, lane] + K[0, i, lane])
+    for k in range(_POWER - 3):
+        for i in range(n):
+            for lane in range(L):
+                acc = 0.0
+                for j in range(_N_EXTENDED):
+                    acc += _D[k, j] * K[j, i, lane]
+                F[3 + k, i, lane] = h * acc
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _dense_eval_lane(t, t_old, h, y_old, F, lane, out):
+    x = (t - t_old) / h
+    n = y_old.shape[0]
+    for i in range(n):
+        v = 0.0
+        for r in range(_POWER):
+            v += F[_POWER - 1 - r, i, lane]
+            if r % 2 == 0:
+                v *= x
+            else:
+                v *= 1.0 - x
+        out[i] = v + y_old[i, lane]
+
+
+@numba.njit(**_OPTIONS)
+def _integrate_group(
+    rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
+    first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
+    redo,
+):  # fmt: skip
+    n = Y0.shape[1]
+    n_p = P.shape[1]
+    n_eval = t_eval.size
+    y = np.empty((n, L))
+    for lane in range(L):
+        for i in range(n):
+            y[i, lane] = Y0[r0 + lane, i]
+    if shared:
+        Pg = np.empty((n_p, 1))
+        for j in range(n_p):
+            Pg[j, 0] = P[r0, j]
+    else:
+        Pg = np.empty((n_p, L))
+        for lane in range(L):
+            for j in range(n_p):
+                Pg[j, lane] = P[r0 + lane, j]
+    K = np.empty((_N_EXTENDED, n, L))
+    F = np.empty((_POWER, n, L))
+    y_new = np.empty((n, L))
+    f = np.empty((n, L))
+    tmp = np.empty((n, L))
+    errors = np.empty(L)
+    active = np.ones(L, dtype=np.bool_)
+    column = np.empty(n)
+    f_column = np.empty(n)
+    tmp1 = np.empty(n)
+    f1 = np.empty(n)
+    m = max(n_events, 1)
+    g = np.empty(m)
+    values = np.empty(m)
+    old_values = np.empty((m, L))
+    t = t0
+    rhs_lanes(t, y, Pg, f)
+    h_abs = np.inf
+    for lane in range(L):
+        finite = True
+        for i in range(n):
+            column[i] = y[i, lane]
+            f_column[i] = f[i, lane]
+            if not math.isfinite(f_column[i]):
+                finite = False
+        if not finite:
+            active[lane] = False
+            redo[r0 + lane] = True
+            continue
+        p_row = P[r0 + lane]
+        if n_events > 0:
+            _margin_values(events, n_events, t, column, p_row, sides[r0 + lane], margin, g, values)
+            for k in range(n_events):
+                old_values[k, lane] = values[k]
+        if first_step <= 0.0:
+            h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp1, f1)
+            h_abs = min(h_abs, h_lane)
+    if first_step > 0.0:
+        h_abs = min(first_step, abs(t_final - t0))
+    i_eval = 0
+    count = 0
+    while i_eval < n_eval and t_eval[i_eval] <= t:
+        for lane in range(L):
+            for i in range(n):
+                Y_out[r0 + lane, count, i] = y[i, lane]
+        count += 1
+        i_eval += 1
+    n_steps = 0
+    n_active = 0
+    for lane in range(L):
+        if active[lane]:
+            n_active += 1
+    while t < t_final and n_active > 0:
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        give_up = False
+        t_new = t
+        h = 0.0
+        while True:
+            n_steps += 1
+            if h_abs < min_step or n_steps > max_steps:
+                give_up = True
+                break
+            t_new = t + h_abs
+            if t_new > t_final:
+                t_new = t_final
+            h = t_new - t
+            h_abs = abs(h)
+            _rk_step(rhs_lanes, t, y, f, h, Pg, K, y_new, tmp)
+            _error_norms(K, h, y, y_new, rtol, atol, errors)
+            error = 0.0
+            for lane in range(L):
+                if active[lane]:
+                    if errors[lane] == np.inf:  # not finite: this row is integrated alone
+                        active[lane] = False
+                        redo[r0 + lane] = True
+                        n_active -= 1
+                    elif errors[lane] > error:
+                        error = errors[lane]
+            if n_active == 0:
+                break
+            if error < 1.0:
+                if error == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
+            rejected = True
+        if give_up or n_active == 0:
+            break
+        # accepted: events and divergence of each lane leave it to the one-row integrator
+        for lane in range(L):
+            if not active[lane]:
+                continue
+            crossed = False
+            largest = 0.0
+            for i in range(n):
+                column[i] = y_new[i, lane]
+                a = abs(column[i])
+                if a > largest or a != a:
+                    largest = a
+            if largest >= bound:
+                crossed = True
+            if n_events > 0:
+                side = sides[r0 + lane]
+                _margin_values(events, n_events, t_new, column, P[r0 + lane], side, margin, g, values)
+                for k in range(n_events):
+                    if old_values[k, lane] >= 0.0 and values[k] <= 0.0:
+                        crossed = True
+                    old_values[k, lane] = values[k]
+            if crossed:
+                active[lane] = False
+                redo[r0 + lane] = True
+                n_active -= 1
+        if i_eval < n_eval and t_eval[i_eval] <= t_new:
+            _dense_coefficients(rhs_lanes, t, h, y, y_new, K[_N_STAGES], Pg, K, F, tmp)
+            while i_eval < n_eval and t_eval[i_eval] <= t_new:
+                for lane in range(L):
+                    if active[lane]:
+                        _dense_eval_lane(t_eval[i_eval], t, h, y, F, lane, Y_out[r0 + lane, count])
+                count += 1
+                i_eval += 1
+        t = t_new
+        for i in range(n):
+            for lane in range(L):
+                y[i, lane] = y_new[i, lane]
+                f[i, lane] = K[_N_STAGES, i, lane]
+    for lane in range(L):
+        if not active[lane]:
+            continue
+        if t < t_final:  # the group gave up (step limit, step below round-off)
+            redo[r0 + lane] = True
+            continue
+        row = r0 + lane
+        status[row] = COMPLETED
+        n_out[row] = count
+        t_stop[row] = t
+        event_index[row] = -1
+        steps[row] = n_steps
+        for i in range(n):
+            Y_stop[row, i] = y[i, lane]
+
+
+_LANES_SIGNATURE = types.void(
+    LANE_KERNEL,  # rhs on lanes
+    KERNEL,  # rhs of one row (initial step)
+    KERNEL,  # events of one row
+    types.int64,  # number of events
+    _mat,  # Y0 (N, n)
+    _mat,  # P (N, n_p)
+    types.boolean,  # every row has the same parameters
+    types.int64,  # lanes per group
+    _f8,  # t0
+    _f8,  # t_final
+    _vec,  # t_eval
+    _f8,  # rtol
+    _f8,  # atol
+    _f8,  # max_step
+    _f8,  # first_step
+    _mat,  # sides (N, n_events or 1)
+    _f8,  # margin
+    _f8,  # bound
+    types.int64,  # step limit
+    _cube,  # Y_out (N, T, n)
+    _mat,  # Y_stop (N, n)
+    types.int64[::1],  # status (N)
+    types.int64[::1],  # n_out (N)
+    _vec,  # t_stop (N)
+    types.int64[::1],  # event index (N)
+    types.int64[::1],  # steps (N)
+    types.boolean[::1],  # redo (N): rows left to the one-row integrator
+)
+
+
+@numba.njit(_LANES_SIGNATURE, parallel=True, **_OPTIONS)
+def integrate_lanes(
+    rhs_lanes, rhs, events, n_events, Y0, P, shared, lanes, t0, t_final, t_eval, rtol, atol, max_step,
+    first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
+    redo,
+):  # fmt: skip
+    """Integrate the rows of ``Y0`` in groups of ``lanes``, groups in parallel; see the module's text.
+
+    Rows that complete get the outputs of :func:`nonholonomic.sim.dop853_batch.integrate_batch`; every
+    other row is flagged in ``redo`` (its outputs are left unset) for the one-row integrator.
+    """
+    N = Y0.shape[0]
+    groups = (N + lanes - 1) // lanes
+    for group in numba.prange(groups):
+        r0 = group * lanes
+        L = min(lanes, N - r0)
+        _integrate_group(
+            rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
+            first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index,
+            steps, redo,
+        )  # fmt: skip
+
+
+
+class LaneKernel(Kernel):
+    """A generated lane kernel ``(t, Y, P, OUT) -> None`` as a first-class numba function (by address).
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        A kernel compiled with :data:`nonholonomic.sim.codegen.LANE_KERNEL_SIGNATURE`.
+
+    Examples
+    --------
+    Three rows of ``y' = -k y`` with a shared ``k``, integrated in one lockstep group:
+
+    >>> import numba, numpy as np, sympy as sp
+    >>> from nonholonomic.sim.codegen import LANE_KERNEL_SIGNATURE, KERNEL_SIGNATURE
+    >>> from nonholonomic.sim.dop853 import Kernel
+    >>> @numba.njit(LANE_KERNEL_SIGNATURE)
+    ... def decay_lanes(t, Y, P, OUT):
+    ...     for lane in range(Y.shape[1]):
+    ...         OUT[0, lane] = -P[0, 0] * Y[0, lane]
+    >>> @numba.njit(KERNEL_SIGNATURE)
+    ... def decay(t, y, p, out):
+    ...     out[0] = -p[0] * y[0]
+    >>> @numba.njit(KERNEL_SIGNATURE)
+    ... def no_events(t, y, p, out):
+    ...     pass
+    >>> N, T = 3, 2
+    >>> Y0, P = np.array([[1.0], [2.0], [3.0]]), np.ones((N, 1))
+    >>> Y, Y_stop, t_stop = np.empty((N, T, 1)), np.empty((N, 1)), np.empty(N)
+    >>> status, n_out, event, steps = (np.empty(N, dtype=np.int64) for _ in range(4))
+    >>> redo = np.zeros(N, dtype=np.bool_)
+    >>> integrate_lanes(LaneKernel(decay_lanes), Kernel(decay), Kernel(no_events), 0, Y0, P, True, 8,
+    ...                 0.0, 1.0, np.array([0.0, 1.0]), 1e-10, 1e-12, np.inf, 0.0, np.ones((N, 1)), 1e-3,
+    ...                 1e6, 10_000, Y, Y_stop, status, n_out, t_stop, event, steps, redo)
+    >>> np.allclose(Y[:, 1, 0], Y0[:, 0] * np.exp(-1.0)), status.tolist(), redo.tolist()
+    (True, [0, 0, 0], [False, False, False])
+    """
+
+    function_type = LANE_KERNEL
