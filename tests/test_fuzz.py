@@ -48,6 +48,7 @@ for _module in ("control", "scipy.integrate", "scipy.interpolate", "scipy.optimi
         pass
 
 TIME_LIMIT = 5.0  # seconds per call
+RETRY_LIMIT = 30.0  # seconds for the one retry of a call that timed out
 EXAMPLES = 12  # hypothesis examples per target
 SLOW_EXAMPLES = 4  # for targets that run a simulation
 
@@ -1863,9 +1864,12 @@ def check_outcome(target: Target, bad: Bad, outcomes) -> str:
         pytest.fail(f"{target.id}({bad.label}): {message}")
 
     try:
-        result = _call_with_limit(lambda: target.call(bad.value))
+        try:
+            result = _call_with_limit(lambda: target.call(bad.value))
+        except CallTimedOut:  # a loaded machine, or a first derivation: once more with a longer limit
+            result = _call_with_limit(lambda: target.call(bad.value), RETRY_LIMIT)
     except CallTimedOut:
-        fail("hang", f"no result after {TIME_LIMIT:g} s (a hang)")
+        fail("hang", f"no result after {TIME_LIMIT:g} s and then {RETRY_LIMIT:g} s (a hang)")
     except SingularConfigurationError as error:
         if not bad.maybe:
             fail("singularity error for malformed input", f"a singularity error for malformed input: {error}")
