@@ -18,7 +18,8 @@ rtol 1e-8, atol 1e-10, 1,001 output times.  The contenders (all medians of ``--r
 5. The library's scipy path (``solver="scipy"``), for reference.
 
 Then: 100,000 initial conditions of scenario A on the chained plant (``simulate_batch``, all cores, 21 output
-times), and one explorer update (simulate + redraw to PNG) as in notebook 04.02.  Every result is compared
+times; in lockstep groups, the default, and with every row alone, ``lanes=1``), and one explorer update
+(simulate + redraw to PNG) as in notebook 04.02.  Every result is compared
 with the scipy reference path (max |difference| of the states; the target is 1e-6).
 """
 
@@ -173,6 +174,11 @@ def handwritten_scipy_rhs(t, q):
 
 
 def batch_run(count: int) -> dict:
+    """The batch in lockstep groups (the default) and with every row alone (``lanes=1``), side by side.
+
+    The row-alone batch is timed on a tenth of the rows and scaled (its time per row does not depend on the
+    count).  Three rows of each are compared with the scipy reference path.
+    """
     scenario = scenario_a(t_final=T_FINAL)
     rng = np.random.default_rng(0)
     X0 = np.asarray(scenario.initial_state) + 0.3 * rng.normal(size=(count, 6))
@@ -180,23 +186,31 @@ def batch_run(count: int) -> dict:
         reference=scenario.reference, reference_parameters=scenario.reference_parameters,
         timepts=np.linspace(0, T_FINAL, 21), rtol=RTOL, atol=ATOL,
     )  # fmt: skip
-    simulate_batch(scenario.controller, "chained", X0[:4], T_FINAL, **options)  # compile outside the timing
+    for lanes in (None, 1):  # compile outside the timing
+        simulate_batch(scenario.controller, "chained", X0[:32], T_FINAL, lanes=lanes, **options)
     start = time.perf_counter()
     batch = simulate_batch(scenario.controller, "chained", X0, T_FINAL, **options)
     seconds = time.perf_counter() - start
-    check = [0, count // 2, count - 1]
-    gap = 0.0
+    alone_count = max(count // 10, 1)
+    start = time.perf_counter()
+    alone = simulate_batch(scenario.controller, "chained", X0[:alone_count], T_FINAL, lanes=1, **options)
+    alone_seconds = (time.perf_counter() - start) * count / alone_count
+    check = [0, alone_count // 2, alone_count - 1]
+    gap = gap_alone = 0.0
     for row in check:
         single = simulate_closed_loop(
             scenario.controller, "chained", X0[row], T_FINAL, solver="scipy", **options
         )
         gap = max(gap, float(np.max(np.abs(batch.states[row] - single.states))))
+        gap_alone = max(gap_alone, float(np.max(np.abs(alone.states[row] - single.states))))
     return {
         "count": count,
         "seconds": seconds,
+        "seconds_rows_alone (scaled)": alone_seconds,
         "completed": int(np.sum(batch.completed)),
         "threads": numba.get_num_threads(),
         "max_difference_to_scipy_reference (3 rows)": gap,
+        "max_difference_rows_alone (3 rows)": gap_alone,
     }
 
 
@@ -275,8 +289,10 @@ def main() -> None:
     b = results["batch"]
     print(
         f"batch: {b['count']:,} initial conditions on the chained plant in {b['seconds']:.2f} s "
-        f"({b['threads']} threads), {b['completed']:,} completed, "
-        f"max difference {b['max_difference_to_scipy_reference (3 rows)']:.1e}"
+        f"({b['threads']} threads, lockstep groups), {b['completed']:,} completed, "
+        f"max difference {b['max_difference_to_scipy_reference (3 rows)']:.1e}; every row alone "
+        f"{b['seconds_rows_alone (scaled)']:.2f} s (scaled from a tenth), max difference "
+        f"{b['max_difference_rows_alone (3 rows)']:.1e}"
     )
     e = results["explorer"]
     print(
