@@ -35,7 +35,6 @@ INCOMPLETE = {
     "nonholonomic.book.errata.chapter4_tracking",
     "nonholonomic.book.figures",
     "nonholonomic.book.pictures",
-    "nonholonomic.planning.steering",
     "nonholonomic.book.plotting",
     "nonholonomic.book.reproduce",
     "nonholonomic.book.scenarios",

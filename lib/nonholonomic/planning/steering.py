@@ -67,12 +67,23 @@ _ZERO = 1e-13
 class IdentityTransform:
     """The identity map of a chained form onto itself (the protocol of the chained-form transforms).
 
+    Parameters
+    ----------
+    chained : ChainedSystem
+        The chained form; it is both ``system`` and ``chained``, and ``beta_inverse`` is the identity.
+
     Examples
     --------
     >>> import nonholonomic as nh
     >>> T = IdentityTransform(nh.forms.chained_form((2,)))
+    >>> T
+    IdentityTransform(chained(2))
     >>> T.to_chained([1.0, 2.0, 3.0])
     array([1., 2., 3.])
+    >>> T.beta_inverse
+    Matrix([
+    [1, 0],
+    [0, 1]])
     """
 
     def __init__(self, chained: ChainedSystem) -> None:
@@ -81,21 +92,96 @@ class IdentityTransform:
         self.beta_inverse = sp.eye(chained.m)
 
     def to_chained(self, q):
+        """``x = q``, as a new float array.
+
+        Parameters
+        ----------
+        q : array_like
+            A state (n,) or states (..., n).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> IdentityTransform(nh.forms.chained_form((2,))).to_chained([[0, 1, 2], [3, 4, 5]])
+        array([[0., 1., 2.],
+               [3., 4., 5.]])
+        """
         return np.array(q, dtype=float)
 
     def from_chained(self, x, **_):
+        """``q = x``, as a new float array.
+
+        Parameters
+        ----------
+        x : array_like
+            A chained state (n,) or states (..., n).
+        **_
+            Ignored: the keywords (``guess=``) of transforms whose inverse is found by Newton's method.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> IdentityTransform(nh.forms.chained_form((2,))).from_chained([1.0, 2.0, 3.0], guess=None)
+        array([1., 2., 3.])
+        """
         return np.array(x, dtype=float)
 
     def inputs_to_chained(self, q, v):
+        """``u = v``, broadcast to one row per state of ``q``.
+
+        Parameters
+        ----------
+        q : array_like
+            A state (n,) or states (..., n); only its shape is used.
+        v : array_like
+            Inputs (m,) or (..., m).
+
+        Examples
+        --------
+        >>> import numpy as np, nonholonomic as nh
+        >>> T = IdentityTransform(nh.forms.chained_form((2,)))
+        >>> T.inputs_to_chained(np.zeros((3, 3)), [1.0, 2.0])
+        array([[1., 2.],
+               [1., 2.],
+               [1., 2.]])
+        """
         return np.array(
             np.broadcast_to(v, np.broadcast_shapes(np.shape(v), (*np.shape(q)[:-1], self.chained.m))),
             dtype=float,
         )
 
     def inputs_from_chained(self, q, u):
+        """``v = u`` (see :meth:`inputs_to_chained`).
+
+        Parameters
+        ----------
+        q : array_like
+            A state (n,) or states (..., n); only its shape is used.
+        u : array_like
+            Chained inputs (m,) or (..., m).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> IdentityTransform(nh.forms.chained_form((2,))).inputs_from_chained([0.0, 0.0, 0.0], [1.0, -1.0])
+        array([ 1., -1.])
+        """
         return self.inputs_to_chained(q, u)
 
     def check_domain(self, q):
+        """``q`` as a float array: the chained coordinates are defined everywhere.
+
+        Parameters
+        ----------
+        q : array_like
+            A state (n,) or states (..., n).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> IdentityTransform(nh.forms.chained_form((2,))).check_domain([1e6, -1e6, 0.0])
+        array([ 1000000., -1000000.,        0.])
+        """
         return np.asarray(q, dtype=float)
 
     def __repr__(self) -> str:
@@ -109,6 +195,26 @@ def transform_for(system: DriftlessSystem, transform=None):
     :func:`nonholonomic.forms.auv_chained`; any other two-input system to
     :func:`nonholonomic.forms.chained_transform`.  ``transform`` overrides the choice (it must provide
     ``chained``, ``to_chained``, ``from_chained``, ``inputs_from_chained`` and ``beta_inverse``).
+
+    Parameters
+    ----------
+    system : DriftlessSystem
+        The system to steer.
+    transform : optional
+        A transformation to use instead; returned unchanged.
+
+    Raises
+    ------
+    ArgumentError
+        For a system with more than two inputs that is neither a chained form nor the AUV.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> transform_for(nh.forms.chained_form((2,)))
+    IdentityTransform(chained(2))
+    >>> type(transform_for(nh.models.auv())).__name__, type(transform_for(nh.models.kinematic_car())).__name__
+    ('AUVChainedTransform', 'ChainedTransform')
     """
     from ..forms import auv_chained, chained_transform
 
@@ -346,6 +452,7 @@ class Plan:
     Attributes
     ----------
     system : DriftlessSystem
+        The system the plan steers.
     transform : object
         The chained-form transformation used (:func:`transform_for`).
     method : str
@@ -353,8 +460,21 @@ class Plan:
     q0, qf : ndarray
         Start and target in the system's coordinates.
     duration : float
+        T (s).
     segments : list
         The pieces of the plan in chained coordinates (each with its own exact series).
+    _chained_inputs_override, _chained_states_override : callable or None
+        Internal: functions ``t -> u(t)`` and ``t -> x(t)`` that replace the segments, for plans that
+        are not made of series (:func:`~nonholonomic.planning.steer_flat`).
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+    >>> plan.method, plan.duration, len(plan.segments)      # x1 out and back: 4 pieces
+    ('piecewise', 2.0, 4)
+    >>> plan.chained.name
+    'chained(2)'
     """
 
     system: DriftlessSystem
@@ -386,7 +506,27 @@ class Plan:
         return np.clip(t, 0.0, self.duration)
 
     def chained_states(self, t) -> np.ndarray:
-        """The planned chained state x(t), shape (len(t), n)."""
+        """The planned chained state x(t), shape (len(t), n).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]`` (s).
+
+        Raises
+        ------
+        ArgumentError
+            For a time outside ``[0, duration]``.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> plan.chained_states([0.0, 1.0, 2.0]).round(6) + 0.0
+        array([[0. , 0. , 0. ],
+               [1. , 0. , 0.5],
+               [0. , 0. , 1. ]])
+        """
         t = self._times(t)
         if self._chained_states_override is not None:
             return self._chained_states_override(t)
@@ -400,7 +540,22 @@ class Plan:
         return out
 
     def chained_inputs(self, t) -> np.ndarray:
-        """The planned chained input u(t), shape (len(t), m)."""
+        """The planned chained input u(t), shape (len(t), m).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]`` (s).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> plan.chained_inputs([0.0, 0.75, 1.5])
+        array([[ 1.,  2.],
+               [ 1., -2.],
+               [-1.,  2.]])
+        """
         t = self._times(t)
         if self._chained_inputs_override is not None:
             return self._chained_inputs_override(t)
@@ -414,14 +569,41 @@ class Plan:
         return out
 
     def states(self, t) -> np.ndarray:
-        """The planned state q(t) of ``system``, shape (len(t), n)."""
+        """The planned state q(t) of ``system``, shape (len(t), n).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]`` (s).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.models.kinematic_car(), [0, 0, 0, 0], [1.0, 0.5, 0, 0], 4.0, method="polynomial")
+        >>> plan.states([0.0, 4.0]).round(6) + 0.0
+        array([[0. , 0. , 0. , 0. ],
+               [1. , 0.5, 0. , 0. ]])
+        """
         x = self.chained_states(t)
         q = _from_chained_path(self.transform, x, self.q0)
         # inverse maps return principal angles: shift periodic angles by the 2 pi k that q0 carries
         return q + _angle_offsets(self.transform, q, self.q0)
 
     def inputs(self, t) -> np.ndarray:
-        """The system's inputs v(t) along the plan, shape (len(t), m)."""
+        """The system's inputs v(t) along the plan, shape (len(t), m).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]`` (s).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.models.kinematic_car(), [0, 0, 0, 0], [1.0, 0.5, 0, 0], 4.0, method="polynomial")
+        >>> plan.inputs([0.0]).round(4)            # (speed, steering rate) of the car at the start
+        array([[0.25, 7.5 ]])
+        """
         x = self.chained_states(t)
         q = _from_chained_path(self.transform, x, self.q0)
         return np.asarray(self.transform.inputs_from_chained(q, self.chained_inputs(t)), dtype=float).reshape(
@@ -431,9 +613,21 @@ class Plan:
     def input_function(self, *, on_state: bool = False):
         """The inputs as a callable ``f(t, q)`` for :func:`nonholonomic.sim.simulation.simulate` (scipy path).
 
-        ``on_state=False`` (default): ``v(t)`` of :meth:`inputs`, a function of time only (q is ignored).
-        ``on_state=True``: ``beta(q)^{-1} u(t)``, the same inputs written on the state (as
-        :meth:`input_expression`), evaluated with the compiled input map: equal along the plan and cheaper.
+        Parameters
+        ----------
+        on_state : bool, optional
+            False (default): ``v(t)`` of :meth:`inputs`, a function of time only (q is ignored).
+            True: ``beta(q)^{-1} u(t)``, the same inputs written on the state (as
+            :meth:`input_expression`), evaluated with the compiled input map: equal along the plan and
+            cheaper.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> f, g = plan.input_function(), plan.input_function(on_state=True)
+        >>> f(0.25, None), g(0.25, np.zeros(3))
+        (array([1., 2.]), array([1., 2.]))
         """
         if not on_state:
 
@@ -460,7 +654,20 @@ class Plan:
 
     def chained_input_expression(self) -> sp.Matrix:
         """The chained inputs u(t) as a sympy column of :data:`nonholonomic.control.trajectories.TIME`
-        (Piecewise)."""
+        (Piecewise).
+
+        Raises
+        ------
+        TypeError
+            For a flatness plan on a B-spline basis (no closed form).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> plan.chained_input_expression()[1]
+        Piecewise((2.0, t < 0.5), (-2.0, t < 1.0), (-2.0, t < 1.5), (2.0, True))
+        """
         from ..control.trajectories import TIME
 
         column = getattr(self, "_chained_input_column", None)
@@ -490,6 +697,17 @@ class Plan:
         For a chained form these are u(t).  For a converted system they are ``beta(q)^{-1} u(t)``: equal to
         :meth:`inputs` along the plan, and written on the state so that the integrated system follows its
         chained form exactly (the same open-loop inputs, without the interpolation of q(t)).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> plan.input_expression() == plan.chained_input_expression()    # a chained form: u(t) itself
+        True
+        >>> car = nh.models.kinematic_car()
+        >>> u = steer(car, [0, 0, 0, 0], [1.0, 0.5, 0, 0], 4.0).input_expression()   # beta(q)^-1 u(t)
+        >>> sorted(map(str, u.free_symbols))       # time, the states it needs and the wheelbase l
+        ['l', 'phi', 't', 'theta']
         """
         u = self.chained_input_expression()
         if isinstance(self.transform, IdentityTransform):
@@ -525,11 +743,28 @@ class Plan:
         return np.max(np.abs(self.inputs(t)), axis=0)
 
     def landing_error(self) -> float:
-        """``max |q(T) - qf|`` of the plan itself (angles as planned)."""
+        """``max |q(T) - qf|`` of the plan itself (angles as planned).
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> plan.landing_error() < 1e-12
+        True
+        """
         return float(np.max(np.abs(self.states([self.duration])[0] - self.qf)))
 
     def summary(self) -> dict:
-        """Method, duration, input L2 norm, peak input and the plan's own landing error."""
+        """Method, duration, input L2 norm, peak input and the plan's own landing error.
+
+        Examples
+        --------
+        >>> import nonholonomic as nh
+        >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+        >>> s = plan.summary()
+        >>> s["method"], s["duration"], round(s["l2_norm"], 6), round(s["peak_input"], 6)   # |v| = sqrt(5)
+        ('piecewise', 2.0, 3.162278, 2.0)
+        """
         return {
             "method": self.method,
             "duration": self.duration,
@@ -670,6 +905,15 @@ def sinusoid_gain(k: int, a: float, omega: float) -> float:
     """Murray-Sastry: the change of level k in a period of ``u1 = a sin(omega t)``, ``w = cos(k omega t)``.
 
     Computed exactly by series; it equals ``(a / (2 omega))^k (2 pi / omega) / k!`` (Murray and Sastry 1993).
+
+    Parameters
+    ----------
+    k : int
+        The level (harmonic of w), at least 1.
+    a : float
+        Amplitude of ``u1``.
+    omega : float
+        Angular frequency of ``u1`` (rad/s), positive; the period is ``2 pi / omega``.
 
     Examples
     --------
