@@ -29,10 +29,6 @@ ROOT = Path(__file__).resolve().parent.parent
 INCOMPLETE = {
     "nonholonomic.sim.codegen",
     "nonholonomic.sim.closed_loop",
-    "nonholonomic.book.errata",
-    "nonholonomic.book.errata.chapter3_model",
-    "nonholonomic.book.errata.chapter4_stabilization",
-    "nonholonomic.book.errata.chapter4_tracking",
     "nonholonomic.book.figures",
     "nonholonomic.book.pictures",
     "nonholonomic.book.plotting",

@@ -3,11 +3,13 @@
 Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
 equation, what the seed prints, the correct form, a severity and a ``check`` function that
 evaluates both versions and reports whether the seed's fails where the correct one holds.
-The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds an ``ENTRIES``
-tuple, built from the generic checkers of :mod:`~nonholonomic.book.errata.checks` (formula residuals at random
-states, ranks, simulations; bespoke code only where the property is none of these).  Nothing registers
-itself on import: :func:`all_errata` reads the tables, plus any erratum a reader adds with :func:`register`,
-and :func:`run_checks` evaluates every check.
+The library's entries are tables: each chapter module listed in :data:`CHAPTERS` has an ``entries()``
+function that builds its table on demand from the generic checkers of
+:mod:`~nonholonomic.book.errata.checks` (formula residuals at random states with sympy expressions for both
+versions, ranks, simulations; bespoke code only where the property is none of these), under the one
+tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.  Nothing registers itself on import:
+:func:`all_errata` reads the tables, plus any erratum a reader adds with :func:`register`, and
+:func:`run_checks` evaluates every check.
 
 Examples
 --------
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 
 __all__ = ["CHAPTERS", "SEVERITIES", "CheckResult", "Erratum", "all_errata", "register", "run_checks"]
 
-#: The chapter modules whose ``ENTRIES`` tables make the library's errata, in the seed's order.
+#: The chapter modules whose ``entries()`` tables make the library's errata, in the seed's order.
 CHAPTERS = ("chapter2", "chapter3_model", "chapter3_forms", "chapter4_tracking", "chapter4_stabilization")
 
 #: Allowed severities, from mild to serious.
@@ -45,6 +47,13 @@ class CheckResult:
         Whether the library's corrected version satisfies it.
     detail : str
         What was evaluated (for example a residual norm at random states).
+
+    Examples
+    --------
+    >>> CheckResult(seed_holds=False, correct_holds=True, detail="demo").passed
+    True
+    >>> CheckResult(seed_holds=True, correct_holds=True).passed  # the seed is right: no erratum
+    False
     """
 
     seed_holds: bool
@@ -79,6 +88,12 @@ class Erratum:
         Evaluates the seed's and the correct version live.
     how_checked : str
         One sentence on how the check decides.
+
+    Examples
+    --------
+    >>> entry = all_errata()[0]
+    >>> entry.key, entry.severity in SEVERITIES, entry.check().passed
+    ('1.1-linear', True, True)
     """
 
     key: str
@@ -101,7 +116,7 @@ _ADDED: dict[str, Erratum] = {}  # errata added by a reader with register()
 def _library() -> dict[str, Erratum]:
     entries: dict[str, Erratum] = {}
     for chapter in CHAPTERS:
-        for entry in importlib.import_module(f"{__name__}.{chapter}").ENTRIES:
+        for entry in importlib.import_module(f"{__name__}.{chapter}").entries():
             if entry.key in entries:
                 raise ValueError(f"two errata have the key {entry.key!r}")
             entries[entry.key] = entry
@@ -160,5 +175,16 @@ def all_errata() -> list[Erratum]:
 
 
 def run_checks() -> list[CheckResult]:
-    """Evaluate every erratum's check (in the order of :func:`all_errata`)."""
+    """Evaluate every erratum's check (in the order of :func:`all_errata`).
+
+    Returns
+    -------
+    list of CheckResult
+
+    Examples
+    --------
+    >>> results = run_checks()
+    >>> len(results) == len(all_errata()) and all(r.passed for r in results)
+    True
+    """
     return [e.check() for e in all_errata()]

@@ -12,9 +12,9 @@ the filtration (2.9).
 Examples
 --------
 >>> from nonholonomic.book.errata import chapter2
->>> chapter2.KEYS
-('1.1-linear', '2.2-nullspace-dim', '2.3-shape', '2.5-chow-necessity', '2.15-compensator', '2.19-singular')
->>> all(e.check().passed for e in chapter2.ENTRIES)
+>>> [e.key for e in chapter2.entries()]
+['1.1-linear', '2.2-nullspace-dim', '2.3-shape', '2.5-chow-necessity', '2.15-compensator', '2.19-singular']
+>>> all(e.check().passed for e in chapter2.entries())
 True
 """
 
@@ -26,12 +26,11 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult, Erratum
-from .checks import EXACT
+from .checks import holds, random_states, residual
 
-__all__ = ["ENTRIES", "KEYS"]
+__all__ = ["entries"]
 
 _SAMPLES = 16
-_TOL = EXACT  # closed forms in double precision (see nonholonomic.book.errata.checks)
 
 
 @cache
@@ -42,7 +41,7 @@ def _models():
 
 
 def _states(system, count: int = _SAMPLES, seed: int = 1221) -> np.ndarray:
-    return system.sample_states(np.random.default_rng(seed), count, margin=0.1)
+    return random_states(system, count, seed)
 
 
 # ---------------------------------------------------------------------- (1.1)
@@ -53,21 +52,21 @@ def _check_11_linear() -> CheckResult:
     g1 = uni.field_function(0)
     q, p = _states(uni), _states(uni, seed=12)
     a = rng.uniform(1.5, 3.0, (_SAMPLES, 1))
-    homogeneity = float(np.max(np.abs(g1(a * q) - a * g1(q))))
-    additivity = float(np.max(np.abs(g1(q + p) - g1(q) - g1(p))))
-    seed_holds = homogeneity < _TOL and additivity < _TOL
+    homogeneity = residual(g1(a * q), a * g1(q))
+    additivity = residual(g1(q + p), g1(q) + g1(p))
+    seed_holds = holds(homogeneity) and holds(additivity)
     worst_input, worst_time = 0.0, True
     for system in _models().values():
         x = _states(system)
         v, w = rng.uniform(-2, 2, (2, _SAMPLES, system.m))
         b, c = rng.uniform(-2, 2, (2, _SAMPLES, 1))
         gap = system.rhs(x, b * v + c * w) - b * system.rhs(x, v) - c * system.rhs(x, w)
-        worst_input = max(worst_input, float(np.max(np.abs(gap))))
+        worst_input = max(worst_input, residual(gap, 0.0))
         # time invariant: the fields depend on the states and constant parameters only
         worst_time &= system.G.free_symbols <= set(system.states) | set(system.parameters)
     return CheckResult(
         seed_holds,
-        worst_input < _TOL and worst_time,
+        holds(worst_input) and worst_time,
         f"unicycle g1 = (cos theta, sin theta, 0): max |g1(a q) - a g1(q)| = {homogeneity:.3g}, "
         f"max |g1(q + p) - g1(q) - g1(p)| = {additivity:.3g}; G(q) v is linear in v "
         f"(max superposition gap {worst_input:.2g} over unicycle, car, AUV) and has no explicit t",
@@ -83,7 +82,7 @@ def _check_23_shape() -> CheckResult:
     for system in _models().values():
         x = _states(system)
         CG = np.einsum("...ij,...jk->...ik", system.constraints_numeric(x), system.G_numeric(x))
-        annihilates &= bool(np.max(np.abs(CG)) < _TOL)
+        annihilates &= holds(residual(CG, 0.0))
     correct_holds = annihilates and all(shapes[name] == (k, n) for name, (n, k) in dims.items())
     listed = ", ".join(
         f"{name} {r}x{c} (n = {dims[name][0]}, k = {dims[name][1]})" for name, (r, c) in shapes.items()
@@ -172,8 +171,8 @@ def _check_25_chow() -> CheckResult:
         q = flow(system, [0.0, 0.0], [1.0, 0.0], 1.0)
         q = flow(system, q, [0.0, np.e], 1.0)
         q = flow(system, q, [-1.0, 0.0], 1.0)
-    reached = float(np.max(np.abs(q - np.array([0.0, 1.0]))))
-    controllable_at_zero = reached < EXACT
+    reached = residual(q, [0.0, 1.0])
+    controllable_at_zero = holds(reached)
     # the corrected statement: the field is smooth but not analytic at 0 (zero Taylor series, f != 0)
     not_analytic = all(value == 0 for value in at_zero) and g2[1].subs(q1, 1) != 0
     seed_holds = not (controllable_at_zero and larc_fails_at_zero)  # "necessary": controllable => LARC
@@ -215,91 +214,112 @@ def _check_215_compensator() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- the entries
-ENTRIES: tuple[Erratum, ...] = (
-    Erratum(
-        key="1.1-linear",
-        equation="(1.1)",
-        seed=r"the vector fields $g_i(q)$ are smooth and linear time invariant",
-        correct=r"the $g_i(q)$ are smooth and time invariant but nonlinear in $q$; "
-        r"$\dot q = G(q)\,v$ is linear in the input $v$ (control-affine, driftless)",
-        severity="typo",
-        explanation="cos(theta), tan(phi)/l and the AUV's Euler-angle terms are not linear in q (a linear "
-        "field would vanish at q = 0, while g1(0) = (1, 0, 0) for the unicycle). What is linear is the "
-        "dependence on v; the nonlinearity in q is what lets brackets recover the missing directions.",
-        check=_check_11_linear,
-        how_checked="Homogeneity and additivity of the unicycle's g1 at random states, superposition in v "
-        "of q' = G(q) v for the three models.",
-    ),
-    Erratum(
-        key="2.2-nullspace-dim",
-        equation="§2.2",
-        seed=r"the instantaneous mobility is restricted to the $(n-1)$-dimensional null space of $C(q)$",
-        correct=r"the null space of $C(q)$ has dimension $n - k = m$ ($= n - 1$ only when $k = 1$)",
-        severity="wrong maths",
-        explanation="k independent constraints remove k directions. The car (n = 4, k = 2) has a "
-        "two-dimensional null space, not three; the AUV (n = 6, k = 2) four, not five. The seed's next "
-        "sentence has the right n - k.",
-        check=_check_22_nullspace,
-        how_checked="n - rank C(q) at random states of the three models, compared with n - 1 and n - k.",
-    ),
-    Erratum(
-        key="2.3-shape",
-        equation="(2.3)",
-        seed=r"$C(q) \in \mathbb{R}^{n\times n}$",
-        correct=r"$C(q) \in \mathbb{R}^{k\times n}$, one row $a_i^T(q)$ per constraint, $k < n$",
-        severity="typo",
-        explanation="C stacks the k row vectors a_i^T of (2.2); an invertible n x n matrix would forbid "
-        "every motion.",
-        check=_check_23_shape,
-        how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k = 2), "
-        "and C(q) G(q) = 0 at random states.",
-    ),
-    Erratum(
-        key="2.5-chow-necessity",
-        equation="§2.5",
-        seed=r"Chow's theorem provides both a necessary and sufficient condition for controllability",
-        correct=r"$\dim\Delta_c(q_0) = n$ is sufficient; it is necessary when the fields are analytic "
-        r"(e.g. $\dot q_1 = v_1,\ \dot q_2 = e^{-1/q_1^2} v_2$ is controllable, yet $\dim\Delta_c = 1$ "
-        r"on $q_1 = 0$)",
-        severity="incomplete",
-        explanation="For smooth fields the rank can drop on a set the flows cross: every bracket of the "
-        "counterexample is (0, f^(k)(q1)) with f = exp(-1/q1^2), all zero at q1 = 0, yet (0, a) -> (0, b) "
-        "by moving q2 away from the line. The book's models are analytic, so for them (off their singular "
-        "sets) the LARC is also necessary.",
-        check=_check_25_chow,
-        how_checked="Brackets of the counterexample at q1 = 0 by sympy limits, its rank at q1 = 1, and the "
-        "simulated three-leg manoeuvre from (0, 0) to (0, 1).",
-    ),
-    Erratum(
-        key="2.15-compensator",
-        equation="(2.15)",
-        seed=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
-        r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^\nu$",
-        correct=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \dot\zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
-        r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^m$",
-        severity="typo",
-        explanation="Without the dot the 'compensator' has no state and is a static feedback, which cannot "
-        "linearize a nonholonomic system; the auxiliary input has one component per linearizing output "
-        "(m), not one per compensator state. For the AUV nu = 2 and m = 4.",
-        check=_check_215_compensator,
-        how_checked="The AUV's chained-form dynamic extension (seed §4.4): rank of the static decoupling "
-        "matrix, shape and determinant of the dynamic one.",
-    ),
-    Erratum(
-        key="2.19-singular",
-        equation="(2.19)",
-        seed=r"the model is not defined at $\phi = \pi/2$, where $g_1$ is discontinuous",
-        correct=r"the model is undefined on $\cos\phi = 0$, i.e. $\phi = \pm\pi/2$, where $g_1$ is unbounded "
-        r"($\dot\theta = v_1\tan\phi/l$)",
-        severity="incomplete",
-        explanation="tan(phi) has poles at both +pi/2 and -pi/2 (steering fully left or right); g1 is not "
-        "merely discontinuous but unbounded there. It is a singularity of the rear-drive parametrization, "
-        "not of the constraints.",
-        check=_check_219_singular,
-        how_checked="The car's singular set from nh.controllability.accessibility (zeros of cos(phi)), the "
-        "growth of theta' near both poles, and check_configuration refusing both.",
-    ),
-)
+@cache
+def entries() -> tuple[Erratum, ...]:
+    """The errata of chapters 1 and 2, built on demand (nothing is registered on import).
 
-KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
+    Returns
+    -------
+    tuple of Erratum
 
+    Examples
+    --------
+    >>> entries()[0].key, entries()[0].equation
+    ('1.1-linear', '(1.1)')
+    """
+    return (
+        Erratum(
+            key="1.1-linear",
+            equation="(1.1)",
+            seed=r"the vector fields $g_i(q)$ are smooth and linear time invariant",
+            correct=r"the $g_i(q)$ are smooth and time invariant but nonlinear in $q$; "
+            r"$\dot q = G(q)\,v$ is linear in the input $v$ (control-affine, driftless)",
+            severity="typo",
+            explanation="cos(theta), tan(phi)/l and the AUV's Euler-angle terms are not linear in q (a "
+            "linear "
+            "field would vanish at q = 0, while g1(0) = (1, 0, 0) for the unicycle). What is linear is the "
+            "dependence on v; the nonlinearity in q is what lets brackets recover the missing directions.",
+            check=_check_11_linear,
+            how_checked="Homogeneity and additivity of the unicycle's g1 at random states, superposition in "
+            "v "
+            "of q' = G(q) v for the three models.",
+        ),
+        Erratum(
+            key="2.2-nullspace-dim",
+            equation="§2.2",
+            seed=r"the instantaneous mobility is restricted to the $(n-1)$-dimensional null space of $C(q)$",
+            correct=r"the null space of $C(q)$ has dimension $n - k = m$ ($= n - 1$ only when $k = 1$)",
+            severity="wrong maths",
+            explanation="k independent constraints remove k directions. The car (n = 4, k = 2) has a "
+            "two-dimensional null space, not three; the AUV (n = 6, k = 2) four, not five. The seed's next "
+            "sentence has the right n - k.",
+            check=_check_22_nullspace,
+            how_checked="n - rank C(q) at random states of the three models, compared with n - 1 and n - k.",
+        ),
+        Erratum(
+            key="2.3-shape",
+            equation="(2.3)",
+            seed=r"$C(q) \in \mathbb{R}^{n\times n}$",
+            correct=r"$C(q) \in \mathbb{R}^{k\times n}$, one row $a_i^T(q)$ per constraint, $k < n$",
+            severity="typo",
+            explanation="C stacks the k row vectors a_i^T of (2.2); an invertible n x n matrix would forbid "
+            "every motion.",
+            check=_check_23_shape,
+            how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k = "
+            "2), "
+            "and C(q) G(q) = 0 at random states.",
+        ),
+        Erratum(
+            key="2.5-chow-necessity",
+            equation="§2.5",
+            seed=r"Chow's theorem provides both a necessary and sufficient condition for controllability",
+            correct=r"$\dim\Delta_c(q_0) = n$ is sufficient; it is necessary when the fields are analytic "
+            r"(e.g. $\dot q_1 = v_1,\ \dot q_2 = e^{-1/q_1^2} v_2$ is controllable, yet $\dim\Delta_c = 1$ "
+            r"on $q_1 = 0$)",
+            severity="incomplete",
+            explanation="For smooth fields the rank can drop on a set the flows cross: every bracket of the "
+            "counterexample is (0, f^(k)(q1)) with f = exp(-1/q1^2), all zero at q1 = 0, yet (0, a) -> (0, "
+            "b) "
+            "by moving q2 away from the line. The book's models are analytic, so for them (off their "
+            "singular "
+            "sets) the LARC is also necessary.",
+            check=_check_25_chow,
+            how_checked="Brackets of the counterexample at q1 = 0 by sympy limits, its rank at q1 = 1, and "
+            "the "
+            "simulated three-leg manoeuvre from (0, 0) to (0, 1).",
+        ),
+        Erratum(
+            key="2.15-compensator",
+            equation="(2.15)",
+            seed=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
+            r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^\nu$",
+            correct=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \dot\zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
+            r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^m$",
+            severity="typo",
+            explanation="Without the dot the 'compensator' has no state and is a static feedback, which "
+            "cannot "
+            "linearize a nonholonomic system; the auxiliary input has one component per linearizing output "
+            "(m), not one per compensator state. For the AUV nu = 2 and m = 4.",
+            check=_check_215_compensator,
+            how_checked="The AUV's chained-form dynamic extension (seed §4.4): rank of the static decoupling "
+            "matrix, shape and determinant of the dynamic one.",
+        ),
+        Erratum(
+            key="2.19-singular",
+            equation="(2.19)",
+            seed=r"the model is not defined at $\phi = \pi/2$, where $g_1$ is discontinuous",
+            correct=r"the model is undefined on $\cos\phi = 0$, i.e. $\phi = \pm\pi/2$, where $g_1$ is "
+            r"unbounded "
+            r"($\dot\theta = v_1\tan\phi/l$)",
+            severity="incomplete",
+            explanation="tan(phi) has poles at both +pi/2 and -pi/2 (steering fully left or right); g1 is "
+            "not "
+            "merely discontinuous but unbounded there. It is a singularity of the rear-drive "
+            "parametrization, "
+            "not of the constraints.",
+            check=_check_219_singular,
+            how_checked="The car's singular set from nh.controllability.accessibility (zeros of cos(phi)), "
+            "the "
+            "growth of theta' near both poles, and check_configuration refusing both.",
+        ),
+    )

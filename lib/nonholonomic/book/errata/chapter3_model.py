@@ -15,9 +15,9 @@ brackets ``[g1,g3] = a``, ``[g1,g4] = -s`` with the matrix ``C_c`` of §3.2.1 (d
 Examples
 --------
 >>> from nonholonomic.book.errata import chapter3_model
->>> chapter3_model.KEYS[:3]
-('3.2-r13', '3.9-a-row', '3.15-nilpotent')
->>> all(e.check().passed for e in chapter3_model.ENTRIES)
+>>> [e.key for e in chapter3_model.entries()][:3]
+['3.2-r13', '3.9-a-row', '3.15-nilpotent']
+>>> all(e.check().passed for e in chapter3_model.entries())
 True
 """
 
@@ -29,14 +29,11 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult, Erratum
-from .checks import DIFFERENCED, EXACT
-from .checks import residual as _residual
-from .checks import trig as _trig
+from .checks import equation, formula, tolerance
 
-__all__ = ["ENTRIES", "KEYS", "seed_rotation_entries", "seed_second_constraint_row"]
+__all__ = ["entries"]
 
 _SAMPLES = 16
-_HOLD = EXACT  # closed forms in double precision (see nonholonomic.book.errata.checks)
 
 
 # ---------------------------------------------------------------------- shared machinery
@@ -57,36 +54,77 @@ def _inputs() -> np.ndarray:
     return np.random.default_rng(3103).uniform(-2.0, 2.0, (_SAMPLES, 4))
 
 
-@cache
-def _rotation():
-    from ...core.numeric import compile_matrix
-    from ...models import rotation_matrix
-
-    return compile_matrix(rotation_matrix(), _vehicle().states[3:])
+#: The AUV's inputs (v, wx, wy, wz) as symbols.
+V = sp.symbols("v omega_x omega_y omega_z", real=True)
+#: The entry the seed's (3.2) does not print.
+UNPRINTED = sp.Symbol("?")
 
 
-def seed_rotation_entries(q: np.ndarray) -> dict[str, np.ndarray]:
-    """The entries of R as printed in seed eq. (3.2), evaluated at states ``q`` of shape (N, 6).
+def _trig():
+    """(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi) as sympy expressions of the AUV state."""
+    phi, theta, psi = _vehicle().states[3:]
+    return sp.sin(phi), sp.cos(phi), sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
 
-    Transcribed from the seed, for comparison only; r13 is not among them (erratum ``3.2-r13``).
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> sorted(seed_rotation_entries(np.zeros((1, 6))))
-    ['r11', 'r12', 'r21', 'r22', 'r23', 'r31', 'r32', 'r33']
-    """
-    sf, cf, st, ct, sp_, cp = _trig(np.atleast_2d(q))
-    return {
-        "r11": ct * cp,
-        "r12": st * sf * cp - cf * sp_,
-        "r21": ct * sp_,
-        "r22": st * sf * sp_ + cf * cp,
-        "r23": st * cf * sp_ - sf * cp,
-        "r31": -st,
-        "r32": sf * ct,
-        "r33": cf * ct,
-    }
+def _rotation(printed: bool) -> sp.Matrix:
+    """R of (3.2): ``printed`` has the seed's eight entries and :data:`UNPRINTED` for r13; else complete."""
+    sf, cf, st, ct, sp_, cp = _trig()
+    r13 = UNPRINTED if printed else cp * st * cf + sp_ * sf
+    return sp.Matrix(
+        [
+            [ct * cp, st * sf * cp - cf * sp_, r13],
+            [ct * sp_, st * sf * sp_ + cf * cp, st * cf * sp_ - sf * cp],
+            [-st, sf * ct, cf * ct],
+        ]
+    )
+
+
+def _elementary_rotations(q: np.ndarray) -> np.ndarray:
+    """Rz(psi) Ry(theta) Rx(phi) at states ``(N, 6)``: the truth for (3.2), one elementary rotation each."""
+
+    def about(axis: int, angle: np.ndarray) -> np.ndarray:
+        i, j = [k for k in range(3) if k != axis]
+        c, s = np.cos(angle), np.sin(angle)
+        M = np.zeros((len(angle), 3, 3))
+        M[:, axis, axis] = 1.0
+        M[:, i, i] = M[:, j, j] = c
+        M[:, i, j], M[:, j, i] = (-s, s) if axis != 1 else (s, -s)
+        return M
+
+    return about(2, q[:, 5]) @ about(1, q[:, 4]) @ about(0, q[:, 3])
+
+
+def _formula_32_r13():
+    return formula(
+        _vehicle().states,
+        _rotation(True).xreplace({UNPRINTED: 0}),
+        _rotation(False),
+        lambda: (_states(), _elementary_rotations(_states())),
+        "R - Rz Ry Rx (r13 not printed: 0)",
+    )
+
+
+# ---------------------------------------------------------------------- (3.9): expanded constraints
+def _constraint_row(printed: bool) -> sp.Matrix:
+    """The coefficients of (x', y', z') in the expanded second constraint a^T p' = 0 below (3.8)."""
+    sf, cf, st, ct, sp_, cp = _trig()
+    first = (sp_ * st * cf - sp_ * sf) if printed else (cp * st * cf + sp_ * sf)
+    return sp.Matrix([[first, sp_ * st * cf - cp * sf, ct * cf]])
+
+
+def _along_the_model(row: sp.Matrix) -> sp.Expr:
+    """row . p' with p' = J1 v the AUV's translational kinematics."""
+    return (row * _vehicle().G[:3, :] * sp.Matrix(V))[0]
+
+
+def _formula_39_a_row():
+    return formula(
+        (*_vehicle().states, *V),
+        _along_the_model(_constraint_row(True)),
+        _along_the_model(_constraint_row(False)),
+        lambda: (np.hstack([_states(), _inputs()]), np.zeros(_SAMPLES)),
+        "row . p'",
+    )
 
 
 @cache
@@ -143,62 +181,6 @@ def _rotating_reference(v: tuple[float, ...], t_final: float = 3.0):
     return along_reference(_vehicle(), q_ref, v_ref)
 
 
-# ---------------------------------------------------------------------- (3.2)
-def _check_32_r13() -> CheckResult:
-    q = _states()
-    R = _rotation()(q[:, 3:])
-    index = {f"r{i + 1}{j + 1}": (i, j) for i in range(3) for j in range(3)}
-    printed = seed_rotation_entries(q)
-    agree = {name: _residual(x, R[(slice(None), *index[name])]) < _HOLD for name, x in printed.items()}
-    missing = sorted(set(index) - set(printed))
-    # completed with the library's r13, the matrix is a rotation; the printed list alone is not a matrix
-    sf, cf, st, _, sp_, cp = _trig(q)
-    completed = R.copy()
-    completed[:, 0, 2] = cp * st * cf + sp_ * sf
-    orthogonality = _residual(np.einsum("kij,klj->kil", completed, completed), np.eye(3))
-    return CheckResult(
-        seed_holds=not missing and all(agree.values()),
-        correct_holds=all(agree.values()) and orthogonality < _HOLD and _residual(completed, R) < _HOLD,
-        detail=f"printed entries agreeing with Rz Ry Rx: {sum(agree.values())} of {len(printed)}; missing: "
-        f"{', '.join(missing)}; with r13 = cos(phi) sin(theta) cos(psi) + sin(phi) sin(psi), "
-        f"max |R R^T - I| = {orthogonality:.2g}",
-    )
-
-
-# ---------------------------------------------------------------------- (3.9): expanded constraints
-def seed_second_constraint_row(q: np.ndarray) -> np.ndarray:
-    """Coefficients of x', y', z' in the seed's expanded constraint a^T p' = 0 (below eq. (3.8)).
-
-    Transcribed from the seed, for comparison only (erratum ``3.9-a-row``); shape (N, 3).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> seed_second_constraint_row(np.zeros((1, 6)))  # a = (0, 0, 1) at the zero attitude
-    array([[0., 0., 1.]])
-    """
-    sf, cf, st, ct, sp_, cp = _trig(np.atleast_2d(q))
-    return np.column_stack([sp_ * st * cf - sp_ * sf, sp_ * st * cf - cp * sf, ct * cf])
-
-
-def _check_39_a_row() -> CheckResult:
-    q, v = _states(), _inputs()
-    p_dot = _vehicle().rhs(q, v)[:, :3]
-    seed_row = seed_second_constraint_row(q)
-    R = _rotation()(q[:, 3:])
-    a = R[:, :, 2]
-    seed_value = _residual(np.einsum("ki,ki->k", seed_row, p_dot), 0.0)
-    correct_value = _residual(np.einsum("ki,ki->k", a, p_dot), 0.0)
-    first_entry = _residual(seed_row[:, 0], a[:, 0])
-    return CheckResult(
-        seed_holds=seed_value < _HOLD,
-        correct_holds=correct_value < _HOLD and _residual(seed_row[:, 1:], a[:, 1:]) < _HOLD,
-        detail=f"max |row . p'| along the model over {len(q)} random states and inputs: seed "
-        f"{seed_value:.3g}, a^T {correct_value:.2g}; the seed's 2nd and 3rd coefficients equal r23, r33, "
-        f"its 1st differs from r13 by up to {first_entry:.3g}",
-    )
-
-
 # ---------------------------------------------------------------------- (3.15) / §3.2.1
 def _check_315_nilpotent() -> CheckResult:
     report = _nilpotency()
@@ -247,30 +229,39 @@ def _check_315_singular_set() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- (3.18)
-def _check_318_A2() -> CheckResult:
+def _linearization(printed: bool) -> sp.Matrix:
+    """A(t) of (3.18) in the reference symbols: the printed blocks (O, A1; O, A2 missing: O) or the whole."""
     from ...analysis.linearization import reference_symbols, symbolic_matrices
 
-    vehicle = _vehicle()
-    q, v = _states(), _inputs()
-    A = vehicle.linearize(q, v)[0]
-    h = 1e-6
+    if not printed:
+        return symbolic_matrices(_vehicle())[0]
+    (_, _, _, _, theta, psi), (v1, *_) = reference_symbols(_vehicle())
+    st, ct, sp_, cp = sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
+    A = sp.zeros(6, 6)
+    A[0, 4], A[0, 5] = -cp * st * v1, -sp_ * ct * v1
+    A[1, 4], A[1, 5] = -sp_ * st * v1, cp * ct * v1
+    A[2, 4] = -ct * v1
+    return A
+
+
+def _differenced_jacobian() -> tuple[np.ndarray, np.ndarray]:
+    """Random references (q_d, v_d) and d(G(q) v)/dq there by central differences (the truth for (3.18))."""
+    vehicle, q, v, h = _vehicle(), _states(), _inputs(), 1e-6
     columns = [(vehicle.rhs(q + h * e, v) - vehicle.rhs(q - h * e, v)) / (2 * h) for e in np.eye(6)]
-    jacobian = np.stack(columns, axis=-1)
-    sf, cf, st, ct, sp_, cp = _trig(q)
-    v1 = v[:, 0]
-    seed = np.zeros_like(A)  # the blocks the seed prints: O, A1, O and (omitted) A2
-    seed[:, 0, 4], seed[:, 0, 5] = -cp * st * v1, -sp_ * ct * v1
-    seed[:, 1, 4], seed[:, 1, 5] = -sp_ * st * v1, cp * ct * v1
-    seed[:, 2, 4] = -ct * v1
-    A_sym = symbolic_matrices(vehicle)[0]
-    _, v_d = reference_symbols(vehicle)
-    depends = sorted(str(s) for s in A_sym[3:, 3:].free_symbols & set(v_d))
-    return CheckResult(
-        seed_holds=_residual(seed, jacobian) < DIFFERENCED,
-        correct_holds=_residual(A, jacobian) < DIFFERENCED and _residual(seed[:, :3], A[:, :3]) < _HOLD,
-        detail=f"max |A - finite-difference Jacobian| over {len(q)} random references: seed's printed "
-        f"blocks {_residual(seed, jacobian):.3g}, library {_residual(A, jacobian):.2g}; the seed's A1 is "
-        f"exact ({_residual(seed[:, :3], A[:, :3]):.1g}); A2 depends on {', '.join(depends)}",
+    return np.hstack([q, v]), np.stack(columns, axis=-1)
+
+
+def _formula_318_A2():
+    from ...analysis.linearization import reference_symbols
+
+    q_d, v_d = reference_symbols(_vehicle())
+    return formula(
+        (*q_d, *v_d),
+        _linearization(True),
+        _linearization(False),
+        _differenced_jacobian,
+        "A - differenced Jacobian",
+        kind="differenced",
     )
 
 
@@ -311,9 +302,9 @@ def _check_318_frozen() -> CheckResult:
     expected = -v_d[1] * (v_d[2] ** 2 + v_d[3] ** 2) / sp.cos(q_d[4])
     return CheckResult(
         # the seed's test predicts controllability exactly when the frozen rank is 6
-        seed_holds=(frozen == [6]) == (smallest > 1e-8),
+        seed_holds=(frozen == [6]) == (smallest > tolerance("significant")),
         correct_holds=frozen == [4]
-        and smallest > 1e-4
+        and smallest > tolerance("significant")
         and at_rest.exact
         and sp.simplify(at_rest.determinant - expected) == 0,
         detail=f"reference at rest with (wx, wz) = (0.5, 0.5): frozen Kalman ranks {frozen}, smallest "
@@ -323,113 +314,127 @@ def _check_318_frozen() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- the entries
-ENTRIES: tuple[Erratum, ...] = (
-    Erratum(
-        key="3.2-r13",
-        equation="(3.2)",
-        seed=r"$r_{11}, r_{12}, r_{21}, r_{22}, r_{23}, r_{31}, r_{32}, r_{33}$ (eight entries)",
-        correct=r"add $r_{13} = \cos\phi\sin\theta\cos\psi + \sin\phi\sin\psi$",
-        severity="incomplete",
-        explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the body "
-        "z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The eight "
-        "printed entries are right.",
-        check=_check_32_r13,
-        how_checked="The printed entries are compared with the library's R at random angles; the list "
-        "alone does not define R, and completed with r13 it is orthogonal.",
-    ),
-    Erratum(
-        key="3.9-a-row",
-        equation="(3.9)",
-        seed=r"$(\sin\psi\sin\theta\cos\phi - \sin\psi\sin\phi)\,\dot x + (\sin\psi\sin\theta\cos\phi"
-        r" - \cos\psi\sin\phi)\,\dot y + \cos\theta\cos\phi\,\dot z = 0$",
-        correct=r"$(\cos\psi\sin\theta\cos\phi + \sin\psi\sin\phi)\,\dot x + (\sin\psi\sin\theta\cos\phi"
-        r" - \cos\psi\sin\phi)\,\dot y + \cos\theta\cos\phi\,\dot z = 0$",
-        severity="typo",
-        explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
-        "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term and "
-        "the sign of its second term is flipped. The other five coefficients are right; the matrix form "
-        "(3.10) is right.",
-        check=_check_39_a_row,
-        how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
-        "seed's row does not vanish, a^T does.",
-    ),
-    Erratum(
-        key="3.15-nilpotent",
-        equation="(3.15)",
-        seed=r"$L\{g_1,\dots,g_4\}$ is nilpotent of order 2; $[g_1,g_3]$, $[g_1,g_4]$ are the only "
-        "independent brackets; all longer brackets vanish",
-        correct=r"not nilpotent: $[g_2,g_3] = g_4$, $[g_3,g_4] = g_2$, $[g_4,g_2] = g_3$ (so(3)), so "
-        r"$\mathrm{ad}_{g_2}^k g_3 \neq 0$ for every k; the algebra is 6-dimensional (se(3)); "
-        r"$[g_1,g_3], [g_1,g_4]$ suffice for the rank (growth vector (4, 6))",
-        severity="wrong maths",
-        explanation="The angular fields are the body rotations, which do not commute; brackets of every "
-        "length are non-zero. What is true is weaker: the filtration reaches rank 6 at length 2 (degree "
-        "of nonholonomy 2), and every bracket lies in the span of g1..g4, [g1,g3], [g1,g4] with "
-        "constant coefficients.",
-        check=_check_315_nilpotent,
-        how_checked="nh.controllability.nilpotency up to length 4 and symbolic brackets of the angular "
-        "fields; the accessibility filtration for the rank.",
-    ),
-    Erratum(
-        key="3.15-singular-set",
-        equation="(3.15)",
-        seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
-        correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined where "
-        r"$\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
-        severity="incomplete",
-        explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
-        "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's controllability: "
-        "the rank is 6 arbitrarily close to it.",
-        check=_check_315_singular_set,
-        how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
-        "theta = +-pi/2.",
-    ),
-    Erratum(
-        key="3.18-A2",
-        equation="(3.18)",
-        seed=r"$A(t) = \begin{bmatrix} O & A_1(t) \\ O & A_2(t) \end{bmatrix}$ with $A_1$ only",
-        correct=r"$A_2 = \frac{\partial (g_3 v_{d3} + g_4 v_{d4})}{\partial \eta}$ is non-zero: it depends "
-        r"on $\phi_d, \theta_d$ and on $v_{d3}, v_{d4}$ (not on $v_{d1}, v_{d2}$)",
-        severity="incomplete",
-        explanation="The angular block of the linearization is never given. It is needed for the rank "
-        "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",
-        check=_check_318_A2,
-        how_checked="The printed blocks (A2 taken as the missing zero) and the library's A are compared "
-        "with central differences of G(q) v at random references.",
-    ),
-    Erratum(
-        key="3.18-rank-condition",
-        equation="(3.18)",
-        seed=r"rank$[B, AB, \dots, A^5 B] = 6$ as long as $v_{d1} = v_{d3} = v_{d4} \neq 0$ and "
-        r"$\theta_d \neq \pi/2$",
-        correct=r"rank 6 iff $v_{d1} \neq 0$ (and $\cos\theta_d \neq 0$), $v_{d2}, v_{d3}, v_{d4}$ "
-        r"arbitrary: the minor $[B, AB_{\omega_y}, AB_{\omega_z}]$ has determinant $v_{d1}^2/\cos\theta_d$",
-        severity="wrong maths",
-        explanation="The rates do not have to equal the surge speed: any non-zero surge makes the frozen "
-        "pair controllable, and without surge the rank is 4 whatever the rates (A1 vanishes).",
-        check=_check_318_condition,
-        how_checked="nh.linearization.frozen_kalman_condition: closed-form minor, rank on its zero set; "
-        "Kalman ranks at a reference that violates the seed's condition and at v_d1 = 0.",
-    ),
-    Erratum(
-        key="3.18-frozen-time",
-        equation="(3.18)",
-        seed=r"for constant $v_d$ the controllability condition becomes "
-        r"rank$[B, AB, \dots, A^5 B] = 6$; controllable as long as the trajectory does not collapse to a "
-        "point",
-        correct=r"A(t) varies along $q_d(t)$: the test is the Gramian, or the Silverman-Meadows matrix "
-        r"$[M_0, M_1, \dots]$, $M_{k+1} = A M_k - \dot M_k$. For constant $v_d$: controllable iff "
-        r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
-        severity="wrong maths",
-        explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. A "
-        "reference that stays at one point but rotates about an axis neither along nor across the body "
-        "x axis has frozen rank 4 at every instant, yet its linearization is controllable: the surge "
-        "axis sweeps all of space.",
-        check=_check_318_frozen,
-        how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
-        "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",
-    ),
-)
+@cache
+def entries() -> tuple[Erratum, ...]:
+    """The errata of the AUV model and its controllability, (3.1)-(3.18), built on demand.
 
-KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
+    Returns
+    -------
+    tuple of Erratum
 
+    Examples
+    --------
+    >>> [e.key for e in entries()][:3]
+    ['3.2-r13', '3.9-a-row', '3.15-nilpotent']
+    """
+    return (
+        Erratum(
+            key="3.2-r13",
+            equation="(3.2)",
+            seed=equation("R", _rotation(True)),
+            correct=equation("R", _rotation(False)),
+            severity="incomplete",
+            explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
+            "body "
+            "z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The eight "
+            "printed entries are right.",
+            check=_formula_32_r13(),
+            how_checked="The printed matrix (r13 not printed, taken as 0) and the complete one are compared "
+            "with the product "
+            "Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
+        ),
+        Erratum(
+            key="3.9-a-row",
+            equation="(3.9)",
+            seed=equation(r"a^T", _constraint_row(True)),
+            correct=equation(r"a^T", _constraint_row(False)),
+            severity="typo",
+            explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
+            "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
+            "and "
+            "the sign of its second term is flipped. The other five coefficients are right; the matrix form "
+            "(3.10) is right.",
+            check=_formula_39_a_row(),
+            how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
+            "seed's row does not vanish, a^T does.",
+        ),
+        Erratum(
+            key="3.15-nilpotent",
+            equation="(3.15)",
+            seed=r"$L\{g_1,\dots,g_4\}$ is nilpotent of order 2; $[g_1,g_3]$, $[g_1,g_4]$ are the only "
+            "independent brackets; all longer brackets vanish",
+            correct=r"not nilpotent: $[g_2,g_3] = g_4$, $[g_3,g_4] = g_2$, $[g_4,g_2] = g_3$ (so(3)), so "
+            r"$\mathrm{ad}_{g_2}^k g_3 \neq 0$ for every k; the algebra is 6-dimensional (se(3)); "
+            r"$[g_1,g_3], [g_1,g_4]$ suffice for the rank (growth vector (4, 6))",
+            severity="wrong maths",
+            explanation="The angular fields are the body rotations, which do not commute; brackets of every "
+            "length are non-zero. What is true is weaker: the filtration reaches rank 6 at length 2 (degree "
+            "of nonholonomy 2), and every bracket lies in the span of g1..g4, [g1,g3], [g1,g4] with "
+            "constant coefficients.",
+            check=_check_315_nilpotent,
+            how_checked="nh.controllability.nilpotency up to length 4 and symbolic brackets of the angular "
+            "fields; the accessibility filtration for the rank.",
+        ),
+        Erratum(
+            key="3.15-singular-set",
+            equation="(3.15)",
+            seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
+            correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined "
+            r"where "
+            r"$\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
+            severity="incomplete",
+            explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
+            "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's "
+            "controllability: "
+            "the rank is 6 arbitrarily close to it.",
+            check=_check_315_singular_set,
+            how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
+            "theta = +-pi/2.",
+        ),
+        Erratum(
+            key="3.18-A2",
+            equation="(3.18)",
+            seed=equation("A(t)", _linearization(True)),
+            correct=equation("A(t)", _linearization(False)),
+            severity="incomplete",
+            explanation="The angular block of the linearization is never given. It is needed for the rank "
+            "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",
+            check=_formula_318_A2(),
+            how_checked="The printed blocks (A2 taken as the missing zero) and the library's A are compared "
+            "with central differences of G(q) v at random references.",
+        ),
+        Erratum(
+            key="3.18-rank-condition",
+            equation="(3.18)",
+            seed=r"rank$[B, AB, \dots, A^5 B] = 6$ as long as $v_{d1} = v_{d3} = v_{d4} \neq 0$ and "
+            r"$\theta_d \neq \pi/2$",
+            correct=r"rank 6 iff $v_{d1} \neq 0$ (and $\cos\theta_d \neq 0$), $v_{d2}, v_{d3}, v_{d4}$ "
+            r"arbitrary: the minor $[B, AB_{\omega_y}, AB_{\omega_z}]$ has determinant "
+            r"$v_{d1}^2/\cos\theta_d$",
+            severity="wrong maths",
+            explanation="The rates do not have to equal the surge speed: any non-zero surge makes the frozen "
+            "pair controllable, and without surge the rank is 4 whatever the rates (A1 vanishes).",
+            check=_check_318_condition,
+            how_checked="nh.linearization.frozen_kalman_condition: closed-form minor, rank on its zero set; "
+            "Kalman ranks at a reference that violates the seed's condition and at v_d1 = 0.",
+        ),
+        Erratum(
+            key="3.18-frozen-time",
+            equation="(3.18)",
+            seed=r"for constant $v_d$ the controllability condition becomes "
+            r"rank$[B, AB, \dots, A^5 B] = 6$; controllable as long as the trajectory does not collapse to a "
+            "point",
+            correct=r"A(t) varies along $q_d(t)$: the test is the Gramian, or the Silverman-Meadows matrix "
+            r"$[M_0, M_1, \dots]$, $M_{k+1} = A M_k - \dot M_k$. For constant $v_d$: controllable iff "
+            r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
+            severity="wrong maths",
+            explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. "
+            "A "
+            "reference that stays at one point but rotates about an axis neither along nor across the body "
+            "x axis has frozen rank 4 at every instant, yet its linearization is controllable: the surge "
+            "axis sweeps all of space.",
+            check=_check_318_frozen,
+            how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
+            "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",
+        ),
+    )

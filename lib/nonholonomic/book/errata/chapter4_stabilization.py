@@ -23,67 +23,71 @@ The seven-coordinate power form (4.37)-(4.38) is entry ``4.37-z3`` of :mod:`.cha
 Examples
 --------
 >>> from nonholonomic.book.errata import chapter4_stabilization as c4
->>> c4.KEYS[:3]
-('4.26-zeta-dot', '4.27-zeta1', '4.32-x2')
->>> all(e.check().passed for e in c4.ENTRIES)
+>>> [e.key for e in c4.entries()][:3]
+['4.26-zeta-dot', '4.27-zeta1', '4.32-x2']
+>>> all(e.check().passed for e in c4.entries())
 True
 """
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import sympy as sp
 
 from ...analysis.averaging import drift_over_one_period
-from ...control.controllers.extension import extended_system, predicted_zeta1, zeta1_minimum
-from ...control.controllers.extension import output_derivatives as _output_derivatives
+from ...control.controllers.extension import (
+    extended_system,
+    output_derivatives,
+    predicted_zeta1,
+    zeta1_minimum,
+)
+from ...core.singularity import DEFAULT_EVENT_MARGIN
 from . import CheckResult, Erratum
-from .checks import DIFFERENCED
+from .checks import holds, identity, rank, residual, simulation
 
-__all__ = ["ENTRIES", "KEYS", "seed_initialization"]
+__all__ = ["entries", "seed_initialization"]
 
 
 # ---------------------------------------------------------------------- §4.4: the dynamic extension
-def _check_426() -> CheckResult:
+def _decoupling_matrix(printed: bool) -> sp.Matrix:
+    """The matrix multiplying the inputs in the outputs' derivatives: z' with (4.26) as printed, else z''.
+
+    As printed, "zeta1 = u1' = r1" (no dot) makes zeta1 the new input itself: u1 = r1, u4 = r4, no state is
+    added and the outputs' first derivatives already contain the inputs through the static matrix (4.23).
+    """
     from ...control.controllers import CHAINED_STATES
 
-    state, (r1, u2, u3, r4), field = extended_system()
-    zeta1 = state[6]
+    _, (r1, u2, u3, r4), _ = extended_system()
+    if not printed:
+        return output_derivatives()[2].jacobian([r1, u2, u3, r4])
     x = CHAINED_STATES
-    # As printed, "zeta1 = u1' = r1" (no dot) makes zeta1 the new input itself: u1 = r1, u4 = r4, no state is
-    # added and the outputs' first derivatives already contain the inputs through the static matrix (4.23).
     static_field = sp.Matrix([r1, u2, x[1] * r1, u3, x[3] * r1, r4])
     z = sp.Matrix([x[0], x[2], x[4], x[5]])
-    static = (z.jacobian(x) * static_field).jacobian([r1, u2, u3, r4])
-    seed_rank = static.rank()
-    _, _, zddot = _output_derivatives()
-    determinant = sp.factor(zddot.jacobian([r1, u2, u3, r4]).det())
-    return CheckResult(
-        seed_rank == 4,
-        determinant == zeta1**2,
-        f"zeta1 = r1 (no integrator): decoupling matrix of z' has rank {seed_rank}; zeta1' = r1: z'' = D "
-        f"(r1, u2, u3, r4) with det D = {determinant}",
-    )
+    return (z.jacobian(x) * static_field).jacobian([r1, u2, u3, r4])
 
 
-def _check_427() -> CheckResult:
+def _z3_second_derivative(printed: bool) -> sp.Expr:
+    """z3'' = x5'' as (4.27) prints it ("x4' u1 + x4 zeta1'") or with zeta1 for u1 (x4' = u3, zeta1' = r1)."""
     from ...control.controllers import CHAINED_STATES
 
-    state, (r1, u2, u3, r4), _ = extended_system()
-    zeta1 = state[6]
-    x4 = CHAINED_STATES[3]
+    state, (r1, _, u3, _), _ = extended_system()
     u1 = sp.Symbol("u1", real=True)  # after the extension u1 is no input any more: it is the state zeta1
-    _, _, zddot = _output_derivatives()
-    derived = zddot[2]  # z3'' = x5''
-    seed = sp.expand(u3 * u1 + x4 * r1)  # "x4' u1 + x4 zeta1'" with x4' = u3, zeta1' = r1
-    correct = sp.expand(u3 * zeta1 + x4 * r1)
-    seed_gap, correct_gap = sp.factor(seed - derived), sp.expand(correct - derived)
-    return CheckResult(
-        seed_gap == 0,
-        correct_gap == 0,
-        f"z3'' along the extended system = {derived}; printed row - derived = {seed_gap}; with zeta1 - "
-        f"derived = {correct_gap}",
-    )
+    return sp.expand(u3 * (u1 if printed else state[6]) + CHAINED_STATES[3] * r1)
+
+
+_check_426 = rank(
+    lambda: _decoupling_matrix(True),
+    lambda: _decoupling_matrix(False),
+    "the decoupling matrix: of z' with zeta1 = r1 (no integrator), of z'' with zeta1' = r1 (det zeta1^2)",
+)
+_check_427 = identity(
+    lambda: _z3_second_derivative(True),
+    lambda: _z3_second_derivative(False),
+    lambda: output_derivatives()[2][2],
+    "z3'' along the extended system",
+)
 
 
 def _check_443_poles() -> CheckResult:
@@ -133,8 +137,27 @@ def _check_443_poles() -> CheckResult:
 def seed_initialization(reference, parameters: dict | None = None, *, printed: bool) -> np.ndarray:
     """Plant and compensator state at t0 = 0 from seed eq. (4.32).
 
-    ``printed=True`` uses the seed's ``x2(t0) = y_d(t0) / x_d'(t0)``; ``printed=False`` the correct
-    ``y_d'(t0) / x_d'(t0)``.  Returns ``(x1, ..., x6, zeta1, zeta2)``.
+    Parameters
+    ----------
+    reference : FlatReference
+        The reference (for example :func:`nonholonomic.control.trajectories.sinusoid`).
+    parameters : dict, optional
+        Values of the reference's parameters.
+    printed : bool
+        ``True``: the seed's ``x2(t0) = y_d(t0) / x_d'(t0)``; ``False``: the correct ``y_d'(t0) / x_d'(t0)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(x1, ..., x6, zeta1, zeta2)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> s0 = seed_initialization(sinusoid(), {"a": 1.0, "omega": np.pi}, printed=False)
+    >>> s0.shape, round(float(s0[1]), 4)  # x2(0) = y_d'(0) / x_d'(0) = a omega
+    ((8,), 3.1416)
     """
     from ...control.trajectories import SIGNAL_NAMES
 
@@ -144,32 +167,33 @@ def seed_initialization(reference, parameters: dict | None = None, *, printed: b
     return np.array([s["zd1"], x2, s["zd2"], x4, s["zd3"], s["zd4"], s["zd1_dot"], s["zd4_dot"]])
 
 
-def _check_432_x2() -> CheckResult:
+def _tracking_run(printed: bool):
+    """The dynamic extension on the sinusoid (a = 1, omega = pi) for 3 s, started from (4.32)."""
     from ...control.controllers import DynamicExtension
     from ...control.trajectories import sinusoid
     from ...sim.closed_loop import simulate_closed_loop
 
     reference, parameters = sinusoid(), {"a": 1.0, "omega": np.pi}
-    worst = {}
-    for printed in (True, False):
-        s0 = seed_initialization(reference, parameters, printed=printed)
-        run = simulate_closed_loop(
-            DynamicExtension(),
-            "chained",
-            s0[:6],
-            3.0,
-            reference=reference,
-            reference_parameters=parameters,
-            initial_compensator=s0[6:],
-            timepts=np.linspace(0, 3, 61),
-        )
-        worst[printed] = float(np.max(np.abs(run.chained_error))) if run.completed else np.inf
-    return CheckResult(
-        worst[True] < DIFFERENCED,
-        worst[False] < DIFFERENCED,
-        f"DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| = {worst[True]:.3g} with "
-        f"x2(0) = y_d(0)/x_d'(0), {worst[False]:.2g} with y_d'(0)/x_d'(0)",
+    s0 = seed_initialization(reference, parameters, printed=printed)
+    return simulate_closed_loop(
+        DynamicExtension(),
+        "chained",
+        s0[:6],
+        3.0,
+        reference=reference,
+        reference_parameters=parameters,
+        initial_compensator=s0[6:],
+        timepts=np.linspace(0, 3, 61),
     )
+
+
+_check_432_x2 = simulation(
+    lambda: _tracking_run(True),
+    lambda: _tracking_run(False),
+    lambda run: residual(run.chained_error, 0.0),
+    "DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| (x2(0) = y_d(0)/x_d'(0) "
+    "printed, y_d'(0)/x_d'(0) corrected)",
+)
 
 
 def _check_432_global() -> CheckResult:
@@ -183,16 +207,17 @@ def _check_432_global() -> CheckResult:
     )
     predicted_min, _ = zeta1_minimum(2.0, 0.0, 4.0, 4.0, 2.0)
     times = np.linspace(0.0, 0.5, 5001)
-    crossing = float(times[np.argmax(predicted_zeta1(times, 2.0, 0.0, 4.0, 4.0) <= 1e-3)])  # event margin
+    crossing = float(times[np.argmax(predicted_zeta1(times, 2.0, 0.0, 4.0, 4.0) <= DEFAULT_EVENT_MARGIN)])
     threshold = np.e / 2  # poles at -2, zeta1(0) = x_d1' : min zeta1 = 1 - 2 d / e
-    far_converges = far.completed and np.linalg.norm(far.chained_error[-1]) < 1e-4
-    near_converges = near.completed and np.linalg.norm(near.chained_error[-1]) < 1e-4
+    far_converges = far.completed and holds(np.linalg.norm(far.chained_error[-1]), "significant")
+    near_converges = near.completed and holds(np.linalg.norm(near.chained_error[-1]), "significant")
     stopped = far.status == "singular" and "zeta1" in far.message and abs(far.time[-1] - crossing) < 2e-4
     return CheckResult(
         far_converges and near_converges,
         stopped and near_converges and predicted_min < 0 < 1.3 < threshold < 2.0,
         f"x1 offset 2 (> e/2 = {threshold:.4f}): {far.message}; the linear error law predicts min zeta1 = "
-        f"{predicted_min:.3f}, zeta1 = 1e-3 at t = {crossing:.4f} s; x1 offset 1.3: {near.message}, final "
+        f"{predicted_min:.3f}, zeta1 = {DEFAULT_EVENT_MARGIN:g} at t = {crossing:.4f} s; "
+        f"x1 offset 1.3: {near.message}, final "
         f"|e| = {np.linalg.norm(near.chained_error[-1]):.2g}",
     )
 
@@ -259,7 +284,7 @@ def _check_440_sigma() -> CheckResult:
     clip = lambda s: np.clip(s, -delta, delta)  # noqa: E731
     left = (clip(delta) - clip(delta - h)) / h
     right = (clip(delta + h) - clip(delta)) / h
-    seed_smooth = abs(left - right) < 1e-3
+    seed_smooth = holds(abs(left - right), "significant")
     r = sp.Symbol("r", positive=True)
     g = r / (1 + r**4) ** sp.Rational(1, 4)
     series = sp.series(g, r, 0, 5).removeO()  # r + O(r^5): the identity to fourth order at the junction
@@ -318,164 +343,196 @@ def _check_441() -> CheckResult:
     gains = np.array([controller.gain_values()[s] for s in loop.gain_symbols])
     args = loop.arguments(t, states, np.zeros(22), gains)
     rates, u = loop.derivative(args), loop.inputs(args)
-    gap = float(np.max(np.abs(rates[:, 4:6] - states[:, [0]] * u[:, 1:3])))
+    gap = residual(rates[:, 4:6], states[:, [0]] * u[:, 1:3])
     printed_equations = 4  # y1' ... y4' only
     return CheckResult(
         printed_equations == loop.n,
-        loop.n == 6 and gap < 1e-12,
+        loop.n == 6 and holds(gap),
         f"(4.41) lists {printed_equations} equations; the closed loop has {loop.n} states and its z-rates "
         f"equal y1 (u2, u3) (max gap {gap:.1g} at 16 random states)",
     )
 
 
 # ---------------------------------------------------------------------- the entries
-ENTRIES: tuple[Erratum, ...] = (
-    Erratum(
-        key="4.26-zeta-dot",
-        equation="(4.26), (4.29)",
-        seed=r"$\zeta_1 = u_1',\ \zeta_2 = u_4'$ and $\zeta_1 = u_1' = r_1,\ \zeta_2 = u_4' = r_4$",
-        correct=r"$\dot\zeta_1 = u_1' = r_1,\ \dot\zeta_2 = u_4' = r_4$ (integrators on $u_1, u_4$)",
-        severity="typo",
-        explanation="The dots are missing: the compensator states are the outputs of integrators whose "
-        "inputs are the new inputs. Read literally, zeta1 = r1 adds no state, u1 = r1 is a static input and "
-        "the decoupling matrix stays the singular (4.23).",
-        check=_check_426,
-        how_checked="Decoupling matrix of the outputs with the printed (algebraic) reading versus that of "
-        "z'' along the extended system, derived by symbolic differentiation.",
-    ),
-    Erratum(
-        key="4.27-zeta1",
-        equation="(4.27)",
-        seed=r"$\ddot z_3 = \dot x_4 u_1 + x_4 \dot\zeta_1$",
-        correct=r"$\ddot z_3 = \dot x_4 \zeta_1 + x_4 \dot\zeta_1 = \zeta_1 u_3 + x_4 r_1$",
-        severity="typo",
-        explanation="After the extension u1 is not an input any more but the state zeta1; the second row "
-        "already has zeta1, the third keeps u1. Only after substituting (4.26) again does the row agree "
-        "with the decoupling matrix printed next to it.",
-        check=_check_427,
-        how_checked="x5'' computed by differentiating twice along the extended field and compared with the "
-        "printed row (u1 a free symbol) and the corrected one.",
-    ),
-    Erratum(
-        key="4.32-x2",
-        equation="(4.32)",
-        seed=r"$x_2(t_0) = \dot z_{d2}(t_0)/\dot z_{d1}(t_0) = y_d(t_0)/\dot x_d(t_0)$; $x_{d5}(t_0) = "
-        r"z_{d3}(t_0)$, $x_{d6}(t_0) = z_{d4}(t_0)$",
-        correct=r"$x_2(t_0) = \dot y_d(t_0)/\dot x_d(t_0)$; $x_5(t_0) = z_{d3}(t_0)$, $x_6(t_0) = "
-        r"z_{d4}(t_0)$",
-        severity="typo",
-        explanation="x2 = x3'/x1' is a ratio of rates: the numerator is the derivative of y_d (as the "
-        "middle expression says), not y_d. For the sinusoid y_d(0) = 0 while y_d'(0) = a omega, so the "
-        "printed value starts the plant off the reference and the claimed exact reproduction fails. The "
-        "last rows name the reference x_d5, x_d6 where the plant's x5, x6 are meant.",
-        check=_check_432_x2,
-        how_checked="The dynamic extension simulated from the printed and from the corrected "
-        "initialization; the error must stay at integration accuracy.",
-    ),
-    Erratum(
-        key="4.32-global",
-        equation="(4.32)",
-        seed='"Any other initialization gives tracking error which exponentially goes to zero with time" '
-        '(§4.4: the feedback is used "for the global stabilization of the tracking error")',
-        correct=r"the output error obeys $\ddot e + k_v \dot e + k_p e = 0$ only while $\zeta_1 = \dot x_d "
-        r"+ \dot e_1 \neq 0$; with poles at $-2$ and $\zeta_1(0) = \dot x_d(0)$ an $x_1$ offset $d > e/2$ "
-        r"drives $\zeta_1$ through 0 ($\min \zeta_1 = 1 - 2d/e$)",
-        severity="incomplete",
-        explanation="The linearizing feedback divides by zeta1 (det D = zeta1^2). Since zeta1 = x1' follows "
-        "the linear error law, it crosses zero for large enough x1 offsets ahead of the reference, and the "
-        "law is undefined there: the convergence is exponential in the z coordinates but not global in x.",
-        check=_check_432_global,
-        how_checked="Scenario B with x1 offsets 2 and 1.3: the first stops at zeta1 = 0 as the closed-form "
-        "error law predicts, the second converges.",
-    ),
-    Erratum(
-        key="4.4.3-poles",
-        equation="§4.4.3",
-        seed=r'"the six coincident closed loop poles at $-2$" ($k_{vi} = k_{pi} = 4$)',
-        correct=r"eight poles: $\prod_{i=1}^{4}(s^2 + k_{vi}s + k_{pi}) = (s + 2)^8$ on the $6 + 2$ states",
-        severity="typo",
-        explanation="Carried over from the approximate linearization (§4.3, six states). With the "
-        "compensator the closed loop has eight states, and the four double integrators (4.28) have two "
-        "poles each; the gains k_v = k_p = 4 are right.",
-        check=_check_443_poles,
-        how_checked="z'' along the closed loop of the library's law is shown to satisfy e'' + kv e' + kp e "
-        "= 0 identically; the polynomial's degree is counted and the law refuses six poles.",
-    ),
-    Erratum(
-        key="4.39-phase",
-        equation="(4.39)",
-        seed=r"$u_1 = -y_1 + \rho(z)(\cos t - \sin t)$",
-        correct=r"$u_1 = -y_1 + \rho(z)(\cos t + \sin t)$",
-        severity="wrong maths",
-        explanation="With the printed phase the fast states follow y1 ~ rho cos t and u2 ~ c1 z1 (cos t - "
-        "sin t)/2, so z1' = y1 u2 averages to +c1 rho z1/4 (and z2' to +c2 rho z2/4): the law pushes z away "
-        "from the origin. Flipping the sign of sin t gives y1 ~ rho sin t and the averaged z' = -c rho z/4.",
-        check=_check_439_phase,
-        how_checked="Mean rate of z over one period from a small state on the fast periodic orbit, "
-        "simulated, against the averaged prediction.",
-    ),
-    Erratum(
-        key="4.39-global",
-        equation="(4.39)",
-        seed='"The controls (4.39) asymptotically stabilize the origin of (4.38)" (§4.5.1 asks for a law '
-        'that "makes the origin globally stable")',
-        correct="even with the phase corrected the smooth law is only locally attracting: from the initial "
-        "state of §4.5.4 it escapes to infinity in finite time; the saturations of (4.40) are needed",
-        severity="incomplete",
-        explanation="rho(z) is quadratic, so far from the origin z' ~ y1 u2 grows like |z|^3 and the "
-        "solutions blow up in finite time (for both phases). Near the origin the corrected law converges, "
-        "algebraically.",
-        check=_check_439_global,
-        how_checked="The smooth laws simulated from the §4.5.4 state until |state| reaches 1e3 and 1e9 "
-        "(nearly the same time: finite escape); the corrected law from 0.05 x that state converges "
-        "monotonically.",
-    ),
-    Erratum(
-        key="4.40-sigma",
-        equation="(4.40)",
-        seed=r"$\sigma$ non-decreasing, $C^3$, $|\sigma| < \delta$ and linear on $(-\delta, \delta)$",
-        correct=r"$\sigma(s) = s$ for $|s| \le \varepsilon$ and $|\sigma| \le \delta$ with $0 < \varepsilon "
-        r"< \delta$ (the library's $\sigma$ is $C^4$)",
-        severity="wrong maths",
-        explanation="A function equal to s on (-delta, delta) and bounded by delta has slope 1 left of "
-        "delta and cannot increase right of it: it is the clip function, not even C^1. The seed's own list "
-        "(conditions 1-2) separates the linear zone eps from the bound delta, which is what the library "
-        "implements.",
-        check=_check_440_sigma,
-        how_checked="One-sided slopes of the only function meeting the printed conditions, and the "
-        "library's sigma (series of its blending function, identity zone, bound, monotonicity).",
-    ),
-    Erratum(
-        key="4.41-z",
-        equation="(4.41)",
-        seed=r'closed loop: $\dot y_j = \dots$, $j = 1, \dots, 4$; "for some $0 < \varepsilon < \delta$, '
-        r'$\exists\,\delta_0$ such that if $\varepsilon < \varepsilon_0$ ..."',
-        correct=r"add $\dot z_1 = y_1 u_2$, $\dot z_2 = y_1 u_3$ (six states); the condition is on the "
-        r"bound: for $\delta$ small enough",
-        severity="incomplete",
-        explanation="The printed closed loop omits the two equations that carry the nonholonomy; without "
-        "them the y's form a stable linear system and nothing follows about z. The closing sentence mixes "
-        "delta_0 and eps_0.",
-        check=_check_441,
-        how_checked="Number of printed equations versus the compiled closed loop's states, whose z-rates "
-        "are compared with y1 u2, y1 u3 at random states.",
-    ),
-    Erratum(
-        key="4.5.4-levels",
-        equation="§4.5.4",
-        seed=r'"$\delta$ is chosen to be 0.001 and the saturation functions $\sigma(\rho(z)), \sigma(z_1), '
-        r'\sigma(z_2)$ are 0.26, 0.5 and 0.1"',
-        correct=r"bounds $\delta_\rho = 0.26$, $\delta_{z_1} = 0.5$, $\delta_{z_2} = 0.1$ with linear zone "
-        r"$\varepsilon = 0.001$ (the library's reading)",
-        severity="incomplete",
-        explanation="delta is the bound of sigma in (4.40) yet is set to 0.001 while three other levels are "
-        "given. The only reading compatible with 0 < eps < delta is three bounds and one linear zone eps = "
-        "0.001; a saturation cannot be bounded by 0.001 and be linear on a wider zone.",
-        check=_check_454_levels,
-        how_checked="The possible readings passed to the library's Saturation, which requires 0 < eps < "
-        "bound.",
-    ),
-)
+@cache
+def entries() -> tuple[Erratum, ...]:
+    """The errata of the exact linearization and point stabilization (§4.4-4.5), built on demand.
 
-KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
+    Returns
+    -------
+    tuple of Erratum
 
+    Examples
+    --------
+    >>> [e.key for e in entries()][:3]
+    ['4.26-zeta-dot', '4.27-zeta1', '4.32-x2']
+    """
+    return (
+        Erratum(
+            key="4.26-zeta-dot",
+            equation="(4.26), (4.29)",
+            seed=r"$\zeta_1 = u_1',\ \zeta_2 = u_4'$ and $\zeta_1 = u_1' = r_1,\ \zeta_2 = u_4' = r_4$",
+            correct=r"$\dot\zeta_1 = u_1' = r_1,\ \dot\zeta_2 = u_4' = r_4$ (integrators on $u_1, u_4$)",
+            severity="typo",
+            explanation="The dots are missing: the compensator states are the outputs of integrators whose "
+            "inputs are the new inputs. Read literally, zeta1 = r1 adds no state, u1 = r1 is a static input "
+            "and "
+            "the decoupling matrix stays the singular (4.23).",
+            check=_check_426,
+            how_checked="Decoupling matrix of the outputs with the printed (algebraic) reading versus that "
+            "of "
+            "z'' along the extended system, derived by symbolic differentiation.",
+        ),
+        Erratum(
+            key="4.27-zeta1",
+            equation="(4.27)",
+            seed=r"$\ddot z_3 = \dot x_4 u_1 + x_4 \dot\zeta_1$",
+            correct=r"$\ddot z_3 = \dot x_4 \zeta_1 + x_4 \dot\zeta_1 = \zeta_1 u_3 + x_4 r_1$",
+            severity="typo",
+            explanation="After the extension u1 is not an input any more but the state zeta1; the second row "
+            "already has zeta1, the third keeps u1. Only after substituting (4.26) again does the row agree "
+            "with the decoupling matrix printed next to it.",
+            check=_check_427,
+            how_checked="x5'' computed by differentiating twice along the extended field and compared with "
+            "the "
+            "printed row (u1 a free symbol) and the corrected one.",
+        ),
+        Erratum(
+            key="4.32-x2",
+            equation="(4.32)",
+            seed=r"$x_2(t_0) = \dot z_{d2}(t_0)/\dot z_{d1}(t_0) = y_d(t_0)/\dot x_d(t_0)$; $x_{d5}(t_0) = "
+            r"z_{d3}(t_0)$, $x_{d6}(t_0) = z_{d4}(t_0)$",
+            correct=r"$x_2(t_0) = \dot y_d(t_0)/\dot x_d(t_0)$; $x_5(t_0) = z_{d3}(t_0)$, $x_6(t_0) = "
+            r"z_{d4}(t_0)$",
+            severity="typo",
+            explanation="x2 = x3'/x1' is a ratio of rates: the numerator is the derivative of y_d (as the "
+            "middle expression says), not y_d. For the sinusoid y_d(0) = 0 while y_d'(0) = a omega, so the "
+            "printed value starts the plant off the reference and the claimed exact reproduction fails. The "
+            "last rows name the reference x_d5, x_d6 where the plant's x5, x6 are meant.",
+            check=_check_432_x2,
+            how_checked="The dynamic extension simulated from the printed and from the corrected "
+            "initialization; the error must stay at integration accuracy.",
+        ),
+        Erratum(
+            key="4.32-global",
+            equation="(4.32)",
+            seed='"Any other initialization gives tracking error which exponentially goes to zero with time" '
+            '(§4.4: the feedback is used "for the global stabilization of the tracking error")',
+            correct=r"the output error obeys $\ddot e + k_v \dot e + k_p e = 0$ only while $\zeta_1 = \dot "
+            r"x_d "
+            r"+ \dot e_1 \neq 0$; with poles at $-2$ and $\zeta_1(0) = \dot x_d(0)$ an $x_1$ offset $d > "
+            r"e/2$ "
+            r"drives $\zeta_1$ through 0 ($\min \zeta_1 = 1 - 2d/e$)",
+            severity="incomplete",
+            explanation="The linearizing feedback divides by zeta1 (det D = zeta1^2). Since zeta1 = x1' "
+            "follows "
+            "the linear error law, it crosses zero for large enough x1 offsets ahead of the reference, and "
+            "the "
+            "law is undefined there: the convergence is exponential in the z coordinates but not global in "
+            "x.",
+            check=_check_432_global,
+            how_checked="Scenario B with x1 offsets 2 and 1.3: the first stops at zeta1 = 0 as the "
+            "closed-form "
+            "error law predicts, the second converges.",
+        ),
+        Erratum(
+            key="4.4.3-poles",
+            equation="§4.4.3",
+            seed=r'"the six coincident closed loop poles at $-2$" ($k_{vi} = k_{pi} = 4$)',
+            correct=r"eight poles: $\prod_{i=1}^{4}(s^2 + k_{vi}s + k_{pi}) = (s + 2)^8$ on the $6 + 2$ "
+            r"states",
+            severity="typo",
+            explanation="Carried over from the approximate linearization (§4.3, six states). With the "
+            "compensator the closed loop has eight states, and the four double integrators (4.28) have two "
+            "poles each; the gains k_v = k_p = 4 are right.",
+            check=_check_443_poles,
+            how_checked="z'' along the closed loop of the library's law is shown to satisfy e'' + kv e' + kp "
+            "e "
+            "= 0 identically; the polynomial's degree is counted and the law refuses six poles.",
+        ),
+        Erratum(
+            key="4.39-phase",
+            equation="(4.39)",
+            seed=r"$u_1 = -y_1 + \rho(z)(\cos t - \sin t)$",
+            correct=r"$u_1 = -y_1 + \rho(z)(\cos t + \sin t)$",
+            severity="wrong maths",
+            explanation="With the printed phase the fast states follow y1 ~ rho cos t and u2 ~ c1 z1 (cos t "
+            "- "
+            "sin t)/2, so z1' = y1 u2 averages to +c1 rho z1/4 (and z2' to +c2 rho z2/4): the law pushes z "
+            "away "
+            "from the origin. Flipping the sign of sin t gives y1 ~ rho sin t and the averaged z' = -c rho "
+            "z/4.",
+            check=_check_439_phase,
+            how_checked="Mean rate of z over one period from a small state on the fast periodic orbit, "
+            "simulated, against the averaged prediction.",
+        ),
+        Erratum(
+            key="4.39-global",
+            equation="(4.39)",
+            seed='"The controls (4.39) asymptotically stabilize the origin of (4.38)" (§4.5.1 asks for a law '
+            'that "makes the origin globally stable")',
+            correct="even with the phase corrected the smooth law is only locally attracting: from the "
+            "initial "
+            "state of §4.5.4 it escapes to infinity in finite time; the saturations of (4.40) are needed",
+            severity="incomplete",
+            explanation="rho(z) is quadratic, so far from the origin z' ~ y1 u2 grows like |z|^3 and the "
+            "solutions blow up in finite time (for both phases). Near the origin the corrected law "
+            "converges, "
+            "algebraically.",
+            check=_check_439_global,
+            how_checked="The smooth laws simulated from the §4.5.4 state until |state| reaches 1e3 and 1e9 "
+            "(nearly the same time: finite escape); the corrected law from 0.05 x that state converges "
+            "monotonically.",
+        ),
+        Erratum(
+            key="4.40-sigma",
+            equation="(4.40)",
+            seed=r"$\sigma$ non-decreasing, $C^3$, $|\sigma| < \delta$ and linear on $(-\delta, \delta)$",
+            correct=r"$\sigma(s) = s$ for $|s| \le \varepsilon$ and $|\sigma| \le \delta$ with $0 < "
+            r"\varepsilon "
+            r"< \delta$ (the library's $\sigma$ is $C^4$)",
+            severity="wrong maths",
+            explanation="A function equal to s on (-delta, delta) and bounded by delta has slope 1 left of "
+            "delta and cannot increase right of it: it is the clip function, not even C^1. The seed's own "
+            "list "
+            "(conditions 1-2) separates the linear zone eps from the bound delta, which is what the library "
+            "implements.",
+            check=_check_440_sigma,
+            how_checked="One-sided slopes of the only function meeting the printed conditions, and the "
+            "library's sigma (series of its blending function, identity zone, bound, monotonicity).",
+        ),
+        Erratum(
+            key="4.41-z",
+            equation="(4.41)",
+            seed=r'closed loop: $\dot y_j = \dots$, $j = 1, \dots, 4$; "for some $0 < \varepsilon < \delta$, '
+            r'$\exists\,\delta_0$ such that if $\varepsilon < \varepsilon_0$ ..."',
+            correct=r"add $\dot z_1 = y_1 u_2$, $\dot z_2 = y_1 u_3$ (six states); the condition is on the "
+            r"bound: for $\delta$ small enough",
+            severity="incomplete",
+            explanation="The printed closed loop omits the two equations that carry the nonholonomy; without "
+            "them the y's form a stable linear system and nothing follows about z. The closing sentence "
+            "mixes "
+            "delta_0 and eps_0.",
+            check=_check_441,
+            how_checked="Number of printed equations versus the compiled closed loop's states, whose z-rates "
+            "are compared with y1 u2, y1 u3 at random states.",
+        ),
+        Erratum(
+            key="4.5.4-levels",
+            equation="§4.5.4",
+            seed=r'"$\delta$ is chosen to be 0.001 and the saturation functions '
+            r'$\sigma(\rho(z)), \sigma(z_1), \sigma(z_2)$ are 0.26, 0.5 and 0.1"',
+            correct=r"bounds $\delta_\rho = 0.26$, $\delta_{z_1} = 0.5$, $\delta_{z_2} = 0.1$ with linear "
+            r"zone "
+            r"$\varepsilon = 0.001$ (the library's reading)",
+            severity="incomplete",
+            explanation="delta is the bound of sigma in (4.40) yet is set to 0.001 while three other levels "
+            "are "
+            "given. The only reading compatible with 0 < eps < delta is three bounds and one linear zone eps "
+            "= "
+            "0.001; a saturation cannot be bounded by 0.001 and be linear on a wider zone.",
+            check=_check_454_levels,
+            how_checked="The possible readings passed to the library's Saturation, which requires 0 < eps < "
+            "bound.",
+        ),
+    )

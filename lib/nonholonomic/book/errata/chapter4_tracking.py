@@ -15,9 +15,9 @@ corrections of the chapter-3 errata ``3.25-*``); all nine entries of (4.6); (4.7
 Examples
 --------
 >>> from nonholonomic.book.errata import chapter4_tracking
->>> chapter4_tracking.KEYS[:3]
-('4.1-source', '4.4-phi-cot', '4.4-phi-x6')
->>> all(e.check().passed for e in chapter4_tracking.ENTRIES)
+>>> [e.key for e in chapter4_tracking.entries()][:3]
+['4.1-source', '4.4-phi-cot', '4.4-phi-x6']
+>>> all(e.check().passed for e in chapter4_tracking.entries())
 True
 """
 
@@ -29,12 +29,11 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult, Erratum
-from .checks import DIFFERENCED, EXACT, verdict
+from .checks import equation, formula, holds, residual
 
-__all__ = ["ENTRIES", "KEYS", "seed_closed_loop_matrix", "seed_phi", "seed_speed"]
+__all__ = ["entries", "seed_closed_loop_matrix", "seed_phi", "seed_speed"]
 
 _SAMPLES = 24
-_HOLD = EXACT  # closed forms, no differencing (see nonholonomic.book.errata.checks)
 
 
 # ---------------------------------------------------------------------- shared machinery
@@ -43,15 +42,6 @@ def _transform():
     from ...forms import auv_chained
 
     return auv_chained()
-
-
-@cache
-def _forward_map():
-    """x = Phi(q) of seed eq. (3.23), compiled without the domain guard (for the seed's angles)."""
-    from ...core.numeric import compile_matrix
-
-    T = _transform()
-    return compile_matrix(T.map, T.states)
 
 
 def _reference_points(*, with_roll: bool) -> np.ndarray:
@@ -64,18 +54,44 @@ def _reference_points(*, with_roll: bool) -> np.ndarray:
     return x
 
 
-def _seed_angles(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """psi_d and theta_d as (4.4) prints them (both correct)."""
-    psi = np.arctan(x[:, 1])
-    theta = -np.arctan(x[:, 3] * np.cos(psi))
-    return theta, psi
+#: The reference's attitude and velocity, as (4.4)-(4.5) name them.
+THETA, PSI = sp.symbols("theta_d psi_d", real=True)
+VELOCITY = sp.symbols(r"\dot{x}_d \dot{y}_d \dot{z}_d", real=True)
+UD1, XD6 = sp.symbols("u_d1 x_d6", real=True)
+_U = (UD1, *sp.symbols("u_d2:5", real=True))  # the chained reference inputs
+
+
+def _roll(*, cot_fixed: bool) -> sp.Expr:
+    """phi_d of (4.4) in theta_d, psi_d; ``cot_fixed`` reads cot psi_d for the printed tan psi_d."""
+    second = (sp.cot(PSI) if cot_fixed else sp.tan(PSI)) / sp.sin(THETA)
+    return sp.acot(sp.cot(THETA) / sp.sin(PSI) + second)
+
+
+def _speed(printed: bool) -> sp.Expr:
+    """v_d1 of (4.5): the printed square root, or u_d1 / (cos psi_d cos theta_d)."""
+    return sp.sqrt(sum(v**2 for v in VELOCITY)) if printed else UD1 / (sp.cos(PSI) * sp.cos(THETA))
+
+
+@cache
+def _compiled_roll(cot_fixed: bool):
+    return sp.lambdify((THETA, PSI), _roll(cot_fixed=cot_fixed), modules="numpy")
 
 
 def seed_phi(theta, psi, *, cot_fixed: bool = False):
     """The seed's roll (4.4): ``acot(cot theta / sin psi + tan psi / sin theta)``.
 
-    With ``cot_fixed`` the second term reads ``cot psi / sin theta`` (the typo corrected).  ``acot`` is
-    taken on its principal branch (-pi/2, pi/2], as ``arctan(1/c)``.
+    Parameters
+    ----------
+    theta, psi : array_like
+        The reference's pitch and yaw (rad).
+    cot_fixed : bool, optional
+        Read ``cot psi / sin theta`` for the second term (the typo corrected).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``acot`` on its principal branch (-pi/2, pi/2], as ``arctan(1/c)`` (compiled from the same sympy
+        expression the erratum's check evaluates).
 
     Examples
     --------
@@ -88,30 +104,87 @@ def seed_phi(theta, psi, *, cot_fixed: bool = False):
     False
     """
     theta, psi = np.asarray(theta, dtype=float), np.asarray(psi, dtype=float)
-    second = (1 / np.tan(psi) if cot_fixed else np.tan(psi)) / np.sin(theta)
-    return np.arctan(1.0 / (1 / np.tan(theta) / np.sin(psi) + second))
+    return np.asarray(_compiled_roll(bool(cot_fixed))(theta, psi), dtype=float)
 
 
 def seed_speed(xdot, ydot, zdot):
-    """The seed's first expression for the reference speed (4.5): ``sqrt(xdot^2 + ydot^2 + zdot^2)``."""
-    return np.sqrt(np.asarray(xdot) ** 2 + np.asarray(ydot) ** 2 + np.asarray(zdot) ** 2)
+    """The seed's first expression for the reference speed (4.5): ``sqrt(xdot^2 + ydot^2 + zdot^2)``.
+
+    Parameters
+    ----------
+    xdot, ydot, zdot : array_like
+        The reference's velocity in the earth frame.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Examples
+    --------
+    >>> float(seed_speed(-3.0, 0.0, 4.0))  # never negative: the sign of x_d' is lost
+    5.0
+    """
+    speed = sp.lambdify(VELOCITY, _speed(True), modules="numpy")
+    return np.asarray(speed(*(np.asarray(v, dtype=float) for v in (xdot, ydot, zdot))), dtype=float)
 
 
-def _x6_residual(x: np.ndarray, phi: np.ndarray) -> float:
-    """max |x6(q) - x_d6| with q built from (4.4) and the given roll (the forward map decides)."""
-    theta, psi = _seed_angles(x)
-    q = np.column_stack([x[:, 0], x[:, 2], x[:, 4], phi, theta, psi])
-    chained = _forward_map()(q)[..., 0]
-    return float(np.max(np.abs(chained - x)))
+def _on_reference(expression: sp.Expr) -> sp.Expr:
+    """An expression of (4.4)-(4.5) as a function of the chained reference (x_d, u_d), angles from (4.4)."""
+    T = _transform()
+    x, u = T.chained_states, _U
+    psi = sp.atan(x[1])
+    theta = -sp.atan(x[3] * sp.cos(psi))
+    velocity = (u[0], x[1] * u[0], x[3] * u[0])  # x' = u1, y' = x2 u1, z' = x4 u1 (the chained form)
+    known = {PSI: psi, UD1: u[0], XD6: x[5], **dict(zip(VELOCITY, velocity))}
+    return expression.xreplace(known).xreplace({THETA: theta})
 
 
-def _library_phi(x: np.ndarray) -> np.ndarray:
-    return _transform().from_chained(x)[:, 3]
+def _x6(roll: sp.Expr) -> sp.Expr:
+    """x6 of the forward map (3.23) at the attitude (roll, theta_d, psi_d) (x6 depends on the angles only)."""
+    T = _transform()
+    phi, theta, psi = T.states[3:]
+    return T.map[5].xreplace({phi: roll, theta: THETA, psi: PSI})
 
 
-def _verdict(seed: float, correct: float, what: str, extra: str = "") -> CheckResult:
-    result = verdict(seed, correct, what, count=_SAMPLES, tolerance=_HOLD)
-    return CheckResult(result.seed_holds, result.correct_holds, result.detail + extra)
+def _roll_check(seed: sp.Expr, correct: sp.Expr, *, with_roll: bool):
+    def sample():
+        x = _reference_points(with_roll=with_roll)
+        return x, x[:, 5]
+
+    return formula(
+        _transform().chained_states,
+        _on_reference(_x6(seed)),
+        _on_reference(_x6(correct)),
+        sample,
+        "x6(q_d) - x_d6",
+    )
+
+
+def _library_roll() -> sp.Expr:
+    """The library's closed-form roll (the inverse map), rewritten in theta_d, psi_d and x_d6."""
+    T = _transform()
+    _, theta, psi = T.states[3:]
+    return 2 * sp.atan(XD6) + T.alpha.xreplace({theta: THETA, psi: PSI})
+
+
+def _speed_sample():
+    rng = np.random.default_rng(4500)
+    x = _reference_points(with_roll=True)
+    u = rng.uniform(-2.0, 2.0, (_SAMPLES, 4))
+    u[:, 0] = np.where(np.arange(_SAMPLES) % 2 == 0, -1.0, 1.0) * rng.uniform(0.2, 2.0, _SAMPLES)
+    return np.hstack([x, u]), np.zeros((_SAMPLES, 3))
+
+
+def _speed_check():
+    """p' = R e1 v_d1 with each v_d1, against the reference's (x', y', z') (truth: zero residual)."""
+    e1_column = sp.Matrix([sp.cos(THETA) * sp.cos(PSI), sp.cos(THETA) * sp.sin(PSI), -sp.sin(THETA)])
+
+    def gap(printed: bool) -> sp.Matrix:
+        return _on_reference(e1_column * _speed(printed) - sp.Matrix(VELOCITY))
+
+    return formula(
+        (*_transform().chained_states, *_U), gap(True), gap(False), _speed_sample, "R e1 v_d1 - p_d'"
+    )
 
 
 # ---------------------------------------------------------------------- (4.1)
@@ -130,59 +203,13 @@ def _check_41_source() -> CheckResult:
     from ...core.numeric import compile_matrix
 
     cited_rhs = np.einsum("nij,nj->ni", compile_matrix(cited, T.states)(x), u)
-    seed = float(np.max(np.abs(rates - cited_rhs)))
-    correct = float(np.max(np.abs(rates - chained.rhs(x, u))))
+    seed, correct = residual(rates, cited_rhs), residual(rates, chained.rhs(x, u))
     return CheckResult(
-        seed_holds=seed < DIFFERENCED,
-        correct_holds=correct < DIFFERENCED,
+        seed_holds=holds(seed, "differenced"),
+        correct_holds=holds(correct, "differenced"),
         detail=f"max |x_d' - F(x_d) u_d| along the sinusoid (4.7): fields f1..f4 of (3.20) {seed:.3g}, "
         f"chained form (3.24) {correct:.3g} (central differences, h = 1e-5)",
     )
-
-
-# ---------------------------------------------------------------------- (4.4)
-def _check_44_cot() -> CheckResult:
-    x = _reference_points(with_roll=False)
-    theta, psi = _seed_angles(x)
-    seed = _x6_residual(x, seed_phi(theta, psi))
-    fixed = _x6_residual(x, seed_phi(theta, psi, cot_fixed=True))
-    library = _x6_residual(x, _library_phi(x))
-    return _verdict(
-        seed, max(fixed, library), "Phi(q_d) - x_d", f" (x_d6 = 0; cot psi in place of tan psi: {fixed:.3g})"
-    )
-
-
-def _check_44_x6() -> CheckResult:
-    x = _reference_points(with_roll=True)
-    theta, psi = _seed_angles(x)
-    seed = _x6_residual(x, seed_phi(theta, psi, cot_fixed=True))
-    library = _x6_residual(x, _library_phi(x))
-    return _verdict(seed, library, "Phi(q_d) - x_d", " (x_d6 != 0; seed's roll with the cot typo fixed)")
-
-
-# ---------------------------------------------------------------------- (4.5)
-def _check_45_speed() -> CheckResult:
-    T = _transform()
-    rng = np.random.default_rng(4500)
-    x = _reference_points(with_roll=True)
-    u = rng.uniform(-2.0, 2.0, (_SAMPLES, 4))
-    u[:, 0] = np.where(np.arange(_SAMPLES) % 2 == 0, -1.0, 1.0) * rng.uniform(0.2, 2.0, _SAMPLES)
-    q = T.from_chained(x)
-    pdot = np.column_stack([u[:, 0], x[:, 1] * u[:, 0], x[:, 3] * u[:, 0]])  # x' = u1, y' = x2 u1, z' = x4 u1
-    R = _rotations(q)
-    seed_v = seed_speed(*pdot.T)
-    library_v = T.inputs_from_chained(q, u)[:, 0]
-    seed = float(np.max(np.abs(R[:, :, 0] * seed_v[:, None] - pdot)))
-    correct = float(np.max(np.abs(R[:, :, 0] * library_v[:, None] - pdot)))
-    backwards = int(np.sum(u[:, 0] < 0))
-    return _verdict(seed, correct, "R e1 v_d1 - p_d'", f" ({backwards} of them with x_d' = u_d1 < 0)")
-
-
-def _rotations(q: np.ndarray) -> np.ndarray:
-    from ...core.numeric import compile_matrix
-
-    T = _transform()
-    return compile_matrix(T.rotation, T.states)(q)
 
 
 # ---------------------------------------------------------------------- (4.18)
@@ -246,53 +273,53 @@ def seed_closed_loop_matrix() -> sp.Matrix:
     )
 
 
-@cache
-def _closed_loop_matrices():
-    """(seed's printed A_cl, Jacobian of the nonlinear closed-loop error dynamics at e = 0), compiled."""
+def _closed_loop_matrix() -> sp.Matrix:
+    """The Jacobian of the nonlinear error equations (4.13) under the law (4.17) at e = 0, taken here."""
     from ...control.controllers.base import SIGNALS
-    from ...core.numeric import compile_matrix
 
-    k = _gains_symbols()
-    k1, k2, k3, k4, k5, k6 = k
+    k1, k2, k3, k4, k5, k6 = _gains_symbols()
     ud1, xd2, xd4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
-    seed = seed_closed_loop_matrix()
-    # nonlinear error equations (4.13) with u = u_d + u_e and u_e of (4.17), linearized here
     e = sp.Matrix(sp.symbols("e1:7", real=True))
     ue = sp.Matrix([-k1 * e[0], -k2 * e[1] - k3 / ud1 * e[2], -k4 * e[3] - k5 / ud1 * e[4], -k6 * e[5]])
     u1 = ud1 + ue[0]
     x2, x4 = xd2 + e[1], xd4 + e[3]
     edot = sp.Matrix([ue[0], ue[1], x2 * u1 - xd2 * ud1, ue[2], x4 * u1 - xd4 * ud1, ue[3]])
-    truth = edot.jacobian(e).xreplace(dict.fromkeys(e, 0))
-    symbols = (ud1, xd2, xd4, *k)
-    return compile_matrix(seed, symbols), compile_matrix(truth, symbols)
+    return edot.jacobian(e).xreplace(dict.fromkeys(e, 0))
 
 
-def _check_419_signs() -> CheckResult:
+def _characteristic(matrix: sp.Matrix) -> sp.Matrix:
+    """The coefficients of det(sI - M) after the leading 1, as a column."""
+    return sp.Matrix(matrix.charpoly(sp.Symbol("s")).all_coeffs()[1:])
+
+
+def _gain_sample():
+    """Random (u_d1, x_d2, x_d4) for the seed's gains and for distinct poles; truth: prod (s - p_i)."""
     from ...control.controllers import ApproximateLinearization
 
     rng = np.random.default_rng(4190)
-    seed_M, true_M = _closed_loop_matrices()
-    worst_seed = worst_true = 0.0
-    largest_seed_real = -np.inf
     cases = [
         ApproximateLinearization(gains=[2, 4, 4, 4, 4, 2]),
         ApproximateLinearization(poles=[-1.0, -0.8, -2.5, -1.5 + 1j, -1.5 - 1j, -3.0]),
     ]
+    points, truth = [], []
     for ctrl in cases:
-        target = np.poly(ctrl.poles).real
         for _ in range(_SAMPLES // 2):
             ud1 = rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 3.0)
-            args = np.array([ud1, *rng.uniform(-3.0, 3.0, 2), *ctrl.gains])
-            Ms, Mt = seed_M(args), true_M(args)
-            worst_seed = max(worst_seed, float(np.max(np.abs(np.poly(Ms) - target))))
-            worst_true = max(worst_true, float(np.max(np.abs(np.poly(Mt) - target))))
-            largest_seed_real = max(largest_seed_real, float(np.max(np.linalg.eigvals(Ms).real)))
-    return CheckResult(
-        worst_seed < EXACT,
-        worst_true < EXACT,
-        f"max |char. poly coefficients - prod(s - p_i)| at {_SAMPLES} random (u_d1, x_d2, x_d4), two gain "
-        f"sets: seed's (4.19) {worst_seed:.3g} (largest eigenvalue real part {largest_seed_real:.3g}), "
-        f"Jacobian of (4.13) under (4.17) {worst_true:.3g}",
+            points.append([ud1, *rng.uniform(-3.0, 3.0, 2), *ctrl.gains])
+            truth.append(np.poly(ctrl.poles).real[1:])
+    return np.array(points), np.array(truth)
+
+
+def _formula_419():
+    from ...control.controllers.base import SIGNALS
+
+    symbols = (SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"], *_gains_symbols())
+    return formula(
+        symbols,
+        _characteristic(seed_closed_loop_matrix()),
+        _characteristic(_closed_loop_matrix()),
+        _gain_sample,
+        "char. poly coefficients - prod(s - p_i)",
     )
 
 
@@ -306,10 +333,10 @@ def _check_431_initial() -> CheckResult:
 
     reference_start = sinusoid(a=1.0, omega=np.pi).chained_states(0.0)[0]
     printed = np.array(_SEED_431_INITIAL)
-    seed_holds = bool(np.allclose(reference_start, printed))
+    seed_holds = holds(residual(reference_start, printed))
     plant_start = np.asarray(scenario_a().initial_state)
     eq_410 = np.array([0.0, np.pi, 0.0, 0.0, 1.0, 0.0])
-    correct = bool(np.allclose(plant_start, printed) and np.allclose(reference_start, eq_410))
+    correct = holds(residual(plant_start, printed)) and holds(residual(reference_start, eq_410))
     return CheckResult(
         seed_holds,
         correct,
@@ -320,105 +347,126 @@ def _check_431_initial() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- the entries
-ENTRIES: tuple[Erratum, ...] = (
-    Erratum(
-        key="4.1-source",
-        equation="(4.1)",
-        seed=r"From (3.20) we have $\dot x_{d1} = u_{d1}, \dots, \dot x_{d6} = u_{d4}$",
-        correct=r"From the chained form (3.24)",
-        severity="typo",
-        explanation="(3.20) is the normal form of the basis f1..f4 of the AUV's distribution, in the "
-        "vehicle's coordinates; the reference equations (4.1) are the chained form (3.24) along (x_d, u_d).",
-        check=_check_41_source,
-        how_checked="The reference's rates (central differences) compared with F(x_d) u_d for the "
-        "chained fields of (3.24) and for the fields f1..f4 of (3.20)-(3.21).",
-    ),
-    Erratum(
-        key="4.4-phi-cot",
-        equation="(4.4)",
-        seed=r"$\phi_d = \cot^{-1}\left(\frac{\cot\theta_d}{\sin\psi_d} + "
-        r"\frac{\tan\psi_d}{\sin\theta_d}\right)$",
-        correct=r"(for $x_{d6} = 0$) $\phi_d = \cot^{-1}\left(\frac{\cot\theta_d}{\sin\psi_d} + "
-        r"\frac{\cot\psi_d}{\sin\theta_d}\right) = \tan^{-1}\frac{\sin\theta_d\sin\psi_d}{\cos\theta_d + "
-        r"\cos\psi_d} = 2\tan^{-1}\left(\tan\frac{\theta_d}{2}\tan\frac{\psi_d}{2}\right)$",
-        severity="wrong maths",
-        explanation="x6 = 0 means r32 = r23, i.e. sin(phi)(cos theta + cos psi) = cos(phi) sin theta "
-        "sin psi, so cot(phi) = cot(theta)/sin(psi) + cot(psi)/sin(theta): the seed has tan(psi) for "
-        "cot(psi). Either form is 0/0-singular where theta_d = 0 or psi_d = 0 (at every time of the planar "
-        "sinusoid (4.7), where the limit is phi_d = 0); the half-angle form is regular on the whole domain.",
-        check=_check_44_cot,
-        how_checked="q_d is built from (4.4) with each roll and mapped forward by (3.23): x6 must vanish "
-        "(the references have x_d6 = 0).",
-    ),
-    Erratum(
-        key="4.4-phi-x6",
-        equation="(4.4)",
-        seed=r"$\phi_d$ depends on $\theta_d, \psi_d$ only",
-        correct=r"$\phi_d = 2\tan^{-1}\left(\tan\frac{\theta_d}{2}\tan\frac{\psi_d}{2}\right)"
-        r" + 2\tan^{-1} x_{d6}$",
-        severity="incomplete",
-        explanation="The roll must reproduce the flat output x_d6 = (r32 - r23)/(1 + trace R) = "
-        "tan((phi - alpha)/2); the seed's formula (even with its cot typo fixed) is the special case "
-        "x_d6 = 0.",
-        check=_check_44_x6,
-        how_checked="For references with x_d6 != 0, q_d is built from (4.4) (cot typo fixed) and from the "
-        "library's inverse and mapped forward by (3.23); x6 must equal x_d6.",
-    ),
-    Erratum(
-        key="4.5-speed-sign",
-        equation="(4.5)",
-        seed=r"$v_{d1} = \sqrt{\dot x_d^2 + \dot y_d^2 + \dot z_d^2} = u_{d1}/(\cos\psi_d\cos\theta_d)$",
-        correct=r"$v_{d1} = u_{d1}/(\cos\psi_d\cos\theta_d) = \operatorname{sign}(\dot x_d)"
-        r"\sqrt{\dot x_d^2 + \dot y_d^2 + \dot z_d^2}$",
-        severity="incomplete",
-        explanation="On the chart's domain r11 = cos psi cos theta > 0, so v has the sign of x_d' = u_d1; "
-        "the square root gives |v| and is the speed only for references with x_d' > 0. (The seed also writes "
-        "v(d_1), u d_1 for v_d1, u_d1.)",
-        check=_check_45_speed,
-        how_checked="The vehicle's kinematics p' = R e1 v evaluated with each v_d1 against the reference's "
-        "(x', y', z') = (u1, x2 u1, x4 u1), at reference points moving forwards and backwards.",
-    ),
-    Erratum(
-        key="4.18-label",
-        equation="(4.18)",
-        seed=r"$u_{e4} = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$ ($4\times 6$)",
-        correct=r"$K = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$, $u_e = -K x_e$",
-        severity="typo",
-        explanation="The left-hand side of the gain matrix is mislabelled u_e4 (a scalar).",
-        check=_check_418_label,
-        how_checked="Shape of the printed matrix, and -K x_e compared symbolically with (4.17) and with the "
-        "library's gain matrix.",
-    ),
-    Erratum(
-        key="4.19-signs",
-        equation="(4.19)",
-        seed=r"$A_{cl}$ with $+k_1$, $+x_{d2}k_1$, $+x_{d4}k_1$, $+k_6$",
-        correct=r"$A_{cl} = A - BK$ with $-k_1$, $-x_{d2}k_1$, $-x_{d4}k_1$, $-k_6$; "
-        r"$\det(sI - A_{cl}) = (s + k_1)(s^2 + k_2 s + k_3)(s^2 + k_4 s + k_5)(s + k_6)$",
-        severity="wrong maths",
-        explanation="B K has first column (k1, 0, x_d2 k1, 0, x_d4 k1, 0) and (6, 6) entry k6, which A - B K "
-        "subtracts. The printed matrix has the eigenvalues +k1 and +k6: unstable for every admissible gain, "
-        "contradicting the seed's own claim of constant eigenvalues with negative real parts.",
-        check=_check_419_signs,
-        how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4) for the seed's gains and for "
-        "distinct poles: the printed matrix versus the Jacobian of (4.13) under (4.17), taken with sympy.",
-    ),
-    Erratum(
-        key="4.3.1-initial",
-        equation="§4.3.1",
-        seed=r"$x_{d1}(0) = 1,\ x_{d2}(0) = a\omega,\ x_{d3}(0) = 2,\ x_{d4}(0) = 0,\ x_{d5}(0) = 3,\ "
-        r"x_{d6}(0) = 0$",
-        correct=r"$x(0) = (1, a\omega, 2, 0, 3, 0)$ is the plant's initial state; the reference starts at "
-        r"(4.10), $x_d(0) = (0, a\omega, 0, 0, 1, 0)$",
-        severity="typo",
-        explanation="The values are labelled x_d(0), but the reference (4.7) is pinned by its flat outputs "
-        "(x_d1(0) = 0, x_d3(0) = 0, x_d5 = 1); a plant started on the reference would show no tracking "
-        "error, whereas figures 4.1-4.12 show a transient. The library's scenario A starts the plant there.",
-        check=_check_431_initial,
-        how_checked="The printed values compared with the reference (4.7) at t = 0 and with scenario A's "
-        "plant initial state.",
-    ),
-)
+@cache
+def entries() -> tuple[Erratum, ...]:
+    """The errata of the reference trajectories and the approximate-linearization tracker, built on demand.
 
-KEYS: tuple[str, ...] = tuple(e.key for e in ENTRIES)
+    Returns
+    -------
+    tuple of Erratum
 
+    Examples
+    --------
+    >>> [e.key for e in entries()][:3]
+    ['4.1-source', '4.4-phi-cot', '4.4-phi-x6']
+    """
+    return (
+        Erratum(
+            key="4.1-source",
+            equation="(4.1)",
+            seed=r"From (3.20) we have $\dot x_{d1} = u_{d1}, \dots, \dot x_{d6} = u_{d4}$",
+            correct=r"From the chained form (3.24)",
+            severity="typo",
+            explanation="(3.20) is the normal form of the basis f1..f4 of the AUV's distribution, in the "
+            "vehicle's coordinates; the reference equations (4.1) are the chained form (3.24) along (x_d, "
+            "u_d).",
+            check=_check_41_source,
+            how_checked="The reference's rates (central differences) compared with F(x_d) u_d for the "
+            "chained fields of (3.24) and for the fields f1..f4 of (3.20)-(3.21).",
+        ),
+        Erratum(
+            key="4.4-phi-cot",
+            equation="(4.4)",
+            seed=equation(r"\phi_d", _roll(cot_fixed=False)),
+            correct="(for $x_{d6} = 0$) " + equation(r"\phi_d", _roll(cot_fixed=True)),
+            severity="wrong maths",
+            explanation="x6 = 0 means r32 = r23, i.e. sin(phi)(cos theta + cos psi) = cos(phi) sin theta "
+            "sin psi, so cot(phi) = cot(theta)/sin(psi) + cot(psi)/sin(theta): the seed has tan(psi) for "
+            "cot(psi). Either form is 0/0-singular where theta_d = 0 or psi_d = 0 (at every time of the "
+            "planar "
+            "sinusoid (4.7), where the limit is phi_d = 0); the half-angle form is regular on the whole "
+            "domain.",
+            check=_roll_check(_roll(cot_fixed=False), _roll(cot_fixed=True), with_roll=False),
+            how_checked="x6 of the forward map (3.23) at the attitude built from (4.4) with each roll, at "
+            "random "
+            "references with x_d6 = 0: it must vanish.",
+        ),
+        Erratum(
+            key="4.4-phi-x6",
+            equation="(4.4)",
+            seed=equation(r"\phi_d", _roll(cot_fixed=True)),
+            correct=equation(r"\phi_d", _library_roll()),
+            severity="incomplete",
+            explanation="The roll must reproduce the flat output x_d6 = (r32 - r23)/(1 + trace R) = "
+            "tan((phi - alpha)/2); the seed's formula (even with its cot typo fixed) is the special case "
+            "x_d6 = 0.",
+            check=_roll_check(_roll(cot_fixed=True), _library_roll(), with_roll=True),
+            how_checked="For references with x_d6 != 0, x6 of the forward map (3.23) at the attitude built "
+            "with the "
+            "seed's roll (cot typo fixed) and with the library's: it must equal x_d6.",
+        ),
+        Erratum(
+            key="4.5-speed-sign",
+            equation="(4.5)",
+            seed=equation("v_{d1}", _speed(True)),
+            correct=equation("v_{d1}", _speed(False)),
+            severity="incomplete",
+            explanation="On the chart's domain r11 = cos psi cos theta > 0, so v has the sign of x_d' = "
+            "u_d1; "
+            "the square root gives |v| and is the speed only for references with x_d' > 0. (The seed also "
+            "writes "
+            "v(d_1), u d_1 for v_d1, u_d1.)",
+            check=_speed_check(),
+            how_checked="The vehicle's kinematics p' = R e1 v evaluated with each v_d1 against the "
+            "reference's "
+            "(x', y', z') = (u1, x2 u1, x4 u1), at reference points moving forwards and backwards.",
+        ),
+        Erratum(
+            key="4.18-label",
+            equation="(4.18)",
+            seed=r"$u_{e4} = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$ ($4\times 6$)",
+            correct=r"$K = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$, $u_e = -K x_e$",
+            severity="typo",
+            explanation="The left-hand side of the gain matrix is mislabelled u_e4 (a scalar).",
+            check=_check_418_label,
+            how_checked="Shape of the printed matrix, and -K x_e compared symbolically with (4.17) and with "
+            "the "
+            "library's gain matrix.",
+        ),
+        Erratum(
+            key="4.19-signs",
+            equation="(4.19)",
+            seed=r"$A_{cl}$ with $+k_1$, $+x_{d2}k_1$, $+x_{d4}k_1$, $+k_6$",
+            correct=r"$A_{cl} = A - BK$ with $-k_1$, $-x_{d2}k_1$, $-x_{d4}k_1$, $-k_6$; "
+            r"$\det(sI - A_{cl}) = (s + k_1)(s^2 + k_2 s + k_3)(s^2 + k_4 s + k_5)(s + k_6)$",
+            severity="wrong maths",
+            explanation="B K has first column (k1, 0, x_d2 k1, 0, x_d4 k1, 0) and (6, 6) entry k6, which A - "
+            "B K "
+            "subtracts. The printed matrix has the eigenvalues +k1 and +k6: unstable for every admissible "
+            "gain, "
+            "contradicting the seed's own claim of constant eigenvalues with negative real parts.",
+            check=_formula_419(),
+            how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4) for the seed's gains and "
+            "for "
+            "distinct poles: the printed matrix versus the Jacobian of (4.13) under (4.17), taken with "
+            "sympy.",
+        ),
+        Erratum(
+            key="4.3.1-initial",
+            equation="§4.3.1",
+            seed=r"$x_{d1}(0) = 1,\ x_{d2}(0) = a\omega,\ x_{d3}(0) = 2,\ x_{d4}(0) = 0,\ x_{d5}(0) = 3,\ "
+            r"x_{d6}(0) = 0$",
+            correct=r"$x(0) = (1, a\omega, 2, 0, 3, 0)$ is the plant's initial state; the reference starts "
+            r"at "
+            r"(4.10), $x_d(0) = (0, a\omega, 0, 0, 1, 0)$",
+            severity="typo",
+            explanation="The values are labelled x_d(0), but the reference (4.7) is pinned by its flat "
+            "outputs "
+            "(x_d1(0) = 0, x_d3(0) = 0, x_d5 = 1); a plant started on the reference would show no tracking "
+            "error, whereas figures 4.1-4.12 show a transient. The library's scenario A starts the plant "
+            "there.",
+            check=_check_431_initial,
+            how_checked="The printed values compared with the reference (4.7) at t = 0 and with scenario A's "
+            "plant initial state.",
+        ),
+    )

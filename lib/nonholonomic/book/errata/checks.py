@@ -1,24 +1,33 @@
 """The errata's generic checkers and their one tolerance policy.
 
-An erratum is confirmed when the seed's version fails a property and the corrected version holds it.  The
-properties are of a few kinds, each with a checker here:
+An erratum is confirmed when the seed's version fails a property and the corrected version holds it.  Most
+properties are of three kinds, each with a checker here that builds the erratum's ``check``:
 
-* :func:`formula` - a formula of the seed against the truth at random states: both versions are sympy
-  expressions (compiled once), the truth is computed independently by the library;
-* :func:`verdict` - the same comparison when the two residuals are already computed (bespoke truths);
-* :func:`rank` - a generic rank of a matrix function at random states;
-* simulation checks use :func:`nonholonomic.sim.closed_loop.simulate_closed_loop` directly with the tolerances
-  below.
+* :func:`formula` - a formula against the truth at random points: the seed's and the corrected version are
+  both sympy expressions (compiled once; the LaTeX an entry shows is generated from the same expressions by
+  :func:`equation`), the truth is computed independently with each sample (a definition, central differences
+  along the flow, an elementary rotation product, ...); :func:`identity` is its exact symbolic twin;
+* :func:`rank` - full rank of a matrix or full accessibility rank of a system;
+* :func:`simulation` - a simulated run and the error it must keep small.
 
-The tolerance policy, one level per kind of computation (a residual below it means "holds"):
+Bespoke checks (a chapter's ``_check_*`` functions) remain only where the property is none of these (shapes,
+singular sets, averaging, escape times, ...).  They decide with :func:`holds` too.
 
-* :data:`EXACT` (1e-9): closed forms evaluated in double precision;
-* :data:`DIFFERENCED` (1e-6): a derivative by central differences (h = 1e-6) or an integrated trajectory.
+The tolerance policy is :func:`tolerance` (:data:`TOLERANCES` holds its levels): a residual below the level
+of its kind of computation means "holds", a quantity above ``tolerance("significant")`` is nonzero.
+
+Examples
+--------
+>>> tolerance("exact"), tolerance("differenced"), tolerance("significant")
+(1e-09, 1e-06, 0.001)
+>>> holds(3e-7, "differenced"), holds(3e-7)
+(True, False)
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from types import MappingProxyType
 
 import numpy as np
 import sympy as sp
@@ -26,23 +35,73 @@ import sympy as sp
 from . import CheckResult
 
 __all__ = [
-    "DIFFERENCED",
-    "EXACT",
     "SAMPLES",
+    "TOLERANCES",
+    "equation",
     "formula",
+    "generic_rank",
+    "holds",
+    "identity",
     "random_states",
     "rank",
     "residual",
-    "trig",
+    "simulation",
+    "tolerance",
     "verdict",
 ]
 
-#: Closed forms evaluated in double precision hold to this residual.
-EXACT = 1e-9
-#: Derivatives by central differences (h = 1e-6) and integrated trajectories hold to this residual.
-DIFFERENCED = 1e-6
+#: The tolerance policy, one level per kind of computation (read it through :func:`tolerance`):
+#: ``exact`` - closed forms evaluated in double precision; ``differenced`` - derivatives by central
+#: differences (h ~ 1e-6) and integrated trajectories (solver tolerances ~ 1e-9 relative); ``significant`` -
+#: a determinant, eigenvalue or gap at well-conditioned random states counts as nonzero above it.
+TOLERANCES = MappingProxyType({"exact": 1e-9, "differenced": 1e-6, "significant": 1e-3})
+
 #: Random states (and inputs) each check evaluates at.
 SAMPLES = 24
+
+
+def tolerance(kind: str = "exact") -> float:
+    """The errata's one tolerance policy: the level below which a residual of ``kind`` means "holds".
+
+    Parameters
+    ----------
+    kind : {"exact", "differenced", "significant"}
+        The kind of computation (see :data:`TOLERANCES`).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> tolerance("differenced")
+    1e-06
+    """
+    if kind not in TOLERANCES:
+        raise ValueError(f"tolerance: kind must be one of {tuple(TOLERANCES)}; got {kind!r}")
+    return TOLERANCES[kind]
+
+
+def holds(value: float, kind: str = "exact") -> bool:
+    """Whether a residual ``value`` is below :func:`tolerance` of its ``kind`` (NaN never holds).
+
+    Parameters
+    ----------
+    value : float
+        A residual ``max |version - truth|``.
+    kind : str, optional
+        The kind of computation (default ``"exact"``).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> holds(1e-12), holds(float("nan"))
+    (True, False)
+    """
+    return bool(value < tolerance(kind))
 
 
 def random_states(system, count: int = SAMPLES, seed: int = 1221, margin: float = 0.1) -> np.ndarray:
@@ -72,36 +131,13 @@ def random_states(system, count: int = SAMPLES, seed: int = 1221, margin: float 
     return system.sample_states(np.random.default_rng(seed), count, margin=margin)
 
 
-def trig(q: np.ndarray) -> tuple[np.ndarray, ...]:
-    """``(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi)`` of AUV states ``(N, 6)``.
-
-    Parameters
-    ----------
-    q : numpy.ndarray
-        AUV states ``(x, y, z, phi, theta, psi)``, one per row.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> [round(float(v[0]), 3) for v in trig(np.zeros((1, 6)))]
-    [0.0, 1.0, 0.0, 1.0, 0.0, 1.0]
-    """
-    q = np.atleast_2d(q)
-    phi, theta, psi = q[:, 3], q[:, 4], q[:, 5]
-    return np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta), np.sin(psi), np.cos(psi)
-
-
 def residual(a, b) -> float:
-    """``max |a - b|``.
+    """``max |a - b|`` (NaN where either is not finite).
 
     Parameters
     ----------
     a, b : array_like
-        Values to compare.
+        Values to compare (broadcast).
 
     Returns
     -------
@@ -112,18 +148,14 @@ def residual(a, b) -> float:
     >>> residual([1.0, 2.0], [1.0, 2.5])
     0.5
     """
-    return float(np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))))
+    gap = np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))
+    return float(np.max(gap)) if np.all(np.isfinite(gap)) else float("nan")
 
 
 def verdict(
-    seed_residual: float,
-    correct_residual: float,
-    what: str,
-    *,
-    count: int = SAMPLES,
-    tolerance: float = EXACT,
+    seed_residual: float, correct_residual: float, what: str, *, count: int = SAMPLES, kind: str = "exact"
 ) -> CheckResult:
-    """Both versions compared with the truth: each holds where its residual is below ``tolerance``.
+    """Both versions compared with the truth: each holds where its residual is below the policy's level.
 
     Parameters
     ----------
@@ -132,9 +164,9 @@ def verdict(
     what : str
         The quantity compared, for the detail (for example ``"u3 - x4'"``).
     count : int, optional
-        Over how many random states (for the detail).
-    tolerance : float, optional
-        :data:`EXACT` (default) or :data:`DIFFERENCED`.
+        Over how many random points (for the detail).
+    kind : str, optional
+        The kind of computation for :func:`tolerance` (default ``"exact"``).
 
     Returns
     -------
@@ -146,41 +178,67 @@ def verdict(
     True
     """
     return CheckResult(
-        seed_holds=seed_residual < tolerance,
-        correct_holds=correct_residual < tolerance,
-        detail=f"max |{what}| over {count} random states: seed {seed_residual:.3g}, "
+        seed_holds=holds(seed_residual, kind),
+        correct_holds=holds(correct_residual, kind),
+        detail=f"max |{what}| over {count} random points: seed {seed_residual:.3g}, "
         f"library {correct_residual:.3g}",
     )
 
 
+def _matrix(expression) -> sp.Matrix:
+    if not isinstance(expression, (sp.Basic, sp.MatrixBase)):
+        raise TypeError(f"expected a sympy expression or matrix; got {type(expression).__name__}")
+    return sp.Matrix(expression) if isinstance(expression, sp.MatrixBase) else sp.Matrix([expression])
+
+
+def equation(lhs: str, expression) -> str:
+    """``$lhs = <LaTeX of expression>$``: the text an entry shows, generated from its sympy expression.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side (for example ``"u_3"``).
+    expression : sympy.Expr or sympy.Matrix
+        The right-hand side, the same object the checker evaluates.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> equation("y", 2 * sp.sin(sp.Symbol("x")))
+    '$y = 2 \\\\sin {x}$'
+    """
+    return f"${lhs} = {sp.latex(expression, fold_func_brackets=True)}$"
+
+
 def formula(
     symbols: Sequence[sp.Symbol],
-    seed: sp.Expr,
-    correct: sp.Expr | Callable[[np.ndarray], np.ndarray],
-    truth: Callable[[np.ndarray], np.ndarray],
-    points: Callable[[], np.ndarray],
+    seed,
+    correct,
+    sample: Callable[[], tuple[np.ndarray, np.ndarray]],
     what: str,
     *,
-    tolerance: float = EXACT,
+    kind: str = "exact",
 ) -> Callable[[], CheckResult]:
-    """A check: the seed's formula and the corrected one against the truth at random points.
+    """A check: the seed's and the corrected sympy formula against an independent truth at random points.
 
     Parameters
     ----------
     symbols : sequence of sympy.Symbol
-        The arguments, in the order of the columns of the points.
-    seed : sympy.Expr
-        The seed's formula as printed.
-    correct : sympy.Expr or callable
-        The corrected formula, or the library function that computes it (``points -> values``).
-    truth : callable
-        ``points -> values`` computed independently (a definition, a derivative by differences, ...).
-    points : callable
-        ``() -> (N, len(symbols))`` random points (states and inputs).
+        The arguments, in the order of the columns of the sampled points.
+    seed, correct : sympy.Expr or sympy.Matrix
+        The seed's formula as printed and the corrected one (same shape).
+    sample : callable
+        ``() -> (points, truth)``: random points ``(N, len(symbols))`` and the true values there, ``(N,)``
+        for a scalar or ``(N, r, c)`` (or ``(N, r)`` for a column) for a matrix, computed independently.
     what : str
         The quantity compared, for the detail.
-    tolerance : float, optional
-        :data:`EXACT` (default) or :data:`DIFFERENCED`.
+    kind : str, optional
+        The kind of computation for :func:`tolerance` (default ``"exact"``; ``"differenced"`` when the truth
+        is measured by differences or integration).
 
     Returns
     -------
@@ -191,42 +249,89 @@ def formula(
     --------
     >>> import numpy as np, sympy as sp
     >>> x = sp.Symbol("x")
-    >>> check = formula([x], 2 * sp.sin(x), sp.sin(2 * x), lambda p: np.sin(2 * p[:, 0]),
-    ...                 lambda: np.linspace(0.1, 1, 5)[:, None], "sin 2x")
-    >>> check().passed
+    >>> def sample():
+    ...     p = np.linspace(0.1, 1, 5)[:, None]
+    ...     return p, np.sin(2 * p[:, 0])
+    >>> formula([x], 2 * sp.sin(x), 2 * sp.sin(x) * sp.cos(x), sample, "sin 2x")().passed
     True
+    >>> formula([x], sp.sin(2 * x), 2 * sp.sin(x) * sp.cos(x), sample, "sin 2x")().passed  # seed right
+    False
     """
+    from ...core.numeric import compile_matrix
 
-    def compiled(expression):
-        if callable(expression) and not isinstance(expression, sp.Basic):
-            return expression
-        function = sp.lambdify(tuple(symbols), expression, modules="numpy")
-        return lambda p: np.broadcast_to(function(*p.T), (len(p),))
-
-    seed_values, correct_values = compiled(seed), compiled(correct)
+    seed_matrix, correct_matrix = _matrix(seed), _matrix(correct)
+    if seed_matrix.shape != correct_matrix.shape:
+        raise ValueError(
+            f"formula: seed {seed_matrix.shape} and correct {correct_matrix.shape} differ in shape"
+        )
+    seed_values = compile_matrix(seed_matrix, tuple(symbols))
+    correct_values = compile_matrix(correct_matrix, tuple(symbols))
 
     def check() -> CheckResult:
-        p = points()
-        exact = truth(p)
+        points, truth = sample()
+        truth = np.asarray(truth, dtype=float).reshape(len(points), *seed_matrix.shape)
         return verdict(
-            residual(seed_values(p), exact), residual(correct_values(p), exact), what, count=len(p),
-            tolerance=tolerance,
-        )  # fmt: skip
+            residual(seed_values(points), truth),
+            residual(correct_values(points), truth),
+            what,
+            count=len(points),
+            kind=kind,
+        )
 
     return check
 
 
-def rank(matrix: Callable[[np.ndarray], np.ndarray], points: np.ndarray, *, tol: float = EXACT) -> int:
-    """The generic (largest) numeric rank of ``matrix(q)`` over the rows of ``points``.
+def identity(seed, correct, truth, what: str) -> Callable[[], CheckResult]:
+    """A check: the seed's and the corrected formula against a symbolic truth, exactly (``version = truth``).
 
     Parameters
     ----------
-    matrix : callable
-        ``(N, n) -> (N, r, c)`` matrices.
-    points : numpy.ndarray
-        The states.
-    tol : float, optional
-        Relative singular-value threshold.
+    seed, correct, truth : sympy.Expr or sympy.Matrix, or callables returning one
+        The seed's formula, the corrected one and the truth (callables are evaluated when the check runs).
+    what : str
+        The quantity compared, for the detail.
+
+    Returns
+    -------
+    callable
+        ``() -> CheckResult``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x = sp.Symbol("x")
+    >>> identity(sp.cos(x) ** 2, 1 - sp.sin(x) ** 2, sp.cos(2 * x) / 2 + sp.Rational(1, 2), "cos^2")().passed
+    False
+    >>> identity(sp.cos(x), sp.cos(x) ** 2, sp.cos(2 * x) / 2 + sp.Rational(1, 2), "cos^2")().passed
+    True
+    """
+    from ...core.symbolic import is_zero
+
+    def value(x):
+        return _matrix(x() if callable(x) and not isinstance(x, (sp.Basic, sp.MatrixBase)) else x)
+
+    def check() -> CheckResult:
+        s, c, t = value(seed), value(correct), value(truth)
+        gaps = [sp.simplify(v - t) if v.shape == t.shape else None for v in (s, c)]
+        ok = [g is not None and all(is_zero(e) for e in g) for g in gaps]
+        shown = [
+            "shape " + str(v.shape) if g is None else str(g[0] if g.shape == (1, 1) else g)
+            for v, g in zip((s, c), gaps)
+        ]
+        return CheckResult(ok[0], ok[1], f"{what}: seed - truth = {shown[0]}, library - truth = {shown[1]}")
+
+    return check
+
+
+def generic_rank(stack, *, kind: str = "exact") -> int:
+    """The generic (largest) numeric rank of a stack of matrices ``(N, r, c)``.
+
+    Parameters
+    ----------
+    stack : array_like
+        The matrices, one per random point.
+    kind : str, optional
+        The relative singular-value threshold, from :func:`tolerance`.
 
     Returns
     -------
@@ -235,8 +340,110 @@ def rank(matrix: Callable[[np.ndarray], np.ndarray], points: np.ndarray, *, tol:
     Examples
     --------
     >>> import numpy as np
-    >>> rank(lambda q: np.stack([np.eye(2) * q[:, :1, None]] * 1)[0], np.ones((3, 2)))
+    >>> generic_rank(np.stack([np.eye(2), np.diag([1.0, 0.0])]))
     2
     """
-    stack = np.asarray(matrix(points), dtype=float)
-    return max(int(np.linalg.matrix_rank(M, tol=tol * max(1.0, np.abs(M).max()))) for M in stack)
+    stack = np.asarray(stack, dtype=float)
+    return max(int(np.linalg.matrix_rank(M, tol=tolerance(kind) * max(1.0, np.abs(M).max()))) for M in stack)
+
+
+def _rank(target) -> tuple[int, int, str]:
+    """(rank, full rank, what it is the rank of) of a system, a sympy matrix or a numeric stack."""
+    from ...core.system import DriftlessSystem
+
+    if callable(target) and not isinstance(target, (DriftlessSystem, sp.MatrixBase)):
+        target = target()
+    if isinstance(target, DriftlessSystem):
+        from ...analysis.controllability import accessibility
+
+        return accessibility(target).rank, target.n, "accessibility rank"
+    if isinstance(target, sp.MatrixBase):
+        return target.rank(simplify=True), target.rows, "rank"
+    stack = np.asarray(target, dtype=float)
+    return generic_rank(stack), stack.shape[-2], "generic rank"
+
+
+def rank(seed, correct, what: str) -> Callable[[], CheckResult]:
+    """A check: a version holds when it has full row rank (a matrix) or full accessibility rank (a system).
+
+    Parameters
+    ----------
+    seed, correct : DriftlessSystem, sympy.Matrix, array_like ``(N, r, c)``, or a callable returning one
+        The seed's and the corrected object: a system is full when its accessibility rank is ``n``, a matrix
+        when its rank is its number of rows ``r`` (independent rows: coordinates, a decoupling matrix; a
+        numeric stack: its generic rank over the random points).
+    what : str
+        What is ranked, for the detail.
+
+    Returns
+    -------
+    callable
+        ``() -> CheckResult``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, y = sp.symbols("x y")
+    >>> rank(sp.Matrix([[x, y], [2 * x, 2 * y]]), sp.Matrix([[x, y], [y, x]]), "M")().passed
+    True
+    >>> rank(sp.eye(2), sp.Matrix([[x, y], [y, x]]), "M")().passed  # the seed's matrix is full too
+    False
+    """
+
+    def check() -> CheckResult:
+        (rs, fs, label), (rc, fc, _) = _rank(seed), _rank(correct)
+        return CheckResult(
+            rs == fs, rc == fc, f"{label} of {what}: seed {rs} (of {fs}), library {rc} (of {fc})"
+        )
+
+    return check
+
+
+def simulation(
+    seed: Callable[[], object],
+    correct: Callable[[], object],
+    error: Callable[[object], float],
+    what: str,
+    *,
+    kind: str = "differenced",
+) -> Callable[[], CheckResult]:
+    """A check: each version's simulated run must complete with ``error(run)`` below the policy's level.
+
+    Parameters
+    ----------
+    seed, correct : callable
+        ``() -> run`` (a :class:`~nonholonomic.sim.result.SimulationResult` or anything with ``completed``) of
+        the seed's and of the corrected version.
+    error : callable
+        ``run -> float``: the error that must be small (for example ``max |x - x_d|``).
+    what : str
+        The error measured, for the detail.
+    kind : str, optional
+        The kind of computation for :func:`tolerance` (default ``"differenced"``: integrated trajectories).
+
+    Returns
+    -------
+    callable
+        ``() -> CheckResult``.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Run
+    >>> check = simulation(lambda: Run(completed=True, e=0.4), lambda: Run(completed=True, e=1e-9),
+    ...                    lambda run: run.e, "e")
+    >>> check().passed
+    True
+    """
+
+    def check() -> CheckResult:
+        errors = []
+        for make in (seed, correct):
+            run = make()
+            errors.append(float(error(run)) if getattr(run, "completed", True) else float("inf"))
+        return CheckResult(
+            holds(errors[0], kind),
+            holds(errors[1], kind),
+            f"{what}: seed {errors[0]:.3g}, library {errors[1]:.3g}",
+        )
+
+    return check
