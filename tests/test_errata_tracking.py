@@ -15,8 +15,9 @@ from nonholonomic.book.errata import chapter4_tracking as c4
 from nonholonomic.control.controllers import ApproximateLinearization
 from nonholonomic.control.controllers.base import SIGNALS
 from nonholonomic.control.trajectories import sinusoid
+from nonholonomic.core.numeric import compile_matrix
 
-KEYS = c4.KEYS
+KEYS = tuple(e.key for e in c4.entries())
 T = forms.auv_chained()
 K_SYMBOLS = sp.symbols("k1:7", real=True)
 UD1, XD2, XD4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
@@ -25,7 +26,7 @@ UD1, XD2, XD4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 7
-    for entry in c4.ENTRIES:
+    for entry in c4.entries():
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -37,7 +38,7 @@ def test_entries_are_registered_once_with_valid_fields():
 
 
 def test_severities():
-    severity = {e.key: e.severity for e in c4.ENTRIES}
+    severity = {e.key: e.severity for e in c4.entries()}
     assert severity["4.1-source"] == severity["4.18-label"] == severity["4.3.1-initial"] == "typo"
     assert severity["4.4-phi-x6"] == severity["4.5-speed-sign"] == "incomplete"
     assert severity["4.4-phi-cot"] == severity["4.19-signs"] == "wrong maths"
@@ -56,7 +57,10 @@ def test_seed_psi_theta_are_right_and_both_phi_fixes_give_the_library_roll(point
     x2, x4, x6 = point
     x = np.array([[0.3, x2, -0.4, x4, 1.0, x6]])
     q = T.from_chained(x, wrap=False)
-    theta, psi = c4._seed_angles(x)
+    to_reference = compile_matrix(
+        sp.Matrix([c4._on_reference(c4.THETA), c4._on_reference(c4.PSI)]), T.chained_states
+    )
+    theta, psi = to_reference(x)[:, :, 0].T  # theta_d, psi_d as (4.4) prints them
     np.testing.assert_allclose([theta[0], psi[0]], q[0, [4, 5]], atol=1e-12)  # (4.4) theta_d, psi_d
     fixed = c4.seed_phi(theta, psi, cot_fixed=True) + 2 * np.arctan(x6)
     np.testing.assert_allclose(fixed, q[:, 3], atol=1e-10)
@@ -93,7 +97,7 @@ def test_seed_rotation_entries_46_are_right():
 
 def seed_inverse_45(q: np.ndarray, u: np.ndarray) -> np.ndarray:
     """(4.5) as printed, with the second expression for v_d1, using the r_dij of (4.6)."""
-    R = c4._rotations(q)
+    R = compile_matrix(T.rotation, T.states)(q)
     r = lambda i, j: R[:, i - 1, j - 1]  # noqa: E731
     v1 = u[:, 0] / r(1, 1)
     v3 = -r(1, 1) * (r(2, 3) * u[:, 1] + r(3, 3) * u[:, 2])
