@@ -154,6 +154,18 @@ def test_dividing_k3_k5_by_ud1_removes_ud1_from_the_characteristic_polynomial():
     assert UD1 in undivided.free_symbols
 
 
+def test_the_closed_loop_matrix_is_the_jacobian_of_the_nonlinear_error_equations():
+    """A - B K (the corrected (4.19)) linearizes the nonlinear error equations (4.13) under the law (4.17)."""
+    k1, k2, k3, k4, k5, k6 = K_SYMBOLS
+    e = sp.Matrix(sp.symbols("e1:7", real=True))
+    ue = sp.Matrix([-k1 * e[0], -k2 * e[1] - k3 / UD1 * e[2], -k4 * e[3] - k5 / UD1 * e[4], -k6 * e[5]])
+    u1, x2, x4 = UD1 + ue[0], XD2 + e[1], XD4 + e[3]
+    edot = sp.Matrix([ue[0], ue[1], x2 * u1 - XD2 * UD1, ue[2], x4 * u1 - XD4 * UD1, ue[3]])
+    jacobian = edot.jacobian(e).xreplace(dict.fromkeys(e, 0))
+    assert (jacobian - ApproximateLinearization.closed_loop_matrix()).applyfunc(sp.simplify).is_zero_matrix
+    assert not (jacobian - c4.seed_closed_loop_matrix()).is_zero_matrix
+
+
 @given(st.floats(0.2, 3.0), st.booleans(), st.floats(-3, 3), st.floats(-3, 3))
 def test_seed_419_has_eigenvalues_plus_k1_plus_k6_and_the_library_the_poles(ud1, backwards, xd2, xd4):
     ud1 = -ud1 if backwards else ud1

@@ -3,8 +3,9 @@
 Each entry's ``check`` evaluates the seed's printed formula live next to the library's and reports
 whether the seed's fails where the correct one holds.  The truths are independent of the library's
 inverse maps: the forward chained map (3.23) for the roll angle, the vehicle's kinematics
-``p' = R e_1 v`` for the speed, and a Jacobian of the nonlinear error equations (4.13) taken here
-with sympy for the closed-loop matrix.
+``p' = R e_1 v`` for the speed, and the placed poles for the closed-loop matrix (whose corrected form,
+``ApproximateLinearization.closed_loop_matrix``, the tests compare with the Jacobian of the nonlinear error
+equations (4.13) under (4.17)).
 
 Confirmed correct (no entry): (4.2)-(4.3); in (4.4) ``x_d, y_d, z_d, psi_d, theta_d``; in (4.5)
 ``v_d1 = u_d1/(cos psi_d cos theta_d)`` and the formulas for ``v_d2, v_d3, v_d4`` (which carry the
@@ -273,20 +274,6 @@ def seed_closed_loop_matrix() -> sp.Matrix:
     )
 
 
-def _closed_loop_matrix() -> sp.Matrix:
-    """The Jacobian of the nonlinear error equations (4.13) under the law (4.17) at e = 0, taken here."""
-    from ...control.controllers.base import SIGNALS
-
-    k1, k2, k3, k4, k5, k6 = _gains_symbols()
-    ud1, xd2, xd4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
-    e = sp.Matrix(sp.symbols("e1:7", real=True))
-    ue = sp.Matrix([-k1 * e[0], -k2 * e[1] - k3 / ud1 * e[2], -k4 * e[3] - k5 / ud1 * e[4], -k6 * e[5]])
-    u1 = ud1 + ue[0]
-    x2, x4 = xd2 + e[1], xd4 + e[3]
-    edot = sp.Matrix([ue[0], ue[1], x2 * u1 - xd2 * ud1, ue[2], x4 * u1 - xd4 * ud1, ue[3]])
-    return edot.jacobian(e).xreplace(dict.fromkeys(e, 0))
-
-
 def _characteristic(matrix: sp.Matrix) -> sp.Matrix:
     """The coefficients of det(sI - M) after the leading 1, as a column."""
     return sp.Matrix(matrix.charpoly(sp.Symbol("s")).all_coeffs()[1:])
@@ -311,13 +298,14 @@ def _gain_sample():
 
 
 def _formula_419():
+    from ...control.controllers import ApproximateLinearization
     from ...control.controllers.base import SIGNALS
 
     symbols = (SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"], *_gains_symbols())
     return formula(
         symbols,
         _characteristic(seed_closed_loop_matrix()),
-        _characteristic(_closed_loop_matrix()),
+        _characteristic(ApproximateLinearization.closed_loop_matrix()),
         _gain_sample,
         "char. poly coefficients - prod(s - p_i)",
     )
@@ -446,10 +434,8 @@ def entries() -> tuple[Erratum, ...]:
             "gain, "
             "contradicting the seed's own claim of constant eigenvalues with negative real parts.",
             check=_formula_419(),
-            how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4) for the seed's gains and "
-            "for "
-            "distinct poles: the printed matrix versus the Jacobian of (4.13) under (4.17), taken with "
-            "sympy.",
+            how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4), for the seed's gains and "
+            "for distinct poles, compared with prod (s - p_i): the printed matrix versus A - B K.",
         ),
         Erratum(
             key="4.3.1-initial",
