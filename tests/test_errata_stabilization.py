@@ -81,10 +81,11 @@ def test_zeta1_follows_the_linear_error_law(d, v, pole):
     if predicted.min() > 0.05:
         assert run.completed
         assert np.max(np.abs(run.states[:, 6] - predicted)) < 1e-6
-    else:
+    elif predicted.min() < 0:  # zeta1 must cross zero: the run stops at the singular decoupling matrix
         assert run.status == "singular" and "zeta1" in run.message
-        k = len(run.time) - 1
-        assert np.max(np.abs(run.states[:k, 6] - predicted[:k])) < 1e-6
+    # in between (0 <= min zeta1 <= 0.05) the run may stop at the event margin or complete; either way
+    k = len(run.time) - 1
+    assert np.max(np.abs(run.states[:k, 6] - predicted[:k])) < 1e-6
 
 
 @settings(max_examples=8, deadline=None)
