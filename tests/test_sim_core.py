@@ -63,6 +63,31 @@ def test_generated_code_refuses_stray_symbols():
     assert "numba.njit" in module_source({"f": "def f(t, y, p, out):\n    pass"}, header="test")
 
 
+@pytest.mark.parametrize(("scenario", "plant"), [("a", "chained"), ("b", "original"), ("c", "power")])
+def test_lane_kernels_evaluate_like_the_row_kernel(scenario, plant):
+    """Each column of a lane kernel's output is the row kernel's output, parameters shared or per row."""
+    from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    from nonholonomic.sim.plants import as_plant
+
+    sc = getattr(nh.scenarios, f"scenario_{scenario}")()
+    loop = compiled_closed_loop(sc.controller, as_plant(plant), sc.reference)
+    rng = np.random.default_rng(7)
+    lanes, n = 5, loop.n
+    p = loop.parameter_vector(sc.controller, sc.reference, None)
+    P_rows = p[None, :] * (1.0 + 0.1 * rng.normal(size=(lanes, p.size)))
+    Y = 0.5 * rng.normal(size=(n, lanes)) + 0.2
+    Y[4 % n] += 1.0  # away from cos(theta) = 0 on the original plant
+    for t in (0.0, 1.3, 7.9):
+        for P in (p[:, None], P_rows.T):
+            OUT = np.empty((n, lanes))
+            loop.rhs_lanes(t, np.ascontiguousarray(Y), np.ascontiguousarray(P), OUT)
+            for lane in range(lanes):
+                out = np.empty(n)
+                column = np.ascontiguousarray(P[:, min(lane, P.shape[1] - 1)])
+                loop.rhs(t, np.ascontiguousarray(Y[:, lane]), column, out)
+                np.testing.assert_allclose(OUT[:, lane], out, rtol=1e-14, atol=1e-14)
+
+
 # ------------------------------------------------------------------------------- parity with the scipy path
 @pytest.mark.parametrize(
     ("scenario", "plant", "horizon"),
