@@ -134,6 +134,31 @@ def inner_commands(y, pt, o, c_u, c_p, c_q, c_r, z_u, z_p, z_q, z_r):
     Returns ``(d_top, d_bottom, d_starboard, d_port, n_rpm, z_u', z_p', z_q', z_r', saturated)``;
     ``saturated`` adds 1 if the rudders or planes are at their limit, 2 for the roll channel, 4 for the
     propeller.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The torpedo's state (its first 17 entries).
+    pt : numpy.ndarray
+        The torpedo's parameter vector followed, from offset ``o``, by :func:`inner_parameter_vector`.
+    o : int
+        Where the inner loop's constants start in ``pt``.
+    c_u, c_p, c_q, c_r : float
+        The commanded surge speed (m/s) and body rates (rad/s).
+    z_u, z_p, z_q, z_r : float
+        The four integral states.
+
+    Examples
+    --------
+    >>> from nonholonomic.dynamics.rhs import N_PARAMETERS, N_STATES, parameter_vector
+    >>> p = TorpedoParameters()
+    >>> pt = np.concatenate([parameter_vector(p), inner_parameter_vector(p)])
+    >>> y = np.zeros(N_STATES); y[6] = 1.5; y[16] = 1000.0          # 1.5 m/s, 1000 rpm
+    >>> k = inner_commands(y, pt, N_PARAMETERS, 1.5, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0)
+    >>> np.round(k[:4], 4).tolist()    # a yaw rate of 2 rad/s: rudders at the limit, nothing left for roll
+    [0.2618, -0.2618, 0.0, 0.0]
+    >>> k[8], k[9]                     # the yaw integrator stops (anti-windup); steering and roll saturated
+    (0.0, 3.0)
     """
     phi, theta, psi = y[3], y[4], y[5]
     u, p, q, r = y[6], y[9], y[10], y[11]

@@ -116,7 +116,28 @@ def _clip(x, limit):
 
 @numba.njit(**_OPTIONS)
 def torpedo_model(y, p, c0, c1, c2, c3, c4, out):
-    """Write ``y'`` (17) for the commands ``(c0, ..., c4)`` into ``out`` (see the module docstring)."""
+    """Write ``y'`` (17) for the commands ``(c0, ..., c4)`` into ``out`` (see the module docstring).
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The state; its first 17 entries are read (a closed loop's longer state may be passed).
+    p : numpy.ndarray
+        A parameter vector that starts with :func:`parameter_vector`'s (its commands are not read).
+    c0, c1, c2, c3, c4 : float
+        The commanded fin angles (top, bottom, starboard, port; rad) and rpm, saturated here.
+    out : numpy.ndarray
+        Receives the 17 derivatives (its first 17 entries are written).
+
+    Examples
+    --------
+    >>> p = parameter_vector()
+    >>> y = np.zeros(N_STATES); y[6] = 2.0; y[16] = 1525.0
+    >>> out = np.empty(N_STATES)
+    >>> torpedo_model(y, p, 0.1, -0.1, 0.0, 0.0, 1525.0, out)
+    >>> out[12:].round(4)           # the rudders start to move at (0.1 - 0) / T_delta
+    array([ 1., -1.,  0.,  0.,  0.])
+    """
     phi, theta, psi = y[3], y[4], y[5]
     u, v, w, pp, q, r = y[6], y[7], y[8], y[9], y[10], y[11]
     cf, sf = math.cos(phi), math.sin(phi)
@@ -254,11 +275,53 @@ _SIGNATURE = "void(float64, float64[::1], float64[::1], float64[::1])"
 
 @numba.njit(_SIGNATURE, **_OPTIONS)
 def rhs(t, y, p, out):
-    """The integrator's kernel: :func:`torpedo_model` with the commands ``p[0:5]``."""
+    """The integrator's kernel: :func:`torpedo_model` with the commands ``p[0:5]``.
+
+    Parameters
+    ----------
+    t : float
+        Time (unused: the model is time-invariant between switches of the commands).
+    y : numpy.ndarray
+        The 17 states.
+    p : numpy.ndarray
+        :func:`parameter_vector` with the commands.
+    out : numpy.ndarray
+        Receives ``y'`` (17).
+
+    Examples
+    --------
+    >>> from nonholonomic.dynamics.equations import state_derivative
+    >>> p = parameter_vector(controls=[0, 0, 0, 0, 1525.0])
+    >>> y = np.zeros(N_STATES); y[6] = 2.0; y[16] = 1525.0
+    >>> out = np.empty(N_STATES)
+    >>> rhs(0.0, y, p, out)
+    >>> bool(np.allclose(out, state_derivative(y, [0, 0, 0, 0, 1525.0])))   # the matrix form agrees
+    True
+    """
     torpedo_model(y, p, p[CMD], p[CMD + 1], p[CMD + 2], p[CMD + 3], p[CMD + 4], out)
 
 
 @numba.njit(_SIGNATURE, **_OPTIONS)
 def events(t, y, p, out):
-    """The Euler-angle singularity: ``cos(theta)`` (the run stops before it reaches the margin)."""
+    """The Euler-angle singularity: ``cos(theta)`` (the run stops before it reaches the margin).
+
+    Parameters
+    ----------
+    t : float
+        Time (unused).
+    y : numpy.ndarray
+        The 17 states.
+    p : numpy.ndarray
+        :func:`parameter_vector` (unused).
+    out : numpy.ndarray
+        Receives the one event function.
+
+    Examples
+    --------
+    >>> y = np.zeros(N_STATES); y[4] = 0.3
+    >>> out = np.empty(1)
+    >>> events(0.0, y, parameter_vector(), out)
+    >>> out.round(6)
+    array([0.955336])
+    """
     out[0] = math.cos(y[4])
