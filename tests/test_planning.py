@@ -47,6 +47,72 @@ def test_the_plan_lands_and_the_integrated_system_lands_within_1e6(case, method)
     assert miss < 1e-6, f"{case}, {method}: integrating the system misses qf by {miss:.3g}"
 
 
+def permuted(system, order, name):
+    """The same system with its states in another order (a user's own DriftlessSystem)."""
+    return nh.DriftlessSystem(
+        [system.states[i] for i in order],
+        [f.extract(list(order), [0]) for f in system.fields],
+        inputs=system.inputs,
+        parameters=system.parameters,
+        name=name,
+        state_ranges=system.state_ranges,
+    )
+
+
+def _user_unicycle():
+    """A unicycle written by hand with states (theta, x, y) and inputs mixed (a feedback is needed)."""
+    import sympy as sp
+
+    th, x, y = sp.symbols("theta x y", real=True)
+    return nh.DriftlessSystem(
+        (th, x, y), [sp.Matrix([1, sp.cos(th), sp.sin(th)]), sp.Matrix([1, 0, 0])], name="user unicycle"
+    )
+
+
+CONVERTED = {
+    # systems chained_transform converts, beyond the models' own state order
+    "trailer": (lambda: nh.models.car_with_trailer(), np.zeros(5), [0, 1.0, 0, 0, 0], 15.0),
+    "trailer, states (theta1, x, theta, phi, y)": (
+        lambda: permuted(nh.models.car_with_trailer(), (4, 0, 2, 3, 1), "trailer permuted"),
+        np.zeros(5),
+        [0, 0, 0, 0, 1.0],
+        15.0,
+    ),
+    "user unicycle (theta, x, y), mixed inputs": (_user_unicycle, [0.2, 0, 0], [0.2, 0.0, 1.0], 10.0),
+}
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", sorted(CONVERTED))
+def test_converted_systems_in_any_state_order_land_within_1e6(case, method):
+    """Plan.simulate integrates the original system segment by segment: no integrator step straddles the
+    jumps of the piecewise inputs (in one go, the trailer's piecewise plan missed by up to 1e-6)."""
+    make, q0, qf, T = CONVERTED[case]
+    system = make()
+    plan = steer(system, q0, qf, T, method=method)
+    run = plan.simulate()
+    assert run.completed and run.time[0] == 0.0 and run.time[-1] == T, run.message
+    assert np.all(np.diff(run.time) > 0), "the joins between segments appear once"
+    miss = np.max(np.abs(run.states[-1] - np.asarray(qf, dtype=float)))
+    assert miss < 1e-6, f"{case}, {method}: integrating the system misses qf by {miss:.3g}"
+    planned = plan.states(run.time)
+    assert np.max(np.abs(run.states - planned)) < 1e-6, f"{case}, {method}: the run leaves the planned path"
+    assert plan.inputs(run.time).shape == (len(run.time), system.m), "inputs(t) has shape (len(t), m)"
+
+
+def test_plan_simulate_open_loop_replays_inputs_of_time():
+    make, q0, qf, T = CONVERTED["trailer, states (theta1, x, theta, phi, y)"]
+    plan = steer(make(), q0, qf, T, method="piecewise")
+    run = plan.simulate(open_loop=True)
+    miss = np.max(np.abs(run.states[-1] - np.asarray(qf)))
+    assert run.completed and miss < 1e-6, f"open loop v(t): misses qf by {miss:.3g} ({run.message})"
+    inside = ~np.isin(run.time, plan.breakpoints)  # at a join v(t) jumps: the run keeps the segment's end
+    assert np.allclose(run.inputs[inside], plan.inputs(run.time[inside]), atol=1e-9), "the run used v(t)"
+    assert len(run.time) == 8 * 50 + 1, f"8 segments of 51 samples, joins once: {len(run.time)}"
+    with pytest.raises(nh.errors.ArgumentError, match="points_per_segment"):
+        plan.simulate(points_per_segment=1)
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_open_loop_inputs_of_time_land_within_1e6(method):
     """plan.inputs(t) depends on time only: integrate the car with it (scipy, a callable)."""
@@ -185,6 +251,23 @@ def test_flat_system_of_a_power_form_round_trips():
         u[0] = 1.0 + abs(u[0])
         x, v = flat.reverse(flat.forward(p, u))
         assert np.allclose(x, p) and np.allclose(v, u), "reverse(forward(x, u)) = (x, u)"
+
+
+def test_flatsys_point_to_point_on_a_power_form():
+    """A power form's adapter: python-control's point_to_point lands, and so does the integrated form."""
+    import control.flatsys as fs
+
+    power = nh.forms.power_form((2, 2, 1))
+    flat = flat_system(power)
+    x0, xf, T = np.zeros(6), np.array([2.0, 0.3, -0.2, 0.1, 0.05, 0.2]), 2.0
+    u0 = [1.0, 0.0, 0.0, 0.0]
+    traj = fs.point_to_point(flat, T, x0, u0, xf, u0, basis=fs.PolyFamily(10, T))
+    x, _ = traj.eval([0.0, T])
+    assert np.allclose(x[:, 0], x0, atol=1e-9) and np.allclose(x[:, -1], xf, atol=1e-9), f"ends {x[:, -1]}"
+    run = nh.simulation.simulate(
+        power, x0, T, lambda t, z: traj.eval([t])[1][:, 0], rtol=RTOL, atol=ATOL, solver="scipy"
+    )
+    assert np.max(np.abs(run.states[-1] - xf)) < 1e-6, f"integrated power form: {run.states[-1]}"
 
 
 def test_steer_flat_lands_the_car():

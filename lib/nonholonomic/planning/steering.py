@@ -24,7 +24,8 @@ Steps or segments with nothing to do are skipped.  The plan lands on ``Phi(qf)``
 coordinates (to round-off); the system's inputs are ``v(t) = beta(q(t))^{-1} u(t)`` along the planned
 ``q(t) = Phi^{-1}(x(t))``.  Integrating the system with them from q0 lands on qf to integration accuracy
 (the tests check 1e-6).  :meth:`Plan.input_expression` gives the same inputs as a sympy column that the
-compiled integrator of :func:`nonholonomic.sim.simulation.simulate` accepts.
+compiled integrator of :func:`nonholonomic.sim.simulation.simulate` accepts; :meth:`Plan.simulate` integrates
+the system segment by segment, so that no integrator step straddles a jump of the inputs.
 
 Examples
 --------
@@ -651,6 +652,116 @@ class Plan:
             return u if inverse is None else inverse(np.asarray(q, dtype=float)) @ u
 
         return g
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """The times where the inputs may jump: the segments' starts and the end (``[0, T]`` without
+        segments)."""
+        if not self.segments:
+            return np.array([0.0, self.duration])
+        return np.array([s.start for s in self.segments] + [self.duration])
+
+    def simulate(
+        self,
+        *,
+        open_loop: bool = False,
+        rtol: float = 1e-10,
+        atol: float = 1e-12,
+        points_per_segment: int = 51,
+    ):
+        """Integrate ``system`` from q0 with the plan's inputs, one segment at a time.
+
+        The inputs of ``"piecewise"`` plans (and the joins of the sinusoid steps) jump between segments;
+        an integrator stepping across a jump loses accuracy there (integrating the trailer's piecewise plan
+        in one go with rtol 1e-10 misses qf by up to 1e-6).  Here each segment is integrated by itself
+        (scipy's DOP853 through :func:`nonholonomic.sim.simulation.simulate`), so no step straddles a jump.
+
+        Parameters
+        ----------
+        open_loop : bool
+            False (default): the inputs ``beta(q)^{-1} u(t)`` written on the integrated state (as
+            :meth:`input_expression`).  True: the inputs ``v(t)`` of :meth:`inputs`, a function of time
+            only (the plan's own ``q(t)`` inside), as an actuator would replay them.
+        rtol, atol : float
+            The integrator's tolerances.
+        points_per_segment : int
+            Output samples per segment (both ends included).
+
+        Returns
+        -------
+        SimulationResult
+            Over ``[0, T]``; the joins appear once.  A segment that stops early (a singularity) ends the run
+            with its status and message.
+
+        Examples
+        --------
+        >>> import numpy as np, nonholonomic as nh
+        >>> car = nh.models.kinematic_car(1.0)
+        >>> plan = steer(car, [0, 0, 0, 0], [0, 1.0, 0, 0], 12.0, method="piecewise")
+        >>> run = plan.simulate()
+        >>> bool(np.abs(run.states[-1] - [0, 1, 0, 0]).max() < 1e-8), float(run.time[-1])
+        (True, 12.0)
+        """
+        from ..sim.simulation import SimulationResult, simulate
+
+        where = "Plan.simulate"
+        rtol = check_scalar(rtol, "rtol", where=where, positive=True)
+        atol = check_scalar(atol, "atol", where=where, positive=True)
+        points = check_integer(points_per_segment, "points_per_segment", where=where, minimum=2)
+        inverse = _compiled_beta_inverse(self.transform)
+        pieces = list(self.segments) or [None]
+        times, states, inputs = [], [], []
+        q = np.asarray(self.q0, dtype=float)
+        run = None
+        for segment in pieces:
+            start = 0.0 if segment is None else segment.start
+            duration = self.duration if segment is None else segment.duration
+            law = self._segment_law(segment, start, inverse, open_loop)
+            samples = np.linspace(0.0, duration, points)
+            run = simulate(
+                self.system, q, duration, law, timepts=samples, rtol=rtol, atol=atol, solver="scipy"
+            )
+            skip = 0 if not times else 1
+            times.append(start + run.time[skip:])
+            states.append(run.states[skip:])
+            inputs.append(run.inputs[skip:])
+            if not run.completed:
+                break
+            q = run.states[-1]
+        message = run.message if not run.completed else (
+            f"completed: the {self.method} plan integrated over {self.duration:g} s, "
+            f"{len(pieces)} segment{'s' if len(pieces) > 1 else ''} one at a time"
+        )
+        event = None
+        if not run.completed:
+            event = start + (run.event_time if run.event_time is not None else run.time[-1])
+        return SimulationResult(
+            time=np.concatenate(times), states=np.concatenate(states), inputs=np.concatenate(inputs),
+            status=run.status, message=message, event_time=event, state_names=run.state_names,
+            input_names=run.input_names, system=self.system,
+        )
+
+    def _segment_law(self, segment, start: float, inverse, open_loop: bool):
+        """``f(t, q)`` with t the time since the segment's start (its own series: no jump at its end)."""
+        if segment is None:  # no closed-form segments (a python-control trajectory)
+            return self.input_function(on_state=not open_loop)
+
+        def chained(local):
+            return np.array([float(series(local)) for series in segment.inputs])
+
+        if open_loop:
+
+            def law(t, q):  # q only seeds Newton's method where the inverse map is not closed-form
+                x = np.array([float(series(t)) for series in segment.states])
+                planned = _from_chained_path(self.transform, x[None, :], np.asarray(q, dtype=float))[0]
+                return chained(t) if inverse is None else inverse(planned) @ chained(t)
+
+            return law
+
+        def law(t, q):
+            return chained(t) if inverse is None else inverse(np.asarray(q, dtype=float)) @ chained(t)
+
+        return law
 
     def chained_input_expression(self) -> sp.Matrix:
         """The chained inputs u(t) as a sympy column of :data:`nonholonomic.control.trajectories.TIME`
