@@ -130,6 +130,7 @@ class CompiledKinematicLoop:
 
     @property
     def n_events(self) -> int:
+        """Number of event functions (singular quantities of the plant and of the law)."""
         return len(self.event_descriptions)
 
 

@@ -90,10 +90,12 @@ class Controller:
 
     @property
     def compensator_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The compensator states ``xi`` as real sympy symbols, named by :attr:`compensator_states`."""
         return tuple(sp.Symbol(n, real=True) for n in self.compensator_states)
 
     @property
     def time(self) -> sp.Symbol:
+        """The time symbol of the laws (:data:`nonholonomic.control.trajectories.TIME`)."""
         return TIME
 
     def gain_values(self) -> dict[sp.Symbol, float]:

@@ -114,6 +114,7 @@ class Dilation:
 
     @property
     def dimension(self) -> int:
+        """The number of coordinates (of weights)."""
         return len(self.weights)
 
     def __call__(self, states, scale: float) -> np.ndarray:
