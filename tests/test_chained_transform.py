@@ -198,3 +198,50 @@ def test_outside_the_domain_the_maps_refuse_naming_the_condition():
 def test_the_transform_is_cached():
     car = nh.models.kinematic_car()
     assert chained_transform(car) is chained_transform(nh.models.kinematic_car()), "built once per system"
+
+
+@pytest.mark.parametrize(
+    "make, order",
+    [
+        (nh.models.unicycle, (2, 0, 1)),
+        (nh.models.unicycle, (1, 2, 0)),
+        (lambda: nh.models.kinematic_car(wheelbase=1.3), (2, 3, 1, 0)),
+        (lambda: nh.models.car_with_trailer(wheelbase=1.0, hitch=0.8), (4, 0, 2, 3, 1)),
+    ],
+    ids=["unicycle (theta, x, y)", "unicycle (y, theta, x)", "car (theta, phi, y, x)", "trailer permuted"],
+)
+def test_any_state_order_gives_the_same_chained_coordinates(make, order):
+    """Reordering the states is a relabelling: the permuted system converts, its push-forward holds, and its
+    chained coordinates are those of the model as functions of the named states, up to the sign of the
+    chain (the search may meet -h2 first: (x1, -x2, ..., -xn) is chained coordinates as well)."""
+    model = make()
+    T0 = chained_transform(model)
+    T = chained_transform(permuted(model, order, f"{model.name} permuted {order}"))
+    Q = domain_states(T, 60, seed=11)
+    assert len(Q) == 60 and T.push_forward_gap(Q) < 1e-10, f"push-forward gap {T.push_forward_gap(Q):.3g}"
+    assert np.max(np.abs(T.from_chained(T.to_chained(Q)) - Q)) < 1e-9, "round trip in the permuted order"
+    back = np.empty_like(Q)
+    back[:, list(order)] = Q  # the same configurations in the model's order
+    x, x0 = T.to_chained(Q), T0.to_chained(back)
+    sign = 1.0 if np.allclose(x[:, 1:], x0[:, 1:], atol=1e-10) else -1.0
+    same = np.allclose(x[:, 0], x0[:, 0], atol=1e-10) and np.allclose(x[:, 1:], sign * x0[:, 1:], atol=1e-10)
+    assert same, "the chained coordinates must not depend on the state order (but for the chain's sign)"
+
+
+def test_mixed_inputs_get_a_feedback_transformation():
+    """Neither input alone drives a generator that the chained form accepts with f2 = the other: the car
+    with inputs (v + w, v - w) converts through a feedback, and beta undoes the mixing."""
+    car = nh.models.kinematic_car()
+    g1, g2 = car.fields
+    mixed = nh.DriftlessSystem(car.states, [g1 + g2, g1 - g2], parameters=car.parameters, name="car, mixed")
+    T = chained_transform(mixed)
+    assert T.choice.startswith("feedback"), f"expected a feedback transformation; got {T.choice!r}"
+    Q = domain_states(T, 60, seed=12)
+    assert T.push_forward_gap(Q) < 1e-10, f"push-forward gap {T.push_forward_gap(Q):.3g}"
+    plain = chained_transform(car)
+    assert np.allclose(T.to_chained(Q), plain.to_chained(Q), atol=1e-10), "the same coordinates as the car's"
+    V = np.random.default_rng(13).uniform(-1, 1, (len(Q), 2))
+    car_inputs = np.column_stack([V[:, 0] + V[:, 1], V[:, 0] - V[:, 1]])  # (v, w) of the plain car
+    assert np.allclose(T.inputs_to_chained(Q, V), plain.inputs_to_chained(Q, car_inputs), atol=1e-9), (
+        "beta of the mixed inputs must be beta of the car composed with the mixing"
+    )
