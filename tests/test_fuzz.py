@@ -347,6 +347,14 @@ class World:
         return np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])
 
     @cached_property
+    def case_a(self):
+        return nh.robustness.book_cases(["A"])["A"]
+
+    @cached_property
+    def case_a_start(self):
+        return np.asarray(self.case_a.initial_state(), dtype=float)
+
+    @cached_property
     def field(self):
         th = self.unicycle.states[2]
         return sp.Matrix([sp.cos(th), sp.sin(th), 0])
@@ -1622,7 +1630,7 @@ def _targets() -> list[Target]:
                 lambda b, o=option: sim.simulate(W.car, CAR_Q, 1.0, [1.0, 0.5], **{o: b}).states[-1],
                 (4,),
                 slow=True,
-                )
+            )
         )
     add(
         Target(
@@ -1710,7 +1718,7 @@ def _targets() -> list[Target]:
                 ).states[-1],
                 (6,),
                 slow=True,
-                )
+            )
         )
     add(
         Target(
@@ -1805,7 +1813,430 @@ def _targets() -> list[Target]:
             slow=True,
         )
     )
+    _robustness_targets(add)
+    _analysis_targets(add)
     return t
+
+
+# ----------------------------------------------------------------------------- robustness, analysis, planning
+def _choice_bads(*extra: Bad) -> list[Bad]:
+    return [
+        Bad("no such choice", "unknown name"),
+        Bad(None, "None"),
+        Bad(3, "an integer"),
+        Bad(["x"], "a list"),
+        *extra,
+    ]
+
+
+def _metric_grid_bads() -> list[Bad]:
+    """Sample times of a metric: any finite increasing grid (negative times too), at least two of them."""
+    return [b for b in _time_grid_bads(10.0) if b.label not in ("beyond the horizon", "negative time")] + [
+        Bad(np.array([1.0]), "one time")
+    ]
+
+
+METRIC_T = np.linspace(0.0, 10.0, 11)
+METRIC_E = np.exp(-METRIC_T)[None, :]
+METRIC_W = np.ones((1, 10, 4))
+
+
+def _robustness_targets(add) -> None:
+    R = nh.robustness
+    M = importlib.import_module("nonholonomic.robustness.metrics")
+    e_bads = [b for b in _array_bads((1, 11), huge=False) if b.label != "inf entry"]  # +inf: a stopped run
+    e_bads += [Bad(-METRIC_E, "negative norms")]
+    w_bads = [b for b in _array_bads((1, 10, 4), huge=False) if not b.label.startswith("last axis")]
+    for name in ("ultimate_bound", "decay_rate", "integral_square_error"):
+        f = getattr(M, name)
+        add(Target(f"robustness.{name}.t", "t", _metric_grid_bads, lambda b, f=f: f(b, METRIC_E), (1,)))
+        add(Target(f"robustness.{name}.e", "e", lambda: e_bads, lambda b, f=f: f(METRIC_T, b), (1,)))
+    for name in ("ultimate_bound", "decay_rate"):
+        f = getattr(M, name)
+        add(
+            Target(
+                f"robustness.{name}.tail",
+                "tail",
+                lambda: [*_scalar_bads(), Bad(1.5, "above 1")],
+                lambda b, f=f: f(METRIC_T, METRIC_E, b),
+                (1,),
+            )
+        )
+    add(
+        Target(
+            "robustness.time_to_epsilon.eps",
+            "eps",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: M.time_to_epsilon(METRIC_T, METRIC_E, b),
+            (1,),
+        )
+    )
+    for name in ("peak_input", "rms_input", "total_variation"):
+        f = getattr(M, name)
+        add(Target(f"robustness.{name}.w", "w", lambda: w_bads, lambda b, f=f: f(b), (1,)))
+    add(
+        Target(
+            "robustness.metrics.w",
+            "w",
+            lambda: [
+                Bad(np.ones((2, 10, 4)), "two rows for one run"),
+                Bad(np.ones((1, 11, 4)), "one input too many"),
+            ],
+            lambda b: M.metrics(METRIC_T, METRIC_E, b, eps=0.1),
+        )
+    )
+    add(
+        Target(
+            "robustness.metrics.eps",
+            "eps",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: M.metrics(METRIC_T, METRIC_E, METRIC_W, eps=b),
+        )
+    )
+    # Perturbation: every field
+    numbers = [
+        Bad(NAN, "nan"),
+        Bad("1", "string '1'"),
+        Bad(None, "None"),
+        Bad(1j, "complex"),
+        Bad({}, "dict"),
+    ]
+    negative = [Bad(-1.0, "negative"), Bad(-INF, "-inf")]
+    fields = {
+        "noise": numbers + negative + [Bad(INF, "inf"), Bad([[0.1]], "nested list")],
+        "saturation": numbers + negative + [Bad(0.0, "zero"), Bad([1.0, 2.0], "two of four")],
+        "gain": [
+            *numbers,
+            Bad(INF, "inf"),
+            Bad(0.0, "zero"),
+            Bad(-1.0, "negative"),
+            Bad([1.0, 2.0], "two of four"),
+        ],
+        "gain_spread": numbers + negative + [Bad(INF, "inf"), Bad(0.9, "above 0.5")],
+        "period": numbers + negative + [Bad(0.0, "zero"), Bad(INF, "inf")],
+        "delay": [*numbers, Bad(-1, "negative"), Bad(1.5, "a fraction"), Bad(INF, "inf")],
+        "current": [
+            Bad((NAN, 0.0, 0.0), "nan"),
+            Bad((1.0,), "one of three"),
+            Bad("abc", "string"),
+            Bad(None, "None"),
+            Bad((1j, 0.0, 0.0), "complex"),
+            Bad((INF, 0.0, 0.0), "inf"),
+        ],
+    }
+    for field_name, bads in fields.items():
+        add(
+            Target(
+                f"robustness.Perturbation.{field_name}",
+                field_name,
+                lambda bads=bads: bads,
+                lambda b, f=field_name: R.Perturbation(**{f: b}),
+            )
+        )
+    add(
+        Target(
+            "robustness.Perturbation.with_",
+            "temperature",
+            lambda: [Bad(1.0, "an unknown field"), Bad(None, "an unknown field set to None")],
+            lambda b: R.Perturbation().with_(temperature=b),
+        )
+    )
+    add(
+        Target(
+            "robustness.book_cases.keys",
+            "keys",
+            lambda: [
+                Bad("A", "a string"),
+                Bad(3, "an integer"),
+                Bad(["Z"], "an unknown key"),
+                Bad([None], "None key"),
+            ],
+            R.book_cases,
+        )
+    )
+    case_fields = {
+        "t_final": [b for b in _scalar_bads() if not b.maybe],
+        "period": [b for b in _scalar_bads() if not b.maybe],
+        "eps": [b for b in _scalar_bads() if not b.maybe],
+        "plant": _choice_bads(Bad("boat", "unknown plant")),
+        "error": _choice_bads(),
+        "title": [Bad(3, "a number"), Bad(None, "None")],
+    }
+    for field_name, bads in case_fields.items():
+        add(
+            Target(
+                f"robustness.RobustnessCase.{field_name}",
+                field_name,
+                lambda bads=bads: bads,
+                lambda b, f=field_name: W.case_a.with_(**{f: b}),
+            )
+        )
+    add(
+        Target(
+            "robustness.RobustnessCase.scenario",
+            "scenario",
+            lambda: [Bad("A", "a string"), Bad(None, "None")],
+            lambda b: W.case_a.with_(scenario=b),
+        )
+    )
+    add(
+        Target(
+            "robustness.RobustnessCase.perturbation",
+            "temperature",
+            lambda: [Bad(1.0, "an unknown field")],
+            lambda b: W.case_a.perturbation(temperature=b),
+        )
+    )
+
+    def mc(**kw):
+        args = {"t_final": 0.05, "reference": W.ref, "initial_state": W.case_a_start}
+        args.update(kw)
+        start = args.pop("initial_state")
+        return R.monte_carlo(W.case_a.controller, "original", start, args.pop("t_final"), **args).summary()
+
+    mc_args = {
+        "t_final": [b for b in _scalar_bads() if not b.maybe],
+        "runs": _integer_bads(1),
+        "seed": _integer_bads(0),
+        "eps": [b for b in _scalar_bads() if not b.maybe],
+        "tail": [b for b in _scalar_bads() if not b.maybe] + [Bad(1.5, "above 1")],
+        "event_margin": [b for b in _scalar_bads() if not b.maybe],
+        "initial_state": [
+            *_array_bads((6,), base=np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]), huge=False),
+            Bad(np.array([0.0, 0.0, 0.0, 0.0, 0.0, 2.5]), "outside the chained chart (cos psi < 0)"),
+        ],
+        "perturbation": [Bad("noisy", "a string"), Bad(None, "None"), Bad({"noise": 0.1}, "a dict")],
+        "error": _choice_bads(),
+        "reference_parameters": _mapping_bads("a"),
+    }
+    for name, bads in mc_args.items():
+        add(
+            Target(
+                f"robustness.monte_carlo.{name}",
+                name,
+                lambda bads=bads: bads,
+                lambda b, name=name: mc(**{name: b}),
+                slow=True,
+            )
+        )
+    add(
+        Target(
+            "robustness.monte_carlo.controller",
+            "controller",
+            lambda: [Bad("A", "a string"), Bad(None, "None"), Bad(3, "a number")],
+            lambda b: R.monte_carlo(b, "original", W.case_a_start, 0.05, reference=W.ref),
+            slow=True,
+        )
+    )
+    sweep_args = {
+        "parameter": _choice_bads(Bad("current", "the vector field")),
+        "levels": [
+            Bad([NAN], "nan"),
+            Bad([], "empty"),
+            Bad("abc", "string"),
+            Bad(None, "None"),
+            Bad([[0.1]], "2-D"),
+            Bad([1j], "complex"),
+        ],
+        "runs": _integer_bads(1),
+        "base": [Bad("x", "a string"), Bad({"noise": 0.1}, "a dict")],
+        "case": [Bad("A", "a string"), Bad(None, "None")],
+    }
+
+    def sweep(**kw):
+        args = {"case": W.case_a.with_(t_final=0.05), "parameter": "noise", "levels": [0.01], "runs": 1}
+        args.update(kw)
+        return R.sweep(args.pop("case"), args.pop("parameter"), args.pop("levels"), **args)
+
+    for name, bads in sweep_args.items():
+        add(
+            Target(
+                f"robustness.sweep.{name}",
+                name,
+                lambda bads=bads: bads,
+                lambda b, name=name: sweep(**{name: b}),
+                slow=True,
+            )
+        )
+    roa_args = {
+        "axes": [
+            Bad(("x", "w"), "an unknown state"),
+            Bad(("x", "x"), "the same state twice"),
+            Bad("xy", "a string"),
+            Bad(("x",), "one name"),
+            Bad(None, "None"),
+        ],
+        "values": [
+            Bad(([NAN], [0.0]), "nan"),
+            Bad(([], [0.0]), "empty"),
+            Bad(0.1, "a number"),
+            Bad("ab", "a string"),
+            Bad(([0.0],), "one sequence"),
+            Bad(([1j], [0.0]), "complex"),
+        ],
+        "tolerance": [b for b in _scalar_bads() if not b.maybe],
+        "case": [Bad("A", "a string"), Bad(None, "None")],
+    }
+
+    def roa(**kw):
+        args = {"case": W.case_a.with_(t_final=0.05), "axes": ("x", "y"), "values": ([0.0], [0.0])}
+        args.update(kw)
+        return R.attraction_map(args.pop("case"), args.pop("axes"), args.pop("values"), **args)
+
+    for name, bads in roa_args.items():
+        add(
+            Target(
+                f"robustness.attraction_map.{name}",
+                name,
+                lambda bads=bads: bads,
+                lambda b, name=name: roa(**{name: b}),
+                slow=True,
+            )
+        )
+
+
+def _analysis_targets(add) -> None:
+    A = nh.averaging
+    add(
+        Target(
+            "averaging.orbit_start.z0",
+            "z0",
+            lambda: _array_bads((2,), huge=False),
+            lambda b: A.orbit_start(b, "corrected"),
+            (6,),
+        )
+    )
+    add(
+        Target(
+            "averaging.averaged_drift.z",
+            "z",
+            lambda: _array_bads((2,), huge=False, batch=True),
+            lambda b: A.averaged_drift(b, "corrected"),
+            (2,),
+        )
+    )
+    add(
+        Target(
+            "averaging.drift_over_one_period.z0",
+            "z0",
+            lambda: _array_bads((2,), huge=False),
+            lambda b: A.drift_over_one_period(b, "corrected"),
+        )
+    )
+    add(
+        Target(
+            "averaging.averaged_drift.variant",
+            "variant",
+            _choice_bads,
+            lambda b: A.averaged_drift([0.1, 0.1], b),
+            (2,),
+        )
+    )
+    for gain in ("c1", "c2"):
+        add(
+            Target(
+                f"averaging.averaged_drift.{gain}",
+                gain,
+                lambda: _scalar_bads(allow_huge=False),
+                lambda b, g=gain: A.averaged_drift([0.1, 0.1], "corrected", **{g: b}),
+                (2,),
+            )
+        )
+    D = nh.diagnostics
+    t, y = np.linspace(0.0, 10.0, 101), np.exp(-0.5 * np.linspace(0.0, 10.0, 101))
+    add(
+        Target(
+            "diagnostics.fit_decay.time", "time", _metric_grid_bads, lambda b: D.fit_decay(b, y[: np.size(b)])
+        )
+    )
+    add(
+        Target(
+            "diagnostics.fit_decay.window",
+            "window",
+            lambda: [
+                Bad((8.0, 2.0), "reversed"),
+                Bad((NAN, 2.0), "nan"),
+                Bad((-1.0, 2.0), "negative start"),
+                Bad("ab", "a string"),
+                Bad((1.0,), "one number"),
+                Bad((20.0, 30.0), "outside the run"),
+            ],
+            lambda b: D.fit_decay(t, y, window=b),
+        )
+    )
+    add(
+        Target(
+            "diagnostics.settling_time.level",
+            "level",
+            lambda: [b for b in _scalar_bads() if b.label != "zero"],
+            lambda b: D.settling_time(t, y, b),
+        )
+    )
+    add(
+        Target(
+            "diagnostics.time_to_fraction.fraction",
+            "fraction",
+            _scalar_bads,
+            lambda b: D.time_to_fraction(t, y, b),
+        )
+    )
+    add(
+        Target(
+            "diagnostics.period_envelope.period", "period", _scalar_bads, lambda b: D.period_envelope(t, y, b)
+        )
+    )
+    for name in ("settling_time", "period_envelope"):
+        add(
+            Target(
+                f"diagnostics.{name}.values",
+                "values",
+                lambda: _array_bads((101,), huge=False)[3:],
+                lambda b, n=name: getattr(D, n)(t, b, *((0.1,) if n == "settling_time" else ())),
+            )
+        )
+    executors = importlib.import_module("nonholonomic.sim.executors")
+    add(
+        Target(
+            "executors.row_slices.n_rows",
+            "n_rows",
+            lambda: _integer_bads(0),
+            lambda b: executors.row_slices(b, 2),
+        )
+    )
+    add(
+        Target(
+            "executors.row_slices.chunks",
+            "chunks",
+            lambda: _integer_bads(1),
+            lambda b: executors.row_slices(10, b),
+        )
+    )
+    add(
+        Target(
+            "planning.steer.system",
+            "system",
+            lambda: [Bad("car", "a string"), Bad(None, "None"), Bad(3, "a number")],
+            lambda b: nh.planning.steer(b, [0, 0, 0, 0], [1, 0, 0, 0], 1.0),
+        )
+    )
+    dyn = importlib.import_module("nonholonomic.dynamics")
+    add(
+        Target(
+            "dynamics.torpedo.current_speed",
+            "current_speed",
+            lambda: [b for b in _scalar_bads() if b.label != "zero"],
+            lambda b: dyn.torpedo(current_speed=b),
+        )
+    )
+    for name, positive in (("speed", True), ("amplitude", False), ("wavelength", True), ("depth", False)):
+        add(
+            Target(
+                f"dynamics.torpedo_reference.{name}",
+                name,
+                lambda positive=positive: [b for b in _scalar_bads(positive=positive) if not b.maybe],
+                lambda b, n=name: dyn.torpedo_reference(**{n: b}),
+            )
+        )
 
 
 def _input_law_bads(m: int) -> list[Bad]:
@@ -1910,6 +2341,8 @@ def warm_up() -> None:
     for controller in (W.approx, W.dynamic):
         cl.simulate_closed_loop(controller, "chained", W.x0, 2.0, reference=W.ref)
         cl.simulate_batch(controller, "chained", W.x0[None], 2.0, reference=W.ref)
+    nh.robustness.monte_carlo(W.case_a.controller, "original", W.case_a_start, 0.05, reference=W.ref)
+    nh.robustness.attraction_map(W.case_a.with_(t_final=0.05), ("x", "y"), ([0.0], [0.0]))
 
 
 FAST = [_param(t) for t in TARGETS if not t.slow]
@@ -2004,6 +2437,12 @@ def test_every_target_is_run():
         "numeric",
         "simulation",
         "closed_loop",
+        "robustness",
+        "averaging",
+        "diagnostics",
+        "executors",
+        "planning",
+        "dynamics",
     ):
         assert expected in modules, f"no fuzz target for {expected}"
     assert len(TARGETS) >= 100, f"only {len(TARGETS)} fuzz targets"

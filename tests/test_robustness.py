@@ -10,9 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import nonholonomic as nh
 from nonholonomic.book.scenarios import scenario_a, scenario_b
 from nonholonomic.core.errors import ArgumentError, ArgumentTypeError
 from nonholonomic.robustness import Perturbation, attraction_map, book_cases, monte_carlo, sweep
+from nonholonomic.robustness.attraction import reference_start
 from nonholonomic.robustness.metrics import decay_rate, time_to_epsilon, ultimate_bound
 from nonholonomic.sim.closed_loop import simulate_batch, simulate_closed_loop
 from nonholonomic.sim.result import Status
@@ -134,6 +136,20 @@ def test_attraction_map_of_the_approximate_linearization(case_a):
     assert m.converged[0, 0], m.ultimate_bound
     assert 0.0 < m.fraction < 1.0, m.ultimate_bound
     assert np.all(m.ultimate_bound[~m.converged] > 0.1)
+
+
+def test_attraction_map_does_not_run_starts_outside_the_chained_chart(case_a):
+    """A yaw offset past cos(psi) = 0 would run the law on a mirrored pose: not run, not converged."""
+    psi0 = float(reference_start(case_a)[5])
+    beyond = np.pi / 2 - psi0 + 0.2  # the offset that puts psi 0.2 rad past pi/2
+    m = nh.robustness.attraction_map(
+        case_a.with_(t_final=2.0), ("y", "psi"), ([0.0], [0.0, beyond]), tolerance=1.0
+    )
+    assert m.converged.tolist() == [[True, False]], m.message
+    assert m.status[0, 1] == "singular" and np.isinf(m.ultimate_bound[0, 1])
+    assert "outside the chart" in m.message[0, 1] and "cos(psi) = -" in m.message[0, 1], m.message[0, 1]
+    with pytest.raises(nh.errors.ArgumentError, match="initial_state must be inside the domain"):
+        case_a.run(initial_state=reference_start(case_a) + np.array([0, 0, 0, 0, 0, beyond]))
 
 
 def test_perturbation_and_argument_errors(case_a):

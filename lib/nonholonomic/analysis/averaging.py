@@ -16,6 +16,18 @@ import numpy as np
 
 __all__ = ["averaged_drift", "drift_over_one_period", "orbit_start"]
 
+_VARIANTS = ("seed", "corrected")
+
+
+def _checked(z, variant, c1, c2, *, where: str, name: str, batch: bool = False):
+    """``z`` (2,) (or (..., 2) with ``batch``), the variant and the gains, checked."""
+    from ..core.validation import check_array, check_choice, check_scalar
+
+    z = check_array(z, name, where=where, shape=(..., 2) if batch else (2,), labels=("z1", "z2"))
+    variant = check_choice(variant, "variant", where=where, choices=_VARIANTS)
+    c1, c2 = (check_scalar(c, n, where=where, positive=True) for c, n in ((c1, "c1"), (c2, "c2")))
+    return z, variant, c1, c2
+
 
 def orbit_start(z0, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndarray:
     """Power state at t = 0 on the fast states' periodic orbit for frozen ``z0 = (z1, z2)``.
@@ -42,7 +54,7 @@ def orbit_start(z0, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndarra
     >>> orbit_start((0.1, 0.2), "corrected")
     array([0. , 0.1, 0.2, 0. , 0.1, 0.2])
     """
-    z1, z2 = map(float, z0)
+    (z1, z2), variant, c1, c2 = _checked(z0, variant, c1, c2, where="orbit_start", name="z0")
     rho = z1**2 + z2**2
     return np.array([rho if variant == "seed" else 0.0, c1 * z1 / 2, c2 * z2 / 2, 0.0, z1, z2])
 
@@ -69,7 +81,7 @@ def averaged_drift(z, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndar
     >>> averaged_drift([0.1, 0.0], "corrected")
     array([-0.0005,  0.    ])
     """
-    z = np.asarray(z, dtype=float)
+    z, variant, c1, c2 = _checked(z, variant, c1, c2, where="averaged_drift", name="z", batch=True)
     rho = np.sum(z**2, axis=-1, keepdims=True)
     sign = 1.0 if variant == "seed" else -1.0
     return sign * rho * np.asarray([c1, c2]) * z / 4
@@ -105,6 +117,7 @@ def drift_over_one_period(
     from ..control.controllers import PowerFormStabilizer
     from ..sim.closed_loop import simulate_closed_loop
 
+    z0, variant, c1, c2 = _checked(z0, variant, c1, c2, where="drift_over_one_period", name="z0")
     controller = PowerFormStabilizer(c1, c2, variant=variant)
     period = 2 * np.pi
     run = simulate_closed_loop(

@@ -1178,6 +1178,45 @@ def check_returned(value, name: str, *, where: str, shape: Sequence | None = Non
     return check_array(value, name, where=where, shape=shape, finite=finite)
 
 
+def check_field_names(changes, cls, *, where: str) -> dict:
+    """Keyword arguments that must all be fields of the dataclass ``cls`` (for ``with_``-style copies).
+
+    Parameters
+    ----------
+    changes : mapping
+        The keyword arguments.
+    cls : dataclass type
+        Whose fields are allowed.
+    where : str
+        The function, for messages.
+
+    Returns
+    -------
+    dict
+        ``changes`` unchanged.
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @dataclass
+    ... class P:
+    ...     noise: float = 0.0
+    >>> check_field_names({"noise": 1.0}, P, where="f")
+    {'noise': 1.0}
+    >>> check_field_names({"temperature": 3}, P, where="f")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentTypeError: f: temperature must be a field of P (noise); got 3
+    """
+    from dataclasses import fields
+
+    allowed = tuple(f.name for f in fields(cls))
+    for key, value in changes.items():
+        if key not in allowed:
+            raise ArgumentTypeError(where, key, f"a field of {cls.__name__} ({', '.join(allowed)})", value)
+    return dict(changes)
+
+
 def check_instance(value, name: str, *, where: str, types, expected: str | None = None):
     """``value`` if it is an instance of ``types``; else an :class:`ArgumentTypeError`.
 

@@ -64,6 +64,13 @@ def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: fl
            [15.   ,  5.   ,  0.   ,  0.   ,  0.   ,  0.   ]])
     """
     from ..control.trajectories import TIME, FlatReference
+    from ..core.validation import check_scalar
+
+    where = "torpedo_reference"
+    speed = check_scalar(speed, "speed", where=where, positive=True)
+    amplitude = check_scalar(amplitude, "amplitude", where=where)
+    wavelength = check_scalar(wavelength, "wavelength", where=where, positive=True)
+    depth = check_scalar(depth, "depth", where=where)
 
     V, A, L, Z = sp.symbols("V a lam depth", real=True)
     t = TIME

@@ -404,6 +404,10 @@ def torpedo(parameters: TorpedoParameters | None = None, *, current_speed: float
     >>> bool(np.all(np.linalg.eigvalsh(auv.M) > 0))
     True
     """
+    from ..core.validation import check_scalar
+
+    current_speed = check_scalar(current_speed, "current_speed", where="torpedo", nonnegative=True)
+    current_direction = check_scalar(current_direction, "current_direction", where="torpedo")
     vehicle = Torpedo(parameters)
     if current_speed or current_direction:
         vehicle = vehicle.with_current(current_speed, current_direction)

@@ -52,7 +52,7 @@ import sympy as sp
 
 from ..core.errors import ArgumentError, SingularConfigurationError
 from ..core.system import DriftlessSystem
-from ..core.validation import check_array, check_choice, check_integer, check_scalar
+from ..core.validation import check_array, check_choice, check_instance, check_integer, check_scalar
 from ..forms.chained import ChainedSystem, ChainStructure
 from .series import Series
 
@@ -971,6 +971,7 @@ def steer(
     ['duration', 'l2_norm', 'landing_error', 'method', 'peak_input']
     """
     where = "steer"
+    check_instance(system, "system", where=where, types=DriftlessSystem)
     method = check_choice(method, "method", where=where, choices=METHODS)
     T = check_scalar(T, "T", where=where, positive=True)
     transform = transform_for(system, transform)

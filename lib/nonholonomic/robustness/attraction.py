@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..sim.result import Status
 from .cases import RobustnessCase
 from .perturbation import Perturbation
 
@@ -136,11 +137,17 @@ def attraction_map(
     >>> m.converged.shape, bool(m.converged[0, 0])
     ((2, 2), True)
     """
-    from ..core.errors import ArgumentError
-    from ..core.validation import check_array, check_scalar
+    from ..core.errors import ArgumentError, ArgumentTypeError
+    from ..core.validation import check_array, check_instance, check_scalar
+    from .cases import RobustnessCase
 
     where = "attraction_map"
+    check_instance(case, "case", where=where, types=RobustnessCase)
     tolerance = check_scalar(tolerance, "tolerance", where=where, positive=True)
+    if isinstance(axes, str) or not isinstance(axes, (tuple, list)):
+        raise ArgumentTypeError(where, "axes", "a pair of plant-state names", axes)
+    if isinstance(values, str) or not isinstance(values, (tuple, list)) or len(values) != 2:
+        raise ArgumentTypeError(where, "values", "a pair of sequences of offsets (one per axis)", values)
     start = reference_start(case)
     names = _plant_state_names(case)
     if len(axes) != 2 or any(a not in names for a in axes) or axes[0] == axes[1]:
@@ -152,20 +159,54 @@ def attraction_map(
     A, B = np.meshgrid(v0, v1, indexing="ij")
     grid[:, i] += A.ravel()
     grid[:, j] += B.ravel()
-    runs = case.run(perturbation, initial_state=grid, seed=seed, **options)
-    bound = runs.metrics["ultimate_bound"].reshape(A.shape)
+    inside, outside_message = _inside_the_chart(case, grid)
+    bound = np.full(grid.shape[0], np.inf)
+    status = np.full(grid.shape[0], Status.SINGULAR, dtype=object)
+    message = np.array(outside_message, dtype=object)
+    completed = np.zeros(grid.shape[0], dtype=bool)
+    if not inside.any():
+        raise ArgumentError(where, "values", "offsets that keep some starts inside the chart of the chained "
+                            "coordinates", received_text="every start outside it")  # fmt: skip
+    runs = case.run(perturbation, initial_state=grid[inside], seed=seed, **options)
+    bound[inside] = runs.metrics["ultimate_bound"]
+    status[inside], message[inside], completed[inside] = runs.status, runs.message, runs.completed
     return AttractionMap(
         axes=(axes[0], axes[1]),
         units=tuple(_units(case)[k] for k in (i, j)),
         values=(v0, v1),
-        converged=(bound <= tolerance) & runs.completed.reshape(A.shape),
-        ultimate_bound=bound,
-        status=runs.status.reshape(A.shape),
-        message=runs.message.reshape(A.shape),
+        converged=((bound <= tolerance) & completed).reshape(A.shape),
+        ultimate_bound=bound.reshape(A.shape),
+        status=status.reshape(A.shape),
+        message=message.reshape(A.shape),
         tolerance=tolerance,
         case=case,
         perturbation=runs.perturbation,
     )
+
+
+def _inside_the_chart(case: RobustnessCase, grid: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """Rows of ``grid`` inside the chained coordinates' domain (the original plant's), and a message per row.
+
+    A start outside it (cos(psi) or cos(theta) negative) is never run: the law computed at x = Phi(q)
+    would steer a mirrored pose; it is reported as not converged, with the quantity that is negative.
+    """
+    n = grid.shape[0]
+    if case.plant != "original":
+        return np.ones(n, dtype=bool), [""] * n
+    from ..forms import auv_chained
+    from ..sim.closed_loop import _DOMAIN_LABELS as labels
+
+    margins = np.atleast_2d(auv_chained().domain_margins(grid))
+    inside = np.all(margins >= 0.0, axis=1)
+    messages = [
+        ""
+        if ok
+        else "not run: the start is outside the chart of the chained coordinates ("
+        + ", ".join(f"{labels[k]} = {m[k]:.3g}" for k in range(3) if m[k] < 0)
+        + ")"
+        for ok, m in zip(inside, margins)
+    ]
+    return inside, messages
 
 
 def _plant_state_names(case: RobustnessCase) -> list[str]:

@@ -55,6 +55,20 @@ class RobustnessCase:
     eps: float = 0.05
     title: str = ""
 
+    def __post_init__(self) -> None:
+        from ..book.scenarios import Scenario
+        from ..core.validation import check_choice, check_final_time, check_instance, check_positive
+        from .montecarlo import ERRORS
+
+        where = "RobustnessCase"
+        check_instance(self.scenario, "scenario", where=where, types=Scenario)
+        check_choice(self.plant, "plant", where=where, choices=("chained", "original", "power"))
+        object.__setattr__(self, "t_final", check_final_time(self.t_final, where=where))
+        object.__setattr__(self, "period", check_positive(self.period, "period", where=where))
+        check_choice(self.error, "error", where=where, choices=ERRORS)
+        object.__setattr__(self, "eps", check_positive(self.eps, "eps", where=where))
+        check_instance(self.title, "title", where=where, types=str)
+
     @property
     def key(self) -> str:
         return self.scenario.key
@@ -85,7 +99,9 @@ class RobustnessCase:
         >>> book_cases(["A"])["A"].with_(t_final=5.0).t_final
         5.0
         """
-        return replace(self, **changes)
+        from ..core.validation import check_field_names
+
+        return replace(self, **check_field_names(changes, RobustnessCase, where="RobustnessCase.with_"))
 
     def perturbation(self, **fields) -> Perturbation:
         """A :class:`Perturbation` with this case's sample period unless ``period`` is given.
@@ -100,6 +116,9 @@ class RobustnessCase:
         >>> book_cases(["C"])["C"].perturbation(noise=0.01).period
         0.1
         """
+        from ..core.validation import check_field_names
+
+        fields = check_field_names(fields, Perturbation, where="RobustnessCase.perturbation")
         fields.setdefault("period", self.period)
         return Perturbation(**fields)
 
@@ -217,8 +236,11 @@ def book_cases(keys=None) -> dict[str, RobustnessCase]:
     >>> [(k, c.controller.name, c.plant) for k, c in cases.items()]  # doctest: +ELLIPSIS
     [('A', ..., 'original'), ('C', ..., 'original')]
     """
+    from ..core.errors import ArgumentTypeError
     from ..core.validation import check_choice
 
+    if isinstance(keys, str) or not (keys is None or isinstance(keys, (list, tuple, set, frozenset))):
+        raise ArgumentTypeError("book_cases", "keys", f"a sequence of keys of {tuple(BOOK_CASES)}", keys)
     keys = list(BOOK_CASES) if keys is None else list(keys)
     for k in keys:
         check_choice(k, "keys", where="book_cases", choices=tuple(BOOK_CASES))

@@ -40,6 +40,52 @@ METRICS = (
 )
 
 
+def _times_and_errors(t, e, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """``t`` a finite increasing grid of at least two times; ``e`` (N, len(t)) real, non-negative, no NaN.
+
+    An error norm may be ``+inf`` (a run that stopped: :func:`~nonholonomic.robustness.monte_carlo` marks
+    its samples after the stop so), never NaN or negative.
+    """
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array, check_time_grid
+
+    t = check_time_grid(t, "t", where=where, start=None, min_size=2)
+    e = np.atleast_2d(check_array(e, "e", where=where, ndim=(1, 2), finite=False))
+    if e.shape[1] != t.size:
+        raise ArgumentError(where, "e", f"one error norm per time of t: shape (N, {t.size})",
+                            received_text=f"shape {np.shape(e)}")  # fmt: skip
+    if np.isnan(e).any() or (e < 0).any():
+        bad = np.argwhere(np.isnan(e) | (e < 0))[0]
+        raise ArgumentError(
+            where, "e", "error norms (non-negative, +inf only after a stop, never NaN)",
+            received_text=f"{e[tuple(bad)]} at index {tuple(int(i) for i in bad)}",
+        )  # fmt: skip
+    return t, e
+
+
+def _tail(tail, where: str) -> float:
+    from ..core.validation import check_scalar
+
+    return check_scalar(tail, "tail", where=where, positive=True, high=1.0, expected="a fraction in (0, 1]")
+
+
+def _inputs(w, where: str, rows: int | None = None, samples: int | None = None) -> np.ndarray:
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_array
+
+    w = check_array(w, "w", where=where, ndim=3)
+    if w.shape[1] == 0 or w.shape[2] == 0:
+        raise ArgumentError(
+            where, "w", "inputs of shape (N, K, m) with K, m >= 1", received_text=f"shape {w.shape}"
+        )
+    if (rows is not None and w.shape[0] != rows) or (samples is not None and w.shape[1] != samples):
+        raise ArgumentError(
+            where, "w", f"one row per run of e and one input per interval of t: shape ({rows}, {samples}, m)",
+            received_text=f"shape {w.shape}",
+        )  # fmt: skip
+    return w
+
+
 def _tail_start(t: np.ndarray, tail: float) -> int:
     return int(np.searchsorted(t, t[-1] - tail * (t[-1] - t[0]) - 1e-12 * max(1.0, abs(t[-1]))))
 
@@ -65,8 +111,9 @@ def ultimate_bound(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarr
     >>> ultimate_bound(t, np.array([[4.0, 3, 2, 1, 0.5]]), tail=0.25)
     array([1.])
     """
-    e = np.atleast_2d(e)
-    return np.max(e[:, _tail_start(t, tail) :], axis=1)
+    where = "ultimate_bound"
+    t, e = _times_and_errors(t, e, where)
+    return np.max(e[:, _tail_start(t, _tail(tail, where)) :], axis=1)
 
 
 def time_to_epsilon(t: np.ndarray, e: np.ndarray, eps: float) -> np.ndarray:
@@ -90,7 +137,10 @@ def time_to_epsilon(t: np.ndarray, e: np.ndarray, eps: float) -> np.ndarray:
     >>> time_to_epsilon(t, np.array([[3.0, 0.5, 2, 0.5, 0.1], [3, 2, 2, 2, 2]]), 1.0)
     array([ 3., inf])
     """
-    e = np.atleast_2d(e)
+    from ..core.validation import check_scalar
+
+    t, e = _times_and_errors(t, e, "time_to_epsilon")
+    eps = check_scalar(eps, "eps", where="time_to_epsilon", positive=True)
     above = e > eps
     out = np.full(e.shape[0], np.inf)
     for r in range(e.shape[0]):
@@ -124,8 +174,8 @@ def decay_rate(t: np.ndarray, e: np.ndarray, tail: float = 0.25) -> np.ndarray:
     >>> float(np.round(decay_rate(t, np.exp(-0.7 * t)[None, :] + 1e-12)[0], 3))
     0.7
     """
-    e = np.atleast_2d(e)
-    bound = ultimate_bound(t, e, tail)
+    t, e = _times_and_errors(t, e, "decay_rate")
+    bound = ultimate_bound(t, e, _tail(tail, "decay_rate"))
     out = np.full(e.shape[0], np.nan)
     for r in range(e.shape[0]):
         below = np.nonzero(e[r] <= 2 * bound[r])[0]
@@ -157,8 +207,9 @@ def integral_square_error(t: np.ndarray, e: np.ndarray) -> np.ndarray:
     >>> integral_square_error(np.array([0.0, 1.0, 2.0]), np.array([[1.0, 1.0, 1.0]]))
     array([2.])
     """
-    e = np.atleast_2d(e)
-    return np.trapezoid(e**2, t, axis=1)
+    t, e = _times_and_errors(t, e, "integral_square_error")
+    with np.errstate(invalid="ignore"):  # an infinite error (a stopped run) integrates to inf
+        return np.trapezoid(e**2, t, axis=1)
 
 
 def peak_input(w: np.ndarray) -> np.ndarray:
@@ -178,7 +229,7 @@ def peak_input(w: np.ndarray) -> np.ndarray:
     >>> peak_input(np.array([[[1.0, -3.0], [0.5, 2.0]]]))
     array([3.])
     """
-    return np.max(np.abs(w), axis=(1, 2))
+    return np.max(np.abs(_inputs(w, "peak_input")), axis=(1, 2))
 
 
 def rms_input(w: np.ndarray) -> np.ndarray:
@@ -199,6 +250,7 @@ def rms_input(w: np.ndarray) -> np.ndarray:
     >>> rms_input(np.array([[[3.0, 4.0], [3.0, 4.0]]]))
     array([5.])
     """
+    w = _inputs(w, "rms_input")
     return np.sqrt(np.mean(np.sum(w**2, axis=2), axis=1))
 
 
@@ -220,7 +272,7 @@ def total_variation(w: np.ndarray) -> np.ndarray:
     >>> total_variation(np.array([[[0.0], [1.0], [0.0], [1.0]]]))
     array([3.])
     """
-    return np.sum(np.abs(np.diff(w, axis=1)), axis=(1, 2))
+    return np.sum(np.abs(np.diff(_inputs(w, "total_variation"), axis=1)), axis=(1, 2))
 
 
 def metrics(t: np.ndarray, e: np.ndarray, w: np.ndarray, *, eps: float, tail: float = 0.25) -> dict:
@@ -246,6 +298,12 @@ def metrics(t: np.ndarray, e: np.ndarray, w: np.ndarray, *, eps: float, tail: fl
     >>> sorted(m) == sorted(METRICS), float(m["time_to_epsilon"][0]), float(m["total_variation"][0])
     (True, 2.0, 0.0)
     """
+    from ..core.validation import check_scalar
+
+    t, e = _times_and_errors(t, e, "metrics")
+    _inputs(w, "metrics", rows=e.shape[0], samples=t.size - 1)
+    check_scalar(eps, "eps", where="metrics", positive=True)
+    _tail(tail, "metrics")
     return {
         "ultimate_bound": ultimate_bound(t, e, tail),
         "time_to_epsilon": time_to_epsilon(t, e, eps),

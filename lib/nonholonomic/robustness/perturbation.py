@@ -175,7 +175,9 @@ class Perturbation:
         >>> NOMINAL.with_(delay=2).delay
         2
         """
-        return replace(self, **changes)
+        from ..core.validation import check_field_names
+
+        return replace(self, **check_field_names(changes, Perturbation, where="Perturbation.with_"))
 
     def as_dict(self) -> dict:
         """JSON-ready fields (``inf`` written as ``None``).

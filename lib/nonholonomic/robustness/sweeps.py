@@ -123,8 +123,11 @@ def sweep(
     True
     """
     from ..core.errors import ArgumentError
-    from ..core.validation import check_array, check_choice
+    from ..core.validation import check_array, check_choice, check_instance
 
+    check_instance(case, "case", where="sweep", types=RobustnessCase)
+    if base is not None:
+        check_instance(base, "base", where="sweep", types=Perturbation)
     check_choice(parameter, "parameter", where="sweep", choices=_FIELDS)
     if parameter == "current":
         raise ArgumentError(

@@ -74,7 +74,11 @@ def row_slices(n_rows: int, chunks: int, align: int = 1) -> list[slice]:
     >>> row_slices(40, 3, align=16)
     [slice(0, 16, None), slice(16, 32, None), slice(32, 40, None)]
     """
-    chunks = max(1, min(int(chunks), int(n_rows)))
+    from ..core.validation import check_integer
+
+    n_rows = check_integer(n_rows, "n_rows", where="row_slices", minimum=0)
+    chunks = check_integer(chunks, "chunks", where="row_slices", minimum=1)
+    chunks = max(1, min(chunks, n_rows))
     edges = np.linspace(0, n_rows, chunks + 1).round().astype(int)
     if align > 1:
         edges = np.minimum((edges + align - 1) // align * align, n_rows)
