@@ -132,6 +132,19 @@ def module_source(kernels: Mapping[str, str], *, header: str) -> str:
 
     Lane kernels (from :func:`lane_kernel_source`) get :data:`LANE_KERNEL_SIGNATURE` instead.
 
+    Parameters
+    ----------
+    kernels : mapping of str to str
+        Each kernel's name and its Python source (a ``def`` with the ``(t, y, p, out)`` signature, or a
+        lane kernel with ``(t, Y, P, OUT)``), in the order they are written.
+    header : str
+        The generated module's docstring (what it was generated for).
+
+    Returns
+    -------
+    str
+        The module's source: imports of ``math`` and ``numba``, then each kernel under its decorator.
+
     Examples
     --------
     >>> src = module_source({"f": "def f(t, y, p, out):\\n    out[0] = t"}, header="demo")
@@ -158,6 +171,16 @@ def module_source(kernels: Mapping[str, str], *, header: str) -> str:
 
 def source_hash(source: str) -> str:
     """A short, stable hash of generated source (the disk cache's key).
+
+    Parameters
+    ----------
+    source : str
+        The generated source text.
+
+    Returns
+    -------
+    str
+        The first 20 hexadecimal digits of its SHA-256.
 
     Examples
     --------
