@@ -29,8 +29,6 @@ ROOT = Path(__file__).resolve().parent.parent
 INCOMPLETE = {
     "nonholonomic.sim.closed_loop",
     "nonholonomic.book.figures",
-    "nonholonomic.book.pictures",
-    "nonholonomic.book.plotting",
     "nonholonomic.book.reproduce",
     "nonholonomic.book.scenarios",
     "nonholonomic.sim.closed_loop_kernels",

@@ -65,6 +65,19 @@ def auv_frames(q: Sequence[float] = (2.0, 1.5, 1.0, 0.5, -0.35, 0.6), *, length:
     its axes n, s, a are the columns of the model's R (:func:`nonholonomic.book.viewer.body_axes`), with the
     position vector p from the inertial origin.  The display is not mirrored (y and z inverted together).
 
+    Parameters
+    ----------
+    q : sequence of 6 floats, optional
+        The vehicle's state ``(x, y, z, phi, theta, psi)`` in metres and radians.
+    length : float, default 1.6
+        The hull's length in metres (the body axes are drawn in proportion).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (3-D axes) (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
     Examples
     --------
     >>> fig = auv_frames()
@@ -125,6 +138,19 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
     :func:`nonholonomic.models.kinematic_car` forbid motion along the axles (the rows of ``car.constraints``
     are evaluated, not retyped).  The axles meet at the instantaneous centre of rotation, at distance
     ``l / tan phi`` from the rear axle.
+
+    Parameters
+    ----------
+    q : sequence of 4 floats, optional
+        ``(x, y, theta, phi)``: rear axle midpoint in metres, heading and steering angle in radians.
+    wheelbase : float, default 1.0
+        The distance l between the axles in metres.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------
@@ -263,6 +289,18 @@ def field_values(system, points) -> dict[str, np.ndarray]:
     The brackets are :func:`nonholonomic.core.lie.bracket` of the model's fields; all are compiled once
     (:func:`nonholonomic.core.numeric.compile_matrix`) and evaluated on the batch.
 
+    Parameters
+    ----------
+    system : DriftlessSystem or str
+        A two-input model, or ``"unicycle"`` / ``"car"`` for the library's models.
+    points : (N, n) or (n,) array_like
+        States at which to evaluate the fields (refused outside the model's domain).
+
+    Returns
+    -------
+    dict of str to (N, n) array
+        ``"g1"``, ``"g2"``, ``"[g1,g2]"`` and, for a system of more than three states, ``"[g1,[g1,g2]]"``.
+
     Examples
     --------
     >>> import numpy as np
@@ -302,6 +340,25 @@ def vector_fields(
     seconds, :func:`nonholonomic.sim.simulation.bracket_motion`) from the centre, with the prediction
     ``eps^2 [g1, g2] + eps^3 ([g1, [g1, g2]] + [g2, [g1, g2]]) / 2`` of its net displacement
     (notebook 02.02): sideways at order eps^2 for the unicycle, only at order eps^3 for the car.
+
+    Parameters
+    ----------
+    system : DriftlessSystem or str, default "unicycle"
+        A planar two-input model, or ``"unicycle"`` / ``"car"``.
+    theta, phi : float
+        The fixed heading and (for the car) steering angle in radians.
+    half_width : float, default 1.0
+        Half the side of the square (x, y) grid in metres.
+    grid : int, default 7
+        Number of grid points per side.
+    loop_eps : float or None, default 0.5
+        Duration of each leg of the switching loop drawn on the last panel; None for no loop.
+    axes : sequence of matplotlib.axes.Axes, optional
+        One axes per field (default: a new row of panels).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------
@@ -427,6 +484,27 @@ def power_phase_portrait(
     the fast states' periodic orbit and sampled once per period 2 pi, so that the fast oscillation does not
     hide the slow drift.
 
+    Parameters
+    ----------
+    variant : {"corrected", "seed"}, default "corrected"
+        The phase of the law (4.39): the corrected one converges, the seed's printed one diverges.
+    c1, c2 : float, default 2.0
+        The law's gains.
+    radius : float, default 0.5
+        Radius of the circle of starting points in metres.
+    starts : int, default 6
+        Number of simulated runs.
+    horizon : float, default 40.0
+        Length of the runs in seconds (sampled once per period 2 pi).
+    simulate : bool, default True
+        Whether to simulate the runs (False draws only the averaged flow, which is fast).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
     Examples
     --------
     >>> fig = power_phase_portrait(simulate=False)
@@ -509,6 +587,21 @@ def pd_phase_portrait(
     ``zeta1 = u_d1 + e'`` would be negative (``-u_d1 = -1`` for the seed's reference): a trajectory that
     crosses it meets ``zeta1 = 0``, where the law is undefined.
 
+    Parameters
+    ----------
+    kp, kv : float, default 4.0
+        The gains of ``e'' + kv e' + kp e = 0``.
+    singular_rate : float or None, default -1.0
+        The value of e' below which the dynamic extension is singular (None: no line).
+    span : float, default 2.0
+        Half the side of the square (e, e') window.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
     Examples
     --------
     >>> fig = pd_phase_portrait()
@@ -580,6 +673,19 @@ def pole_plot(poles, *, ax=None, title: str | None = None):
     :class:`~nonholonomic.control.controllers.DynamicExtension`), or a mapping of labels to either.  A
     repeated pole
     is drawn once with its multiplicity written next to it.
+
+    Parameters
+    ----------
+    poles : sequence of complex, controller with ``poles``, or mapping of labels to either
+        The poles to draw (one marker style per set).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    title : str, optional
+        The title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------

@@ -65,6 +65,15 @@ def coinciding_columns(values, *, groups: Sequence | None = None, rtol: float = 
     ``values`` (non-finite entries must sit at the same places). With ``groups`` (one label per column)
     only columns of the same group are compared. Figures use it to say which curves lie on top of others.
 
+    Parameters
+    ----------
+    values : (T, k) array_like
+        The columns to compare (a 1-D array is one column).
+    groups : sequence, optional
+        One label per column; only columns with equal labels are compared.
+    rtol : float, default 1e-6
+        Tolerance relative to the largest finite magnitude in ``values``.
+
     Examples
     --------
     >>> import numpy as np
@@ -102,6 +111,15 @@ def coinciding_columns(values, *, groups: Sequence | None = None, rtol: float = 
 def legend_outside(ax, handles=None, **options):
     """A legend to the right of the axes (it never covers data); ``options`` go to ``ax.legend``.
 
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    handles : sequence of artists, optional
+        The entries (default: every labelled artist of ``ax``).
+    **options
+        Passed to :meth:`matplotlib.axes.Axes.legend`, overriding the placement and the small font.
+
     Examples
     --------
     >>> import matplotlib.pyplot as plt
@@ -133,6 +151,27 @@ def plot_signals(
 
     A signal equal to an earlier one (:func:`coinciding_columns`) is drawn dotted over it, and its legend
     entry says which one it equals.
+
+    Parameters
+    ----------
+    time : (T,) array_like
+        Times in seconds.
+    values : (T, k) array_like
+        One column per signal.
+    names : sequence of str
+        One name per column.
+    system : DriftlessSystem, optional
+        When given, legend labels come from ``system.label(name)`` (with units).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new 7 x 3.2 in figure).
+    ylabel, title : str, optional
+        The vertical axis label and the title.
+    linestyle : str, default "-"
+        Line style of the signals not equal to an earlier one.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
 
     Examples
     --------
@@ -174,6 +213,21 @@ def plot_signals(
 
 def plot_planar_path(states: np.ndarray, *, ax=None, label: str = "path", title: str | None = None):
     """Plot the (x, y) path of a planar robot (first two states) with start and end marks.
+
+    Parameters
+    ----------
+    states : (T, n) array_like
+        States whose first two columns are x and y in metres.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new square figure).
+    label : str, default "path"
+        Legend label; the start and end marks are labelled after it.
+    title : str, optional
+        The title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
 
     Examples
     --------
