@@ -30,7 +30,6 @@ INCOMPLETE = {
     "nonholonomic.sim.closed_loop",
     "nonholonomic.book.figures",
     "nonholonomic.book.reproduce",
-    "nonholonomic.book.scenarios",
     "nonholonomic.sim.closed_loop_kernels",
     "nonholonomic.sim.closed_loop_run",
     "nonholonomic.book.viewer",

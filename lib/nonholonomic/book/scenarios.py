@@ -78,15 +78,23 @@ class Scenario:
     Attributes
     ----------
     key : str
-        ``"A"``, ``"B"`` or ``"C"``.
+        ``"A"``, ``"B"``, ``"C"`` or ``"D"``.
+    title : str
+        A one-line description, for reports and figure titles.
     controller : Controller
+        The feedback law.
     initial_state : tuple of float
-        Chained coordinates (scenarios A, B) or power coordinates (C); see ``coordinates``.
+        Chained coordinates (scenarios A, B) or power coordinates (C, D); see ``coordinates``.
     coordinates : {"chained", "power"}
+        The coordinates of ``initial_state``.
     t_final : float
+        The horizon in seconds.
     reference : FlatReference or None
+        The reference tracked (None for point stabilization).
     reference_parameters : dict
+        Values of the reference's parameters (``a``, ``omega``).
     initial_compensator : tuple or None
+        The dynamic compensator's initial state (scenario B).
     summary_times : tuple of float
         The times reported in ``summary.json``.
     time_grid : {"uniform", "log"}
@@ -95,6 +103,12 @@ class Scenario:
         logarithmic time axis).
     atol : float or None
         The absolute tolerance :meth:`run` uses when none is given (None: the simulator's default).
+
+    Examples
+    --------
+    >>> a = scenario_a()
+    >>> a.key, a.coordinates, a.t_final, a.reference.name
+    ('A', 'chained', 20.0, 'sinusoid (4.7)')
     """
 
     key: str
@@ -118,7 +132,24 @@ class Scenario:
         check_choice(self.time_grid, "time_grid", where=where, choices=("uniform", "log"))
 
     def initial_state_for(self, plant: str) -> np.ndarray:
-        """The initial state in the coordinates of ``plant`` ("chained", "original" or "power")."""
+        """The initial state in the coordinates of ``plant`` ("chained", "original" or "power").
+
+        Parameters
+        ----------
+        plant : Plant or str
+            The plant whose coordinates are wanted.
+
+        Examples
+        --------
+        Scenario A starts at the chained state ``(1, pi, 2, 0, 3, 0)``; on the power plant
+        ``z1 = x1 x2 - x3``:
+
+        >>> a = scenario_a()
+        >>> a.initial_state_for("power").round(4)
+        array([ 1.    ,  3.1416,  0.    ,  0.    ,  1.1416, -3.    ])
+        >>> a.initial_state_for("original").round(4) + 0.0  # the AUV: psi = atan(x2), ...
+        array([1.    , 2.    , 3.    , 0.    , 0.    , 1.2626])
+        """
         from ..core.errors import ArgumentError
         from ..forms import auv_chained, chained_to_power
         from ..sim.plants import as_plant
@@ -138,7 +169,19 @@ class Scenario:
         return auv_chained().from_chained(x)
 
     def with_(self, **changes) -> Scenario:
-        """A copy with some fields changed (for sweeps and widgets)."""
+        """A copy with some fields changed (for sweeps and widgets).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields (``t_final=5.0``, ``controller=...``); they are validated like the originals.
+
+        Examples
+        --------
+        >>> a = scenario_a()
+        >>> a.with_(t_final=5.0).t_final, a.t_final
+        (5.0, 20.0)
+        """
         return replace(self, **changes)
 
     def times(self) -> np.ndarray:
@@ -160,7 +203,25 @@ class Scenario:
 
     def run(self, plant: str = "chained", **options) -> ClosedLoopResult:
         """Simulate on ``plant``; ``options`` go to :func:`~nonholonomic.sim.closed_loop.simulate_closed_loop`
-        (the output times default to :meth:`times`)."""
+        (the output times default to :meth:`times`).
+
+        Parameters
+        ----------
+        plant : Plant or str, default "chained"
+            The plant simulated; the initial state is mapped into its coordinates.
+        **options
+            Keywords of :func:`~nonholonomic.sim.closed_loop.simulate_closed_loop` (``timepts``, ``rtol``,
+            ``atol``, ...); ``timepts`` defaults to :meth:`times` and ``atol`` to the scenario's.
+
+        Examples
+        --------
+        The tracking error of scenario A shrinks from its initial ``|x(0) - x_d(0)| = 3``:
+
+        >>> import numpy as np
+        >>> run = scenario_a(t_final=1.0).run("chained", timepts=[0.0, 0.5, 1.0])
+        >>> str(run.status), np.linalg.norm(run.chained_error, axis=1).round(3)
+        ('completed', array([3.   , 2.93 , 2.624]))
+        """
         if options.get("timepts") is None:
             options["timepts"] = self.times()
         if self.atol is not None and options.get("atol") is None:
@@ -177,7 +238,14 @@ class Scenario:
         )
 
     def parameters(self) -> dict:
-        """Gains, poles and initial states, for reports."""
+        """Gains, poles and initial states, for reports.
+
+        Examples
+        --------
+        >>> info = scenario_a().parameters()
+        >>> info["poles"], info["gains"]["k1"], info["reference"]
+        ([-2.0, -2.0, -2.0, -2.0, -2.0, -2.0], 2.0, 'sinusoid (4.7)')
+        """
         ctrl = self.controller
         out: dict = {
             "controller": repr(ctrl),
@@ -232,6 +300,26 @@ def scenario_a(
     """Scenario A: approximate linearization (seed §4.3.1).
 
     ``offset`` replaces the seed's plant-minus-reference offset ``x(0) - x_d(0) = (1, 0, 2, 0, 2, 0)``.
+
+    Parameters
+    ----------
+    poles : sequence of float, optional
+        The closed-loop poles of :class:`~nonholonomic.control.controllers.ApproximateLinearization`
+        (default: all at -2, the seed's).
+    a, omega : float
+        Amplitude and angular frequency of the sinusoidal reference (4.7); default 1 and pi.
+    offset : sequence of 6 floats, optional
+        ``x(0) - x_d(0)`` in chained coordinates.
+    t_final : float, default 20.0
+        The horizon in seconds.
+
+    Examples
+    --------
+    >>> a = scenario_a()
+    >>> a.initial_state  # x_d(0) = (0, a omega, 0, 0, 1, 0) plus the offset
+    (1.0, 3.141592653589793, 2.0, 0.0, 3.0, 0.0)
+    >>> scenario_a(offset=(0, 0, 0, 0, 0, 0)).initial_state[2:]
+    (0.0, 0.0, 1.0, 0.0)
     """
     offset = (1.0, 0.0, 2.0, 0.0, 2.0, 0.0) if offset is None else tuple(offset)
     start = np.array([0.0, a * omega, 0.0, 0.0, 1.0, 0.0]) + np.asarray(offset, dtype=float)
@@ -256,7 +344,27 @@ def scenario_b(
     initial_compensator: tuple[float, float] = (1.0, 0.0),
     t_final: float = 20.0,
 ) -> Scenario:
-    """Scenario B: dynamic extension (seed §4.4.3) with the offset of scenario A."""
+    """Scenario B: dynamic extension (seed §4.4.3) with the offset of scenario A.
+
+    Parameters
+    ----------
+    poles : sequence of float, optional
+        The poles of :class:`~nonholonomic.control.controllers.DynamicExtension` (default: all at -2).
+    a, omega : float
+        Amplitude and angular frequency of the reference (4.7).
+    offset : sequence of 6 floats, optional
+        ``x(0) - x_d(0)``, as in :func:`scenario_a`.
+    initial_compensator : (float, float), default (1.0, 0.0)
+        The compensator state ``zeta(0)``.
+    t_final : float, default 20.0
+        The horizon in seconds.
+
+    Examples
+    --------
+    >>> b = scenario_b()
+    >>> b.key, b.initial_state == scenario_a().initial_state, b.initial_compensator
+    ('B', True, (1.0, 0.0))
+    """
     base = scenario_a(a=a, omega=omega, offset=offset, t_final=t_final)
     return replace(
         base,
@@ -277,7 +385,31 @@ def scenario_c(
     z0: tuple[float, float] = (1.0, 1.0),
     t_final: float = 2500.0,
 ) -> Scenario:
-    """Scenario C: time-varying point stabilization in power form (seed §4.5.4), over 2,500 s by default."""
+    """Scenario C: time-varying point stabilization in power form (seed §4.5.4), over 2,500 s by default.
+
+    Parameters
+    ----------
+    variant : {"corrected", "seed"}, default "corrected"
+        The law's phase: the corrected one or the seed's printed one.
+    c1, c2 : float, default 2.0
+        The gains of the law (4.39).
+    saturation : Saturation or None, default SEED_SATURATION
+        The saturation levels (None: the unsaturated law).
+    y0 : 4 floats, default (-5, -2, -7, -5)
+        The initial y in power coordinates.
+    z0 : 2 floats, default (1, 1)
+        The initial z1, z2.
+    t_final : float, default 2500.0
+        The horizon in seconds.
+
+    Examples
+    --------
+    >>> c = scenario_c()
+    >>> c.initial_state, c.coordinates, c.time_grid
+    ((-5.0, -2.0, -7.0, -5.0, 1.0, 1.0), 'power', 'log')
+    >>> c.initial_state_for("chained")  # x3 = y1 y2 - z1, x5 = y1 y3 - z2
+    array([-5., -2.,  9., -7., 34., -5.])
+    """
     return Scenario(
         key="C",
         title=f"time-varying point stabilization, {variant} law (seed §4.5.4)",
@@ -302,6 +434,17 @@ def scenario_d(
     t_final: float = 60.0,
 ) -> Scenario:
     """Scenario D: the homogeneous rho-exponential stabilizer from scenario C's initial state (60 s).
+
+    Parameters
+    ----------
+    k, a, c1, c2, omega : float
+        The parameters of :class:`~nonholonomic.control.controllers.HomogeneousStabilizer`.
+    y0 : 4 floats, default (-5, -2, -7, -5)
+        The initial y in power coordinates (scenario C's).
+    z0 : 2 floats, default (1, 1)
+        The initial z1, z2.
+    t_final : float, default 60.0
+        The horizon in seconds.
 
     Examples
     --------
