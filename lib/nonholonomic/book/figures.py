@@ -71,6 +71,26 @@ class Curve:
 
     Curves of the same ``kind`` ("error", "desired", "actual", "signal") are compared with each other:
     one equal to an earlier one is drawn dotted over it and labelled as equal.
+
+    Parameters
+    ----------
+    label : str
+        The legend entry.
+    values : (T,) array
+        One value per output time of the run.
+    color : str
+        A matplotlib colour.
+    style : str, default "-"
+        The line style ("--" for "actual", "-" for "desired").
+    kind : str, default "signal"
+        "error", "desired", "actual" or "signal".
+
+    Examples
+    --------
+    >>> from nonholonomic.book.scenarios import scenario_a
+    >>> curve = FIGURES["4.5"].curves(scenario_a(t_final=1.0).run("chained"))[0]
+    >>> curve.label, curve.kind, curve.style, curve.values.shape
+    ('x - xd', 'error', '-', (51,))
     """
 
     label: str
@@ -82,7 +102,31 @@ class Curve:
 
 @dataclass(frozen=True)
 class FigureSpec:
-    """One of the seed's figures: its scenario, caption, y label and the curves it draws."""
+    """One of the seed's figures: its scenario, caption, y label and the curves it draws.
+
+    Parameters
+    ----------
+    number : str
+        ``"4.1"`` to ``"4.34"``.
+    scenario : str
+        ``"A"``, ``"B"`` or ``"C"``.
+    caption : str
+        What the figure shows (its title).
+    ylabel : str
+        The vertical axis label, with units.
+    curves : callable
+        ``result -> list of Curve``.
+    compact_legend : bool, default False
+        One legend entry per colour plus one per line style (actual/desired figures).
+    gap : callable, optional
+        ``result -> array`` of what the title reports as small after the window.
+
+    Examples
+    --------
+    >>> spec = FIGURES["4.13"]
+    >>> spec.scenario, spec.caption, spec.ylabel
+    ('B', 'tracking errors in the chained states', 'chained-state error [m, -]')
+    """
 
     number: str
     scenario: str
@@ -157,6 +201,11 @@ def angle_targets(angles) -> np.ndarray:
 
     The AUV plant integrates its angles continuously, so a run that brings the attitude to rest at the
     origin may end at 2 pi k (the same attitude). Point-stabilization figures draw that target.
+
+    Parameters
+    ----------
+    angles : (T,) or (T, k) array_like
+        Angle histories in radians, time along axis 0.
 
     Examples
     --------
@@ -313,13 +362,31 @@ FIGURES: dict[str, FigureSpec] = _build()
 
 
 def figure_file_name(number: str) -> str:
-    """``"4.1"`` -> ``"fig4_01.png"``."""
+    """``"4.1"`` -> ``"fig4_01.png"``.
+
+    Parameters
+    ----------
+    number : str
+        The seed's figure number ``"chapter.index"``.
+
+    Examples
+    --------
+    >>> figure_file_name("4.1"), figure_file_name("4.34")
+    ('fig4_01.png', 'fig4_34.png')
+    """
     chapter, index = number.split(".")
     return f"fig{chapter}_{int(index):02d}.png"
 
 
 def transient_end(result: ClosedLoopResult, *, fraction: float = 1e-2) -> float:
     """The time after which ``||x - x_d||`` (chained) stays below ``fraction`` of its peak.
+
+    Parameters
+    ----------
+    result : ClosedLoopResult
+        A tracking run.
+    fraction : float, default 0.01
+        The level, as a fraction of the peak of ``||x - x_d||``.
 
     Examples
     --------
@@ -341,6 +408,15 @@ def focus_window(
     """The time window a tracking figure shows: from the start to ``factor`` times :func:`transient_end`,
     rounded up to a whole second and cut at the end of the run.
 
+    Parameters
+    ----------
+    result : ClosedLoopResult
+        A tracking run.
+    fraction : float, default 0.01
+        Passed to :func:`transient_end`.
+    factor : float, default 1.5
+        How many times the transient the window spans (at least 1 s).
+
     Examples
     --------
     >>> from nonholonomic.book.scenarios import scenario_a
@@ -354,6 +430,13 @@ def focus_window(
 
 def arrival_time(result: ClosedLoopResult, *, tolerance: float = ARRIVAL_TOLERANCE) -> float | None:
     """The time from which the AUV's position stays within ``tolerance`` [m] of the origin (None if never).
+
+    Parameters
+    ----------
+    result : ClosedLoopResult
+        A run with the AUV's states (``original_states``).
+    tolerance : float, default ARRIVAL_TOLERANCE
+        The distance in metres.
 
     Examples
     --------
@@ -415,6 +498,31 @@ def draw_figure(
     Tracking figures (4.1-4.24) show ``window`` (default :func:`focus_window`) and say in the title what
     the rest of the run holds; point-stabilization figures (4.25-4.34) show the whole run on a time
     axis linear to 1 s and logarithmic after, with the target and the arrival marked.
+
+    Parameters
+    ----------
+    number : str
+        ``"4.1"`` to ``"4.34"`` (a KeyError otherwise).
+    result : ClosedLoopResult
+        The run of the figure's scenario.
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    title_prefix : str, optional
+        Text put before "Figure 4.k" in the title.
+    window : (float, float), optional
+        The time window of a tracking figure (default :func:`focus_window`); ignored for 4.25-4.34.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from nonholonomic.book.scenarios import scenario_a
+    >>> run = scenario_a(t_final=5.0).run("chained")
+    >>> fig, ax = plt.subplots()
+    >>> draw_figure("4.3", run, ax, title_prefix="A: ", window=(0.0, 2.0))
+    >>> print(ax.get_title())
+    A: Figure 4.3: actual and desired chained states
+    (first 2 s of 5 s; afterwards every |actual - desired| < 7e-01)
+    >>> plt.close(fig)
     """
     if number not in FIGURES:
         raise KeyError(f"the seed has figures 4.1-4.34; got {number!r}")
@@ -474,7 +582,28 @@ def _decorate_point_stabilization(ax, number: str, result: ClosedLoopResult, cur
 
 
 def make_figure(number: str, result: ClosedLoopResult, *, figsize=(8.5, 3.8), **options) -> plt.Figure:
-    """A new figure with :func:`draw_figure` (the caller closes it)."""
+    """A new figure with :func:`draw_figure` (the caller closes it).
+
+    Parameters
+    ----------
+    number : str
+        ``"4.1"`` to ``"4.34"``.
+    result : ClosedLoopResult
+        The run of the figure's scenario.
+    figsize : (float, float), default (8.5, 3.8)
+        The figure's size in inches.
+    **options
+        ``title_prefix`` and ``window`` of :func:`draw_figure`.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from nonholonomic.book.scenarios import scenario_a
+    >>> fig = make_figure("4.5", scenario_a(t_final=5.0).run("chained"))
+    >>> [line.get_label() for line in fig.axes[0].get_lines()]
+    ['x - xd', 'y - yd', 'z - zd']
+    >>> plt.close(fig)
+    """
     with plt.rc_context(book_style()):
         fig, ax = plt.subplots(figsize=figsize)
         draw_figure(number, result, ax, **options)
@@ -498,6 +627,25 @@ def draw_arrival(axes, runs, *, c: float = 2.0) -> None:
     slope ``c / 2`` through each run's end: where the curve runs parallel to it, the decay is the
     algebraic law ``|z| ~ (c t / 2)^(-1/2)`` of the unsaturated law; before that the saturations set a
     constant rate.
+
+    Parameters
+    ----------
+    axes : (Axes, Axes)
+        The left and right axes.
+    runs : mapping of str to ClosedLoopResult
+        Point-stabilization runs with the AUV's states, by legend label.
+    c : float, default 2.0
+        The law's gain, for the slope ``c / 2`` of the guide lines.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from nonholonomic.book.scenarios import scenario_c
+    >>> fig, axes = plt.subplots(1, 2, layout="constrained")
+    >>> draw_arrival(axes, {"seed levels": scenario_c(t_final=10.0).run("original")})
+    >>> [text.get_text() for text in fig.legends[0].get_texts()][0]  # 10 s is far too short to park
+    'seed levels: never within 5 cm'
+    >>> plt.close(fig)
     """
     left, right = axes
     handles = []
@@ -538,7 +686,26 @@ def draw_arrival(axes, runs, *, c: float = 2.0) -> None:
 
 
 def make_arrival_figure(runs, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
-    """A new figure with :func:`draw_arrival` (the caller closes it)."""
+    """A new figure with :func:`draw_arrival` (the caller closes it).
+
+    Parameters
+    ----------
+    runs : mapping of str to ClosedLoopResult
+        Point-stabilization runs with the AUV's states, by legend label.
+    figsize : (float, float), default (12.0, 5.0)
+        The figure's size in inches.
+    **options
+        ``c`` of :func:`draw_arrival`.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from nonholonomic.book.scenarios import scenario_c
+    >>> fig = make_arrival_figure({"seed levels": scenario_c(t_final=10.0).run("original")})
+    >>> [ax.get_title() for ax in fig.axes]
+    ['arrival: the distance to the target', 'decay law: 1/|z|^2 grows at c/2 once unsaturated']
+    >>> plt.close(fig)
+    """
     with plt.rc_context(book_style()):
         fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
         draw_arrival(axes, runs, **options)
