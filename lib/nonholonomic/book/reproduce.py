@@ -236,7 +236,32 @@ def _levels(scenario: Scenario) -> str:
 
 
 def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> dict:
-    """Run scenarios A, B, C, D, write the figures and ``summary.json`` into ``out``; return the summary."""
+    """Run scenarios A, B, C, D, write the figures and ``summary.json`` into ``out``; return the summary.
+
+    Parameters
+    ----------
+    out : str or path-like, default "reproduce-output"
+        The output folder, created if needed and checked writable before anything is simulated.
+    quiet : bool, default False
+        Do not print a line per scenario.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+
+    Examples
+    --------
+    A full reproduction takes minutes; a bad output folder is refused at once:
+
+    >>> import tempfile, pathlib
+    >>> existing = pathlib.Path(tempfile.mkdtemp()) / "a file"
+    >>> _ = existing.write_text("not a folder")
+    >>> reproduce(existing, quiet=True)
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: reproduce: --out must be a folder ...; got ... (an existing file)
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -395,6 +420,12 @@ def robustness_section(sweeps: dict | None = None) -> dict:
     ``saturation_levels`` (one noise-free run per level) under ``saturation``.  None marks a measure that
     is undefined (no run completed, or a run never got within ``eps``).
 
+    Parameters
+    ----------
+    sweeps : dict, optional
+        Precomputed sweeps by controller key, each with ``"case"``, ``"noise"`` and ``"saturation"``
+        entries (default: run the book's sweeps, which takes a while).
+
     Examples
     --------
     >>> section = robustness_section(_robustness_sweeps(["B"]))
@@ -434,6 +465,15 @@ def prepare_output(out) -> Path:
     ArgumentError
         If ``out`` is an existing file, cannot be created, or is not writable (the message says why).
 
+    Parameters
+    ----------
+    out : str or path-like
+        The folder.
+
+    Returns
+    -------
+    pathlib.Path
+
     Examples
     --------
     >>> import tempfile, pathlib
@@ -468,7 +508,30 @@ def prepare_output(out) -> Path:
 
 
 def save_figure(fig, path: Path, failed: list[str]) -> None:
-    """Save ``fig`` to ``path``; on failure record ``"name: reason"`` in ``failed`` and carry on."""
+    """Save ``fig`` to ``path``; on failure record ``"name: reason"`` in ``failed`` and carry on.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : path-like
+        Where to write it (the format follows the suffix); written at 110 dpi.
+    failed : list of str
+        Collects ``"file name: reason"`` for each figure that could not be written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import matplotlib.pyplot as plt
+    >>> fig = plt.figure()
+    >>> failed = []
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> save_figure(fig, folder / "fig.png", failed)
+    >>> save_figure(fig, folder / "missing" / "fig.png", failed)
+    >>> (folder / "fig.png").exists(), failed
+    (True, ['fig.png: No such file or directory'])
+    >>> plt.close(fig)
+    """
     try:
         fig.savefig(path, dpi=110)
     except OSError as error:
