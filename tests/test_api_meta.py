@@ -31,7 +31,6 @@ INCOMPLETE = {
     "nonholonomic.sim.closed_loop_kernels",
     "nonholonomic.sim.closed_loop_run",
     "nonholonomic.book.viewer",
-    "nonholonomic.book.widgets",
 }
 
 #: Modules that are not library API (entry points, warm-up scripts).

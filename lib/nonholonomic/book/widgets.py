@@ -141,11 +141,41 @@ class Explorer:
         self.redraw()
 
     def values(self) -> dict:
-        """Current control values by name."""
+        """Current control values by name.
+
+        Examples
+        --------
+        >>> import ipywidgets as widgets
+        >>> def draw(fig, axes, k):
+        ...     axes[0].plot([0, 1], [0, k])
+        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
+        >>> ex.values()
+        {'k': 1.0}
+        """
         return {name: control.value for name, control in self.controls.items()}
 
     def set(self, **values) -> None:
-        """Set control values (as a reader would by dragging) and redraw."""
+        """Set control values (as a reader would by dragging) and redraw.
+
+        Parameters
+        ----------
+        **values
+            New values by control name; an unknown name is a KeyError (nothing is changed).
+
+        Examples
+        --------
+        >>> import ipywidgets as widgets
+        >>> def draw(fig, axes, k):
+        ...     axes[0].plot([0, 1], [0, k])
+        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
+        >>> ex.set(k=1.5)
+        >>> ex.values(), ex.axes[0].get_lines()[0].get_ydata().tolist()
+        ({'k': 1.5}, [0.0, 1.5])
+        >>> ex.set(slope=1.0)
+        Traceback (most recent call last):
+        ...
+        KeyError: "no controls named ['slope']; have ['k']"
+        """
         unknown = set(values) - set(self.controls)
         if unknown:
             raise KeyError(f"no controls named {sorted(unknown)}; have {sorted(self.controls)}")
@@ -153,7 +183,21 @@ class Explorer:
             self.controls[name].value = value
 
     def redraw(self) -> None:
-        """Redraw with the current values (``update`` in place if given, else clear and ``draw``)."""
+        """Redraw with the current values (``update`` in place if given, else clear and ``draw``).
+
+        Examples
+        --------
+        >>> import ipywidgets as widgets
+        >>> def draw(fig, axes, k):
+        ...     axes[0].plot([0, 1], [0, k])
+        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
+        >>> ex.controls["k"].value = 0.5  # a change of a control redraws by itself
+        >>> ex.axes[0].get_lines()[0].get_ydata().tolist()
+        [0.0, 0.5]
+        >>> ex.redraw()  # the same values: the same picture, rebuilt
+        >>> len(ex.axes[0].get_lines())
+        1
+        """
         with plt.rc_context(book_style()):
             if self.update is not None and self._built:
                 self.update(self._artists, **self.values())
@@ -220,7 +264,17 @@ class Explorer:
         return buffer.getvalue()
 
     def image(self) -> bytes:
-        """The current figure as PNG bytes (to check that a change redrew it)."""
+        """The current figure as PNG bytes (to check that a change redrew it).
+
+        Examples
+        --------
+        >>> import ipywidgets as widgets
+        >>> def draw(fig, axes, k):
+        ...     axes[0].plot([0, 1], [0, k])
+        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
+        >>> ex.image()[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+        True
+        """
         if self._png is not None:
             return self._png
         buffer = io.BytesIO()
