@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 import signal
 import threading
 from collections.abc import Callable
@@ -2269,6 +2270,10 @@ def _param(target: Target):
 
 
 # ----------------------------------------------------------------------------- the check
+#: numpy 2 scalar reprs (``np.int64(3)``, ``np.float64(0.5)``): a message must print plain numbers
+_NUMPY_REPR = re.compile(r"\bnp\.(u?int|float|complex|bool|str)[0-9_]*\(")
+
+
 def _names_argument(error: BaseException, argument: str) -> bool:
     text = str(error)
     named = getattr(error, "argument", None)
@@ -2311,6 +2316,8 @@ def check_outcome(target: Target, bad: Bad, outcomes) -> str:
             fail("wrong error", f"{type(error).__name__} is neither a ValueError nor a TypeError")
         if not _names_argument(error, target.argument):
             fail("error not naming the argument", f"the error does not name {target.argument!r}: {error}")
+        if _NUMPY_REPR.search(str(error)):
+            fail("numpy repr in the message", f"the message prints a numpy scalar's repr: {error}")
         outcomes[prefix + "library error naming the argument"] += 1
         return "refused"
     except Exception as error:
