@@ -10,12 +10,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
-from nonholonomic.core.errors import ArgumentError
+from nonholonomic.core.errors import ArgumentError, ArgumentTypeError
 from nonholonomic.dynamics import rhs as compiled
 from nonholonomic.dynamics.inner_loop import inner_commands, inner_parameter_vector
 from nonholonomic.dynamics.kinematic_control import simulate_kinematic_control, torpedo_reference
 from nonholonomic.dynamics.kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
 from nonholonomic.dynamics.parameters import TorpedoParameters
+from nonholonomic.robustness import Perturbation
 
 P0 = TorpedoParameters()
 REF = torpedo_reference(1.5, 3.0, 60.0)
@@ -23,6 +24,10 @@ REF = torpedo_reference(1.5, 3.0, 60.0)
 
 def law_a():
     return nh.scenarios.scenario_a(poles=[-0.5] * 6).controller
+
+
+def law_b():
+    return nh.scenarios.scenario_b(poles=[-0.5] * 8).controller
 
 
 def start(V):
@@ -35,7 +40,7 @@ def start(V):
 
 CASES = {
     "A": (law_a, REF),
-    "B": (lambda: nh.scenarios.scenario_b(poles=[-0.5] * 8).controller, REF),
+    "B": (law_b, REF),
     "C": (lambda: nh.scenarios.scenario_c().controller, None),
     "D": (lambda: nh.scenarios.scenario_d().controller, None),
 }
@@ -138,3 +143,81 @@ def test_bad_arguments():
         simulate_kinematic_control(law_a(), 1.0, reference=REF, actuators0=[0, 0, 0, 0, 9000])
     with pytest.raises(ArgumentError, match="t_final"):
         simulate_kinematic_control(law_a(), 0.0, reference=REF)
+
+
+# --------------------------------------------------------------------------- the sampled outer loop
+def _gap(run, continuous):
+    "Largest pose difference of a sampled run to the continuous one at the sampled run's times."
+    cont = np.column_stack([np.interp(run.time, continuous.time, continuous.eta[:, j]) for j in range(6)])
+    return float(np.abs(run.eta - cont).max())
+
+
+@pytest.mark.parametrize("law", [law_a, law_b], ids=["A", "B (compensator)"])
+def test_sampling_without_noise_converges_to_the_continuous_loop(law):
+    continuous = simulate_kinematic_control(law(), 40.0, reference=REF, **start(1.5))
+    gaps = []
+    for h in (0.1, 0.02, 0.005):
+        run = simulate_kinematic_control(
+            law(), 40.0, reference=REF, perturbation=Perturbation(period=h), **start(1.5)
+        )
+        assert run.status == "completed", run.message
+        assert np.allclose(run.time, np.arange(run.time.size) * 0.1)  # the samples nearest every 0.1 s
+        gaps.append(_gap(run, continuous))
+    # holding the commands is a first-order perturbation of the loop: a quarter of the period, about a quarter
+    # of the gap
+    assert gaps[2] < 1e-3, gaps
+    assert 2.0 < gaps[0] / gaps[1] < 8.0 and 2.0 < gaps[1] / gaps[2] < 8.0, gaps
+
+
+def test_measurement_noise_grows_the_ultimate_bound_and_is_reproducible():
+    def tail_error(sigma, seed=5):
+        run = simulate_kinematic_control(
+            law_a(), 60.0, reference=REF, perturbation=Perturbation(noise=sigma, period=0.05), seed=seed,
+            **start(1.5),
+        )  # fmt: skip
+        assert run.status == "completed", run.message
+        return run, run.metrics(after=30.0)["rms error to reference (m)"]
+
+    runs = {sigma: tail_error(sigma) for sigma in (0.0, 0.05, 0.15)}
+    bounds = [runs[s][1] for s in (0.0, 0.05, 0.15)]
+    assert bounds[0] < bounds[1] < bounds[2], bounds
+    again, _ = tail_error(0.05)
+    assert np.array_equal(again.states, runs[0.05][0].states)  # the same seed: bit for bit
+    assert np.array_equal(again.observations, runs[0.05][0].observations)
+    other, _ = tail_error(0.05, seed=6)
+    assert not np.allclose(other.states, again.states)  # another seed, another noise sequence
+    # the held command is what the inner loop received: constant between samples, recorded per sample
+    held = runs[0.15][0].kinematic_commands
+    assert np.isfinite(held).all() and np.ptp(held[:, 0]) > 0
+
+
+def test_delay_and_the_perturbations_current():
+    base = dict(reference=REF, **start(1.5))
+    delayed = simulate_kinematic_control(
+        law_a(), 40.0, perturbation=Perturbation(period=0.05, delay=4), **base
+    )
+    prompt = simulate_kinematic_control(law_a(), 40.0, perturbation=Perturbation(period=0.05), **base)
+    assert delayed.status == "completed" and not np.allclose(delayed.eta, prompt.eta)
+    # the perturbation's NED current is the vehicle's current
+    east = simulate_kinematic_control(
+        law_a(), 40.0, perturbation=Perturbation(period=0.05, current=(0.0, 0.2, 0.0)), **base
+    )
+    vehicle = nh.dynamics.torpedo().with_current(0.2, math.pi / 2)
+    sampled = Perturbation(period=0.05)
+    carried = simulate_kinematic_control(law_a(), 40.0, vehicle=vehicle, perturbation=sampled, **base)
+    assert np.allclose(east.eta, carried.eta, atol=1e-8)
+    assert not np.allclose(east.eta, prompt.eta, atol=1e-3)
+
+
+def test_sampled_bad_arguments():
+    with pytest.raises(ArgumentTypeError, match="perturbation must be a Perturbation"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, perturbation={"noise": 0.1})
+    with pytest.raises(ArgumentError, match="timepts"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, perturbation=Perturbation(period=0.3),
+                                   timepts=[0.0, 0.5])  # fmt: skip
+    with pytest.raises(ArgumentError, match="perturbation"):
+        simulate_kinematic_control(
+            law_a(), 1.0, reference=REF, perturbation=Perturbation(period=0.5, delay=2)
+        )
+    with pytest.raises(ArgumentError, match="seed"):
+        simulate_kinematic_control(law_a(), 1.0, reference=REF, perturbation=Perturbation(), seed=-1)

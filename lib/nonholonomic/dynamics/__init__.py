@@ -14,7 +14,8 @@ Vehicle Simulator, in small modules:
 * :mod:`~.controls` - constant and piecewise-constant commands, the reference's step scenario
 * :mod:`~.vehicle` - :func:`torpedo`, :class:`Torpedo` and its ``simulate``
 * :mod:`~.inner_loop`, :mod:`~.kinematic_loop`, :mod:`~.kinematic_control` - the book's kinematic
-  controllers as outer loops of the torpedo (:func:`simulate_kinematic_control`)
+  controllers as outer loops of the torpedo (:func:`simulate_kinematic_control`); :mod:`~.sampled_loop`
+  the same outer loop as a digital controller (noise, zero-order hold, delay)
 
 Examples
 --------

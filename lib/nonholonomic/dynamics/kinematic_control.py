@@ -225,6 +225,8 @@ def simulate_kinematic_control(
     initial_compensator=None,
     inner: InnerLoopGains | None = None,
     timepts=None,
+    perturbation=None,
+    seed: int = 0,
     rtol: float = 1e-7,
     atol: float = 1e-9,
     max_step: float = 0.5,
@@ -253,13 +255,25 @@ def simulate_kinematic_control(
     inner : InnerLoopGains, optional
         The inner loop's gains (default ``InnerLoopGains()``).
     timepts : array, optional
-        Output times (default every 0.1 s).
+        Output times (default every 0.1 s; with a perturbation, sample instants, default the samples
+        nearest every 0.1 s).
+    perturbation : Perturbation, optional
+        None (default): the outer law runs continuously on the exact pose.  A
+        :class:`~nonholonomic.robustness.Perturbation`: it runs as a digital controller
+        (:mod:`~nonholonomic.dynamics.sampled_loop`) every ``period`` seconds on the pose measured with
+        Gaussian noise of standard deviation ``noise`` (m and rad; one number or six, for ``eta``) and
+        ``delay`` samples old; its command, times the actuator ``gain`` and within the ``saturation``
+        limits of ``(v, omega_x, omega_y, omega_z)``, is held until the next sample; the perturbation's
+        ``current`` (m/s, NED) adds to the vehicle's.
+    seed : int
+        Seed of the noise (and of the random gain error): the same seed gives the same run, bit for bit.
     rtol, atol : float, optional
         Relative and absolute tolerances of the DOP853 integrator.
     max_step : float, optional
-        Largest step (s).
+        Largest step (s); with a perturbation, the sample period.
     max_steps : int, optional
-        The run stops with status ``step_limit`` after this many steps.
+        The run stops with status ``step_limit`` after this many steps (with a perturbation: within one
+        sample interval).
 
     Examples
     --------
@@ -270,9 +284,16 @@ def simulate_kinematic_control(
     ...                                  eta0=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0], actuators0=[0, 0, 0, 0, 900.0])
     >>> run.status, bool(run.metrics()["final error to reference (m)"] < 0.5)
     (<Status.COMPLETED: 'completed'>, True)
+
+    The same loop as a digital controller at 20 Hz on a pose measured with 5 cm and 0.05 rad of noise:
+
+    >>> noisy = nh.robustness.Perturbation(noise=0.05, period=0.05)
+    >>> sampled = simulate_kinematic_control(law, 60.0, reference=ref, nu0=[1.5, 0, 0, 0, 0, 0],
+    ...     eta0=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0], actuators0=[0, 0, 0, 0, 900.0], perturbation=noisy, seed=3)
+    >>> sampled.status, bool(sampled.metrics()["final error to reference (m)"] < 1.0)
+    (<Status.COMPLETED: 'completed'>, True)
     """
     from ..control.trajectories import SIGNAL_NAMES
-    from ..sim import dop853
 
     where = "simulate_kinematic_control"
     t_final = check_final_time(t_final, where=where)
@@ -284,9 +305,16 @@ def simulate_kinematic_control(
     p = np.concatenate(
         [parameter_vector(vehicle.parameters), inner_parameter_vector(vehicle.parameters, inner), p_outer]
     )
-    if timepts is None:
-        timepts = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1)
-    times = check_time_grid(timepts, "timepts", where=where, stop=t_final)
+    if perturbation is not None:
+        from ..core.validation import check_instance, check_integer
+        from ..robustness.perturbation import Perturbation
+
+        check_instance(perturbation, "perturbation", where=where, types=Perturbation)
+        seed = check_integer(seed, "seed", where=where, minimum=0)
+    times = None
+    if timepts is not None or perturbation is None:
+        grid = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1) if timepts is None else timepts
+        times = check_time_grid(grid, "timepts", where=where, stop=t_final)
     signals0 = None
     if reference is not None:
         params = {**{str(k): v for k, v in reference.parameters.items()}, **dict(reference_parameters or {})}
@@ -321,6 +349,35 @@ def simulate_kinematic_control(
         expected = f"away from a singular configuration ({loop.event_descriptions[k]})"
         raise ArgumentError(where, "eta0", expected, eta0)
     sides = np.sign(g0[: loop.n_events]).astype(float) if loop.n_events else np.ones(1)
+    if perturbation is not None:
+        out_t, out_y, obs, status, message, event_time = _sampled(
+            loop, p, y0, perturbation, seed, t_final, times, rtol, atol, max_steps, where
+        )
+    else:
+        out_t, out_y, obs, status, message, event_time = _continuous(
+            loop, p, y0, t_final, times, sides, rtol, atol, max_step, max_steps
+        )
+    pr = vehicle.parameters
+    return KinematicControlResult(
+        time=out_t,
+        states=out_y[:, :N_STATES],
+        inputs=obs[:, 4:9],
+        status=status,
+        message=message,
+        event_time=event_time,
+        state_names=STATE_NAMES,
+        input_names=CONTROL_NAMES,
+        current=(pr.current_speed, pr.current_direction),
+        parameters=pr,
+        observations=obs,
+        fin_limit=pr.fin_limit,
+        n_max=pr.propeller.n_max,
+    )
+
+
+def _continuous(loop, p, y0, t_final, times, sides, rtol, atol, max_step, max_steps):
+    from ..sim import dop853
+
     y_out = np.empty((times.size, loop.n))
     y_stop = np.empty(loop.n)
     code, n_out, t_stop, which, _ = dop853.integrate(
@@ -343,22 +400,29 @@ def simulate_kinematic_control(
         out_y = np.vstack([out_y, y_stop])
     obs = np.empty((out_t.size, len(OBSERVATION_NAMES)))
     dop853.evaluate_along(loop.observe, np.ascontiguousarray(out_t), np.ascontiguousarray(out_y), p, obs)
-    pr = vehicle.parameters
-    return KinematicControlResult(
-        time=out_t,
-        states=out_y[:, :N_STATES],
-        inputs=obs[:, 4:9],
-        status=status,
-        message=message,
-        event_time=event_time,
-        state_names=STATE_NAMES,
-        input_names=CONTROL_NAMES,
-        current=(pr.current_speed, pr.current_direction),
-        parameters=pr,
-        observations=obs,
-        fin_limit=pr.fin_limit,
-        n_max=pr.propeller.n_max,
-    )
+    return out_t, out_y, obs, status, message, event_time
+
+
+def _sampled(loop, p, y0, perturbation, seed, t_final, timepts, rtol, atol, max_steps, where):
+    from ..sim import dop853
+    from ..sim.sampled import LAW_EVENT, LAW_NONFINITE
+    from .sampled_loop import _run_sampled
+
+    times, states, obs, code, t_stop, which = _run_sampled(
+        loop, p, y0, perturbation, seed, t_final, timepts, rtol=rtol, atol=atol, margin=EVENT_MARGIN,
+        bound=_BOUND, max_steps=max_steps, where=where,
+    )  # fmt: skip
+    if code == dop853.COMPLETED:
+        return times, states, obs, Status.COMPLETED, f"completed the horizon of {times[-1]:g} s", None
+    if code == LAW_EVENT:
+        description = loop.event_descriptions[which]
+        message = f"stopped at t = {t_stop:.5g} s: the law at the measurement: {description}"
+        return times, states, obs, Status.SINGULAR, message, t_stop
+    if code == LAW_NONFINITE:
+        message = f"stopped at t = {t_stop:.5g} s: the law's command at the measurement is not finite"
+        return times, states, obs, Status.NONFINITE, message, t_stop
+    status, message, event_time, _ = _stop(code, t_stop, states[-1], max_steps)
+    return times, states, obs, status, message, event_time
 
 
 def _outer_parameters(loop, controller, reference, reference_parameters, where) -> np.ndarray:

@@ -92,6 +92,10 @@ class CompiledKinematicLoop:
         ``events(t, y, p, out)``: the singular quantities of the plant and the law (stop at zero).
     observe : Kernel
         ``observe(t, y, p, out)``: the signals of :data:`OBSERVATION_NAMES`.
+    command : Kernel
+        ``command(t, y, p, out)``: the outer law alone (the commanded ``(v, omega_x, omega_y, omega_z)``
+        then the compensator's derivative, at the loop's state); the sampled-data loop of
+        :mod:`~nonholonomic.dynamics.sampled_loop` evaluates it at the samples.
     n_compensator : int
         Number of compensator states of the outer law.
     gain_names : tuple of str
@@ -118,6 +122,7 @@ class CompiledKinematicLoop:
     rhs: object
     events: object
     observe: object
+    command: object
     n_compensator: int
     gain_names: tuple[str, ...]
     reference_parameter_names: tuple[str, ...]
@@ -227,6 +232,7 @@ def _compiled(key: str, holder: _Holder) -> CompiledKinematicLoop:
         rhs=Kernel(module.rhs),
         events=Kernel(module.events),
         observe=Kernel(module.observe),
+        command=Kernel(module.command),
         n_compensator=int(layout["n_compensator"]),
         gain_names=tuple(layout["gain_names"]),
         reference_parameter_names=tuple(layout["reference_parameter_names"]),

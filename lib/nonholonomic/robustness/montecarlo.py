@@ -207,9 +207,11 @@ def _run_rows(
         loop.plant_events,
         len(loop.plant_event_descriptions),
         loop.n_plant,
+        loop.n_plant,
         c(S0),
         c(P),
-        c(current),
+        c(np.concatenate([np.zeros((N, 4)), current], axis=1)),  # the held input, then the current
+        0,
         c(noise),
         c(gain),
         c(level),

@@ -2,14 +2,17 @@
 
 At the sample instants ``t_k = k h`` (k = 0 .. K-1) a digital controller
 
-1. reads the measurement ``m_k = y(t_{k-d}) + n_{k-d}`` of the plant state (``d`` samples of delay; before
-   the first ``d`` samples it reads the initial measurement ``m_0``), where ``n`` is the noise given per
-   row and sample;
+1. reads the measurement ``m_k = y(t_{k-d}) + n_{k-d}`` of the first ``n_measured`` plant states (``d``
+   samples of delay; before the first ``d`` samples it reads the initial measurement ``m_0``), where ``n``
+   is the noise given per row and sample (the kinematic plants: every state; the torpedo of
+   :mod:`nonholonomic.dynamics`: its 17 states, not the inner loop's integrators);
 2. evaluates its law (the generated ``law`` kernel of :mod:`nonholonomic.sim.sampled_kernels`) at
    ``(t_k, m_k, xi_k)``: the commanded input ``w_k`` and the compensator's derivative;
 3. applies ``sat_L(g * w_k)`` (actuator gain error ``g``, then the actuator's limit ``L``, componentwise)
-   and holds it over ``[t_k, t_k + h)`` (zero-order hold), while the plant (with its current) is integrated
-   by the compiled DOP853 of :mod:`nonholonomic.sim.dop853` with the plant's terminal events;
+   and holds it over ``[t_k, t_k + h)`` (zero-order hold): the plant's parameter vector is the row's
+   ``plant_parameters`` with the four held inputs written at ``input_offset`` (the kinematic plants:
+   ``(w, current)`` at offset 0), and the plant is integrated by the compiled DOP853 of
+   :mod:`nonholonomic.sim.dop853` with the plant's terminal events;
 4. advances its compensator by one forward-Euler step, ``xi_{k+1} = xi_k + h xi'_k`` (the discrete
    compensator a digital implementation runs).
 
@@ -43,10 +46,12 @@ _SIGNATURE = types.void(
     KERNEL,  # plant events
     types.int64,  # number of plant events
     types.int64,  # n_plant
+    types.int64,  # n_measured: the law reads plant states 0 .. n_measured - 1, then the compensator
     _mat,  # S0 (N, n): plant then compensator states
-    _mat,  # P_law (N, n_p): gains then reference parameters
-    _mat,  # current (N, 3)
-    _cube,  # noise (N, K, n_plant)
+    _mat,  # P_law (N, n_p): the law's parameters (gains then reference parameters)
+    _mat,  # plant_parameters (N, m): the plant's parameter vector, the held input aside
+    types.int64,  # input_offset: where the held input goes in the plant's parameter vector
+    _cube,  # noise (N, K, n_measured)
     _mat,  # gain (N, 4)
     _mat,  # level (N, 4)
     _f8,  # h
@@ -68,26 +73,26 @@ _SIGNATURE = types.void(
 
 @numba.njit(_SIGNATURE, parallel=True, **_OPTIONS)
 def sampled_batch(
-    law, law_events, n_law_events, plant, plant_events, n_plant_events, n_plant, S0, P_law, current, noise,
-    gain, level, h, delay, rtol, atol, sides, margin, bound, max_steps, Y, W, code, done, t_stop, event,
+    law, law_events, n_law_events, plant, plant_events, n_plant_events, n_plant, n_measured, S0, P_law,
+    plant_parameters, input_offset, noise, gain, level, h, delay, rtol, atol, sides, margin, bound,
+    max_steps, Y, W, code, done, t_stop, event,
 ):  # fmt: skip
     """The sampled-data loop of the module docstring for every row of ``S0``."""
     N, n = S0.shape
     K = W.shape[1]
-    n_out = n - n_plant + 4
+    n_compensator = n - n_plant
+    n_out = n_compensator + 4
     for row in numba.prange(N):
-        z = np.empty(n)
+        z = np.empty(n_measured + n_compensator)
         out = np.empty(n_out)
         g = np.empty(max(n_law_events, 1))
-        pp = np.empty(7)
+        pp = plant_parameters[row].copy()
         y = np.empty(n_plant)
         y_stop = np.empty(n_plant)
         y_eval = np.empty((1, n_plant))
         t_eval = np.empty(1)
         for i in range(n):
             Y[row, 0, i] = S0[row, i]
-        for i in range(3):
-            pp[4 + i] = current[row, i]
         code[row] = COMPLETED
         done[row] = K
         t_stop[row] = K * h
@@ -95,10 +100,10 @@ def sampled_batch(
         for k in range(K):
             t = k * h
             j = k - delay if k >= delay else 0
-            for i in range(n_plant):
+            for i in range(n_measured):
                 z[i] = Y[row, j, i] + noise[row, j, i]
-            for i in range(n_plant, n):
-                z[i] = Y[row, k, i]
+            for i in range(n_compensator):
+                z[n_measured + i] = Y[row, k, n_plant + i]
             law(t, z, P_law[row], out)
             stop = -1
             if n_law_events > 0:
@@ -123,7 +128,7 @@ def sampled_batch(
                     w = level[row, i]
                 elif w < -level[row, i]:
                     w = -level[row, i]
-                pp[i] = w
+                pp[input_offset + i] = w
                 W[row, k, i] = w
             for i in range(n_plant):
                 y[i] = Y[row, k, i]
