@@ -39,10 +39,10 @@ class Series:
     omega : float
         Base angular frequency (ignored by terms with m = 0).
 
-    Products are exact for series whose complex sum is already real (each harmonic ``m`` with the
-    conjugate coefficient at ``-m``), as the constructors build them: ``Re(a) Re(b) != Re(a b)`` otherwise.
-    Sums and products keep the ``omega`` of the left operand: combine only series of one base frequency
-    (the planners do).
+    A series is real: each harmonic ``m`` comes with the conjugate coefficient at ``-m`` (the constructors
+    build them so, and a raw ``terms`` dict that is not real is refused), which makes products exact
+    (``Re(a) Re(b) != Re(a b)`` otherwise).  Sums and products combine series of one base frequency only;
+    another ``omega`` is refused (a constant, with no harmonics, combines with any).
 
     Examples
     --------
@@ -53,6 +53,14 @@ class Series:
     True
     >>> bool(np.isclose((f * f - 2.0 * f)(0.5), (1.0 + np.cos(1.0)) ** 2 - 2 * (1.0 + np.cos(1.0))))
     True
+    >>> Series({(0, 1): 1.0})                                                 # no conjugate at m = -1
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: Series: terms must be a real series: ...
+    >>> f * Series.sine(1.0, 3.0)                                             # another base frequency
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: Series: other must be a series of the same base frequency ...
     """
 
     __slots__ = ("omega", "terms")
@@ -60,6 +68,25 @@ class Series:
     def __init__(self, terms: dict | None = None, omega: float = 1.0) -> None:
         self.terms = {k: complex(v) for k, v in (terms or {}).items() if abs(v) > _DROP}
         self.omega = float(omega)
+        for (power, m), c in self.terms.items():  # real: the products below are exact only then
+            partner = self.terms.get((power, -m), 0j)
+            if abs(partner - c.conjugate()) > 1e-12 * max(abs(c), 1.0):
+                from ..core.errors import ArgumentError
+
+                raise ArgumentError(
+                    "Series", "terms", "a real series: at (p, -m) the conjugate of the coefficient at (p, m)",
+                    received_text=f"{c!r} at {(power, m)} and {partner!r} at {(power, -m)}",
+                )  # fmt: skip
+
+    def _same_frequency(self, other: Series) -> None:
+        harmonics = any(m for _, m in self.terms) and any(m for _, m in other.terms)
+        if harmonics and other.omega != self.omega:
+            from ..core.errors import ArgumentError
+
+            raise ArgumentError(
+                "Series", "other", f"a series of the same base frequency omega = {self.omega:g}",
+                received_text=f"omega = {other.omega:g}",
+            )  # fmt: skip
 
     # -------------------------------------------------------------- constructors
     @classmethod
@@ -148,6 +175,7 @@ class Series:
 
     def __add__(self, other) -> Series:
         other = self._other(other)
+        self._same_frequency(other)
         terms = dict(self.terms)
         for k, v in other.terms.items():
             terms[k] = terms.get(k, 0) + v
@@ -167,6 +195,7 @@ class Series:
     def __mul__(self, other) -> Series:
         if not isinstance(other, Series):
             return Series({k: v * float(other) for k, v in self.terms.items()}, self.omega)
+        self._same_frequency(other)
         terms: dict = {}
         for (p1, m1), a in self.terms.items():
             for (p2, m2), b in other.terms.items():
