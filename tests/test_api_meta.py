@@ -30,7 +30,6 @@ INCOMPLETE = {
     "nonholonomic.sim.closed_loop",
     "nonholonomic.sim.closed_loop_kernels",
     "nonholonomic.sim.closed_loop_run",
-    "nonholonomic.book.viewer",
 }
 
 #: Modules that are not library API (entry points, warm-up scripts).

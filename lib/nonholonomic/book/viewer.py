@@ -137,6 +137,11 @@ def _rotation():
 def body_axes(q) -> np.ndarray:
     """The body axes ``[n s a]`` of one state (3, 3) or a batch (N, 3, 3): the columns of the model's R.
 
+    Parameters
+    ----------
+    q : (6,) or (N, 6) array_like
+        State(s) ``(x, y, z, phi, theta, psi)``; only the angles are used.
+
     Examples
     --------
     >>> import numpy as np
@@ -155,6 +160,15 @@ def hull(length: float = 1.0, *, rings: int = 12, segments: int = 14) -> tuple[n
 
     Returns ``(hull_faces, sail_faces)``, arrays of shape (F, 4, 3): quadrilaterals of a prolate spheroid with
     semi-axes ``(length/2, length/8, length/8)`` and a sail on its back (at negative body z, i.e. on top).
+
+    Parameters
+    ----------
+    length : float, default 1.0
+        The hull's length in metres.
+    rings : int, default 12
+        Number of rings from nose to tail.
+    segments : int, default 14
+        Number of faces around each ring.
 
     Examples
     --------
@@ -200,6 +214,13 @@ def vehicle_faces(q, length: float = 1.0) -> np.ndarray:
 
     ``p + R(phi, theta, psi) f`` for every vertex f of :func:`hull`, with R the model's rotation.
 
+    Parameters
+    ----------
+    q : (6,) array_like
+        The state ``(x, y, z, phi, theta, psi)`` in m and rad.
+    length : float, default 1.0
+        The hull's length in metres.
+
     Examples
     --------
     >>> import numpy as np
@@ -235,8 +256,18 @@ class Trajectory:
     label : str
         What the run is (the title's first line).
     reference_label : str
+        The reference's legend entry.
     message : str
         How the run ended (the simulation's message), or "".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> traj = Trajectory(np.linspace(0.0, 1.0, 3), np.zeros((3, 6)))
+    >>> traj.label, traj.reference is None
+    ('AUV', True)
+    >>> trajectory(traj, reference=np.zeros(6)).reference.shape  # a target, repeated at every time
+    (3, 6)
     """
 
     time: np.ndarray
@@ -708,6 +739,20 @@ class Viewer:
         The frame currently shown.
     frame_ms : float
         Measured time to move the artists, render and encode one frame for the widget (milliseconds).
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The run.
+    every, trail, length, figsize, dpi, fps, title
+        As for :func:`show`, which builds the viewer from any kind of run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> viewer = Viewer(trajectory((np.linspace(0.0, 1.0, 3), np.zeros((3, 6)))), figsize=(4, 2), dpi=40)
+    >>> len(viewer.frames), viewer.time, viewer.frame_ms > 0
+    (3, 0.0, True)
     """
 
     def __init__(
@@ -744,7 +789,32 @@ class Viewer:
 
     # -------------------------------------------------------------- frames
     def set_frame(self, index: int) -> Viewer:
-        """Show frame ``index`` (0 <= index < len(frames)); updates the widget's picture if it exists."""
+        """Show frame ``index`` (0 <= index < len(frames)); updates the widget's picture if it exists.
+
+        Parameters
+        ----------
+        index : int
+            The frame, ``0 <= index < len(frames)`` (an IndexError otherwise).
+
+        Returns
+        -------
+        Viewer
+            The viewer itself (so calls chain).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 2.0, 5)
+        >>> q = np.zeros((5, 6))
+        >>> q[:, 0] = t  # 1 m/s along x
+        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> viewer.set_frame(2).time, viewer.frame_index
+        (1.0, 2)
+        >>> viewer.set_frame(9)
+        Traceback (most recent call last):
+        ...
+        IndexError: frame 9 out of range: the viewer has 5 frames
+        """
         index = int(index)
         if not 0 <= index < len(self.frames):
             raise IndexError(f"frame {index} out of range: the viewer has {len(self.frames)} frames")
@@ -760,7 +830,23 @@ class Viewer:
         return self
 
     def image(self, fmt: str = "png") -> bytes:
-        """The current frame as PNG (default) or JPEG bytes (the widget shows the JPEG)."""
+        """The current frame as PNG (default) or JPEG bytes (the widget shows the JPEG).
+
+        Parameters
+        ----------
+        fmt : {"png", "jpeg"}, default "png"
+            The encoding.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 2.0, 5)
+        >>> q = np.zeros((5, 6))
+        >>> q[:, 0] = t  # 1 m/s along x
+        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> viewer.image()[:4], viewer.image("jpeg")[:3]
+        (b'\\x89PNG', b'\\xff\\xd8\\xff')
+        """
         if fmt == "jpeg":
             return self._jpeg
         if self._png is None:
@@ -810,7 +896,18 @@ class Viewer:
         return f"frame {self.frame_index + 1}/{len(self.frames)}: {self.readout()}"
 
     def readout(self) -> str:
-        """The current frame in words (time, position, attitude, distance to the reference)."""
+        """The current frame in words (time, position, attitude, distance to the reference).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 2.0, 5)
+        >>> q = np.zeros((5, 6))
+        >>> q[:, 0] = t  # 1 m/s along x
+        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> viewer.set_frame(2).readout()
+        't = 1.00 s · p = (1.00, 0.00, 0.00) m · roll 0°, pitch 0°, yaw 0°'
+        """
         return self._scene.readout(int(self.frames[self.frame_index]))
 
     def _on_slider(self, change) -> None:
@@ -819,7 +916,19 @@ class Viewer:
 
     # -------------------------------------------------------------- the static page
     def to_html(self) -> str:
-        """A self-contained HTML animation of all frames (JPEG frames, no URL; computed once)."""
+        """A self-contained HTML animation of all frames (JPEG frames, no URL; computed once).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 2.0, 5)
+        >>> q = np.zeros((5, 6))
+        >>> q[:, 0] = t  # 1 m/s along x
+        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> page = viewer.to_html()
+        >>> page.startswith('<div class="nh-viewer"'), "http" in page  # nothing to fetch from the network
+        (True, False)
+        """
         if self._html is None:
             images, readouts = [], []
             for sample in self.frames:
@@ -928,6 +1037,18 @@ def show(
         Frames per second when playing.
     title : str, optional
         Replaces the run's label in the title.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> q = np.zeros((5, 6))
+    >>> q[:, 0] = t  # 1 m/s along x
+    >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+    >>> viewer
+    Viewer(AUV: 5 frames over 0..2 s, frame 0)
+    >>> show((t, q), every=2, figsize=(4, 2), dpi=40).frames
+    array([0, 2, 4])
     """
     traj = trajectory(run, reference=reference, reference_parameters=reference_parameters, row=row)
     return Viewer(
@@ -936,7 +1057,25 @@ def show(
 
 
 def animation_html(run, **options) -> str:
-    """A self-contained HTML animation of ``run`` (no network: no URL in it); options as for :func:`show`."""
+    """A self-contained HTML animation of ``run`` (no network: no URL in it); options as for :func:`show`.
+
+    Parameters
+    ----------
+    run : see :func:`trajectory`
+        The run.
+    **options
+        Keywords of :func:`show` (``every``, ``fps``, ``figsize``, ``dpi``, ...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> q = np.zeros((5, 6))
+    >>> q[:, 0] = t  # 1 m/s along x
+    >>> page = animation_html((t, q), every=2, fps=5.0, figsize=(4, 2), dpi=40)
+    >>> "setInterval" in page, "http" in page  # a script that plays the frames, no URL
+    (True, False)
+    """
     return show(run, **options).to_html()
 
 
@@ -961,6 +1100,31 @@ def frame(
 
     Returns the matplotlib Figure (``ax``'s figure when an Axes3D is given); a pyplot figure, so that
     ``plt.show()`` or the inline backend shows it like any other.
+
+    Parameters
+    ----------
+    run : see :func:`trajectory`
+        The run.
+    time : float, optional
+        The time shown (the nearest sample); not together with ``index``.
+    index : int, optional
+        The sample shown (default: the last).
+    ax : Axes3D, optional
+        Where to draw (default: a new figure).
+    reference, reference_parameters, row : see :func:`trajectory`
+        The reference drawn, and which run of a batch.
+    trail : bool, default True
+        Draw the path travelled so far.
+    length : float, optional
+        Hull length in metres (default: 14 % of the scene, between 0.3 and 3 m).
+    figsize : (float, float), default (10.0, 4.6)
+        The figure's size in inches.
+    dpi : int, default 100
+        Its resolution.
+    title : str, optional
+        Replaces the run's label in the title.
+    elev, azim : float
+        The camera's elevation and azimuth in degrees.
 
     Examples
     --------
@@ -989,6 +1153,29 @@ def measure(run=None, repeats: int = 40) -> dict:
     """Milliseconds per frame on this machine: moving the artists, rendering, encoding (the widget's path).
 
     ``python -m nonholonomic.book.viewer`` prints the numbers for scenario A on the AUV.
+
+    Parameters
+    ----------
+    run : see :func:`trajectory`, optional
+        The run shown (default: scenario A on the AUV over 12 s).
+    repeats : int, default 40
+        Number of frames timed; the medians are reported.
+
+    Returns
+    -------
+    dict
+        Milliseconds per step of a frame, the number of frames, and the time and size of
+        :func:`animation_html`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> q = np.zeros((5, 6))
+    >>> q[:, 0] = t  # 1 m/s along x
+    >>> timing = measure((t, q), repeats=3)
+    >>> timing["frames"], timing["one widget frame, wall [ms]"] > 0
+    (5, True)
     """
     if run is None:
         from .scenarios import scenario_a
