@@ -44,6 +44,7 @@ NAV_STYLE = """
 .book-nav.bottom { border-top: 1px solid #d0d7de; border-bottom: none; margin-top: 2em; }
 details.book-hidden-source > summary { cursor: pointer; color: #0b5cad; font-family: sans-serif;
                                        font-size: 0.9em; padding: 0.3em 0; }
+details.book-solution > summary { padding-left: calc(var(--jp-cell-prompt-width, 64px) + 18px); }
 </style>
 """
 
