@@ -99,7 +99,9 @@ def signal_block(signals, name: str):
     (5, 4)
     """
     if name not in SIGNAL_BLOCKS:
-        raise ValueError(f"signal_block: no block {name!r}; the blocks are {sorted(SIGNAL_BLOCKS)}")
+        from ..core.errors import ArgumentError
+
+        raise ArgumentError("signal_block", "name", f"one of {sorted(SIGNAL_BLOCKS)}", name)
     return signals[..., SIGNAL_BLOCKS[name]]
 
 

@@ -69,7 +69,9 @@ def kirchhoff_coriolis(M: sp.Matrix, nu: sp.Matrix | None = None) -> sp.Matrix:
     """
     M = sp.Matrix(M)
     if M.shape != (6, 6):
-        raise ValueError(f"kirchhoff_coriolis: M must be 6 x 6; got {M.shape}")
+        from ..core.errors import ArgumentError
+
+        raise ArgumentError("kirchhoff_coriolis", "M", "a 6 x 6 matrix", received_text=f"shape {M.shape}")
     nu = velocity_symbols() if nu is None else sp.Matrix(nu)
     T = sp.Rational(1, 2) * (nu.T * M * nu)[0, 0]
     grad = sp.Matrix([sp.diff(T, s) for s in nu])  # = M_sym nu

@@ -243,7 +243,11 @@ class PathFollower:
         defaults = {"k_lambda": 1.0, "k_b": 2.0, "k_phi": 2.0}
         unknown = set(self.gains) - set(defaults)
         if unknown:
-            raise ValueError(f"{where}: unknown gains {sorted(unknown)}; the gains are {sorted(defaults)}")
+            from ..core.errors import ArgumentError
+
+            raise ArgumentError(
+                where, "gains", f"names among {sorted(defaults)}", received_text=repr(sorted(unknown))
+            )
         self.gains = {
             **defaults,
             **{k: check_scalar(v, k, where=where, positive=True) for k, v in self.gains.items()},
