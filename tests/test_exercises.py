@@ -131,3 +131,13 @@ def test_the_notebooks_cells_are_the_registrys(notebook):
     assert sources("solution") == [e.solution.strip() for e in registered], (
         f"{path.name}: the cells tagged 'solution' differ from the registry's solutions of {notebook}"
     )
+    statements = [
+        "".join(cells[i - 1]["source"]).strip()
+        for i, c in enumerate(cells)
+        if "exercise" in c.get("metadata", {}).get("tags", [])
+    ]
+    for statement, exercise in zip(statements, registered):
+        assert statement == exercises.markdown(exercise.id).strip() and "<details>" in statement, (
+            f"{path.name}: the cell above the stub of {exercise.id} must be its statement with its hints "
+            "(exercises.markdown)"
+        )
