@@ -124,3 +124,34 @@ def test_chapter_notebook_ends_with_exercises_and_hidden_solutions(path):
             f"{path.name}: the solution cell {i + 1} must be collapsed (jupyter.source_hidden = true)"
         )
         assert i < checks, f"{path.name}: the exercises come before the checks cell"
+
+
+SETTING = re.compile(r"`([A-Za-z_]\w*)(?:\[[^`\]]*\])?\s*=[^=]")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_try_this_setting_is_guarded_by_the_checks(path):
+    """A "Try this" prompt that changes a setting (`NAME = value`) names one that the checks cell's
+    require_defaults guards, so following it ends in DefaultChanged naming the setting, never a bare
+    AssertionError; a prompt that works "in a new cell" (new names) is exempt."""
+    cells = load(path)["cells"]
+    checks = "".join([c for c in cells if c["cell_type"] == "code"][-1]["source"])
+    guarded = {
+        keyword.arg
+        for node in ast.walk(ast.parse(checks))
+        if isinstance(node, ast.Call) and ast.unparse(node.func).endswith("require_defaults")
+        for keyword in node.keywords
+    }
+    for cell in cells:
+        text = "".join(cell["source"])
+        if cell["cell_type"] != "markdown" or not re.search(r"^##\s+Try this", text, re.M):
+            continue
+        prompts = re.split(r"\n\* ", text.split("Try this", 1)[1].split("\n## ", 1)[0])
+        for prompt in prompts:
+            if "new cell" in prompt:
+                continue
+            unguarded = sorted(set(SETTING.findall(prompt)) - guarded)
+            assert not unguarded, (
+                f"{path.name}: the Try-this prompt {prompt[:60]!r}... changes {unguarded}, which the checks "
+                "cell's nh.book.require_defaults(globals(), ...) does not guard"
+            )
