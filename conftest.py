@@ -76,3 +76,26 @@ def pytest_configure(config):
             return result
 
     pytest_items.NotebookRun = KeepingNotebookRun
+
+
+#: Measured run times (seconds, nbmake, 2-core machine, 2026-12-16) of the notebooks that take longest; the
+#: rest count as short.  Only the order of the run depends on them.
+_LONG_NOTEBOOKS = {
+    "05.03": 70, "04.04": 56, "05.04": 53, "04.02": 51, "03.02": 50, "05.02": 49, "04.03": 46, "03.03": 44,
+    "05.01": 43, "A.01": 41, "04.01": 38, "02.03": 33, "02.02": 22, "03.01": 20, "02.01": 14,
+}  # fmt: skip
+
+
+def _expected_seconds(item) -> float:
+    path = str(getattr(item, "path", item.fspath))
+    if "/tests/ui/" in path:
+        return 1000.0  # a browser run of a whole notebook: start these first
+    if path.endswith(".ipynb"):
+        return float(_LONG_NOTEBOOKS.get(Path(path).name.split("-")[0], 10))
+    return 0.0
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Longest first (browser tests, then notebooks by their measured time), so that the two workers of
+    ``make test`` finish together instead of one waiting for a long notebook collected last."""
+    items.sort(key=_expected_seconds, reverse=True)  # stable: the rest keep their order
