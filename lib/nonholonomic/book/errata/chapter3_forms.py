@@ -285,27 +285,25 @@ def _check_325_domain() -> CheckResult:
 
 
 # ---------------------------------------------------------------------- (4.34)-(4.38)
-def _check_436() -> CheckResult:
-    from ...core.numeric import compile_matrix
+def _formula_436():
+    """z (as printed) and z' (corrected) of the pattern (3, 2), against y1^k u_j / k! at random (x, u)."""
     from ...forms import chained_to_power
 
     P = chained_to_power((3, 2))  # a pattern with levels k = 1 and 2
-    rng = np.random.default_rng(436)
-    x = rng.uniform(-2, 2, (_SAMPLES, P.structure.n))
-    u = rng.uniform(-2, 2, (_SAMPLES, P.structure.m))
-    p = P.to_power(x)
-    jacobian = compile_matrix(P.jacobian, P.chained.states)(x)
-    pdot = np.einsum("nij,nj->ni", jacobian, P.chained.rhs(x, u))
-    seed_gap, library_gap = 0.0, 0.0
-    for (j, k), index in P.power.z_index.items():
-        target = p[:, 0] ** k / np.prod(np.arange(1, k + 1)) * u[:, j + 1]
-        seed_gap = max(seed_gap, residual(p[:, index], target))  # z = y1^k u / k! as printed
-        library_gap = max(library_gap, residual(pdot[:, index], target))  # z' = y1^k u / k!
-    return CheckResult(
-        holds(seed_gap),
-        holds(library_gap),
-        f"pattern (3, 2): max |z - y1^k u/k!| = {seed_gap:.3g}, max |z' - y1^k u/k!| = {library_gap:.3g}",
-    )
+    x, u = P.chained.states, sp.symbols(f"u1:{P.structure.m + 1}", real=True)
+    rates = P.jacobian * P.chained.G * sp.Matrix(u)
+    z = list(P.power.z_index.items())  # ((j, k), index of z_j^k among the power coordinates)
+
+    def sample():
+        rng = np.random.default_rng(436)
+        points = rng.uniform(-2, 2, (_SAMPLES, len(x) + len(u)))
+        y1, inputs = P.to_power(points[:, : len(x)])[:, 0], points[:, len(x) :]
+        return points, np.column_stack(
+            [y1**k / np.prod(np.arange(1, k + 1)) * inputs[:, j + 1] for (j, k), _ in z]
+        )
+
+    seed, correct = sp.Matrix([P.map[i] for _, i in z]), sp.Matrix([rates[i] for _, i in z])
+    return formula((*x, *u), seed, correct, sample, "z - y1^k u_j/k! (pattern (3, 2))")
 
 
 def _power_coordinates(printed: bool) -> sp.Matrix:
@@ -493,7 +491,7 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"$\dot z_{j}^k = \frac{1}{k!}(y_1)^k u_j$",
             severity="typo",
             explanation="The time derivative is missing: the power form prescribes the rates of the z's.",
-            check=_check_436,
+            check=_formula_436(),
             how_checked="For the pattern (3, 2), z and z' from the chained -> power map compared with "
             "y1^k u_j / k! at random states and inputs.",
         ),

@@ -144,7 +144,9 @@ def seed_initialization(reference, parameters: dict | None = None, *, printed: b
     parameters : dict, optional
         Values of the reference's parameters.
     printed : bool
-        ``True``: the seed's ``x2(t0) = y_d(t0) / x_d'(t0)``; ``False``: the correct ``y_d'(t0) / x_d'(t0)``.
+        ``True``: (4.32) as printed, ``x2(t0) = y_d(t0) / x_d'(t0)``; ``False``: the corrected version,
+        the library's start on the reference (``reference.chained_states(0)`` with
+        ``DynamicExtension.initial_compensator``), ``x2(t0) = y_d'(t0) / x_d'(t0)``.
 
     Returns
     -------
@@ -159,12 +161,16 @@ def seed_initialization(reference, parameters: dict | None = None, *, printed: b
     >>> s0.shape, round(float(s0[1]), 4)  # x2(0) = y_d'(0) / x_d'(0) = a omega
     ((8,), 3.1416)
     """
+    from ...control.controllers import DynamicExtension
     from ...control.trajectories import SIGNAL_NAMES
 
-    s = dict(zip(SIGNAL_NAMES, reference.signals(0.0, parameters=parameters)))
-    x2 = (s["zd2"] if printed else s["zd2_dot"]) / s["zd1_dot"]
-    x4 = s["zd3_dot"] / s["zd1_dot"]
-    return np.array([s["zd1"], x2, s["zd2"], x4, s["zd3"], s["zd4"], s["zd1_dot"], s["zd4_dot"]])
+    signals = reference.signals(0.0, parameters=parameters)
+    compensator = DynamicExtension().initial_compensator(signals)
+    if not printed:  # the library: on the reference
+        return np.concatenate([reference.chained_states(0.0, parameters=parameters)[0], compensator])
+    s = dict(zip(SIGNAL_NAMES, signals))
+    x = (s["zd1"], s["zd2"] / s["zd1_dot"], s["zd2"], s["zd3_dot"] / s["zd1_dot"], s["zd3"], s["zd4"])
+    return np.concatenate([x, compensator])
 
 
 def _tracking_run(printed: bool):
