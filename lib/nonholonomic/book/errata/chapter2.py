@@ -241,8 +241,7 @@ def entries() -> tuple[Erratum, ...]:
             "dependence on v; the nonlinearity in q is what lets brackets recover the missing directions.",
             check=_check_11_linear,
             how_checked="Homogeneity and additivity of the unicycle's g1 at random states, superposition in "
-            "v "
-            "of q' = G(q) v for the three models.",
+            "v of q' = G(q) v for the three models.",
         ),
         Erratum(
             key="2.2-nullspace-dim",
@@ -265,9 +264,8 @@ def entries() -> tuple[Erratum, ...]:
             explanation="C stacks the k row vectors a_i^T of (2.2); an invertible n x n matrix would forbid "
             "every motion.",
             check=_check_23_shape,
-            how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k = "
-            "2), "
-            "and C(q) G(q) = 0 at random states.",
+            how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k "
+            "= 2), and C(q) G(q) = 0 at random states.",
         ),
         Erratum(
             key="2.5-chow-necessity",
@@ -279,14 +277,11 @@ def entries() -> tuple[Erratum, ...]:
             severity="incomplete",
             explanation="For smooth fields the rank can drop on a set the flows cross: every bracket of the "
             "counterexample is (0, f^(k)(q1)) with f = exp(-1/q1^2), all zero at q1 = 0, yet (0, a) -> (0, "
-            "b) "
-            "by moving q2 away from the line. The book's models are analytic, so for them (off their "
-            "singular "
-            "sets) the LARC is also necessary.",
+            "b) by moving q2 away from the line. The book's models are analytic, so for them (off their "
+            "singular sets) the LARC is also necessary.",
             check=_check_25_chow,
             how_checked="Brackets of the counterexample at q1 = 0 by sympy limits, its rank at q1 = 1, and "
-            "the "
-            "simulated three-leg manoeuvre from (0, 0) to (0, 1).",
+            "the simulated three-leg manoeuvre from (0, 0) to (0, 1).",
         ),
         Erratum(
             key="2.15-compensator",
@@ -297,9 +292,8 @@ def entries() -> tuple[Erratum, ...]:
             r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^m$",
             severity="typo",
             explanation="Without the dot the 'compensator' has no state and is a static feedback, which "
-            "cannot "
-            "linearize a nonholonomic system; the auxiliary input has one component per linearizing output "
-            "(m), not one per compensator state. For the AUV nu = 2 and m = 4.",
+            "cannot linearize a nonholonomic system; the auxiliary input has one component per linearizing "
+            "output (m), not one per compensator state. For the AUV nu = 2 and m = 4.",
             check=_check_215_compensator,
             how_checked="The AUV's chained-form dynamic extension (seed §4.4): rank of the static decoupling "
             "matrix, shape and determinant of the dynamic one.",
@@ -309,17 +303,13 @@ def entries() -> tuple[Erratum, ...]:
             equation="(2.19)",
             seed=r"the model is not defined at $\phi = \pi/2$, where $g_1$ is discontinuous",
             correct=r"the model is undefined on $\cos\phi = 0$, i.e. $\phi = \pm\pi/2$, where $g_1$ is "
-            r"unbounded "
-            r"($\dot\theta = v_1\tan\phi/l$)",
+            r"unbounded ($\dot\theta = v_1\tan\phi/l$)",
             severity="incomplete",
             explanation="tan(phi) has poles at both +pi/2 and -pi/2 (steering fully left or right); g1 is "
-            "not "
-            "merely discontinuous but unbounded there. It is a singularity of the rear-drive "
-            "parametrization, "
-            "not of the constraints.",
+            "not merely discontinuous but unbounded there. It is a singularity of the rear-drive "
+            "parametrization, not of the constraints.",
             check=_check_219_singular,
             how_checked="The car's singular set from nh.controllability.accessibility (zeros of cos(phi)), "
-            "the "
-            "growth of theta' near both poles, and check_configuration refusing both.",
+            "the growth of theta' near both poles, and check_configuration refusing both.",
         ),
     )

@@ -373,8 +373,7 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"$\alpha_0 = L^1_{f_1} h_2 = \tan\psi$",
             severity="typo",
             explanation="L_f1 h1 = L_f1 x = 1 is constant (f1 is normalised so), so it cannot be a "
-            "coordinate; "
-            "(3.23) uses the intended L_f1 h2 = tan(psi).",
+            "coordinate; (3.23) uses the intended L_f1 h2 = tan(psi).",
             check=_check_322_alpha0,
             how_checked="Lie derivatives computed with nh.lie.lie_derivative and compared with x2 of (3.23).",
         ),
@@ -399,10 +398,8 @@ def entries() -> tuple[Erratum, ...]:
             r"$[dL_{f_1}h_2; dL_{f_1}h_3; dh_4]\,[f_2\ f_3\ f_4]$ is nonsingular",
             severity="wrong maths",
             explanation="If the tops annihilated G0 = span{f2, f3, f4}, the inputs u2, u3, u4 would not "
-            "depend "
-            "on wx, wy, wz and the input map beta(q) would be singular. The condition is that "
-            "dL^k h_j annihilates G0 for k < n_j only; d tan(psi) . f3 = sin(phi) sec^2(psi) sec(theta) != "
-            "0.",
+            "depend on wx, wy, wz and the input map beta(q) would be singular. The condition is that dL^k "
+            "h_j annihilates G0 for k < n_j only; d tan(psi) . f3 = sin(phi) sec^2(psi) sec(theta) != 0.",
             check=_check_322_annihilators,
             how_checked="Gradients of the listed functions applied to f2, f3, f4 at random states, and the "
             "determinant of the tops' decoupling matrix.",
@@ -414,8 +411,7 @@ def entries() -> tuple[Erratum, ...]:
             correct=equation("u_3", _u3(False)),
             severity="wrong maths",
             explanation="Sign of the cos(psi) sin(phi) term in the omega_z coefficient of u3 = x4'. The "
-            "seed's "
-            "inverse formulas for omega_y, omega_z are those of the correct u3.",
+            "seed's inverse formulas for omega_y, omega_z are those of the correct u3.",
             check=_forward(_u3, 2),
             how_checked="u3 compared with x4' measured by central differences along the AUV's flow.",
         ),
@@ -461,14 +457,12 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"the transformation is a diffeomorphism on "
             r"$\{\cos\psi > 0,\ \cos\theta > 0,\ 1 + \mathrm{tr}R > 0\}$ onto $\mathbb{R}^6$",
             severity="incomplete",
-            explanation="x6 is infinite where 1 + trace R = 0 (R is a rotation by pi: "
-            "phi = alpha(theta, psi) + pi), and the Euler triples (phi + pi, pi - theta, psi + pi) have "
-            "the same R and hence the same chained coordinates: with cos psi cos theta != 0 alone the map "
-            "is not invertible.",
+            explanation="x6 is infinite where 1 + trace R = 0 (R is a rotation by pi: phi = alpha(theta, "
+            "psi) + pi), and the Euler triples (phi + pi, pi - theta, psi + pi) have the same R and hence "
+            "the same chained coordinates: with cos psi cos theta != 0 alone the map is not invertible.",
             check=_check_325_domain,
             how_checked="Two distinct states with cos psi cos theta != 0 and the same chained coordinates, "
-            "and "
-            "one where x6 is infinite; the library's round trip on its domain and its refusals.",
+            "and one where x6 is infinite; the library's round trip on its domain and its refusals.",
         ),
         Erratum(
             key="4.34-chains",
@@ -479,8 +473,7 @@ def entries() -> tuple[Erratum, ...]:
             r"$\dot x_3 = x_2 u_1,\ \dot x_5 = x_4 u_1$ (3.24)",
             severity="incomplete",
             explanation="The display equates states with their rates and drops the two chain equations, "
-            "which "
-            "carry all of the nonholonomy; what is printed is an integrator chain of rank 4.",
+            "which carry all of the nonholonomy; what is printed is an integrator chain of rank 4.",
             check=_check_434,
             how_checked="Accessibility rank of the printed equations versus the chained form (3.24).",
         ),

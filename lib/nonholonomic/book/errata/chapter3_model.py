@@ -335,13 +335,11 @@ def entries() -> tuple[Erratum, ...]:
             correct=equation("R", _rotation(False)),
             severity="incomplete",
             explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
-            "body "
-            "z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The eight "
-            "printed entries are right.",
+            "body z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The "
+            "eight printed entries are right.",
             check=_formula_32_r13(),
             how_checked="The printed matrix (r13 not printed, taken as 0) and the complete one are compared "
-            "with the product "
-            "Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
+            "with the product Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
         ),
         Erratum(
             key="3.9-a-row",
@@ -351,9 +349,8 @@ def entries() -> tuple[Erratum, ...]:
             severity="typo",
             explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
             "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
-            "and "
-            "the sign of its second term is flipped. The other five coefficients are right; the matrix form "
-            "(3.10) is right.",
+            "and the sign of its second term is flipped. The other five coefficients are right; the matrix "
+            "form (3.10) is right.",
             check=_formula_39_a_row(),
             how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
             "seed's row does not vanish, a^T does.",
@@ -380,13 +377,11 @@ def entries() -> tuple[Erratum, ...]:
             equation="(3.15)",
             seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
             correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined "
-            r"where "
-            r"$\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
+            r"where $\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
             severity="incomplete",
             explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
             "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's "
-            "controllability: "
-            "the rank is 6 arbitrarily close to it.",
+            "controllability: the rank is 6 arbitrarily close to it.",
             check=_check_315_singular_set,
             how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
             "theta = +-pi/2.",
@@ -429,10 +424,9 @@ def entries() -> tuple[Erratum, ...]:
             r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
             severity="wrong maths",
             explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. "
-            "A "
-            "reference that stays at one point but rotates about an axis neither along nor across the body "
-            "x axis has frozen rank 4 at every instant, yet its linearization is controllable: the surge "
-            "axis sweeps all of space.",
+            "A reference that stays at one point but rotates about an axis neither along nor across the "
+            "body x axis has frozen rank 4 at every instant, yet its linearization is controllable: the "
+            "surge axis sweeps all of space.",
             check=_check_318_frozen,
             how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
             "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",

@@ -382,12 +382,10 @@ def entries() -> tuple[Erratum, ...]:
             severity="typo",
             explanation="The dots are missing: the compensator states are the outputs of integrators whose "
             "inputs are the new inputs. Read literally, zeta1 = r1 adds no state, u1 = r1 is a static input "
-            "and "
-            "the decoupling matrix stays the singular (4.23).",
+            "and the decoupling matrix stays the singular (4.23).",
             check=_check_426,
             how_checked="Decoupling matrix of the outputs with the printed (algebraic) reading versus that "
-            "of "
-            "z'' along the extended system, derived by symbolic differentiation.",
+            "of z'' along the extended system, derived by symbolic differentiation.",
         ),
         Erratum(
             key="4.27-zeta1",
@@ -400,8 +398,7 @@ def entries() -> tuple[Erratum, ...]:
             "with the decoupling matrix printed next to it.",
             check=_check_427,
             how_checked="x5'' computed by differentiating twice along the extended field and compared with "
-            "the "
-            "printed row (u1 a free symbol) and the corrected one.",
+            "the printed row (u1 a free symbol) and the corrected one.",
         ),
         Erratum(
             key="4.32-x2",
@@ -425,21 +422,16 @@ def entries() -> tuple[Erratum, ...]:
             seed='"Any other initialization gives tracking error which exponentially goes to zero with time" '
             '(§4.4: the feedback is used "for the global stabilization of the tracking error")',
             correct=r"the output error obeys $\ddot e + k_v \dot e + k_p e = 0$ only while $\zeta_1 = \dot "
-            r"x_d "
-            r"+ \dot e_1 \neq 0$; with poles at $-2$ and $\zeta_1(0) = \dot x_d(0)$ an $x_1$ offset $d > "
-            r"e/2$ "
-            r"drives $\zeta_1$ through 0 ($\min \zeta_1 = 1 - 2d/e$)",
+            r"x_d + \dot e_1 \neq 0$; with poles at $-2$ and $\zeta_1(0) = \dot x_d(0)$ an $x_1$ offset $d "
+            r"> e/2$ drives $\zeta_1$ through 0 ($\min \zeta_1 = 1 - 2d/e$)",
             severity="incomplete",
             explanation="The linearizing feedback divides by zeta1 (det D = zeta1^2). Since zeta1 = x1' "
-            "follows "
-            "the linear error law, it crosses zero for large enough x1 offsets ahead of the reference, and "
-            "the "
-            "law is undefined there: the convergence is exponential in the z coordinates but not global in "
-            "x.",
+            "follows the linear error law, it crosses zero for large enough x1 offsets ahead of the "
+            "reference, and the law is undefined there: the convergence is exponential in the z coordinates "
+            "but not global in x.",
             check=_check_432_global,
             how_checked="Scenario B with x1 offsets 2 and 1.3: the first stops at zeta1 = 0 as the "
-            "closed-form "
-            "error law predicts, the second converges.",
+            "closed-form error law predicts, the second converges.",
         ),
         Erratum(
             key="4.4.3-poles",
@@ -452,9 +444,8 @@ def entries() -> tuple[Erratum, ...]:
             "compensator the closed loop has eight states, and the four double integrators (4.28) have two "
             "poles each; the gains k_v = k_p = 4 are right.",
             check=_check_443_poles,
-            how_checked="z'' along the closed loop of the library's law is shown to satisfy e'' + kv e' + kp "
-            "e "
-            "= 0 identically; the polynomial's degree is counted and the law refuses six poles.",
+            how_checked="z'' along the closed loop of the library's law is shown to satisfy e'' + kv e' + "
+            "kp e = 0 identically; the polynomial's degree is counted and the law refuses six poles.",
         ),
         Erratum(
             key="4.39-phase",
@@ -463,11 +454,9 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"$u_1 = -y_1 + \rho(z)(\cos t + \sin t)$",
             severity="wrong maths",
             explanation="With the printed phase the fast states follow y1 ~ rho cos t and u2 ~ c1 z1 (cos t "
-            "- "
-            "sin t)/2, so z1' = y1 u2 averages to +c1 rho z1/4 (and z2' to +c2 rho z2/4): the law pushes z "
-            "away "
-            "from the origin. Flipping the sign of sin t gives y1 ~ rho sin t and the averaged z' = -c rho "
-            "z/4.",
+            "- sin t)/2, so z1' = y1 u2 averages to +c1 rho z1/4 (and z2' to +c2 rho z2/4): the law pushes "
+            "z away from the origin. Flipping the sign of sin t gives y1 ~ rho sin t and the averaged z' = "
+            "-c rho z/4.",
             check=_check_439_phase,
             how_checked="Mean rate of z over one period from a small state on the fast periodic orbit, "
             "simulated, against the averaged prediction.",
@@ -483,8 +472,7 @@ def entries() -> tuple[Erratum, ...]:
             severity="incomplete",
             explanation="rho(z) is quadratic, so far from the origin z' ~ y1 u2 grows like |z|^3 and the "
             "solutions blow up in finite time (for both phases). Near the origin the corrected law "
-            "converges, "
-            "algebraically.",
+            "converges, algebraically.",
             check=_check_439_global,
             how_checked="The smooth laws simulated from the §4.5.4 state until |state| reaches 1e3 and 1e9 "
             "(nearly the same time: finite escape); the corrected law from 0.05 x that state converges "
@@ -495,14 +483,12 @@ def entries() -> tuple[Erratum, ...]:
             equation="(4.40)",
             seed=r"$\sigma$ non-decreasing, $C^3$, $|\sigma| < \delta$ and linear on $(-\delta, \delta)$",
             correct=r"$\sigma(s) = s$ for $|s| \le \varepsilon$ and $|\sigma| \le \delta$ with $0 < "
-            r"\varepsilon "
-            r"< \delta$ (the library's $\sigma$ is $C^4$)",
+            r"\varepsilon < \delta$ (the library's $\sigma$ is $C^4$)",
             severity="wrong maths",
             explanation="A function equal to s on (-delta, delta) and bounded by delta has slope 1 left of "
             "delta and cannot increase right of it: it is the clip function, not even C^1. The seed's own "
-            "list "
-            "(conditions 1-2) separates the linear zone eps from the bound delta, which is what the library "
-            "implements.",
+            "list (conditions 1-2) separates the linear zone eps from the bound delta, which is what the "
+            "library implements.",
             check=_check_440_sigma,
             how_checked="One-sided slopes of the only function meeting the printed conditions, and the "
             "library's sigma (series of its blending function, identity zone, bound, monotonicity).",
@@ -515,10 +501,9 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"add $\dot z_1 = y_1 u_2$, $\dot z_2 = y_1 u_3$ (six states); the condition is on the "
             r"bound: for $\delta$ small enough",
             severity="incomplete",
-            explanation="The printed closed loop omits the two equations that carry the nonholonomy; without "
-            "them the y's form a stable linear system and nothing follows about z. The closing sentence "
-            "mixes "
-            "delta_0 and eps_0.",
+            explanation="The printed closed loop omits the two equations that carry the nonholonomy; "
+            "without them the y's form a stable linear system and nothing follows about z. The closing "
+            "sentence mixes delta_0 and eps_0.",
             check=_check_441,
             how_checked="Number of printed equations versus the compiled closed loop's states, whose z-rates "
             "are compared with y1 u2, y1 u3 at random states.",
@@ -529,14 +514,11 @@ def entries() -> tuple[Erratum, ...]:
             seed=r'"$\delta$ is chosen to be 0.001 and the saturation functions '
             r'$\sigma(\rho(z)), \sigma(z_1), \sigma(z_2)$ are 0.26, 0.5 and 0.1"',
             correct=r"bounds $\delta_\rho = 0.26$, $\delta_{z_1} = 0.5$, $\delta_{z_2} = 0.1$ with linear "
-            r"zone "
-            r"$\varepsilon = 0.001$ (the library's reading)",
+            r"zone $\varepsilon = 0.001$ (the library's reading)",
             severity="incomplete",
             explanation="delta is the bound of sigma in (4.40) yet is set to 0.001 while three other levels "
-            "are "
-            "given. The only reading compatible with 0 < eps < delta is three bounds and one linear zone eps "
-            "= "
-            "0.001; a saturation cannot be bounded by 0.001 and be linear on a wider zone.",
+            "are given. The only reading compatible with 0 < eps < delta is three bounds and one linear "
+            "zone eps = 0.001; a saturation cannot be bounded by 0.001 and be linear on a wider zone.",
             check=_check_454_levels,
             how_checked="The possible readings passed to the library's Saturation, which requires 0 < eps < "
             "bound.",

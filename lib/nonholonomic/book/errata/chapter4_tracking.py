@@ -371,13 +371,11 @@ def entries() -> tuple[Erratum, ...]:
             explanation="x6 = 0 means r32 = r23, i.e. sin(phi)(cos theta + cos psi) = cos(phi) sin theta "
             "sin psi, so cot(phi) = cot(theta)/sin(psi) + cot(psi)/sin(theta): the seed has tan(psi) for "
             "cot(psi). Either form is 0/0-singular where theta_d = 0 or psi_d = 0 (at every time of the "
-            "planar "
-            "sinusoid (4.7), where the limit is phi_d = 0); the half-angle form is regular on the whole "
-            "domain.",
+            "planar sinusoid (4.7), where the limit is phi_d = 0); the half-angle form is regular on the "
+            "whole domain.",
             check=_roll_check(_roll(cot_fixed=False), _roll(cot_fixed=True), with_roll=False),
             how_checked="x6 of the forward map (3.23) at the attitude built from (4.4) with each roll, at "
-            "random "
-            "references with x_d6 = 0: it must vanish.",
+            "random references with x_d6 = 0: it must vanish.",
         ),
         Erratum(
             key="4.4-phi-x6",
@@ -390,8 +388,7 @@ def entries() -> tuple[Erratum, ...]:
             "x_d6 = 0.",
             check=_roll_check(_roll(cot_fixed=True), _library_roll(), with_roll=True),
             how_checked="For references with x_d6 != 0, x6 of the forward map (3.23) at the attitude built "
-            "with the "
-            "seed's roll (cot typo fixed) and with the library's: it must equal x_d6.",
+            "with the seed's roll (cot typo fixed) and with the library's: it must equal x_d6.",
         ),
         Erratum(
             key="4.5-speed-sign",
@@ -400,10 +397,8 @@ def entries() -> tuple[Erratum, ...]:
             correct=equation("v_{d1}", _speed(False)),
             severity="incomplete",
             explanation="On the chart's domain r11 = cos psi cos theta > 0, so v has the sign of x_d' = "
-            "u_d1; "
-            "the square root gives |v| and is the speed only for references with x_d' > 0. (The seed also "
-            "writes "
-            "v(d_1), u d_1 for v_d1, u_d1.)",
+            "u_d1; the square root gives |v| and is the speed only for references with x_d' > 0. (The seed "
+            "also writes v(d_1), u d_1 for v_d1, u_d1.)",
             check=_speed_check(),
             how_checked="The vehicle's kinematics p' = R e1 v evaluated with each v_d1 against the "
             "reference's "
@@ -418,8 +413,7 @@ def entries() -> tuple[Erratum, ...]:
             explanation="The left-hand side of the gain matrix is mislabelled u_e4 (a scalar).",
             check=_check_418_label,
             how_checked="Shape of the printed matrix, and -K x_e compared symbolically with (4.17) and with "
-            "the "
-            "library's gain matrix.",
+            "the library's gain matrix.",
         ),
         Erratum(
             key="4.19-signs",
@@ -428,11 +422,10 @@ def entries() -> tuple[Erratum, ...]:
             correct=r"$A_{cl} = A - BK$ with $-k_1$, $-x_{d2}k_1$, $-x_{d4}k_1$, $-k_6$; "
             r"$\det(sI - A_{cl}) = (s + k_1)(s^2 + k_2 s + k_3)(s^2 + k_4 s + k_5)(s + k_6)$",
             severity="wrong maths",
-            explanation="B K has first column (k1, 0, x_d2 k1, 0, x_d4 k1, 0) and (6, 6) entry k6, which A - "
-            "B K "
-            "subtracts. The printed matrix has the eigenvalues +k1 and +k6: unstable for every admissible "
-            "gain, "
-            "contradicting the seed's own claim of constant eigenvalues with negative real parts.",
+            explanation="B K has first column (k1, 0, x_d2 k1, 0, x_d4 k1, 0) and (6, 6) entry k6, which A "
+            "- B K subtracts. The printed matrix has the eigenvalues +k1 and +k6: unstable for every "
+            "admissible gain, contradicting the seed's own claim of constant eigenvalues with negative real "
+            "parts.",
             check=_formula_419(),
             how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4), for the seed's gains and "
             "for distinct poles, compared with prod (s - p_i): the printed matrix versus A - B K.",
@@ -443,14 +436,12 @@ def entries() -> tuple[Erratum, ...]:
             seed=r"$x_{d1}(0) = 1,\ x_{d2}(0) = a\omega,\ x_{d3}(0) = 2,\ x_{d4}(0) = 0,\ x_{d5}(0) = 3,\ "
             r"x_{d6}(0) = 0$",
             correct=r"$x(0) = (1, a\omega, 2, 0, 3, 0)$ is the plant's initial state; the reference starts "
-            r"at "
-            r"(4.10), $x_d(0) = (0, a\omega, 0, 0, 1, 0)$",
+            r"at (4.10), $x_d(0) = (0, a\omega, 0, 0, 1, 0)$",
             severity="typo",
             explanation="The values are labelled x_d(0), but the reference (4.7) is pinned by its flat "
-            "outputs "
-            "(x_d1(0) = 0, x_d3(0) = 0, x_d5 = 1); a plant started on the reference would show no tracking "
-            "error, whereas figures 4.1-4.12 show a transient. The library's scenario A starts the plant "
-            "there.",
+            "outputs (x_d1(0) = 0, x_d3(0) = 0, x_d5 = 1); a plant started on the reference would show no "
+            "tracking error, whereas figures 4.1-4.12 show a transient. The library's scenario A starts the "
+            "plant there.",
             check=_check_431_initial,
             how_checked="The printed values compared with the reference (4.7) at t = 0 and with scenario A's "
             "plant initial state.",
