@@ -348,6 +348,10 @@ class World:
         return np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])
 
     @cached_property
+    def scenario_run(self):
+        return nh.scenarios.scenario_a(t_final=2.0).run("chained")
+
+    @cached_property
     def case_a(self):
         return nh.robustness.book_cases(["A"])["A"]
 
@@ -1816,6 +1820,7 @@ def _targets() -> list[Target]:
     )
     _robustness_targets(add)
     _analysis_targets(add)
+    _book_targets(add)
     return t
 
 
@@ -2240,6 +2245,119 @@ def _analysis_targets(add) -> None:
         )
 
 
+def _book_targets(add) -> None:
+    S, F, V, P = nh.scenarios, nh.figures, nh.viewer, nh.pictures
+    finite = [b for b in _scalar_bads(positive=False) if not b.maybe]
+    for name in ("a", "omega"):
+        add(
+            Target(
+                f"scenarios.scenario_a.{name}", name, lambda: finite, lambda b, n=name: S.scenario_a(**{n: b})
+            )
+        )
+    add(
+        Target(
+            "scenarios.scenario_a.offset",
+            "offset",
+            lambda: _array_bads((6,), huge=False),
+            lambda b: S.scenario_a(offset=b),
+        )
+    )
+    for key, f in (("c", S.scenario_c), ("d", S.scenario_d)):
+        add(
+            Target(
+                f"scenarios.scenario_{key}.y0",
+                "y0",
+                lambda: _array_bads((4,), huge=False),
+                lambda b, f=f: f(y0=b),
+            )
+        )
+        add(
+            Target(
+                f"scenarios.scenario_{key}.z0",
+                "z0",
+                lambda: _array_bads((2,), huge=False),
+                lambda b, f=f: f(z0=b),
+            )
+        )
+    ids = [Bad("99.99-9", "an unknown id"), Bad(None, "None"), Bad(3, "a number"), Bad(["04.02-1"], "a list")]
+    for name in ("get", "solution", "markdown"):
+        add(Target(f"exercises.{name}.exercise_id", "exercise_id", lambda: ids, getattr(nh.exercises, name)))
+    add(
+        Target(
+            "figures.figure_file_name.number",
+            "number",
+            lambda: [Bad("zz", "no dot"), Bad("4.x", "not a number"), Bad(None, "None"), Bad(4.1, "a float")],
+            F.figure_file_name,
+        )
+    )
+    add(
+        Target(
+            "figures.make_figure.number",
+            "number",
+            lambda: [Bad("9.99", "unknown"), Bad(None, "None")],
+            lambda b: F.make_figure(b, W.scenario_run),
+        )
+    )
+    add(
+        Target(
+            "figures.make_figure.result",
+            "result",
+            lambda: [Bad("run", "a string"), Bad(None, "None")],
+            lambda b: F.make_figure("4.1", b),
+        )
+    )
+    add(
+        Target(
+            "figures.transient_end.fraction",
+            "fraction",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: F.transient_end(W.scenario_run, fraction=b),
+        )
+    )
+    add(
+        Target(
+            "figures.arrival_time.tolerance",
+            "tolerance",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: F.arrival_time(W.scenario_run, tolerance=b),
+        )
+    )
+    add(
+        Target(
+            "viewer.body_axes.q", "q", lambda: _array_bads((6,), huge=False, batch=True), V.body_axes, (3, 3)
+        )
+    )
+    add(Target("viewer.vehicle_faces.q", "q", lambda: _array_bads((6,), huge=False), V.vehicle_faces))
+    add(Target("viewer.hull.length", "length", lambda: [b for b in _scalar_bads() if not b.maybe], V.hull))
+    add(Target("viewer.hull.rings", "rings", lambda: _integer_bads(2), lambda b: V.hull(1.0, rings=b)))
+    add(
+        Target(
+            "viewer.trajectory.run",
+            "run",
+            lambda: [Bad("run", "a string"), Bad(None, "None"), Bad(3, "a number")],
+            V.trajectory,
+        )
+    )
+    add(
+        Target(
+            "pictures.pole_plot.poles",
+            "poles",
+            lambda: [
+                Bad("abc", "a string"),
+                Bad([], "empty"),
+                Bad([NAN], "nan"),
+                Bad(None, "None"),
+                Bad([[1.0, 2.0]], "2-D"),
+                Bad([INF], "inf"),
+                Bad({"A": [NAN]}, "a set with nan"),
+            ],
+            P.pole_plot,
+        )
+    )
+    add(Target("pictures.auv_frames.q", "q", lambda: _array_bads((6,), huge=False), P.auv_frames))
+    add(Target("pictures.car_geometry.q", "q", lambda: _array_bads((4,), huge=False), P.car_geometry))
+
+
 def _input_law_bads(m: int) -> list[Bad]:
     """Input laws ``(t, q) -> v`` that return something other than m finite numbers."""
     return [
@@ -2450,6 +2568,11 @@ def test_every_target_is_run():
         "executors",
         "planning",
         "dynamics",
+        "scenarios",
+        "exercises",
+        "figures",
+        "viewer",
+        "pictures",
     ):
         assert expected in modules, f"no fuzz target for {expected}"
     assert len(TARGETS) >= 100, f"only {len(TARGETS)} fuzz targets"

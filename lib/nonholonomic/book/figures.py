@@ -374,7 +374,14 @@ def figure_file_name(number: str) -> str:
     >>> figure_file_name("4.1"), figure_file_name("4.34")
     ('fig4_01.png', 'fig4_34.png')
     """
-    chapter, index = number.split(".")
+    parts = number.split(".") if isinstance(number, str) else []
+    if len(parts) != 2 or not all(p.isdigit() for p in parts):
+        from ..core.errors import ArgumentError
+
+        raise ArgumentError(
+            "figure_file_name", "number", "a figure number 'chapter.index' such as '4.1'", number
+        )
+    chapter, index = parts
     return f"fig{chapter}_{int(index):02d}.png"
 
 
@@ -395,6 +402,9 @@ def transient_end(result: ClosedLoopResult, *, fraction: float = 1e-2) -> float:
     >>> 4.0 < transient_end(run) < 5.0
     True
     """
+    from ..core.validation import check_scalar
+
+    fraction = check_scalar(fraction, "fraction", where="transient_end", positive=True)
     norm = np.linalg.norm(result.chained_error, axis=1)
     above = np.nonzero(norm > fraction * norm.max())[0]
     if above.size == 0:
@@ -444,6 +454,9 @@ def arrival_time(result: ClosedLoopResult, *, tolerance: float = ARRIVAL_TOLERAN
     >>> arrival_time(scenario_c(t_final=50.0).run("original")) is None
     True
     """
+    from ..core.validation import check_scalar
+
+    tolerance = check_scalar(tolerance, "tolerance", where="arrival_time", positive=True)
     q = _need(result.original_states, "original states")
     return settling_time(result.time, np.linalg.norm(q[:, :3], axis=1), tolerance)
 
@@ -502,7 +515,7 @@ def draw_figure(
     Parameters
     ----------
     number : str
-        ``"4.1"`` to ``"4.34"`` (a KeyError otherwise).
+        ``"4.1"`` to ``"4.34"`` (an ArgumentKeyError, also a KeyError, otherwise).
     result : ClosedLoopResult
         The run of the figure's scenario.
     ax : matplotlib.axes.Axes
@@ -524,8 +537,13 @@ def draw_figure(
     (first 2 s of 5 s; afterwards every |actual - desired| < 7e-01)
     >>> plt.close(fig)
     """
-    if number not in FIGURES:
-        raise KeyError(f"the seed has figures 4.1-4.34; got {number!r}")
+    if not isinstance(number, str) or number not in FIGURES:
+        from ..core.errors import ArgumentKeyError
+
+        raise ArgumentKeyError("draw_figure", "number", "one of the seed's figures '4.1' to '4.34'", number)
+    from ..core.validation import check_instance
+
+    check_instance(result, "result", where="draw_figure", types=ClosedLoopResult)
     spec = FIGURES[number]
     t = np.asarray(result.time, dtype=float)
     t_final = float(t[-1])

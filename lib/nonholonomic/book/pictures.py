@@ -86,9 +86,11 @@ def auv_frames(q: Sequence[float] = (2.0, 1.5, 1.0, 0.5, -0.35, 0.6), *, length:
     """
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from ..core.validation import check_array, check_positive
     from .viewer import AXIS_COLORS, body_axes, hull, vehicle_faces
 
-    q = np.asarray(q, dtype=float)
+    q = check_array(q, "q", where="auv_frames", shape=(6,), labels=("x", "y", "z", "phi", "theta", "psi"))
+    length = check_positive(length, "length", where="auv_frames")
     with plt.rc_context(book_style()):
         fig, ax = _axes(ax, (6.5, 5.2), "3d")
         p, R = q[:3], body_axes(q)
@@ -159,9 +161,12 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
     1.0
     """
     from ..core.numeric import compile_matrix
+    from ..core.validation import check_array
     from ..models import kinematic_car
 
-    x, y, theta, phi = map(float, q)
+    x, y, theta, phi = check_array(
+        q, "q", where="car_geometry", shape=(4,), labels=("x", "y", "theta", "phi")
+    )
     car = kinematic_car(wheelbase=wheelbase)
     C = compile_matrix(car.constraints.subs(car.parameters), car.states)(np.array([x, y, theta, phi]))
     rear, heading = np.array([x, y]), np.array([np.cos(theta), np.sin(theta)])
@@ -655,14 +660,28 @@ def pd_phase_portrait(
 
 
 # ---------------------------------------------------------------------------------------------- poles
+def _pole_values(value, name: str) -> np.ndarray:
+    """Finite complex numbers, at least one (strings, None and NaN refused by ``name``)."""
+    from ..core.errors import ArgumentError
+
+    expected = "a non-empty sequence of finite complex numbers"
+    if isinstance(value, (str, bytes)) or value is None:
+        raise ArgumentError("pole_plot", name, expected, value)
+    try:
+        values = np.atleast_1d(np.asarray(value, dtype=complex))
+    except (TypeError, ValueError):
+        raise ArgumentError("pole_plot", name, expected, value) from None
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+        raise ArgumentError("pole_plot", name, expected, value)
+    return values
+
+
 def _pole_sets(poles) -> dict[str, np.ndarray]:
     if isinstance(poles, Mapping):
-        return {
-            str(k): np.atleast_1d(np.asarray(getattr(v, "poles", v), dtype=complex)) for k, v in poles.items()
-        }
+        return {str(k): _pole_values(getattr(v, "poles", v), f"poles[{k!r}]") for k, v in poles.items()}
     if hasattr(poles, "poles"):  # a controller
-        return {getattr(poles, "name", "poles"): np.atleast_1d(np.asarray(poles.poles, dtype=complex))}
-    return {"poles": np.atleast_1d(np.asarray(poles, dtype=complex))}
+        return {getattr(poles, "name", "poles"): _pole_values(poles.poles, "poles")}
+    return {"poles": _pole_values(poles, "poles")}
 
 
 def pole_plot(poles, *, ax=None, title: str | None = None):

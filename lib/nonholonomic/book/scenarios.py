@@ -289,6 +289,15 @@ def _reference(a: float, omega: float) -> FlatReference:
     return sinusoid(a=a, omega=omega)
 
 
+def _power_start(y0, z0, where: str) -> tuple[float, ...]:
+    """``(y1..y4, z1, z2)`` from the checked ``y0`` (4 numbers) and ``z0`` (2 numbers)."""
+    from ..core.validation import check_array
+
+    y = check_array(y0, "y0", where=where, shape=(4,), labels=("y1", "y2", "y3", "y4"))
+    z = check_array(z0, "z0", where=where, shape=(2,), labels=("z1", "z2"))
+    return (*y.tolist(), *z.tolist())
+
+
 def scenario_a(
     *,
     poles=None,
@@ -321,8 +330,13 @@ def scenario_a(
     >>> scenario_a(offset=(0, 0, 0, 0, 0, 0)).initial_state[2:]
     (0.0, 0.0, 1.0, 0.0)
     """
-    offset = (1.0, 0.0, 2.0, 0.0, 2.0, 0.0) if offset is None else tuple(offset)
-    start = np.array([0.0, a * omega, 0.0, 0.0, 1.0, 0.0]) + np.asarray(offset, dtype=float)
+    from ..core.validation import check_array, check_scalar
+
+    a = check_scalar(a, "a", where="scenario_a")
+    omega = check_scalar(omega, "omega", where="scenario_a")
+    offset = (1.0, 0.0, 2.0, 0.0, 2.0, 0.0) if offset is None else offset
+    offset = check_array(offset, "offset", where="scenario_a", shape=(6,))
+    start = np.array([0.0, a * omega, 0.0, 0.0, 1.0, 0.0]) + offset
     return Scenario(
         key="A",
         title="approximate linearization (seed §4.3.1)",
@@ -410,11 +424,12 @@ def scenario_c(
     >>> c.initial_state_for("chained")  # x3 = y1 y2 - z1, x5 = y1 y3 - z2
     array([-5., -2.,  9., -7., 34., -5.])
     """
+    where = "scenario_c"
     return Scenario(
         key="C",
         title=f"time-varying point stabilization, {variant} law (seed §4.5.4)",
         controller=PowerFormStabilizer(c1=c1, c2=c2, variant=variant, saturation=saturation),
-        initial_state=(*map(float, y0), *map(float, z0)),
+        initial_state=_power_start(y0, z0, where),
         coordinates="power",
         t_final=t_final,
         summary_times=(*(t for t in _C_SUMMARY_TIMES if t < t_final), t_final),
@@ -452,11 +467,12 @@ def scenario_d(
     >>> d.initial_state == scenario_c().initial_state, d.coordinates, d.t_final
     (True, 'power', 60.0)
     """
+    where = "scenario_d"
     return Scenario(
         key="D",
         title="homogeneous rho-exponential stabilization (M'Closkey & Murray), from scenario C's start",
         controller=HomogeneousStabilizer(k=k, a=a, c1=c1, c2=c2, omega=omega),
-        initial_state=(*map(float, y0), *map(float, z0)),
+        initial_state=_power_start(y0, z0, where),
         coordinates="power",
         t_final=t_final,
         summary_times=(*(t for t in (0, 1, 2, 5, 10, 20, 30, 40, 50) if t < t_final), t_final),

@@ -134,6 +134,9 @@ def _rotation():
     )
 
 
+_STATE_LABELS = ("x", "y", "z", "phi", "theta", "psi")
+
+
 def body_axes(q) -> np.ndarray:
     """The body axes ``[n s a]`` of one state (3, 3) or a batch (N, 3, 3): the columns of the model's R.
 
@@ -148,9 +151,9 @@ def body_axes(q) -> np.ndarray:
     >>> body_axes([0, 0, 0, 0, 0, np.pi / 2]).round(12)[:, 0] + 0.0  # yawed 90 degrees: the nose along y
     array([0., 1., 0.])
     """
-    q = np.asarray(q, dtype=float)
-    if q.shape[-1] != 6:
-        raise ValueError(f"a state of the AUV has 6 entries (x, y, z, phi, theta, psi); got shape {q.shape}")
+    from ..core.validation import check_array
+
+    q = check_array(q, "q", where="body_axes", shape=(..., 6), labels=_STATE_LABELS)
     return _rotation()(q[..., 3:6])
 
 
@@ -178,6 +181,11 @@ def hull(length: float = 1.0, *, rings: int = 12, segments: int = 14) -> tuple[n
     >>> bool(np.isclose(faces[..., 0].max(), 1.0)), bool(sail[..., 2].max() < 0)   # nose at +L/2; sail on top
     (True, True)
     """
+    from ..core.validation import check_integer, check_positive
+
+    length = check_positive(length, "length", where="hull")
+    rings = check_integer(rings, "rings", where="hull", minimum=2)
+    segments = check_integer(segments, "segments", where="hull", minimum=3)
     half, radius = length / 2.0, length / 8.0
     u = np.linspace(0.0, np.pi, rings + 1)  # from the nose (u = 0) to the tail
     v = np.linspace(0.0, 2 * np.pi, segments + 1)
@@ -229,9 +237,9 @@ def vehicle_faces(q, length: float = 1.0) -> np.ndarray:
     >>> float(np.round(nose, 12))
     3.0
     """
-    q = np.asarray(q, dtype=float)
-    if q.shape != (6,):
-        raise ValueError(f"one state of shape (6,) expected; got {q.shape}")
+    from ..core.validation import check_array
+
+    q = check_array(q, "q", where="vehicle_faces", shape=(6,), labels=_STATE_LABELS)
     faces = np.concatenate(hull(length))
     return faces @ body_axes(q).T + q[:3]
 
@@ -393,11 +401,10 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
             message=run.message,
         )
     else:
-        raise TypeError(
-            "run must be a SimulationResult, ClosedLoopResult, BatchResult (with row=), Trajectory "
-            "or (time, q); "
-            f"got {type(run).__name__}"
-        )
+        from ..core.errors import ArgumentTypeError
+
+        expected = "a SimulationResult, ClosedLoopResult, BatchResult (with row=), Trajectory or (time, q)"
+        raise ArgumentTypeError("viewer.trajectory", "run", expected, received_text=type(run).__name__)
     if traj.time.ndim != 1 or len(traj.time) != len(traj.states) or len(traj.time) < 1:
         raise ValueError(f"time must have shape ({len(traj.states)},); got {traj.time.shape}")
     if reference is not None:

@@ -28,6 +28,7 @@ import numpy as np
 __all__ = [
     "ArgumentError",
     "ArgumentIndexError",
+    "ArgumentKeyError",
     "ArgumentTypeError",
     "InadmissibleReferenceError",
     "NonholonomicError",
@@ -177,6 +178,20 @@ class ArgumentIndexError(ArgumentError, IndexError):
     >>> isinstance(ArgumentIndexError("car.field_function", "index", "in 0..1", 5), IndexError)
     True
     """
+
+
+class ArgumentKeyError(ArgumentError, KeyError):
+    """An unknown name or key (also a ``KeyError``, so ``except KeyError`` keeps working).
+
+    Examples
+    --------
+    >>> error = ArgumentKeyError("exercises.get", "exercise_id", "one of 04.02-1, 04.02-2", "04.02-9")
+    >>> isinstance(error, KeyError), str(error)
+    (True, "exercises.get: exercise_id must be one of 04.02-1, 04.02-2; got '04.02-9'")
+    """
+
+    def __str__(self) -> str:  # the message, not KeyError's quoted repr of it
+        return Exception.__str__(self)
 
 
 class SingularConfigurationError(NonholonomicError, ValueError):

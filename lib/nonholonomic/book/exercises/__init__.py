@@ -56,7 +56,10 @@ def ids() -> list[str]:
 
 
 def get(exercise_id: str) -> Exercise:
-    """The exercise with this id (a KeyError names the notebook's exercises when it does not exist).
+    """The exercise with this id.
+
+    An unknown id is an :class:`~nonholonomic.core.errors.ArgumentKeyError` (also a KeyError) that names
+    the notebook's exercises.
 
     Parameters
     ----------
@@ -70,14 +73,18 @@ def get(exercise_id: str) -> Exercise:
     >>> get("04.02-9")
     Traceback (most recent call last):
     ...
-    KeyError: "no exercise '04.02-9'; there are 04.02-1, 04.02-2, 04.02-3"
+    nonholonomic.core.errors.ArgumentKeyError: exercises.get: exercise_id must be one of 04.02-1, 04.02-2, ...
     """
     try:
         return _BY_ID[exercise_id]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable id
+        from ...core.errors import ArgumentKeyError
+
         notebook = str(exercise_id).rsplit("-", 1)[0]
         known = [e.id for e in EXERCISES if e.notebook == notebook] or ids()
-        raise KeyError(f"no exercise {exercise_id!r}; there are {', '.join(known)}") from None
+        raise ArgumentKeyError(
+            "exercises.get", "exercise_id", f"one of {', '.join(known)}", exercise_id
+        ) from None
 
 
 def for_notebook(notebook: str) -> list[Exercise]:
