@@ -29,7 +29,6 @@ ROOT = Path(__file__).resolve().parent.parent
 INCOMPLETE = {
     "nonholonomic.sim.closed_loop",
     "nonholonomic.sim.closed_loop_kernels",
-    "nonholonomic.sim.closed_loop_run",
 }
 
 #: Modules that are not library API (entry points, warm-up scripts).

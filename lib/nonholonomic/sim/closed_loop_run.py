@@ -52,7 +52,45 @@ def status_and_message(
     max_steps: int,
     y_stop: np.ndarray,
 ) -> tuple[Status, str]:
-    """The :class:`Status` and message of an integrator return code."""
+    """The :class:`Status` and message of an integrator return code.
+
+    Parameters
+    ----------
+    code : int
+        The integrator's return code (``dop853.COMPLETED``, ``EVENT``, ``DIVERGED``, ``NONFINITE``,
+        ``STEP_LIMIT`` or ``TOO_SMALL``).
+    t_stop : float
+        When the integration ended.
+    event : int
+        Which event stopped it (for ``EVENT``).
+    loop : CompiledClosedLoop
+        Gives the events' descriptions and kinds and the state names.
+    t_final : float
+        The horizon.
+    bound : float
+        The divergence bound, for the message.
+    max_steps : int
+        The step limit, for the message.
+    y_stop : (n,) array
+        The state where it ended, quoted for a non-finite derivative or a vanishing step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> p = loop.parameter_vector(controller, reference, None)
+    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> from nonholonomic.sim import dop853
+    >>> status_and_message(dop853.COMPLETED, 1.0, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=s0)
+    (<Status.COMPLETED: 'completed'>, 'completed the horizon of 1 s')
+    >>> status_and_message(dop853.DIVERGED, 0.25, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=s0)
+    (<Status.DIVERGED: 'diverged'>, 'diverged: |state| reached 1e+06 at t = 0.25 s')
+    """
     from . import dop853
 
     if code == dop853.COMPLETED:
@@ -154,7 +192,58 @@ def run_one(
     max_steps: int,
     max_step: float = np.inf,
 ) -> ClosedLoopResult:
-    """Integrate one closed-loop run with the compiled DOP853 and assemble its result."""
+    """Integrate one closed-loop run with the compiled DOP853 and assemble its result.
+
+    Parameters
+    ----------
+    loop : CompiledClosedLoop
+        The compiled closed loop.
+    controller : Controller
+        The law (kept in the result).
+    plant : Plant
+        The plant the loop was compiled for.
+    s0 : (n,) array
+        The initial closed-loop state (plant, then compensator).
+    p : (n_p,) array
+        The kernels' parameters (:meth:`CompiledClosedLoop.parameter_vector`).
+    t_final : float
+        The horizon in seconds.
+    timepts : (T,) array
+        Increasing output times in ``[0, t_final]``.
+    has_reference : bool
+        Whether the loop tracks a reference (else errors are taken from the origin).
+    rtol, atol : float
+        Integrator tolerances.
+    margin : float
+        Distance to a singular quantity at which a run stops (a start within it is refused).
+    bound : float
+        A run stops as diverged when a state's magnitude reaches it.
+    max_steps : int
+        Accepted plus rejected steps after which a run stops (:data:`DEFAULT_MAX_STEPS`).
+    max_step : float, default inf
+        Largest step size.
+
+    Returns
+    -------
+    ClosedLoopResult
+        A run that stops early ends with the stop time and state.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> p = loop.parameter_vector(controller, reference, None)
+    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> run = run_one(loop, controller, CHAINED, s0, p, 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
+    ...               rtol=1e-8, atol=1e-10, margin=1e-6, bound=1e6, max_steps=DEFAULT_MAX_STEPS)
+    >>> run.message, np.linalg.norm(run.chained_error, axis=1).round(3)
+    ('completed the horizon of 1 s', array([3.   , 2.93 , 2.624]))
+    """
     from . import dop853
 
     s0 = np.ascontiguousarray(s0, dtype=float)
@@ -337,6 +426,59 @@ def run_batch(
     With ``lanes > 1`` rows are advanced in lockstep groups of that many (:mod:`.dop853_lanes`); rows that
     stop early (events, divergence, non-finite, step limit) are integrated again alone, so their status,
     message and stop time are exactly the one-row integrator's.  ``lanes=1`` integrates every row alone.
+
+    Parameters
+    ----------
+    loop : CompiledClosedLoop
+        The compiled closed loop.
+    S0 : (N, n) array
+        One initial closed-loop state per row.
+    P : (N, n_p) array
+        One parameter vector per row (gains and reference parameters may differ).
+    t_final : float
+        The horizon in seconds.
+    timepts : (T,) array
+        Output times common to all rows.
+    has_reference : bool
+        Whether the loop tracks a reference.
+    rtol, atol : float
+        Integrator tolerances.
+    margin : float
+        Distance to a singular quantity at which a run stops (a start within it is refused).
+    bound : float
+        A run stops as diverged when a state's magnitude reaches it.
+    max_steps : int
+        Accepted plus rejected steps after which a run stops (:data:`DEFAULT_MAX_STEPS`).
+    max_step : float, default inf
+        Largest step size.
+    outputs : bool, default True
+        Also compute the chained error and inputs at the output times.
+    lanes : int, optional
+        Rows per lockstep group (default ``dop853_lanes.DEFAULT_LANES``; 1: every row alone).
+
+    Returns
+    -------
+    BatchResult
+
+    Examples
+    --------
+    A bound of 3.5 stops the first row (it starts 3 away from the reference); the second, started on the
+    reference, completes:
+
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> p = loop.parameter_vector(controller, reference, None)
+    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> S0 = np.stack([s0, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]])
+    >>> batch = run_batch(loop, S0, np.stack([p, p]), 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
+    ...                   rtol=1e-8, atol=1e-10, margin=1e-6, bound=3.5, max_steps=DEFAULT_MAX_STEPS)
+    >>> [str(s) for s in batch.status], batch.stop_reason[0]
+    (['diverged', 'completed'], '|state| reached 3.5 at t = 0.84769 s')
     """
     from . import dop853, dop853_batch, dop853_lanes
 
