@@ -78,6 +78,20 @@ class ClosedLoop:
     Build it with :func:`closed_loop` (cached).  ``state_names`` lists the plant states followed by the
     compensator states.  The default path generates and compiles the same composition with the reference
     included (:mod:`nonholonomic.sim.closed_loop_kernels`).
+
+    Parameters
+    ----------
+    controller : Controller
+        The law (its structure and gain symbols; gain values are arguments).
+    plant : Plant or {"chained", "original", "power"}
+        The plant.
+
+    Examples
+    --------
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> loop = ClosedLoop(ApproximateLinearization(), "power")
+    >>> loop.state_names, loop.n, loop.gain_symbols
+    (('y1', 'y2', 'y3', 'y4', 'z1', 'z2'), 6, (k1, k2, k3, k4, k5, k6))
     """
 
     def __init__(self, controller: Controller, plant: Plant | str) -> None:
@@ -118,7 +132,34 @@ class ClosedLoop:
         return self.n_plant + self.n_compensator
 
     def arguments(self, t, states, signals, gains) -> np.ndarray:
-        """Stack (t, states, signals, gains) along the last axis, broadcasting the batch."""
+        """Stack (t, states, signals, gains) along the last axis, broadcasting the batch.
+
+        Parameters
+        ----------
+        t : float or array
+            Time(s).
+        states : (n,) or (..., n) array
+            Closed-loop state(s): plant, then compensator.
+        signals : (22,) or (..., 22) array
+            The reference signals at ``t`` (:meth:`FlatReference.signals`; zeros for the origin).
+        gains : (n_gains,) array
+            The controller's gains in the order of ``gain_symbols``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> controller = ApproximateLinearization()
+        >>> loop = closed_loop(controller, "chained")
+        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> args.shape  # t, 6 states, 22 signals, 6 gains
+        (35,)
+        >>> loop.arguments(np.zeros(2), np.stack([x, x]), sinusoid().signals(0.0), gains).shape
+        (2, 35)
+        """
         states = np.asarray(states, dtype=float)
         if states.ndim == 1 and np.ndim(t) == 0:  # one state: the integrator's hot path
             return np.concatenate(([t], states, signals, gains))
@@ -129,17 +170,95 @@ class ClosedLoop:
         return np.concatenate([t, states, signals, gains], axis=-1)
 
     def derivative(self, args: np.ndarray) -> np.ndarray:
+        """The closed-loop derivative (plant, then compensator) at the given arguments.
+
+        Parameters
+        ----------
+        args : (..., 1 + n + 22 + n_gains) array
+            Arguments stacked by :meth:`arguments`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> controller = ApproximateLinearization()
+        >>> loop = closed_loop(controller, "chained")
+        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop.derivative(args).round(4) + 0.0
+        array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
+        """
         return self._rhs(args)[..., 0]
 
     def inputs(self, args: np.ndarray) -> np.ndarray:
-        """The chained inputs u at the given arguments."""
+        """The chained inputs u at the given arguments.
+
+        Parameters
+        ----------
+        args : (..., 1 + n + 22 + n_gains) array
+            Arguments stacked by :meth:`arguments`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> controller = ApproximateLinearization()
+        >>> loop = closed_loop(controller, "chained")
+        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop.inputs(args)  # u1 = u_d1 - k1 (x1 - x_d1) = 1 - 2
+        array([-1., -8., -8.,  0.])
+        """
         return self._inputs(args)[..., 0]
 
     def chained(self, args: np.ndarray) -> np.ndarray:
-        """The chained state x at the given arguments."""
+        """The chained state x at the given arguments.
+
+        Parameters
+        ----------
+        args : (..., 1 + n + 22 + n_gains) array
+            Arguments stacked by :meth:`arguments`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> controller = ApproximateLinearization()
+        >>> loop = closed_loop(controller, "chained")
+        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> np.allclose(loop.chained(args), x)  # on the chained plant, x is the state itself
+        True
+        """
         return self._chained(args)[..., 0]
 
     def event_values(self, args: np.ndarray) -> np.ndarray | None:
+        """The singular quantities of the plant and of the law at the arguments (None if there are none).
+
+        Parameters
+        ----------
+        args : (..., 1 + n + 22 + n_gains) array
+            Arguments stacked by :meth:`arguments`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> controller = ApproximateLinearization()
+        >>> loop = closed_loop(controller, "chained")
+        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> [event.description for event in loop.events], loop.event_values(args)
+        (['u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)'], array([1.]))
+        """
         return None if self._events is None else self._events(args)[..., 0]
 
 
@@ -150,6 +269,26 @@ def closed_loop(controller: Controller, plant: Plant | str) -> ClosedLoop:
     """The numpy-compiled closed loop of ``controller`` on ``plant`` (the scipy reference path), cached.
 
     Controllers that differ only in their gains share one compiled closed loop.
+
+    Parameters
+    ----------
+    controller : Controller
+        The law; only its structure counts (not its gains).
+    plant : Plant or {"chained", "original", "power"}
+        The plant.
+
+    Returns
+    -------
+    ClosedLoop
+
+    Examples
+    --------
+    >>> from nonholonomic.control.controllers import ApproximateLinearization, DynamicExtension
+    >>> loop = closed_loop(ApproximateLinearization(), "chained")
+    >>> closed_loop(ApproximateLinearization(poles=[-1.0] * 6), "chained") is loop
+    True
+    >>> closed_loop(DynamicExtension(), "original").state_names  # plant states, then the compensator's
+    ('x', 'y', 'z', 'phi', 'theta', 'psi', 'zeta1', 'zeta2')
     """
     plant = as_plant(plant)
     key = (*_controller_key(controller), plant.key)
@@ -612,21 +751,35 @@ def simulate_batch(
     ----------
     controller : Controller or sequence of Controller
         One controller, or one per row (same structure, different gains).
+    plant : Plant or {"chained", "original", "power"}
+        The plant (see :mod:`nonholonomic.sim.plants`).
     initial_states : (N, n) or (n,) array
         Plant states; one row is broadcast to every row of the other arguments.
+    t_final : float
+        Horizon in seconds.
+    reference : FlatReference, optional
+        Required by the tracking controllers.
     reference_parameters : mapping, optional
         A number or N numbers (one per row) for each parameter of the reference.
+    initial_compensator : (k,) array, optional
+        Compensator state at t = 0 for every row (default: the controller's choice).
+    timepts : array, optional
+        Output times common to all rows (default 50 per second).
+    rtol, atol, method, event_margin, divergence_bound, solver, max_steps
+        As for :func:`simulate_closed_loop`.
     outputs : bool
         Also compute ``chained_error`` and ``chained_inputs`` (N, T, ...) (default True).
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Run the rows in ``chunks`` chunks on this executor (see :mod:`nonholonomic.sim.executors`); the
         result equals the in-process one row by row.  Default: in this process.
+    chunks : int, optional
+        Number of chunks the rows are split into on ``executor`` (default
+        :func:`nonholonomic.sim.executors.default_chunks`).
     lanes : int, optional
         Rows per lockstep group (default :data:`nonholonomic.sim.dop853_lanes.DEFAULT_LANES`, 16).
         ``lanes=1`` integrates every row alone, with the step sequence of :func:`simulate_closed_loop`
         (results equal to round-off); with more lanes rows agree with single runs to the order of the
         tolerances, and a batch is several times faster.
-    Other parameters are those of :func:`simulate_closed_loop`.
 
     Examples
     --------
