@@ -1442,6 +1442,8 @@ def _targets() -> list[Target]:
                 Bad(("a", "b"), "strings"),
                 Bad(None, "None"),
                 Bad((NAN, -1.0), "nan"),
+                Bad((-1e300, -1e300), "-1e300: nan gains"),
+                Bad((-1e160, -1e160), "-1e160: nan gains"),
             ],
             lambda b: nh.controllers.SigmaProcessStabilizer(poles=b),
         )

@@ -79,6 +79,10 @@ def sigma_gains(k: float, poles, *, where: str = "sigma_gains") -> np.ndarray:
     >>> g = sigma_gains(1.0, (-2.0, -3.0))
     >>> np.sort(np.linalg.eigvals([[-g[0], -g[1]], [-1.0, 1.0]])).round(9).tolist()
     [-3.0, -2.0]
+    >>> sigma_gains(1.0, (-1e300, -1e300))  # the gains would overflow to nan
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentError: sigma_gains: poles must be small enough for finite gains ...
     """
     import control
 
@@ -90,7 +94,16 @@ def sigma_gains(k: float, poles, *, where: str = "sigma_gains") -> np.ndarray:
         raise ArgumentError(where, "poles", "real or a conjugate pair", poles)
     A = np.array([[0.0, 0.0], [-k, k]])
     B = np.array([[1.0], [0.0]])
-    return np.real_if_close(control.acker(A, B, p)).astype(float).ravel()
+    with np.errstate(all="ignore"):
+        g = np.real_if_close(control.acker(A, B, p)).astype(float).ravel()
+        closed = np.array([[-g[0], -g[1]], [-k, k]])
+        stable = bool(np.all(np.isfinite(g))) and bool(np.all(np.linalg.eigvals(closed).real < 0))
+    if not stable:  # huge poles: the gains overflow (nan) or lose the poles to round-off
+        raise ArgumentError(
+            where, "poles", "small enough for finite gains keeping the chain stable (|pole| < about 1e150)",
+            poles, received_text=f"{[complex(v) for v in p]} (the gains are {g.tolist()})",
+        )  # fmt: skip
+    return g
 
 
 class SigmaProcessStabilizer(Controller):
