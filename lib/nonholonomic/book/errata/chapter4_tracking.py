@@ -189,27 +189,21 @@ def _speed_check():
 
 
 # ---------------------------------------------------------------------- (4.1)
-def _check_41_source() -> CheckResult:
+def _formula_41_source():
+    """x_d' = F(x_d) u_d with F the basis f1..f4 of (3.20)-(3.21) (cited) or the chained fields of (3.24)."""
     from ...control.trajectories import sinusoid
-    from ...forms import chained_form
 
     T = _transform()
-    ref = sinusoid(a=1.0, omega=np.pi)
-    t = np.linspace(0.05, 2.0, _SAMPLES)
-    h = 1e-5
-    rates = (ref.chained_states(t + h) - ref.chained_states(t - h)) / (2 * h)
-    x, u = ref.chained_states(t), ref.chained_inputs(t)
-    chained = chained_form((2, 2, 1))
-    cited = sp.Matrix.hstack(T.f1, *T.system.fields[1:])  # the basis f1..f4 of (3.20)-(3.21), on q
-    from ...core.numeric import compile_matrix
+    u = sp.Matrix(_U)
+    cited = sp.Matrix.hstack(T.f1, *T.system.fields[1:]).xreplace(dict(zip(T.states, T.chained_states)))
 
-    cited_rhs = np.einsum("nij,nj->ni", compile_matrix(cited, T.states)(x), u)
-    seed, correct = residual(rates, cited_rhs), residual(rates, chained.rhs(x, u))
-    return CheckResult(
-        seed_holds=holds(seed, "differenced"),
-        correct_holds=holds(correct, "differenced"),
-        detail=f"max |x_d' - F(x_d) u_d| along the sinusoid (4.7): fields f1..f4 of (3.20) {seed:.3g}, "
-        f"chained form (3.24) {correct:.3g} (central differences, h = 1e-5)",
+    def sample():  # points (x_d, u_d) along the sinusoid (4.7) and x_d' there by central differences
+        ref, t, h = sinusoid(a=1.0, omega=np.pi), np.linspace(0.05, 2.0, _SAMPLES), 1e-5
+        points = np.hstack([ref.chained_states(t), ref.chained_inputs(t)])
+        return points, (ref.chained_states(t + h) - ref.chained_states(t - h)) / (2 * h)
+
+    return formula(
+        (*T.chained_states, *_U), cited * u, T.chained.G * u, sample, "x_d' - F(x_d) u_d", kind="differenced"
     )
 
 
@@ -358,7 +352,7 @@ def entries() -> tuple[Erratum, ...]:
             explanation="(3.20) is the normal form of the basis f1..f4 of the AUV's distribution, in the "
             "vehicle's coordinates; the reference equations (4.1) are the chained form (3.24) along (x_d, "
             "u_d).",
-            check=_check_41_source,
+            check=_formula_41_source(),
             how_checked="The reference's rates (central differences) compared with F(x_d) u_d for the "
             "chained fields of (3.24) and for the fields f1..f4 of (3.20)-(3.21).",
         ),

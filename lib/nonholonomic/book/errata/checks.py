@@ -164,7 +164,7 @@ def verdict(
     what : str
         The quantity compared, for the detail (for example ``"u3 - x4'"``).
     count : int, optional
-        Over how many random points (for the detail).
+        Over how many sampled points (for the detail).
     kind : str, optional
         The kind of computation for :func:`tolerance` (default ``"exact"``).
 
@@ -180,7 +180,7 @@ def verdict(
     return CheckResult(
         seed_holds=holds(seed_residual, kind),
         correct_holds=holds(correct_residual, kind),
-        detail=f"max |{what}| over {count} random points: seed {seed_residual:.3g}, "
+        detail=f"max |{what}| over {count} sampled points: seed {seed_residual:.3g}, "
         f"library {correct_residual:.3g}",
     )
 
