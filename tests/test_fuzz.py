@@ -2356,6 +2356,53 @@ def _book_targets(add) -> None:
             P.pole_plot,
         )
     )
+    helix = nh.planning.HelixPath()
+    add(Target("planning.HelixPath.point.lam", "lam", _times_bads, helix.point))
+    for name in ("distance", "closest_parameter"):
+        add(
+            Target(
+                f"planning.HelixPath.{name}.p",
+                "p",
+                lambda: _array_bads((3,), huge=False, batch=True),
+                getattr(helix, name),
+            )
+        )
+    follower = nh.planning.PathFollower(helix)
+    add(
+        Target(
+            "planning.PathFollower.parameters.V",
+            "V",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            lambda b: follower.parameters(V=b),
+        )
+    )
+    add(
+        Target(
+            "planning.PathFollower.parameters.unknown",
+            "temperature",
+            lambda: [Bad(1.0, "an unknown name")],
+            lambda b: follower.parameters(temperature=b),
+        )
+    )
+    schedule = importlib.import_module("nonholonomic.dynamics").ControlSchedule
+    add(
+        Target(
+            "dynamics.ControlSchedule.constant.controls",
+            "controls",
+            lambda: _array_bads((5,), huge=False),
+            schedule.constant,
+        )
+    )
+    steady = schedule.constant([0.0, 0.0, 0.0, 0.0, 1000.0])
+    add(Target("dynamics.ControlSchedule.at.t", "t", _times_bads, steady.at))
+    add(
+        Target(
+            "dynamics.ControlSchedule.segments.t_final",
+            "t_final",
+            lambda: [b for b in _scalar_bads() if not b.maybe],
+            steady.segments,
+        )
+    )
     add(Target("pictures.auv_frames.q", "q", lambda: _array_bads((6,), huge=False), P.auv_frames))
     add(Target("pictures.car_geometry.q", "q", lambda: _array_bads((4,), huge=False), P.car_geometry))
 

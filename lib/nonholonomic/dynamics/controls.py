@@ -142,7 +142,13 @@ class ControlSchedule:
         >>> s.times.tolist(), s.values.shape
         ([0.0], (1, 5))
         """
-        return cls(np.array([0.0]), np.atleast_2d(np.asarray(controls, dtype=float)))
+        from ..core.validation import check_array
+
+        where = "ControlSchedule.constant"
+        controls = check_array(
+            controls, "controls", where=where, shape=(len(CONTROL_NAMES),), labels=CONTROL_NAMES
+        )
+        return cls(np.array([0.0]), controls[None, :])
 
     def at(self, t) -> np.ndarray:
         """The commands at time(s) ``t`` (right-continuous: the new value holds from its switch time).
@@ -163,7 +169,10 @@ class ControlSchedule:
         array([[ 0.0873, -0.0873],
                [-0.    ,  0.    ]])
         """
-        index = np.searchsorted(self.times, np.asarray(t, dtype=float), side="right") - 1
+        from ..core.validation import check_array
+
+        t = check_array(t, "t", where="ControlSchedule.at")
+        index = np.searchsorted(self.times, t, side="right") - 1
         return self.values[np.clip(index, 0, None)]
 
     def segments(self, t_final: float) -> list[tuple[float, float, np.ndarray]]:
@@ -181,6 +190,9 @@ class ControlSchedule:
         >>> [(start, end) for start, end, _ in reference_steps().segments(30.0)]
         [(0.0, 30.0)]
         """
+        from ..core.validation import check_final_time
+
+        t_final = check_final_time(t_final, where="ControlSchedule.segments")
         out = []
         for k, start in enumerate(self.times):
             if start >= t_final:

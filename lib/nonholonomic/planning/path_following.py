@@ -87,7 +87,9 @@ class HelixPath:
         >>> HelixPath(radius=2.0, wavenumber=0.5).point(np.pi).round(6)   # half a turn at lambda = pi
         array([3.141593, 0.      , 2.      ])
         """
-        lam = np.asarray(lam, dtype=float)
+        from ..core.validation import check_array
+
+        lam = check_array(lam, "lam", where="HelixPath.point")
         r, k = self.radius, self.wavenumber
         return np.stack([lam, r * np.cos(k * lam), r * np.sin(k * lam)], axis=-1)
 
@@ -117,7 +119,9 @@ class HelixPath:
         ...                                                    0.5 * np.cos(0.5 * lam)])) < 1e-12)
         True
         """
-        p = np.asarray(p, dtype=float)
+        from ..core.validation import check_array
+
+        p = check_array(p, "p", where="HelixPath.closest_parameter", shape=(..., 3), labels=("x", "y", "z"))
         r, k = self.radius, self.wavenumber
         lam = p[..., 0].copy()
         for _ in range(30):
@@ -151,7 +155,9 @@ class HelixPath:
         >>> h.distance([0.0, 1.0, 0.0]), h.distance([[0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]).tolist()
         (0.0, [1.0, 1.0])
         """
-        p = np.asarray(p, dtype=float)
+        from ..core.validation import check_array
+
+        p = check_array(p, "p", where="HelixPath.distance", shape=(..., 3), labels=("x", "y", "z"))
         d = np.linalg.norm(p - self.point(self.closest_parameter(p)), axis=-1)
         return float(d) if d.ndim == 0 else d
 
@@ -276,8 +282,15 @@ class PathFollower:
         >>> follower.parameters(V=1.0)
         {V: 1.0, Delta: 1.0, k_lambda: 1.0, k_b: 2.0, k_phi: 2.0}
         """
+        from ..core.errors import ArgumentTypeError
+        from ..core.validation import check_scalar
+
         values = {"V": self.speed, "Delta": self.lookahead, **self.gains}
-        values.update(overrides)
+        for name, value in overrides.items():
+            if name not in values:
+                expected = f"one of the follower's parameters ({', '.join(values)})"
+                raise ArgumentTypeError("PathFollower.parameters", name, expected, value)
+            values[name] = check_scalar(value, name, where="PathFollower.parameters", positive=True)
         return {p: values[p.name] for p in self.system.parameters}
 
     def simulate(self, q0, t_final: float, *, lam0: float | None = None, timepts=None, **overrides):
