@@ -194,3 +194,201 @@ def test_notebooks_use_only_the_public_api(path):
         source = "".join(cell["source"])
         hits += [f"cell {index}: {m.group(0)}" for m in PRIVATE.finditer(source)]
     assert not hits, f"{path.name} uses private names of the library: {hits}"
+
+
+# ----------------------------------------------------------------------------- keywords (kwargs_test.py)
+def _kwargs_callables() -> set[str]:
+    """Every public function, constructor and method of the library that takes ``**kwargs``."""
+    found = set()
+    for name in _modules():
+        module = importlib.import_module(name)
+        for public, value in _public(module):
+            items = [(f"{name}.{public}", value)]
+            if inspect.isclass(value):
+                items = [(f"{name}.{public}", value.__init__)] if "__init__" in vars(value) else []
+                items += [(f"{name}.{public}.{m}", f) for m, f in _members(value) if m != "__init__"]
+            for qualname, function in items:
+                try:
+                    parameters = inspect.signature(function).parameters.values()
+                except (TypeError, ValueError):
+                    continue
+                if any(p.kind is p.VAR_KEYWORD for p in parameters):
+                    found.add(qualname)
+    return found
+
+
+def _ltv():
+    import numpy as np
+
+    from nonholonomic.analysis.linearization import along_reference
+    from nonholonomic.models import unicycle
+
+    return along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]), lambda t: np.array([1.0, 0.0]))
+
+
+def _scenario():
+    from nonholonomic.book.scenarios import scenario_a
+
+    return scenario_a(t_final=1.0)
+
+
+def _case():
+    from nonholonomic.robustness import book_cases
+
+    return book_cases(["A"])["A"]
+
+
+def _explorer():
+    import ipywidgets as widgets
+
+    from nonholonomic.book.widgets import Explorer
+
+    return Explorer(lambda fig, axes, k: None, {"k": widgets.FloatSlider(value=1.0)})
+
+
+def _unicycle_constraint():
+    import sympy as sp
+
+    x, y, th = sp.symbols("x y theta")
+    return sp.Matrix([[sp.sin(th), -sp.cos(th), 0]]), (x, y, th)
+
+
+def _follower():
+    from nonholonomic.planning.path_following import HelixPath, PathFollower
+
+    return PathFollower(HelixPath(radius=1.0, wavenumber=0.5))
+
+
+def _function(qualname: str):
+    """A factory of the module-level function ``qualname`` (its module imported on call)."""
+    module, name = qualname.rsplit(".", 1)
+    return lambda: getattr(importlib.import_module(module), name)
+
+
+_P = "nonholonomic."
+#: Every public callable that takes ``**kwargs``: a factory of the callable, positional arguments under
+#: which the only fault is an unknown keyword (valid, or checked only after the keywords), extra required
+#: keywords, and a misspelling of one of its keywords (refused with the right one suggested).
+KWARGS_CALLS = {
+    _P + "analysis.linearization.LTVLinearization.gramian": (lambda: _ltv().gramian, (0.0, 1.0), {}, "rtoll"),
+    _P + "analysis.linearization.LTVLinearization.sliding_gramian_eigenvalues": (
+        lambda: _ltv().sliding_gramian_eigenvalues,
+        ([0.0], 1.0),
+        {},
+        "atoll",
+    ),
+    _P + "book.figures.make_figure": (_function(_P + "book.figures.make_figure"), ("4.1", None), {}, "windw"),
+    _P + "book.figures.make_arrival_figure": (
+        _function(_P + "book.figures.make_arrival_figure"),
+        ({},),
+        {},
+        "cc",
+    ),
+    _P + "book.figures.make_decay_figure": (
+        _function(_P + "book.figures.make_decay_figure"),
+        ({},),
+        {},
+        "levl",
+    ),
+    _P + "book.plotting.legend_outside": (
+        _function(_P + "book.plotting.legend_outside"),
+        (None,),
+        {},
+        "fontsze",
+    ),
+    _P + "book.scenarios.Scenario.with_": (lambda: _scenario().with_, (), {}, "t_finall"),
+    _P + "book.scenarios.Scenario.run": (lambda: _scenario().run, ("chained",), {}, "rtoll"),
+    _P + "book.viewer.animation_html": (_function(_P + "book.viewer.animation_html"), (None,), {}, "fsp"),
+    _P + "book.widgets.Explorer.set": (lambda: _explorer().set, (), {}, "kk"),
+    _P + "core.constraints.from_constraints": (
+        _function(_P + "core.constraints.from_constraints"),
+        _unicycle_constraint(),
+        {},
+        "unit",
+    ),
+    _P + "core.system.DriftlessSystem.from_matrix": (
+        lambda: _function(_P + "core.system.DriftlessSystem")().from_matrix,
+        (_unicycle_constraint()[1], [[1, 0], [0, 0], [0, 1]]),
+        {},
+        "unit",
+    ),
+    _P + "planning.path_following.PathFollower.parameters": (
+        lambda: _follower().parameters,
+        (),
+        {},
+        "Deltaa",
+    ),
+    _P + "planning.path_following.PathFollower.simulate": (
+        lambda: _follower().simulate,
+        ([0, 1.5, 0.5, 0, 0, 0], 1.0),
+        {},
+        "Deltaa",
+    ),
+    _P + "robustness.attraction.attraction_map": (
+        _function(_P + "robustness.attraction.attraction_map"),
+        (_case, ("y", "psi"), ([0], [0])),
+        {},
+        "runss",
+    ),
+    _P + "robustness.cases.RobustnessCase.with_": (lambda: _case().with_, (), {}, "plnt"),
+    _P + "robustness.cases.RobustnessCase.perturbation": (lambda: _case().perturbation, (), {}, "nois"),
+    _P + "robustness.cases.RobustnessCase.run": (lambda: _case().run, (), {}, "runss"),
+    _P + "robustness.perturbation.Perturbation.with_": (
+        lambda: importlib.import_module(_P + "robustness.perturbation").NOMINAL.with_,
+        (),
+        {},
+        "nois",
+    ),
+    _P + "robustness.sweeps.sweep": (
+        _function(_P + "robustness.sweeps.sweep"),
+        (_case, "noise", [0.0]),
+        {},
+        "epss",
+    ),
+    _P + "sim.executors.batch_on_executor": (
+        _function(_P + "sim.executors.batch_on_executor"),
+        (None, "chained", None, 1.0),
+        {"executor": None},
+        "rtoll",
+    ),
+}
+#: Callables whose ``**kwargs`` are names of the caller's own choosing (nothing to refuse), and why.
+KWARGS_FREE = {
+    _P + "book.checks.require_defaults": "the keywords are the notebook's settings, named by the notebook",
+}
+
+
+def _call_with(qualname: str, keywords: dict):
+    factory, args, required, _ = KWARGS_CALLS[qualname]
+    args = tuple(a() if a is _case else a for a in args)  # a robustness case is built when it is needed
+    return factory()(*args, **required, **keywords)
+
+
+def test_every_callable_taking_kwargs_is_listed():
+    found = _kwargs_callables()
+    listed = set(KWARGS_CALLS) | set(KWARGS_FREE)
+    assert found == listed, (
+        f"take **kwargs but are not in KWARGS_CALLS: {sorted(found - listed)}; "
+        f"listed but take no **kwargs (any more): {sorted(listed - found)}"
+    )
+
+
+@pytest.mark.parametrize("qualname", sorted(KWARGS_CALLS))
+def test_an_unknown_keyword_is_refused_by_name(qualname):
+    from nonholonomic.core.errors import NonholonomicError
+
+    with pytest.raises(NonholonomicError) as info:
+        _call_with(qualname, {"not_a_keyword": 1})
+    error = info.value
+    assert isinstance(error, TypeError), f"{qualname}: refused with {type(error).__name__}, not a TypeError"
+    assert error.argument == "not_a_keyword", f"{qualname}: the error names {error.argument!r}: {error}"
+    assert "not_a_keyword" in str(error), f"{qualname}: the message does not name the keyword: {error}"
+
+
+@pytest.mark.parametrize("qualname", sorted(KWARGS_CALLS))
+def test_a_misspelt_keyword_is_refused_with_a_suggestion(qualname):
+    from nonholonomic.core.errors import ArgumentTypeError
+
+    misspelt = KWARGS_CALLS[qualname][3]
+    with pytest.raises(ArgumentTypeError, match=rf"{misspelt} is not a keyword .*did you mean"):
+        _call_with(qualname, {misspelt: 1})

@@ -48,6 +48,7 @@ from ..core.validation import (
     check_callable,
     check_instance,
     check_integer,
+    check_keywords,
     check_matrix,
     check_returned,
     check_scalar,
@@ -943,7 +944,10 @@ class LTVLinearization:
         >>> np.linalg.eigvalsh(at_rest.gramian(0.0, 1.0)).round(12) + 0.0
         array([0., 1., 1.])
         """
-        return ltv_gramian(self.A, self.B, t0, t1, **kwargs)
+        options = check_keywords(
+            kwargs, ltv_gramian, where="LTVLinearization.gramian", exclude=("A", "B", "t0", "t1")
+        )
+        return ltv_gramian(self.A, self.B, t0, t1, **options)
 
     def sliding_gramian_eigenvalues(self, starts: Sequence[float], window: float, **kwargs) -> np.ndarray:
         """Eigenvalues (ascending) of the Gramian on ``[t, t + window]`` for each start t.
@@ -975,7 +979,8 @@ class LTVLinearization:
             window, "window", where=where, positive=True, expected="positive (a finite length in seconds)"
         )
         starts = check_array(starts, "starts", where=where, ndim=1)
-        return np.array([np.linalg.eigvalsh(self.gramian(t, t + window, **kwargs)) for t in starts])
+        options = check_keywords(kwargs, ltv_gramian, where=where, exclude=("A", "B", "t0", "t1"))
+        return np.array([np.linalg.eigvalsh(self.gramian(t, t + window, **options)) for t in starts])
 
     def __repr__(self) -> str:
         return f"LTVLinearization(system={self.system.name!r})"

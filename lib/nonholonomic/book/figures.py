@@ -35,6 +35,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from ..analysis.diagnostics import period_envelope, settling_time
+from ..core.validation import check_keywords
 from ..sim.closed_loop import ClosedLoopResult
 from .plotting import BOOK_COLORS, HIDDEN_STYLE, book_style, coinciding_columns, legend_outside
 
@@ -46,10 +47,12 @@ __all__ = [
     "angle_targets",
     "arrival_time",
     "draw_arrival",
+    "draw_decay",
     "draw_figure",
     "figure_file_name",
     "focus_window",
     "make_arrival_figure",
+    "make_decay_figure",
     "make_figure",
     "transient_end",
 ]
@@ -599,6 +602,17 @@ def _decorate_point_stabilization(ax, number: str, result: ClosedLoopResult, cur
             )
 
 
+def _new_figure(draw: Callable, *, figsize, ncols: int = 1) -> plt.Figure:
+    """A new figure in the book's style with ``draw(axes)`` done on it (one axes, or a row of ``ncols``)."""
+    with plt.rc_context(book_style()):
+        if ncols == 1:
+            fig, axes = plt.subplots(figsize=figsize)
+        else:
+            fig, axes = plt.subplots(1, ncols, figsize=figsize, layout="constrained")
+        draw(axes)
+    return fig
+
+
 def make_figure(number: str, result: ClosedLoopResult, *, figsize=(8.5, 3.8), **options) -> plt.Figure:
     """A new figure with :func:`draw_figure` (the caller closes it).
 
@@ -622,10 +636,8 @@ def make_figure(number: str, result: ClosedLoopResult, *, figsize=(8.5, 3.8), **
     ['x - xd', 'y - yd', 'z - zd']
     >>> plt.close(fig)
     """
-    with plt.rc_context(book_style()):
-        fig, ax = plt.subplots(figsize=figsize)
-        draw_figure(number, result, ax, **options)
-    return fig
+    options = check_keywords(options, draw_figure, where="make_figure", exclude=("number", "result", "ax"))
+    return _new_figure(lambda ax: draw_figure(number, result, ax, **options), figsize=figsize)
 
 
 def _power_norm_z(result: ClosedLoopResult) -> np.ndarray:
@@ -724,10 +736,8 @@ def make_arrival_figure(runs, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
     ['arrival: the distance to the target', 'decay law: 1/|z|^2 grows at c/2 once unsaturated']
     >>> plt.close(fig)
     """
-    with plt.rc_context(book_style()):
-        fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
-        draw_arrival(axes, runs, **options)
-    return fig
+    options = check_keywords(options, draw_arrival, where="make_arrival_figure", exclude=("axes", "runs"))
+    return _new_figure(lambda axes: draw_arrival(axes, runs, **options), figsize=figsize, ncols=2)
 
 
 def draw_decay(axes, curves, *, level: float = 1e-3) -> None:
@@ -770,7 +780,5 @@ def draw_decay(axes, curves, *, level: float = 1e-3) -> None:
 
 def make_decay_figure(curves, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
     """A new figure with :func:`draw_decay` (the caller closes it)."""
-    with plt.rc_context(book_style()):
-        fig, axes = plt.subplots(1, 2, figsize=figsize, layout="constrained")
-        draw_decay(axes, curves, **options)
-    return fig
+    options = check_keywords(options, draw_decay, where="make_decay_figure", exclude=("axes", "curves"))
+    return _new_figure(lambda axes: draw_decay(axes, curves, **options), figsize=figsize, ncols=2)

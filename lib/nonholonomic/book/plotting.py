@@ -11,8 +11,10 @@ from collections.abc import Sequence
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.legend import Legend
 
 from ..core.system import DriftlessSystem
+from ..core.validation import check_keywords
 
 __all__ = [
     "BOOK_COLORS",
@@ -129,6 +131,7 @@ def legend_outside(ax, handles=None, **options):
     True
     >>> plt.close(fig)
     """
+    options = check_keywords(options, Legend, where="legend_outside", exclude=("parent", "handles"))
     settings = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
     settings.update(options)
     if handles is not None:

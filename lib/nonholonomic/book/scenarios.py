@@ -43,7 +43,12 @@ from ..control.controllers import (
     SigmaProcessStabilizer,
 )
 from ..control.trajectories import FlatReference, sinusoid
+from ..core.validation import check_field_names, check_keywords
 from ..sim.closed_loop import ClosedLoopResult, simulate_closed_loop
+
+#: The keywords of :func:`simulate_closed_loop` that :meth:`Scenario.run` takes from the scenario.
+_SET_BY_RUN = ("controller", "plant", "initial_state", "t_final", "reference", "reference_parameters",
+               "initial_compensator")  # fmt: skip
 
 __all__ = [
     "FASTER_SATURATION",
@@ -182,7 +187,7 @@ class Scenario:
         >>> a.with_(t_final=5.0).t_final, a.t_final
         (5.0, 20.0)
         """
-        return replace(self, **changes)
+        return replace(self, **check_field_names(changes, Scenario, where=f"Scenario {self.key}.with_"))
 
     def times(self) -> np.ndarray:
         """The output times of :meth:`run` when none are given (see ``time_grid``).
@@ -222,6 +227,8 @@ class Scenario:
         >>> str(run.status), np.linalg.norm(run.chained_error, axis=1).round(3)
         ('completed', array([3.   , 2.93 , 2.624]))
         """
+        where = f"Scenario {self.key}.run"
+        options = check_keywords(options, simulate_closed_loop, where=where, exclude=_SET_BY_RUN)
         if options.get("timepts") is None:
             options["timepts"] = self.times()
         if self.atol is not None and options.get("atol") is None:

@@ -1083,7 +1083,9 @@ def animation_html(run, **options) -> str:
     >>> "setInterval" in page, "http" in page  # a script that plays the frames, no URL
     (True, False)
     """
-    return show(run, **options).to_html()
+    from ..core.validation import check_keywords
+
+    return show(run, **check_keywords(options, show, where="animation_html", exclude=("run",))).to_html()
 
 
 def frame(

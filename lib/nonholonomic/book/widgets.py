@@ -160,7 +160,8 @@ class Explorer:
         Parameters
         ----------
         **values
-            New values by control name; an unknown name is a KeyError (nothing is changed).
+            New values by control name; an unknown name is refused with an
+            :class:`~nonholonomic.core.errors.ArgumentTypeError` naming it (nothing is changed).
 
         Examples
         --------
@@ -174,11 +175,11 @@ class Explorer:
         >>> ex.set(slope=1.0)
         Traceback (most recent call last):
         ...
-        KeyError: "no controls named ['slope']; have ['k']"
+        nonholonomic.core.errors.ArgumentTypeError: Explorer.set: slope is not a keyword of the explorer's ...
         """
-        unknown = set(values) - set(self.controls)
-        if unknown:
-            raise KeyError(f"no controls named {sorted(unknown)}; have {sorted(self.controls)}")
+        from ..core.validation import check_keywords
+
+        values = check_keywords(values, self.controls, where="Explorer.set", of="the explorer's controls")
         for name, value in values.items():
             self.controls[name].value = value
 

@@ -18,7 +18,7 @@ from .errors import ArgumentError, ArgumentTypeError
 from .numeric import compile_matrix
 from .symbolic import is_zero, to_sin_cos, trig_reduce
 from .system import DriftlessSystem
-from .validation import check_matrix, check_parameter_mapping, check_symbol_sequence
+from .validation import check_keywords, check_matrix, check_parameter_mapping, check_symbol_sequence
 
 __all__ = [
     "constraint_residual",
@@ -192,6 +192,8 @@ def from_constraints(
     nonholonomic.core.errors.ArgumentError: system: fields must be admissible ...; got constraint row 1 ...
     """
     where = "from_constraints"
+    given = ("states", "fields", "inputs", "constraints", "parameters", "name")
+    kwargs = check_keywords(kwargs, DriftlessSystem, where=where, exclude=given)
     C = check_matrix(C, "C", where=where)
     states = _states(states, where)
     n = len(states)

@@ -23,7 +23,7 @@ from .errors import ArgumentError, ArgumentIndexError
 from .model import SymbolicModel
 from .numerics import CompiledNumerics
 from .singularity import DEFAULT_SINGULAR_TOLERANCE, Singularity
-from .validation import check_integer, check_matrix
+from .validation import check_integer, check_keywords, check_matrix
 
 __all__ = ["DEFAULT_SINGULAR_TOLERANCE", "DriftlessSystem", "Singularity"]
 
@@ -155,6 +155,7 @@ class DriftlessSystem:
         where = "DriftlessSystem.from_matrix"
         n = len(states) if isinstance(states, Sequence) and not isinstance(states, str) else None
         G = check_matrix(G, "G", where=where, shape=(n, None), shape_meaning=f"one row per state ({n})")
+        kwargs = check_keywords(kwargs, cls, where=where, exclude=("states", "fields"))
         return cls(states, [G[:, j] for j in range(G.shape[1])], **kwargs)
 
     # ------------------------------------------------------------------ the symbolic model

@@ -43,6 +43,7 @@ __all__ = [
     "check_hurwitz",
     "check_instance",
     "check_integer",
+    "check_keywords",
     "check_matrix",
     "check_name_sequence",
     "check_parameter_mapping",
@@ -57,6 +58,7 @@ __all__ = [
     "check_time_grid",
     "check_tolerance",
     "format_index",
+    "keyword_names",
 ]
 
 _NOT_NUMBERS = (str, bytes, dict, set, frozenset)
@@ -1181,6 +1183,8 @@ def check_returned(value, name: str, *, where: str, shape: Sequence | None = Non
 def check_field_names(changes, cls, *, where: str) -> dict:
     """Keyword arguments that must all be fields of the dataclass ``cls`` (for ``with_``-style copies).
 
+    :func:`check_keywords` with the constructor of ``cls``: only the fields it takes (``init=True``).
+
     Parameters
     ----------
     changes : mapping
@@ -1206,15 +1210,9 @@ def check_field_names(changes, cls, *, where: str) -> dict:
     >>> check_field_names({"temperature": 3}, P, where="f")
     Traceback (most recent call last):
     ...
-    nonholonomic.core.errors.ArgumentTypeError: f: temperature must be a field of P (noise); got 3
+    nonholonomic.core.errors.ArgumentTypeError: f: temperature is not a keyword of P (it takes noise)
     """
-    from dataclasses import fields
-
-    allowed = tuple(f.name for f in fields(cls))
-    for key, value in changes.items():
-        if key not in allowed:
-            raise ArgumentTypeError(where, key, f"a field of {cls.__name__} ({', '.join(allowed)})", value)
-    return dict(changes)
+    return check_keywords(changes, cls, where=where, of=cls.__name__)
 
 
 def check_instance(value, name: str, *, where: str, types, expected: str | None = None):
@@ -1314,3 +1312,108 @@ def check_hurwitz(coefficients, name: str, *, where: str, received=None) -> np.n
             where, name, expected, shown, verb="must give", detail=f"the gains {describe(k)} are not Hurwitz"
         )
     return k
+
+
+# ----------------------------------------------------------------------------- keywords
+def keyword_names(target: Callable) -> tuple[str, ...] | None:
+    """The names ``target`` accepts as keywords (a function, a class or a dataclass); ``None``: any name.
+
+    Parameters
+    ----------
+    target : callable
+        A function or a class (its constructor's parameters; a dataclass's ``init`` fields).
+
+    Returns
+    -------
+    tuple of str or None
+        ``None`` when ``target`` itself takes ``**kwargs``.
+
+    Examples
+    --------
+    >>> def f(a, b=1, *args, c=2):
+    ...     pass
+    >>> keyword_names(f)
+    ('a', 'b', 'c')
+    """
+    import inspect
+
+    parameters = inspect.signature(target).parameters.values()
+    if any(p.kind is p.VAR_KEYWORD for p in parameters):
+        return None
+    return tuple(p.name for p in parameters if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY))
+
+
+def check_keywords(
+    options: Mapping[str, object],
+    accepted: Callable | Iterable[str],
+    *,
+    where: str,
+    exclude: Iterable[str] = (),
+    of: str | None = None,
+) -> dict[str, object]:
+    """The keyword options ``options`` (a ``**kwargs``) if ``accepted`` takes every one of them.
+
+    A function that passes its ``**kwargs`` on to another (or to a dataclass's constructor) checks them
+    here first, so that a misspelt keyword is refused with a library error naming it and the caller,
+    instead of failing deep inside (or, worse, being ignored).
+
+    Parameters
+    ----------
+    options : mapping of str to object
+        The keywords received.
+    accepted : callable or iterable of str
+        Where they go (its keywords, see :func:`keyword_names`), or the accepted names themselves.
+    where : str
+        The function that checks, for messages.
+    exclude : iterable of str, optional
+        Keywords of ``accepted`` that the caller sets itself, so that they may not be given.
+    of : str, optional
+        What takes the keywords, in messages (default the name of ``accepted``).
+
+    Returns
+    -------
+    dict of str to object
+        A copy of ``options``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        A ``TypeError``, for the first keyword not accepted; ``argument`` is that keyword.
+
+    Examples
+    --------
+    >>> def simulate(t_final, *, rtol=1e-8, atol=1e-10):
+    ...     pass
+    >>> check_keywords({"rtol": 1e-6}, simulate, where="run")
+    {'rtol': 1e-06}
+    >>> check_keywords({"rtoll": 1e-6}, simulate, where="run")
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentTypeError: run: rtoll is not a keyword of simulate (... 'rtol'?)
+    >>> check_keywords({"t_final": 1.0}, simulate, where="run", exclude=("t_final",))
+    Traceback (most recent call last):
+    ...
+    nonholonomic.core.errors.ArgumentTypeError: run: t_final is not a keyword of simulate here (run sets it)
+    """
+    import difflib
+
+    if not isinstance(options, Mapping):
+        raise ArgumentTypeError(where, "options", "a mapping of keywords to values", options)
+    if callable(accepted) and not isinstance(accepted, (str, bytes)):
+        names = keyword_names(accepted)
+        label = of or getattr(accepted, "__qualname__", None) or repr(accepted)
+    else:
+        names = tuple(accepted)
+        label = of or "this function"
+    excluded = set(exclude)
+    for key in options:
+        if key in excluded:
+            raise ArgumentTypeError(
+                where, str(key), f"a keyword of {label} here", verb="is not", detail=f"{where} sets it"
+            )
+        if names is not None and key not in names:
+            known = [n for n in names if n not in excluded]
+            close = difflib.get_close_matches(str(key), known, n=1)
+            hint = f"did you mean {close[0]!r}?" if close else f"it takes {', '.join(known) or 'none'}"
+            raise ArgumentTypeError(where, str(key), f"a keyword of {label}", verb="is not", detail=hint)
+    return dict(options)

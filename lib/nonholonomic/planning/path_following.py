@@ -38,7 +38,7 @@ import numpy as np
 import sympy as sp
 
 from ..core.system import DriftlessSystem
-from ..core.validation import check_array, check_scalar
+from ..core.validation import check_array, check_keywords, check_scalar
 from ..models import auv, rotation_matrix
 
 __all__ = ["HelixPath", "PathFollower"]
@@ -282,14 +282,9 @@ class PathFollower:
         >>> follower.parameters(V=1.0)
         {V: 1.0, Delta: 1.0, k_lambda: 1.0, k_b: 2.0, k_phi: 2.0}
         """
-        from ..core.errors import ArgumentTypeError
-        from ..core.validation import check_scalar
-
         values = {"V": self.speed, "Delta": self.lookahead, **self.gains}
+        overrides = check_keywords(overrides, values, where="PathFollower.parameters", of="the path follower")
         for name, value in overrides.items():
-            if name not in values:
-                expected = f"one of the follower's parameters ({', '.join(values)})"
-                raise ArgumentTypeError("PathFollower.parameters", name, expected, value)
             values[name] = check_scalar(value, name, where="PathFollower.parameters", positive=True)
         return {p: values[p.name] for p in self.system.parameters}
 

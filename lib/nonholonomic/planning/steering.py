@@ -109,15 +109,15 @@ class IdentityTransform:
         """
         return np.array(q, dtype=float)
 
-    def from_chained(self, x, **_):
+    def from_chained(self, x, *, guess=None):
         """``q = x``, as a new float array.
 
         Parameters
         ----------
         x : array_like
             A chained state (n,) or states (..., n).
-        **_
-            Ignored: the keywords (``guess=``) of transforms whose inverse is found by Newton's method.
+        guess : optional
+            Ignored: the starting point of transforms whose inverse is found by Newton's method.
 
         Examples
         --------

@@ -139,9 +139,10 @@ def attraction_map(
     """
     from ..core.errors import ArgumentError, ArgumentTypeError
     from ..core.validation import check_array, check_instance, check_scalar
-    from .cases import RobustnessCase
+    from .cases import RobustnessCase, check_run_options
 
     where = "attraction_map"
+    options = check_run_options(options, where=where, exclude=("seed",))
     check_instance(case, "case", where=where, types=RobustnessCase)
     tolerance = check_scalar(tolerance, "tolerance", where=where, positive=True)
     if isinstance(axes, str) or not isinstance(axes, (tuple, list)):

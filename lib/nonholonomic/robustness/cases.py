@@ -16,6 +16,20 @@ from dataclasses import dataclass, replace
 from .montecarlo import SampledRuns, monte_carlo
 from .perturbation import Perturbation
 
+#: The keywords of :func:`monte_carlo` that :meth:`RobustnessCase.run` sets from the case or its arguments.
+_SET_BY_RUN = ("controller", "plant", "initial_state", "perturbation", "reference", "reference_parameters",
+               "initial_compensator")  # fmt: skip
+
+
+def check_run_options(options: dict, *, where: str, exclude: tuple[str, ...] = ()) -> dict:
+    """``options`` for :meth:`RobustnessCase.run` (keywords of :func:`monte_carlo` a case does not set).
+
+    ``exclude`` names further keywords that the caller (``where``) sets itself.
+    """
+    from ..core.validation import check_keywords
+
+    return check_keywords(options, monte_carlo, where=where, exclude=(*_SET_BY_RUN, *exclude))
+
 __all__ = ["BOOK_CASES", "RobustnessCase", "book_cases"]
 
 
@@ -152,6 +166,7 @@ class RobustnessCase:
         (2, True)
         """
         s = self.scenario
+        options = check_run_options(options, where="RobustnessCase.run")
         return monte_carlo(
             s.controller,
             self.plant,

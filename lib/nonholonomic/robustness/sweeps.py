@@ -7,7 +7,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .cases import RobustnessCase
+from .cases import RobustnessCase, check_run_options
 from .montecarlo import SampledRuns
 from .perturbation import Perturbation
 
@@ -125,6 +125,7 @@ def sweep(
     from ..core.errors import ArgumentError
     from ..core.validation import check_array, check_choice, check_instance
 
+    options = check_run_options(options, where="sweep", exclude=("runs", "seed"))
     check_instance(case, "case", where="sweep", types=RobustnessCase)
     if base is not None:
         check_instance(base, "base", where="sweep", types=Perturbation)

@@ -261,7 +261,12 @@ def batch_on_executor(
     >>> b.states.shape
     (2, 101, 6)
     """
+    from ..core.validation import check_keywords
+    from .closed_loop import simulate_batch
+
     where = "simulate_batch"
+    given = ("controller", "plant", "initial_states", "t_final", "executor", "chunks", "reference_parameters")
+    options = check_keywords(options, simulate_batch, where=where, exclude=given)
     _check_executor(executor, where)
     controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
     S = np.asarray(initial_states)
