@@ -748,6 +748,25 @@ def draw_decay(axes, curves, *, level: float = 1e-3) -> None:
     ``level`` (default 0.1 %) is drawn, and each curve's legend entry gives the time from which it stays
     below it (:func:`~nonholonomic.analysis.diagnostics.time_to_fraction`).  The semi-log axis spans twice the
     shortest horizon (so that a fast decay is not squeezed against the axis); the log-log axis spans all.
+
+    Parameters
+    ----------
+    axes : (matplotlib.axes.Axes, matplotlib.axes.Axes)
+        The semi-log and the log-log axes.
+    curves : mapping of str to (array, array)
+        Time [s] and a positive magnitude (for example a norm of the state), by legend label.
+    level : float, default 1e-3
+        The fraction of the initial value whose crossing is reported.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt, numpy as np
+    >>> fig, axes = plt.subplots(1, 2)
+    >>> t = np.linspace(0.0, 20.0, 201)
+    >>> draw_decay(axes, {"exponential": (t, np.exp(-t))}, level=1e-3)
+    >>> axes[0].get_lines()[0].get_label()
+    'exponential: below 0.001 from 7.0 s'
+    >>> plt.close(fig)
     """
     from ..analysis.diagnostics import time_to_fraction
 
@@ -779,6 +798,25 @@ def draw_decay(axes, curves, *, level: float = 1e-3) -> None:
 
 
 def make_decay_figure(curves, *, figsize=(12.0, 5.0), **options) -> plt.Figure:
-    """A new figure with :func:`draw_decay` (the caller closes it)."""
+    """A new figure with :func:`draw_decay` (the caller closes it).
+
+    Parameters
+    ----------
+    curves : mapping of str to (array, array)
+        As for :func:`draw_decay`.
+    figsize : (float, float), default (12.0, 5.0)
+        The figure's size in inches.
+    **options
+        ``level`` of :func:`draw_decay`.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt, numpy as np
+    >>> t = np.linspace(1.0, 100.0, 100)
+    >>> fig = make_decay_figure({"algebraic": (t, 1.0 / t)}, level=0.05)
+    >>> fig.axes[1].get_title()
+    'log-log axes: algebraic decay is a straight line'
+    >>> plt.close(fig)
+    """
     options = check_keywords(options, draw_decay, where="make_decay_figure", exclude=("axes", "curves"))
     return _new_figure(lambda axes: draw_decay(axes, curves, **options), figsize=figsize, ncols=2)
