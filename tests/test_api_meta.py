@@ -27,7 +27,6 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Modules whose public API is not yet fully documented (shrinks to empty; see the module docstring).
 INCOMPLETE = {
-    "nonholonomic.sim.closed_loop_kernels",
 }
 
 #: Modules that are not library API (entry points, warm-up scripts).

@@ -62,7 +62,32 @@ N_OBSERVATIONS = sum(width for _, width in OBSERVATIONS)
 
 
 def structure_key(controller, plant, reference) -> str:
-    """What determines the generated code: controller structure, plant and reference expressions."""
+    """What determines the generated code: controller structure, plant and reference expressions.
+
+    Parameters
+    ----------
+    controller : Controller
+        Its ``structure_key`` (class and structure, not gains) counts.
+    plant : Plant
+        Its ``key`` counts.
+    reference : FlatReference or None
+        Its expressions count, not its parameter values; None is point stabilization.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> key = structure_key(controller, CHAINED, reference)
+    >>> key.split("|")[:3]
+    ['closed-loop', "('nonholonomic.control.controllers.approximate', 'ApproximateLinearization')", 'chained']
+    >>> key == structure_key(ApproximateLinearization(poles=[-1.0] * 6), CHAINED, sinusoid(a=2.0))
+    True
+    >>> structure_key(controller, CHAINED, None).endswith("|origin")
+    True
+    """
     return f"closed-loop|{controller.structure_key!r}|{plant.key}|{_reference_key(reference)}"
 
 
@@ -77,13 +102,35 @@ class CompiledClosedLoop:
     Attributes
     ----------
     rhs, events, observe, signals : numba functions ``(t, y, p, out) -> None``
+        The kernels of the module docstring.
     state_names : tuple of str
         Plant states, then compensator states.
     n_plant : int
+        Number of plant states (the compensator's follow).
     parameter_names : tuple of str
         Gains (by symbol name), then the reference's parameters.
     event_descriptions, event_kinds : tuple of str
         One per event; kinds are ``"plant"``, ``"law"`` or ``"reference"``.
+    gain_names, reference_parameter_names : tuple of str
+        The two parts of ``parameter_names``.
+
+    Examples
+    --------
+    Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
+
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> loop.n, loop.n_plant, loop.event_descriptions  # the chained form is defined everywhere
+    (6, 6, ())
+    >>> out = np.zeros(loop.n)
+    >>> p = loop.parameter_vector(controller, reference, None)
+    >>> loop.rhs(0.0, np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0]), p, out)  # scenario A's start
+    >>> out.round(4) + 0.0
+    array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
     """
 
     rhs: object
@@ -131,6 +178,34 @@ class CompiledClosedLoop:
 
         Reference parameters are checked like arguments (real numbers; finite unless ``finite=False``, as
         for the rows of a batch, which fail on their own).
+
+        Parameters
+        ----------
+        controller : Controller
+            Gives the gains (by symbol name).
+        reference : FlatReference or None
+            Gives the default values of the reference's parameters.
+        reference_parameters : mapping or None
+            Overrides of the reference's parameters, by name.
+        where : str, default "simulate_closed_loop"
+            The function named in error messages.
+        finite : bool, default True
+            Refuse non-finite reference parameters.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> from nonholonomic.sim.plants import CHAINED
+        >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+        >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+        >>> loop.parameter_vector(controller, reference, {"a": 2.0}).round(4)  # k1..k6, a, omega
+        array([2.    , 4.    , 4.    , 4.    , 4.    , 2.    , 2.    , 3.1416])
+        >>> loop.parameter_vector(controller, reference, {"b": 2.0})
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.ArgumentError: simulate_closed_loop: reference_parameters must be ...
         """
         from ..core.errors import ArgumentError
         from ..core.validation import check_scalar
@@ -302,6 +377,32 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
 
     Controllers with the same structure (gains aside) and references with the same expressions
     (parameter values aside) share one compiled closed loop.
+
+    Parameters
+    ----------
+    controller : Controller
+        The feedback law.
+    plant : Plant
+        The plant (:data:`~nonholonomic.sim.plants.CHAINED`, ``ORIGINAL`` or ``POWER``).
+    reference : FlatReference or None
+        The reference tracked; None for point stabilization.
+
+    Returns
+    -------
+    CompiledClosedLoop
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> from nonholonomic.sim.plants import CHAINED
+    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> loop.state_names, loop.parameter_names
+    (('x1', 'x2', 'x3', 'x4', 'x5', 'x6'), ('k1', 'k2', 'k3', 'k4', 'k5', 'k6', 'a', 'omega'))
+    >>> compiled_closed_loop(ApproximateLinearization(poles=[-1.0] * 6), CHAINED, sinusoid(a=2.0)) is loop
+    True
     """
     ref_key = _reference_key(reference)
     key = f"closed-loop|{controller.structure_key!r}|{plant.key}|{ref_key}"
