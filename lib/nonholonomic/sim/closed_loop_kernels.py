@@ -114,6 +114,12 @@ class CompiledClosedLoop:
     gain_names, reference_parameter_names : tuple of str
         The two parts of ``parameter_names``.
 
+    Other Parameters
+    ----------------
+    _batch : callable
+        ``() -> (rhs_lanes, batch_outputs)``: compiles the batch kernels on first use and returns them
+        (set by :func:`compiled_closed_loop`; the default builds none).
+
     Examples
     --------
     Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
@@ -131,6 +137,8 @@ class CompiledClosedLoop:
     >>> loop.rhs(0.0, np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0]), p, out)  # scenario A's start
     >>> out.round(4) + 0.0
     array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
+    >>> loop.batch_outputs is not None  # the batch kernels, compiled when first asked for
+    True
     """
 
     rhs: object
