@@ -286,6 +286,24 @@ def test_current_changes_the_ground_track_not_the_water_track(auv):
     assert np.allclose(moved.eta[-1], still.eta[-1] + [0, 0.3 * 60, 0, 0, 0, 0], atol=1e-5)
 
 
+def test_relative_velocity_of_a_run_is_the_current_velocity_of_each_sample():
+    rng = np.random.default_rng(7)
+    vehicle = nh.dynamics.torpedo(current_speed=0.4, current_direction=2.0)
+    run = vehicle.simulate(np.zeros(5), 1.0, timepts=[0.0, 1.0])
+    T = 50
+    run.time = np.linspace(0.0, 1.0, T)
+    run.states = np.zeros((T, 17))
+    run.states[:, 3:6] = rng.uniform([-1.0, -1.4, -np.pi], [1.0, 1.4, np.pi], size=(T, 3))
+    run.states[:, 6:12] = rng.uniform(-2, 2, size=(T, 6))
+    one_by_one = np.array(
+        [
+            run.nu[i, :3] - equations.current_velocity(run.eta[i], run.nu[i], vehicle.parameters)[0][:3]
+            for i in range(T)
+        ]
+    )
+    assert np.allclose(run.relative_velocity, one_by_one, atol=1e-14)
+
+
 # ----------------------------------------------------------------------------- bad input and stops
 @pytest.mark.parametrize(
     ("kwargs", "match"),

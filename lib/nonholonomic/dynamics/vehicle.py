@@ -84,13 +84,32 @@ class TorpedoResult(Result):
 
     @property
     def relative_velocity(self) -> np.ndarray:
-        """(T, 3): ``(u_r, v_r, w_r)``, the velocity through the water in body axes."""
-        from .equations import current_velocity
+        """(T, 3): ``(u_r, v_r, w_r)``, the velocity through the water in body axes.
 
-        out = np.empty((self.time.size, 3))
-        for i in range(self.time.size):
-            out[i] = self.nu[i, :3] - current_velocity(self.eta[i], self.nu[i], self.parameters)[0][:3]
-        return out
+        The current ``R(eta)^T v_c`` of :func:`~nonholonomic.dynamics.equations.current_velocity`,
+        for every sample at once.
+        """
+        pr = self.parameters
+        speed = pr.current_speed
+        if speed == 0.0:
+            return self.nu[:, :3].copy()
+        vn, ve = speed * math.cos(pr.current_direction), speed * math.sin(pr.current_direction)
+        phi, theta, psi = self.eta[:, 3], self.eta[:, 4], self.eta[:, 5]
+        cf, sf, ct, st, cp, sp = (
+            np.cos(phi),
+            np.sin(phi),
+            np.cos(theta),
+            np.sin(theta),
+            np.cos(psi),
+            np.sin(psi),
+        )
+        # R^T (v_n, v_e, 0): the body components of the horizontal current
+        current = np.column_stack(
+            [cp * ct * vn + sp * ct * ve,
+             (-sp * cf + cp * st * sf) * vn + (cp * cf + sf * st * sp) * ve,
+             (sp * sf + cp * cf * st) * vn + (-cp * sf + st * sp * cf) * ve]
+        )  # fmt: skip
+        return self.nu[:, :3] - current
 
     @property
     def sideslip(self) -> np.ndarray:
