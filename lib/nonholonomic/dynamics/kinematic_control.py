@@ -19,6 +19,7 @@ import sympy as sp
 
 from ..core.errors import ArgumentError
 from ..core.validation import check_array, check_final_time, check_time_grid
+from ..sim.closed_loop_kernels import law_parameter_vector
 from ..sim.result import Status
 from .actuators import CONTROL_NAMES
 from .inner_loop import InnerLoopGains, inner_parameter_vector
@@ -301,7 +302,7 @@ def simulate_kinematic_control(
     if not isinstance(vehicle, Torpedo):
         raise ArgumentError(where, "vehicle", "a Torpedo (nh.dynamics.torpedo())", vehicle)
     loop = compiled_kinematic_loop(controller, reference)
-    p_outer = _outer_parameters(loop, controller, reference, reference_parameters, where)
+    p_outer = law_parameter_vector(loop, controller, reference, reference_parameters, where=where)
     p = np.concatenate(
         [parameter_vector(vehicle.parameters), inner_parameter_vector(vehicle.parameters, inner), p_outer]
     )
@@ -423,25 +424,3 @@ def _sampled(loop, p, y0, perturbation, seed, t_final, timepts, rtol, atol, max_
         return times, states, obs, Status.NONFINITE, message, t_stop
     status, message, event_time, _ = _stop(code, t_stop, states[-1], max_steps)
     return times, states, obs, status, message, event_time
-
-
-def _outer_parameters(loop, controller, reference, reference_parameters, where) -> np.ndarray:
-    from ..core.validation import check_scalar
-
-    gains = {s.name: float(v) for s, v in controller.gain_values().items()}
-    values = [gains[g] for g in loop.gain_names]
-    if loop.reference_parameter_names:
-        ref = {str(k): float(v) for k, v in reference.parameters.items()}
-        for key, value in (reference_parameters or {}).items():
-            name = str(key)
-            if name not in ref:
-                raise ArgumentError(
-                    where, "reference_parameters", f"names of {sorted(ref)}", received_text=repr(name)
-                )
-            ref[name] = check_scalar(value, f"reference_parameters[{name!r}]", where=where)
-        values += [ref[name] for name in loop.reference_parameter_names]
-    elif reference_parameters:
-        raise ArgumentError(
-            where, "reference_parameters", "empty (there is no reference)", reference_parameters
-        )
-    return np.array(values, dtype=float)

@@ -16,7 +16,7 @@ import json
 import os
 import sys
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
 from types import ModuleType
@@ -128,3 +128,49 @@ def load_or_build(structure_key: str, build: Callable[[], tuple[str, dict]]) -> 
         _atomic_write(path, source)
     _atomic_write(entry, json.dumps({"module": path.name, "layout": layout, "key": structure_key}))
     return _import(path), layout
+
+
+def load_kernels(
+    structure_key: str,
+    build: Callable[[], tuple[str, dict]],
+    names: Sequence[str],
+    *,
+    lane_names: Sequence[str] = (),
+) -> dict:
+    """The kernels ``names`` (and lane kernels ``lane_names``) of :func:`load_or_build`'s module, wrapped,
+    with the layout's entries.
+
+    Lists of the (JSON) layout come back as tuples, so that the result can be passed as keywords to a
+    frozen dataclass whose fields are the kernel names and the layout keys.
+    """
+    from .dop853 import Kernel
+
+    module, layout = load_or_build(structure_key, build)
+    fields = {name: Kernel(getattr(module, name)) for name in names}
+    if lane_names:
+        from .dop853_lanes import LaneKernel
+
+        fields.update({name: LaneKernel(getattr(module, name)) for name in lane_names})
+    fields.update({k: tuple(v) if isinstance(v, list) else v for k, v in layout.items()})
+    return fields
+
+
+class StructureHolder:
+    """A value hashed and compared by a structure key only.
+
+    Used as an argument of a ``functools.cache``-d builder, so that the cache is keyed by the structure
+    of what is compiled (``key``), never by the identity of the objects that describe it (``value``).
+    Calling the holder returns the value.
+    """
+
+    def __init__(self, key: str, value) -> None:
+        self.key, self.value = key, value
+
+    def __call__(self):
+        return self.value
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, StructureHolder) and other.key == self.key

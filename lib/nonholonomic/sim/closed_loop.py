@@ -702,7 +702,7 @@ def _simulate_compiled(
 ) -> ClosedLoopResult:  # fmt: skip
     """One run on the generated kernels and the compiled DOP853 (:mod:`nonholonomic.sim`)."""
     from .closed_loop_kernels import compiled_closed_loop
-    from .closed_loop_run import initial_signals, run_one
+    from .closed_loop_run import StepControl, initial_signals, run_one
 
     loop = compiled_closed_loop(controller, plant, reference)
     p = loop.parameter_vector(controller, reference, reference_parameters)
@@ -711,10 +711,9 @@ def _simulate_compiled(
     s0 = _plant_state(initial_state, loop.n_plant, plant.key, loop.state_names[: loop.n_plant])
     signals0 = initial_signals(loop, p[None, :])[0]
     s0 = _with_compensator(s0, controller, loop.n - loop.n_plant, initial_compensator, signals0)
-    return run_one(
-        loop, controller, plant, s0, p, t_final, times, has_reference=reference is not None,
-        rtol=float(rtol), atol=float(atol), margin=float(margin), bound=float(bound), max_steps=max_steps,
-    )  # fmt: skip
+    control = StepControl(float(rtol), float(atol), float(margin), float(bound), max_steps)
+    return run_one(loop, controller, plant, s0, p, t_final, times, has_reference=reference is not None,
+                   control=control)  # fmt: skip
 
 
 def simulate_batch(
@@ -848,7 +847,7 @@ def simulate_batch(
             rtol, atol, method, event_margin,
         )  # fmt: skip
     from .closed_loop_kernels import compiled_closed_loop
-    from .closed_loop_run import initial_signals, parameter_rows, run_batch
+    from .closed_loop_run import StepControl, initial_signals, parameter_rows, run_batch
 
     loop = compiled_closed_loop(controllers[0], plant, reference)
     N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
@@ -880,11 +879,9 @@ def simulate_batch(
             for r in range(N)
         ])  # fmt: skip
         S = np.concatenate([S, xi], axis=1)
-    return run_batch(
-        loop, np.ascontiguousarray(S), P, t_final, times, has_reference=reference is not None,
-        rtol=float(rtol), atol=float(atol), margin=float(event_margin), bound=float(divergence_bound),
-        max_steps=max_steps, outputs=outputs, lanes=lanes,
-    )  # fmt: skip
+    control = StepControl(float(rtol), float(atol), float(event_margin), float(divergence_bound), max_steps)
+    return run_batch(loop, np.ascontiguousarray(S), P, t_final, times, has_reference=reference is not None,
+                     control=control, outputs=outputs, lanes=lanes)  # fmt: skip
 
 
 def _batch_scipy(

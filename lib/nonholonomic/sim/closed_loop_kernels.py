@@ -30,7 +30,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from .cache import load_or_build
+from .cache import StructureHolder, load_kernels
 from .codegen import kernel_source, lane_kernel_source, module_source
 
 __all__ = ["OBSERVATIONS", "CompiledClosedLoop", "compiled_closed_loop", "structure_key"]
@@ -215,64 +215,138 @@ class CompiledClosedLoop:
         ...
         nonholonomic.core.errors.ArgumentError: simulate_closed_loop: reference_parameters must be ...
         """
-        from ..core.errors import ArgumentError
-        from ..core.validation import check_scalar
+        return law_parameter_vector(
+            self, controller, reference, reference_parameters, where=where, finite=finite
+        )
 
-        gains = {s.name: float(v) for s, v in controller.gain_values().items()}
-        missing = [g for g in self.gain_names if g not in gains]
-        if missing:  # pragma: no cover - the structure key rules this out
-            raise ValueError(f"the controller has no gains {missing} expected by its compiled closed loop")
-        values = [gains[g] for g in self.gain_names]
-        if self.reference_parameter_names:
-            ref = {str(k): float(v) for k, v in reference.parameters.items()}
-            for key, value in (reference_parameters or {}).items():
-                name = str(key)
-                if name not in ref:
-                    expected = f"names of {reference.name}'s parameters {sorted(ref)}"
-                    raise ArgumentError(where, "reference_parameters", expected, received_text=repr(name))
-                ref[name] = check_scalar(value, f"reference_parameters[{name!r}]", where=where, finite=finite)
-            values += [ref[name] for name in self.reference_parameter_names]
-        elif reference_parameters:
-            names = [str(k) for k in reference_parameters]
-            what = "point stabilization has no reference" if reference is None else "it has none"
-            raise ArgumentError(where, "reference_parameters", f"empty ({what})", received_text=repr(names))
-        return np.array(values, dtype=float)
+
+def law_parameter_vector(
+    loop, controller, reference, reference_parameters: Mapping | None, *, where: str, finite: bool = True
+) -> np.ndarray:
+    """The controller's gains and the reference's parameters in the order of ``loop``'s kernels.
+
+    ``loop`` is any compiled loop with ``gain_names`` and ``reference_parameter_names``.  Reference
+    parameters are checked like arguments (real numbers; finite unless ``finite=False``, as for the rows of
+    a batch, which fail on their own).
+    """
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_scalar
+
+    gains = {s.name: float(v) for s, v in controller.gain_values().items()}
+    missing = [g for g in loop.gain_names if g not in gains]
+    if missing:  # pragma: no cover - the structure key rules this out
+        raise ValueError(f"the controller has no gains {missing} expected by its compiled loop")
+    values = [gains[g] for g in loop.gain_names]
+    if loop.reference_parameter_names:
+        ref = {str(k): float(v) for k, v in reference.parameters.items()}
+        for key, value in (reference_parameters or {}).items():
+            name = str(key)
+            if name not in ref:
+                expected = f"names of {reference.name}'s parameters {sorted(ref)}"
+                raise ArgumentError(where, "reference_parameters", expected, received_text=repr(name))
+            ref[name] = check_scalar(value, f"reference_parameters[{name!r}]", where=where, finite=finite)
+        values += [ref[name] for name in loop.reference_parameter_names]
+    elif reference_parameters:
+        names = [str(k) for k in reference_parameters]
+        what = "point stabilization has no reference" if reference is None else "it has none"
+        raise ArgumentError(where, "reference_parameters", f"empty ({what})", received_text=repr(names))
+    return np.array(values, dtype=float)
 
 
 def _event_kind(description: str) -> str:
     return "reference" if description.startswith("u_d1 = 0") else "law"
 
 
-def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, dict]:
-    """The generated module: the kernels of one run, or (``batch``) the two a batch adds."""
-    from ..control.controllers.base import CHAINED_STATES, SIGNALS
-    from ..control.trajectories import SIGNAL_BLOCKS, SIGNAL_NAMES, TIME
-    from ..forms import auv_chained
+@dataclass(frozen=True)
+class ComposedLaw:
+    """A controller's law on a plant's chained state, with a reference's signals substituted.
 
-    model = plant.model()
-    T = auv_chained()
-    signal_symbols = [SIGNALS[name] for name in SIGNAL_NAMES]
+    The symbolic step every generated loop (continuous, sampled-data, the torpedo's outer loop) starts
+    from; built by :func:`compose_law`.
+
+    Attributes
+    ----------
+    u : sympy.Matrix
+        The chained input in the plant's states, the compensator states, the time and the parameters.
+    xi, xi_dot : tuple of sympy.Symbol, sympy.Matrix
+        The compensator's states and their derivative (empty for a static law).
+    events : list of (sympy.Expr, str, str)
+        The law's singular quantities that are not constant: expression, description, kind
+        (``"law"`` or ``"reference"``).
+    signal_values : sympy.Matrix
+        The 22 reference signals (zeros for point stabilization).
+    gain_symbols, reference_parameters : tuple of sympy.Symbol
+        The kernels' parameters: the gains, then the reference's parameters.
+    reference_name : str
+        The reference's name, ``"origin"`` for point stabilization (for the generated code's header).
+    """
+
+    u: sp.Matrix
+    xi: tuple
+    xi_dot: sp.Matrix
+    events: list
+    signal_values: sp.Matrix
+    gain_symbols: tuple
+    reference_parameters: tuple
+    reference_name: str
+
+    @property
+    def parameters(self) -> tuple:
+        """The gains then the reference's parameters."""
+        return (*self.gain_symbols, *self.reference_parameters)
+
+    def parameter_layout(self) -> dict[str, list[str]]:
+        """The names of :attr:`parameters` in a layout: ``gain_names``, ``reference_parameter_names``."""
+        return {
+            "gain_names": [s.name for s in self.gain_symbols],
+            "reference_parameter_names": [str(s) for s in self.reference_parameters],
+        }
+
+
+def compose_law(controller, model, reference) -> ComposedLaw:
+    """``controller``'s law at ``model``'s chained state along ``reference`` (None: the origin)."""
+    from ..control.controllers.base import CHAINED_STATES, SIGNALS
+    from ..control.trajectories import SIGNAL_NAMES
+
     if reference is None:
         signal_values = sp.zeros(len(SIGNAL_NAMES), 1)
         reference_parameters: tuple[sp.Symbol, ...] = ()
     else:
         signal_values = reference.signal_expressions
         reference_parameters = tuple(reference.parameters)
-    to_reference = dict(zip(signal_symbols, signal_values))
-
+    to_reference = dict(zip([SIGNALS[name] for name in SIGNAL_NAMES], signal_values))
     u_law, xi_dot = controller.law()
-    xi = controller.compensator_symbols
     at_plant = dict(zip(CHAINED_STATES, model.chained_state))
-    u = u_law.xreplace(at_plant).xreplace(to_reference)
-    xi_dot = xi_dot.xreplace(at_plant).xreplace(to_reference)
-    velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
-    rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
-
-    events = [(e.expression, e.description, "plant") for e in model.events]
+    events = []
     for e in controller.events():
         expression = e.expression.xreplace(at_plant).xreplace(to_reference)
         if expression.free_symbols:
             events.append((expression, e.description, _event_kind(e.description)))
+    return ComposedLaw(
+        u=u_law.xreplace(at_plant).xreplace(to_reference),
+        xi=tuple(controller.compensator_symbols),
+        xi_dot=xi_dot.xreplace(at_plant).xreplace(to_reference),
+        events=events,
+        signal_values=signal_values,
+        gain_symbols=tuple(controller.gain_values()),
+        reference_parameters=reference_parameters,
+        reference_name="origin" if reference is None else reference.name,
+    )
+
+
+def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, dict]:
+    """The generated module: the kernels of one run, or (``batch``) the two a batch adds."""
+    from ..control.trajectories import SIGNAL_BLOCKS, TIME
+    from ..forms import auv_chained
+
+    model = plant.model()
+    T = auv_chained()
+    law = compose_law(controller, model, reference)
+    u, xi, xi_dot, signal_values = law.u, law.xi, law.xi_dot, law.signal_values
+    velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
+    rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
+
+    events = [(e.expression, e.description, "plant") for e in model.events] + law.events
     event_matrix = sp.Matrix([e[0] for e in events]) if events else sp.zeros(0, 1)
 
     q = model.original_state
@@ -296,37 +370,30 @@ def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, d
         vd,
         guards.xreplace(qd_of),
     )
-    gain_symbols = tuple(controller.gain_values())
-    parameters = (*gain_symbols, *reference_parameters)
     states = (*model.states, *xi)
+    arguments = {"time": TIME, "states": states, "parameters": law.parameters}
     kernels = {
-        "rhs": kernel_source("rhs", rhs, time=TIME, states=states, parameters=parameters),
-        "events": kernel_source("events", event_matrix, time=TIME, states=states, parameters=parameters),
-        "observe": kernel_source("observe", observe, time=TIME, states=states, parameters=parameters),
-        "signals": kernel_source(
-            "signals", sp.Matrix(signal_values), time=TIME, states=states, parameters=parameters
-        ),
+        "rhs": kernel_source("rhs", rhs, **arguments),
+        "events": kernel_source("events", event_matrix, **arguments),
+        "observe": kernel_source("observe", observe, **arguments),
+        "signals": kernel_source("signals", sp.Matrix(signal_values), **arguments),
     }
     if batch:  # compiled on a batch's first use only: a single run never pays for them
         kernels = {
-            "rhs_lanes": lane_kernel_source(
-                "rhs_lanes", rhs, time=TIME, states=states, parameters=parameters
-            ),
+            "rhs_lanes": lane_kernel_source("rhs_lanes", rhs, **arguments),
             "batch_outputs": kernel_source(
-                "batch_outputs", sp.Matrix.vstack(model.chained_state, u, xd), time=TIME, states=states,
-                parameters=parameters,
+                "batch_outputs", sp.Matrix.vstack(model.chained_state, u, xd), **arguments
             ),
         }
     source = module_source(
         kernels,
         header=f"Generated by nonholonomic: {controller.name} on the {plant.key} plant "
-        f"({'origin' if reference is None else reference.name}). Do not edit.",
+        f"({law.reference_name}). Do not edit.",
     )
     layout = {
         "state_names": [str(s) for s in states],
         "n_plant": len(model.states),
-        "gain_names": [s.name for s in gain_symbols],
-        "reference_parameter_names": [str(s) for s in reference_parameters],
+        **law.parameter_layout(),
         "event_descriptions": [e[1] for e in events],
         "event_kinds": [e[2] for e in events],
     }
@@ -334,50 +401,21 @@ def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, d
 
 
 @cache
-def _compiled(key: str, controller_factory, plant, reference_factory) -> CompiledClosedLoop:
-    from .dop853 import Kernel
-
-    module, layout = load_or_build(key, lambda: _generate(controller_factory(), plant, reference_factory()))
+def _compiled(key: str, controller: StructureHolder, plant, reference: StructureHolder) -> CompiledClosedLoop:
+    build = lambda: _generate(controller(), plant, reference())  # noqa: E731
+    kernels = load_kernels(key, build, ("rhs", "events", "observe", "signals"))
     return CompiledClosedLoop(
-        rhs=Kernel(module.rhs),
-        events=Kernel(module.events),
-        observe=Kernel(module.observe),
-        signals=Kernel(module.signals),
-        state_names=tuple(layout["state_names"]),
-        n_plant=int(layout["n_plant"]),
-        parameter_names=(*layout["gain_names"], *layout["reference_parameter_names"]),
-        gain_names=tuple(layout["gain_names"]),
-        reference_parameter_names=tuple(layout["reference_parameter_names"]),
-        event_descriptions=tuple(layout["event_descriptions"]),
-        event_kinds=tuple(layout["event_kinds"]),
-        _batch=lambda: _batch_kernels(key, controller_factory, plant, reference_factory),
+        **kernels,
+        parameter_names=(*kernels["gain_names"], *kernels["reference_parameter_names"]),
+        _batch=lambda: _batch_kernels(key, controller, plant, reference),
     )
 
 
 @cache
-def _batch_kernels(key: str, controller_factory, plant, reference_factory) -> tuple:
-    from .dop853 import Kernel
-    from .dop853_lanes import LaneKernel
-
-    build = lambda: _generate(controller_factory(), plant, reference_factory(), batch=True)  # noqa: E731
-    module, _ = load_or_build(key + "|batch", build)
-    return LaneKernel(module.rhs_lanes), Kernel(module.batch_outputs)
-
-
-class _Holder:
-    """Hashable by key only, so that the cache above is keyed by structure, not by object identity."""
-
-    def __init__(self, key: str, value) -> None:
-        self.key, self.value = key, value
-
-    def __call__(self):
-        return self.value
-
-    def __hash__(self) -> int:
-        return hash(self.key)
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, _Holder) and other.key == self.key
+def _batch_kernels(key: str, controller: StructureHolder, plant, reference: StructureHolder) -> tuple:
+    build = lambda: _generate(controller(), plant, reference(), batch=True)  # noqa: E731
+    kernels = load_kernels(key + "|batch", build, ("batch_outputs",), lane_names=("rhs_lanes",))
+    return kernels["rhs_lanes"], kernels["batch_outputs"]
 
 
 def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
@@ -412,11 +450,9 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
     >>> compiled_closed_loop(ApproximateLinearization(poles=[-1.0] * 6), CHAINED, sinusoid(a=2.0)) is loop
     True
     """
-    ref_key = _reference_key(reference)
-    key = f"closed-loop|{controller.structure_key!r}|{plant.key}|{ref_key}"
     return _compiled(
-        key,
-        _Holder(repr(controller.structure_key), controller),
+        structure_key(controller, plant, reference),
+        StructureHolder(repr(controller.structure_key), controller),
         plant,
-        _Holder(ref_key, reference),
+        StructureHolder(_reference_key(reference), reference),
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -11,12 +12,43 @@ from ..core.singularity import Condition, start_sides
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
 
-__all__ = ["DEFAULT_MAX_STEPS", "run_batch", "run_one", "status_and_message"]
+__all__ = ["DEFAULT_MAX_STEPS", "StepControl", "run_batch", "run_one", "status_and_message"]
 
 #: Accepted plus rejected steps after which a run is stopped as a runaway.
 DEFAULT_MAX_STEPS = 2_000_000
 #: Margins (cos psi, cos theta, 1 + trace R) below this make q or v unavailable in a result.
 _DOMAIN_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """How the compiled DOP853 runs: tolerances, event margin, divergence bound and step limits.
+
+    Parameters
+    ----------
+    rtol, atol : float
+        Relative and absolute error tolerances.
+    margin : float
+        The event margin: a run stops where a singular quantity comes this close to zero.
+    bound : float
+        A run whose state exceeds this in magnitude is stopped as diverged.
+    max_steps : int
+        Accepted plus rejected steps after which a run is stopped as a runaway.
+    max_step : float, optional
+        The longest step (default no limit).
+
+    Examples
+    --------
+    >>> StepControl(rtol=1e-8, atol=1e-10, margin=1e-3, bound=1e6, max_steps=1000).max_step
+    inf
+    """
+
+    rtol: float
+    atol: float
+    margin: float
+    bound: float
+    max_steps: int
+    max_step: float = np.inf
 
 
 def wrap_angles(a: np.ndarray) -> np.ndarray:
@@ -185,12 +217,7 @@ def run_one(
     timepts: np.ndarray,
     *,
     has_reference: bool,
-    rtol: float,
-    atol: float,
-    margin: float,
-    bound: float,
-    max_steps: int,
-    max_step: float = np.inf,
+    control: StepControl,
 ) -> ClosedLoopResult:
     """Integrate one closed-loop run with the compiled DOP853 and assemble its result.
 
@@ -247,7 +274,8 @@ def run_one(
     from . import dop853
 
     s0 = np.ascontiguousarray(s0, dtype=float)
-    sides = _sides(loop, s0[None, :], p[None, :], margin)[0]
+    c = control
+    sides = _sides(loop, s0[None, :], p[None, :], c.margin)[0]
     y_out = np.empty((len(timepts), loop.n))
     y_stop = np.empty(loop.n)
     code, n_out, t_stop, event, _ = dop853.integrate(
@@ -259,14 +287,14 @@ def run_one(
         0.0,
         float(t_final),
         timepts,
-        rtol,
-        atol,
-        max_step,
+        c.rtol,
+        c.atol,
+        c.max_step,
         0.0,
         np.ascontiguousarray(sides, dtype=float),
-        margin,
-        bound,
-        max_steps,
+        c.margin,
+        c.bound,
+        c.max_steps,
         y_out,
         y_stop,
     )
@@ -275,7 +303,7 @@ def run_one(
         time = np.append(time, t_stop)
         states = np.vstack([states, y_stop])
     status, message = status_and_message(
-        code, t_stop, event, loop, t_final, bound=bound, max_steps=max_steps, y_stop=y_stop
+        code, t_stop, event, loop, t_final, bound=c.bound, max_steps=c.max_steps, y_stop=y_stop
     )
     return assemble(loop, controller, plant, time, states, p, status, message, has_reference=has_reference,
                     event_time=None if code == dop853.COMPLETED else float(t_stop))
@@ -412,12 +440,7 @@ def run_batch(
     timepts: np.ndarray,
     *,
     has_reference: bool,
-    rtol: float,
-    atol: float,
-    margin: float,
-    bound: float,
-    max_steps: int,
-    max_step: float = np.inf,
+    control: StepControl,
     outputs: bool = True,
     lanes: int | None = None,
 ) -> BatchResult:
@@ -487,7 +510,8 @@ def run_batch(
     N, n = S0.shape
     S0 = np.ascontiguousarray(S0, dtype=float)
     P = np.ascontiguousarray(P, dtype=float)
-    sides = _sides(loop, S0, P, margin)
+    c = control
+    sides = _sides(loop, S0, P, c.margin)
     T = len(timepts)
     Y = np.empty((N, T, n))
     Y_stop = np.empty((N, n))
@@ -502,8 +526,8 @@ def run_batch(
         shared = bool(np.all(P == P[0]))
         dop853_lanes.integrate_lanes(
             loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, int(lanes), 0.0,
-            float(t_final), timepts, rtol, atol, max_step, 0.0, sides, margin, bound, max_steps, Y, Y_stop,
-            code, n_out, t_stop, event, steps, redo,
+            float(t_final), timepts, c.rtol, c.atol, c.max_step, 0.0, sides, c.margin, c.bound, c.max_steps,
+            Y, Y_stop, code, n_out, t_stop, event, steps, redo,
         )  # fmt: skip
         rows = np.flatnonzero(redo)
     if rows.size:
@@ -513,9 +537,9 @@ def run_batch(
         t_stop_r = np.empty(k)
         S0_r, P_r, sides_r = (np.ascontiguousarray(a[rows]) for a in (S0, P, sides))
         dop853_batch.integrate_batch(
-            loop.rhs, loop.events, loop.n_events, S0_r, P_r, 0.0, float(t_final), timepts, rtol, atol,
-            max_step, 0.0, sides_r, margin, bound, max_steps, Y_r, Y_stop_r, code_r, n_out_r, t_stop_r,
-            event_r, steps_r,
+            loop.rhs, loop.events, loop.n_events, S0_r, P_r, 0.0, float(t_final), timepts, c.rtol, c.atol,
+            c.max_step, 0.0, sides_r, c.margin, c.bound, c.max_steps, Y_r, Y_stop_r, code_r, n_out_r,
+            t_stop_r, event_r, steps_r,
         )  # fmt: skip
         Y[rows], Y_stop[rows], code[rows], n_out[rows] = Y_r, Y_stop_r, code_r, n_out_r
         t_stop[rows], event[rows], steps[rows] = t_stop_r, event_r, steps_r
@@ -528,7 +552,7 @@ def run_batch(
         first = int(np.flatnonzero(completed)[0])
         done = status_and_message(
             dop853.COMPLETED, float(t_stop[first]), -1, loop, t_final,
-            bound=bound, max_steps=max_steps, y_stop=Y_stop[first],
+            bound=c.bound, max_steps=c.max_steps, y_stop=Y_stop[first],
         )  # fmt: skip
         for row in np.flatnonzero(completed):
             status[row], message[row], reason[row] = done[0], done[1], ""
@@ -537,7 +561,7 @@ def run_batch(
             Y[row, n_out[row] :] = Y_stop[row]
         status[row], message[row] = status_and_message(
             int(code[row]), float(t_stop[row]), int(event[row]), loop, t_final,
-            bound=bound, max_steps=max_steps, y_stop=Y_stop[row],
+            bound=c.bound, max_steps=c.max_steps, y_stop=Y_stop[row],
         )  # fmt: skip
         if code[row] != dop853.COMPLETED:
             stop_time[row] = t_stop[row]

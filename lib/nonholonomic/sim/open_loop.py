@@ -17,7 +17,7 @@ from functools import cache
 
 import sympy as sp
 
-from .cache import load_or_build
+from .cache import StructureHolder, load_kernels
 from .codegen import kernel_source, module_source
 
 __all__ = ["CompiledOpenLoop", "compiled_open_loop"]
@@ -100,32 +100,11 @@ def _generate(system, inputs: sp.Matrix | None) -> tuple[str, dict]:
 
 
 @cache
-def _compiled(key: str, holder) -> CompiledOpenLoop:
+def _compiled(key: str, holder: StructureHolder) -> CompiledOpenLoop:
     system, inputs = holder.value
-    from .dop853 import Kernel
-
-    module, layout = load_or_build(key, lambda: _generate(system, inputs))
     return CompiledOpenLoop(
-        rhs=Kernel(module.rhs),
-        events=Kernel(module.events),
-        observe=Kernel(module.observe),
-        n=int(layout["n"]),
-        m=int(layout["m"]),
-        constant_inputs=bool(layout["constant_inputs"]),
-        event_descriptions=tuple(layout["event_descriptions"]),
-        event_expressions=tuple(layout["event_expressions"]),
+        **load_kernels(key, lambda: _generate(system, inputs), ("rhs", "events", "observe"))
     )
-
-
-class _Holder:
-    def __init__(self, key: str, value) -> None:
-        self.key, self.value = key, value
-
-    def __hash__(self) -> int:
-        return hash(self.key)
-
-    def __eq__(self, other) -> bool:
-        return isinstance(other, _Holder) and other.key == self.key
 
 
 def compiled_open_loop(system, inputs: sp.Matrix | None = None) -> CompiledOpenLoop:
@@ -199,4 +178,4 @@ def compiled_open_loop(system, inputs: sp.Matrix | None = None) -> CompiledOpenL
                 f"parameters; got {sorted(map(str, stray))}"
             )
     key = f"open-loop|{_system_key(system)}|{'constant' if inputs is None else sp.srepr(inputs)}"
-    return _compiled(key, _Holder(key, (system, inputs)))
+    return _compiled(key, StructureHolder(key, (system, inputs)))
