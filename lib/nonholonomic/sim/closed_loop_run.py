@@ -239,16 +239,9 @@ def run_one(
         Increasing output times in ``[0, t_final]``.
     has_reference : bool
         Whether the loop tracks a reference (else errors are taken from the origin).
-    rtol, atol : float
-        Integrator tolerances.
-    margin : float
-        Distance to a singular quantity at which a run stops (a start within it is refused).
-    bound : float
-        A run stops as diverged when a state's magnitude reaches it.
-    max_steps : int
-        Accepted plus rejected steps after which a run stops (:data:`DEFAULT_MAX_STEPS`).
-    max_step : float, default inf
-        Largest step size.
+    control : StepControl
+        The integrator's tolerances, event margin (a start within it is refused), divergence bound and
+        step limits.
 
     Returns
     -------
@@ -266,8 +259,9 @@ def run_one(
     >>> loop = compiled_closed_loop(controller, CHAINED, reference)
     >>> p = loop.parameter_vector(controller, reference, None)
     >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=1e6, max_steps=DEFAULT_MAX_STEPS)
     >>> run = run_one(loop, controller, CHAINED, s0, p, 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
-    ...               rtol=1e-8, atol=1e-10, margin=1e-6, bound=1e6, max_steps=DEFAULT_MAX_STEPS)
+    ...               control=control)
     >>> run.message, np.linalg.norm(run.chained_error, axis=1).round(3)
     ('completed the horizon of 1 s', array([3.   , 2.93 , 2.624]))
     """
@@ -464,16 +458,8 @@ def run_batch(
         Output times common to all rows.
     has_reference : bool
         Whether the loop tracks a reference.
-    rtol, atol : float
-        Integrator tolerances.
-    margin : float
-        Distance to a singular quantity at which a run stops (a start within it is refused).
-    bound : float
-        A run stops as diverged when a state's magnitude reaches it.
-    max_steps : int
-        Accepted plus rejected steps after which a run stops (:data:`DEFAULT_MAX_STEPS`).
-    max_step : float, default inf
-        Largest step size.
+    control : StepControl
+        As for :func:`run_one`.
     outputs : bool, default True
         Also compute the chained error and inputs at the output times.
     lanes : int, optional
@@ -498,8 +484,9 @@ def run_batch(
     >>> p = loop.parameter_vector(controller, reference, None)
     >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
     >>> S0 = np.stack([s0, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]])
+    >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=3.5, max_steps=DEFAULT_MAX_STEPS)
     >>> batch = run_batch(loop, S0, np.stack([p, p]), 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
-    ...                   rtol=1e-8, atol=1e-10, margin=1e-6, bound=3.5, max_steps=DEFAULT_MAX_STEPS)
+    ...                   control=control)
     >>> [str(s) for s in batch.status], batch.stop_reason[0]
     (['diverged', 'completed'], '|state| reached 3.5 at t = 0.84769 s')
     """
