@@ -811,10 +811,8 @@ class Viewer:
         Examples
         --------
         >>> import numpy as np
-        >>> t = np.linspace(0.0, 2.0, 5)
-        >>> q = np.zeros((5, 6))
-        >>> q[:, 0] = t  # 1 m/s along x
-        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> t = np.linspace(0.0, 2.0, 5)  # 1 m/s along x:
+        >>> viewer = show((t, np.c_[t, np.zeros((5, 5))]), figsize=(4, 2), dpi=40)
         >>> viewer.set_frame(2).time, viewer.frame_index
         (1.0, 2)
         >>> viewer.set_frame(9)
@@ -847,10 +845,8 @@ class Viewer:
         Examples
         --------
         >>> import numpy as np
-        >>> t = np.linspace(0.0, 2.0, 5)
-        >>> q = np.zeros((5, 6))
-        >>> q[:, 0] = t  # 1 m/s along x
-        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
+        >>> t = np.linspace(0.0, 2.0, 5)  # 1 m/s along x:
+        >>> viewer = show((t, np.c_[t, np.zeros((5, 5))]), figsize=(4, 2), dpi=40)
         >>> viewer.image()[:4], viewer.image("jpeg")[:3]
         (b'\\x89PNG', b'\\xff\\xd8\\xff')
         """
@@ -908,11 +904,8 @@ class Viewer:
         Examples
         --------
         >>> import numpy as np
-        >>> t = np.linspace(0.0, 2.0, 5)
-        >>> q = np.zeros((5, 6))
-        >>> q[:, 0] = t  # 1 m/s along x
-        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
-        >>> viewer.set_frame(2).readout()
+        >>> t = np.linspace(0.0, 2.0, 5)  # 1 m/s along x:
+        >>> show((t, np.c_[t, np.zeros((5, 5))]), figsize=(4, 2), dpi=40).set_frame(2).readout()
         't = 1.00 s · p = (1.00, 0.00, 0.00) m · roll 0°, pitch 0°, yaw 0°'
         """
         return self._scene.readout(int(self.frames[self.frame_index]))
@@ -928,11 +921,8 @@ class Viewer:
         Examples
         --------
         >>> import numpy as np
-        >>> t = np.linspace(0.0, 2.0, 5)
-        >>> q = np.zeros((5, 6))
-        >>> q[:, 0] = t  # 1 m/s along x
-        >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
-        >>> page = viewer.to_html()
+        >>> t = np.linspace(0.0, 2.0, 5)  # 1 m/s along x:
+        >>> page = show((t, np.c_[t, np.zeros((5, 5))]), figsize=(4, 2), dpi=40).to_html()
         >>> page.startswith('<div class="nh-viewer"'), "http" in page  # nothing to fetch from the network
         (True, False)
         """
@@ -1048,9 +1038,8 @@ def show(
     Examples
     --------
     >>> import numpy as np
-    >>> t = np.linspace(0.0, 2.0, 5)
-    >>> q = np.zeros((5, 6))
-    >>> q[:, 0] = t  # 1 m/s along x
+    >>> t = np.linspace(0.0, 2.0, 5)  # 1 m/s along x:
+    >>> q = np.c_[t, np.zeros((5, 5))]
     >>> viewer = show((t, q), figsize=(4, 2), dpi=40)
     >>> viewer
     Viewer(AUV: 5 frames over 0..2 s, frame 0)

@@ -146,11 +146,9 @@ class Explorer:
         Examples
         --------
         >>> import ipywidgets as widgets
-        >>> def draw(fig, axes, k):
-        ...     axes[0].plot([0, 1], [0, k])
-        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
-        >>> ex.values()
-        {'k': 1.0}
+        >>> controls = {"k": widgets.FloatSlider(value=1.0), "n": widgets.IntSlider(value=3)}
+        >>> Explorer(lambda fig, axes, k, n: None, controls).values()
+        {'k': 1.0, 'n': 3}
         """
         return {name: control.value for name, control in self.controls.items()}
 
@@ -189,10 +187,9 @@ class Explorer:
         Examples
         --------
         >>> import ipywidgets as widgets
-        >>> def draw(fig, axes, k):
-        ...     axes[0].plot([0, 1], [0, k])
-        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
-        >>> ex.controls["k"].value = 0.5  # a change of a control redraws by itself
+        >>> slider = widgets.FloatSlider(value=1.0, max=2.0)
+        >>> ex = Explorer(lambda fig, axes, k: axes[0].plot([0, 1], [0, k]), {"k": slider})
+        >>> slider.value = 0.5  # a change of a control redraws by itself
         >>> ex.axes[0].get_lines()[0].get_ydata().tolist()
         [0.0, 0.5]
         >>> ex.redraw()  # the same values: the same picture, rebuilt
@@ -270,9 +267,7 @@ class Explorer:
         Examples
         --------
         >>> import ipywidgets as widgets
-        >>> def draw(fig, axes, k):
-        ...     axes[0].plot([0, 1], [0, k])
-        >>> ex = Explorer(draw, {"k": widgets.FloatSlider(value=1.0, min=0.0, max=2.0, step=0.5)})
+        >>> ex = Explorer(lambda fig, axes, k: axes[0].plot([0, k]), {"k": widgets.FloatSlider(value=1.0)})
         >>> ex.image()[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
         True
         """
