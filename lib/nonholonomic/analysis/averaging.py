@@ -40,7 +40,7 @@ def orbit_start(z0, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndarra
     z0 : array_like
         ``(z1, z2)``.
     variant : {"seed", "corrected"}
-        The law.
+        The law: the seed's (``y1 = rho cos t``) or the corrected one (``y1 = rho sin t``).
     c1, c2 : float, optional
         The gains (default 2).
 
@@ -66,10 +66,8 @@ def averaged_drift(z, variant: str, c1: float = 2.0, c2: float = 2.0) -> np.ndar
     ----------
     z : array_like
         ``(..., 2)`` values of ``(z1, z2)``.
-    variant : {"seed", "corrected"}
-        The law.
-    c1, c2 : float, optional
-        The gains (default 2).
+    variant, c1, c2
+        As for :func:`orbit_start`.
 
     Returns
     -------
@@ -96,10 +94,8 @@ def drift_over_one_period(
     ----------
     z0 : array_like
         ``(z1, z2)`` at the start.
-    variant : {"seed", "corrected"}
-        The law.
-    c1, c2 : float, optional
-        The gains (default 2).
+    variant, c1, c2
+        As for :func:`orbit_start`.
 
     Returns
     -------

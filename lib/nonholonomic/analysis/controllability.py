@@ -573,6 +573,7 @@ def kalman_matrix_numeric(A, B) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
+        Shape ``(n, n m)``: the blocks B, AB, ... side by side.
 
     Examples
     --------

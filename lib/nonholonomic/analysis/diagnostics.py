@@ -115,6 +115,15 @@ def fit_decay(time, values, *, window: tuple[float, float] | None = None) -> Dec
     return DecayFit((t0, t1), -rate, r2_exp, -exponent, r2_alg)
 
 
+def _magnitudes(time, values, *, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Checked sample times (T,) and, per time, the largest magnitude of ``values`` (T,) or (T, k)."""
+    t = check_time_grid(time, "time", where=where, start=None)
+    v = check_array(values, "values", where=where, ndim=(1, 2), finite=False)
+    if len(v) != len(t):
+        raise ArgumentError(where, "values", f"{len(t)} rows (one per time)", received_text=f"{len(v)}")
+    return t, np.abs(v).reshape(len(t), -1).max(axis=1)
+
+
 def settling_time(time, values, level: float) -> float | None:
     """The time from which ``|values|`` stays at or below ``level``; None if the last sample is above it.
 
@@ -138,13 +147,8 @@ def settling_time(time, values, level: float) -> float | None:
     >>> settling_time(t, 0.0 * t, 0.5)
     0.0
     """
-    t = check_time_grid(time, "time", where="settling_time", start=None)
-    v = check_array(values, "values", where="settling_time", ndim=(1, 2), finite=False)
-    if len(v) != len(t):
-        expected = f"{len(t)} rows (one per time)"
-        raise ArgumentError("settling_time", "values", expected, received_text=f"{len(v)}")
+    t, v = _magnitudes(time, values, where="settling_time")
     level = check_scalar(level, "level", where="settling_time", nonnegative=True)
-    v = np.abs(v).reshape(len(t), -1).max(axis=1)
     above = np.nonzero(~(v <= level))[0]  # NaN counts as above
     if above.size == 0:
         return float(t[0])
@@ -207,13 +211,8 @@ def period_envelope(time, values, period: float = 2 * np.pi) -> tuple[np.ndarray
     >>> np.round(middle / np.pi, 3).tolist(), bool(peak[0] > peak[1] > 0.2)
     ([1.0, 3.0], True)
     """
-    t = check_time_grid(time, "time", where="period_envelope", start=None)
-    v = check_array(values, "values", where="period_envelope", ndim=(1, 2), finite=False)
-    if len(v) != len(t):
-        expected = f"{len(t)} rows (one per time)"
-        raise ArgumentError("period_envelope", "values", expected, received_text=f"{len(v)}")
+    t, v = _magnitudes(time, values, where="period_envelope")
     period = check_scalar(period, "period", where="period_envelope", positive=True)
-    v = np.abs(v).reshape(len(t), -1).max(axis=1)
     index = np.floor((t - t[0]) / period + 1e-12).astype(int)
     whole = int(np.floor((t[-1] - t[0]) / period + 1e-12))
     keep = index < max(whole, 1)

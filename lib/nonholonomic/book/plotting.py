@@ -175,6 +175,7 @@ def plot_signals(
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn on, one line per column of ``values``.
 
     Examples
     --------
@@ -231,6 +232,7 @@ def plot_planar_path(states: np.ndarray, *, ax=None, label: str = "path", title:
     Returns
     -------
     matplotlib.axes.Axes
+        The axes, with equal scales on x and y.
 
     Examples
     --------

@@ -70,12 +70,13 @@ def restoring_potential(phi: float, theta: float, parameters: TorpedoParameters 
 
     Parameters
     ----------
-    phi : float
-        Roll angle (rad).
-    theta : float
-        Pitch angle (rad).
-    parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+    phi, theta, parameters
+        As for :func:`restoring_forces`.
+
+    Returns
+    -------
+    float
+        The potential energy (J), zero upright.
 
     Examples
     --------

@@ -142,7 +142,7 @@ class HelixPath:
         Parameters
         ----------
         p : array_like
-            A point (3,) or points (N, 3), in metres.
+            As for :meth:`closest_parameter`.
 
         Returns
         -------

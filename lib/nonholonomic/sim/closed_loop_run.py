@@ -62,6 +62,7 @@ def wrap_angles(a: np.ndarray) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
+        Shaped like ``a``; ``-pi`` becomes ``pi``.
 
     Examples
     --------

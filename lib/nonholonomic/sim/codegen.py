@@ -224,7 +224,7 @@ def lane_kernel_source(
     Raises
     ------
     ValueError
-        If an expression has a free symbol that is none of the arguments.
+        As for :func:`kernel_source`.
 
     Examples
     --------

@@ -184,11 +184,12 @@ class DynamicExtension(Controller):
     def initial_compensator(self, signals0: np.ndarray) -> np.ndarray:
         """The seed's initialization (4.32): ``zeta(0) = (z_d1'(0), z_d4'(0))``.
 
+        Overrides :meth:`Controller.initial_compensator`.
+
         Parameters
         ----------
         signals0 : numpy.ndarray
-            The reference signals at t = 0, in the order of
-            :data:`nonholonomic.control.trajectories.SIGNAL_NAMES` (22 values).
+            As for :meth:`Controller.initial_compensator`.
 
         Returns
         -------

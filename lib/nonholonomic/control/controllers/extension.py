@@ -131,6 +131,7 @@ def predicted_zeta1(times, d: float, v: float, kp: float, kv: float) -> np.ndarr
     Returns
     -------
     numpy.ndarray
+        The predicted ``zeta1`` at each of ``times``.
 
     Examples
     --------
