@@ -99,6 +99,11 @@ def reference_symbols(system: DriftlessSystem) -> tuple[tuple[sp.Symbol, ...], t
     system : DriftlessSystem
         The model.
 
+    Returns
+    -------
+    tuple of tuple of sympy.Symbol
+        The reference's states and inputs.
+
     Examples
     --------
     >>> from nonholonomic.models import unicycle
@@ -144,7 +149,12 @@ def symbolic_matrices(system: DriftlessSystem) -> tuple[sp.Matrix, sp.Matrix]:
     Parameters
     ----------
     system : DriftlessSystem
-        The model.
+        The model, whose :func:`reference_symbols` the matrices are written in.
+
+    Returns
+    -------
+    tuple of sympy.Matrix
+        A (n x n) and B (n x m).
 
     Examples
     --------
@@ -802,8 +812,7 @@ class LTVLinearization:
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> A, B = straight.matrices(1.0)
         >>> (A + 0.0)[1], B[:, 0]  # y_e' = v_d1 theta_e; the first input drives along x
         (array([0., 0., 1.]), array([1., 0., 0.]))
@@ -834,14 +843,13 @@ class LTVLinearization:
         Parameters
         ----------
         t : float
-            Time.
+            As for :meth:`matrices`.
 
         Examples
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> float(straight.A(3.0)[1, 2])
         1.0
         """
@@ -853,14 +861,13 @@ class LTVLinearization:
         Parameters
         ----------
         t : float
-            Time.
+            The time, in seconds (see :meth:`matrices`).
 
         Examples
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> straight.B(3.0)
         array([[1., 0.],
                [0., 0.],
@@ -877,7 +884,7 @@ class LTVLinearization:
         Parameters
         ----------
         t : float
-            Time.
+            As for :meth:`matrices`.
         tol : float, optional
             Rank tolerance of :func:`~nonholonomic.analysis.controllability.kalman_rank`.
 
@@ -885,8 +892,7 @@ class LTVLinearization:
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> at_rest = along_reference(unicycle(), lambda t: np.zeros(3), lambda t: np.zeros(2))
         >>> straight.frozen_kalman_rank(0.0), at_rest.frozen_kalman_rank(0.0)
         (3, 2)
@@ -902,14 +908,13 @@ class LTVLinearization:
         times : float or 1-D array_like
             The times.
         tol : float, optional
-            Rank tolerance.
+            As for :meth:`frozen_kalman_rank`.
 
         Examples
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> straight.frozen_kalman_ranks([0.0, 1.0, 2.0])
         array([3, 3, 3])
         """
@@ -934,8 +939,7 @@ class LTVLinearization:
 
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> np.round(straight.gramian(0.0, 1.0), 6)
         array([[ 1.      ,  0.      ,  0.      ],
                [ 0.      ,  0.333333, -0.5     ],
@@ -968,8 +972,7 @@ class LTVLinearization:
         --------
         >>> import numpy as np
         >>> from nonholonomic.models import unicycle
-        >>> straight = along_reference(unicycle(), lambda t: np.array([t, 0.0, 0.0]),
-        ...                            lambda t: np.array([1.0, 0.0]))
+        >>> straight = along_reference(unicycle(), lambda t: np.r_[t, 0, 0], lambda t: np.r_[1.0, 0])
         >>> straight.sliding_gramian_eigenvalues([0.0, 1.0], 1.0).round(4)  # the same on every window
         array([[0.0657, 1.    , 1.2676],
                [0.0657, 1.    , 1.2676]])
