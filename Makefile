@@ -43,7 +43,7 @@ lab: $(STAMP)
 test: $(STAMP)
 	rm -rf build/executed build/html
 	$(BIN)/python -m nonholonomic.sim.warmup
-	$(BIN)/python -m pytest -n $(JOBS) --ignore=tests/test_html_edition.py
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal --ignore=tests/test_html_edition.py
 	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
 	$(BIN)/python -m pytest -o addopts="-p no:cacheprovider" tests/test_html_edition.py
 
@@ -57,6 +57,6 @@ clean:
 # then convert.
 html: $(STAMP)
 	rm -rf build/executed build/html
-	$(BIN)/python -m pytest -n $(JOBS) -o addopts="-p no:cacheprovider" --nbmake --nbmake-timeout=300 notebooks
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal -o addopts="-p no:cacheprovider" --nbmake --nbmake-timeout=300 notebooks
 	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
 	@echo "open build/html/index.html"

@@ -96,6 +96,10 @@ def _expected_seconds(item) -> float:
 
 
 def pytest_collection_modifyitems(session, config, items):
-    """Longest first (browser tests, then notebooks by their measured time), so that the two workers of
-    ``make test`` finish together instead of one waiting for a long notebook collected last."""
+    """Longest first (browser tests, then notebooks by their measured time).
+
+    ``make test`` runs ``pytest -n 2 --dist worksteal``: the first worker starts on the long items, the
+    second on the short ones and then takes pending items from the first one's queue, so both finish
+    together instead of one waiting for a long notebook collected last.
+    """
     items.sort(key=_expected_seconds, reverse=True)  # stable: the rest keep their order
