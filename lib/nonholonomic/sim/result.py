@@ -236,6 +236,9 @@ class BatchResult:
         >>> response = batch.to_response()
         >>> response.states.shape, response.ntraces  # (states, traces, times)
         ((2, 2, 3), 2)
+        >>> from dataclasses import replace
+        >>> replace(batch, inputs=None).to_response().ninputs  # a batch without inputs (outputs=False)
+        0
         """
         import control
 
@@ -251,6 +254,7 @@ class BatchResult:
             state_labels=list(self.state_names),
             input_labels=list(self.input_names) if u is not None and self.input_names else None,
             multi_trace=True,
+            issiso=False,  # python-control cannot tell without inputs (a batch run with outputs=False)
             title=f"batch of {len(self)} runs",
         )
 
