@@ -163,6 +163,23 @@ def test_batch_freezes_singular_rows():
     assert np.all(np.isfinite(batch.states))
 
 
+@pytest.mark.parametrize("solver", ["scipy", "auto"])
+def test_batch_reports_a_diverging_row_and_completes_the_others(solver):
+    """A row beyond the divergence bound stops as diverged (the scipy batch raised a RuntimeError before)."""
+    X0 = np.array([[1, np.pi, 2, 0, 3, 0], [1e200, 0, 0, 0, 0, 0]], dtype=float)
+    batch = simulate_batch(
+        ApproximateLinearization(), "chained", X0, 2.0, reference=sinusoid(), solver=solver
+    )
+    assert [str(s) for s in batch.status] == ["completed", "diverged"], batch.message
+    assert "diverged" in batch.message[1] and batch.stop_time[1] == pytest.approx(0.0, abs=1e-9)
+    alone = simulate_closed_loop(
+        ApproximateLinearization(), "chained", X0[0], 2.0, reference=sinusoid(), solver=solver
+    )
+    assert np.allclose(
+        batch.states[0, -1], alone.states[-1], rtol=1e-6, atol=1e-8
+    )  # the other row is unaffected
+
+
 def test_results_convert_and_report(runs_a):
     run = runs_a["original"]
     response = run.to_response()

@@ -844,7 +844,7 @@ def simulate_batch(
                                 "reference parameters", solver)  # fmt: skip
         return _batch_scipy(
             controllers[0], plant, S, t_final, reference, reference_parameters, initial_compensator, times,
-            rtol, atol, method, event_margin,
+            rtol, atol, method, event_margin, divergence_bound,
         )  # fmt: skip
     from .closed_loop_kernels import compiled_closed_loop
     from .closed_loop_run import StepControl, initial_signals, parameter_rows, run_batch
@@ -886,7 +886,7 @@ def simulate_batch(
 
 def _batch_scipy(
     controller, plant, S0, t_final, reference, reference_parameters, initial_compensator, timepts,
-    rtol, atol, method, event_margin,
+    rtol, atol, method, event_margin, divergence_bound=1e6,
 ) -> BatchResult:  # fmt: skip
     """The reference path: one vectorized system of N x (n + k) states on :func:`solve_ivp`."""
     loop = closed_loop(controller, plant)
@@ -904,21 +904,37 @@ def _batch_scipy(
 
     def rhs(t, flat):
         S = flat.reshape(N, n)
-        args = loop.arguments(t, S, signals(t), gains)
-        dS = loop.derivative(args)
+        with np.errstate(all="ignore"):
+            args = loop.arguments(t, S, signals(t), gains)
+            dS = loop.derivative(args)
+        frozen = np.max(np.abs(S), axis=-1) >= divergence_bound  # a diverged row stops where it is
         if sides is not None:
-            crossed = np.any(loop.event_values(args) * sides <= event_margin, axis=-1)
-            dS = np.where(crossed[:, None], 0.0, dS)
-        return dS.ravel()
+            frozen |= np.any(loop.event_values(args) * sides <= event_margin, axis=-1)
+        return np.where(frozen[:, None], 0.0, dS).ravel()
 
-    sol = solve_ivp(rhs, (0.0, t_final), S0.ravel(), method=method, t_eval=timepts, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(f"integration failed: {sol.message}")
-    states = sol.y.T.reshape(len(sol.t), N, n).transpose(1, 0, 2)
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(rhs, (0.0, t_final), S0.ravel(), method=method, t_eval=timepts, rtol=rtol, atol=atol)
+    time, flat = solution_arrays(sol, N * n)
     status = np.full(N, Status.COMPLETED, dtype=object)
     reason = np.full(N, "", dtype=object)
     message = np.full(N, f"completed the horizon of {t_final:g} s", dtype=object)
     stop_time = np.full(N, np.nan)
+    if not sol.success:  # the integrator gave up for the whole batch: every row is reported so
+        last = float(time[-1]) if len(time) else 0.0
+        if not len(time):
+            time, flat = np.zeros(1), S0.reshape(1, N * n)
+        status[:] = Status.DIVERGED
+        reason[:] = "the integrator gave up"
+        message[:] = f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})"
+        stop_time[:] = last
+    states = flat.reshape(len(time), N, n).transpose(1, 0, 2)
+    sol.t = time
+    big = np.max(np.abs(states), axis=-1) >= divergence_bound  # (N, T)
+    for row in np.nonzero(big.any(axis=1) & (status == Status.COMPLETED))[0]:
+        first = int(np.argmax(big[row]))
+        status[row], stop_time[row] = Status.DIVERGED, sol.t[first]
+        reason[row] = f"|state| reached {divergence_bound:g}"
+        message[row] = f"diverged: |state| reached {divergence_bound:g} at t = {sol.t[first]:.5g} s"
     sig = signals(sol.t)
     if sides is not None:
         values = loop.event_values(loop.arguments(sol.t[None, :], states, sig[None], gains))
@@ -926,6 +942,8 @@ def _batch_scipy(
         crossed = np.any(each, axis=-1)
         for row in np.nonzero(crossed.any(axis=1))[0]:
             first = int(np.argmax(crossed[row]))
+            if status[row] != Status.COMPLETED and not sol.t[first] < stop_time[row]:
+                continue  # it diverged first
             status[row] = Status.SINGULAR
             stop_time[row] = sol.t[first]
             reason[row] = loop.events[int(np.argmax(each[row, first]))].description
