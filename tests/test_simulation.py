@@ -54,6 +54,17 @@ def test_scipy_stop_before_the_first_output_time_is_reported(car):
     assert np.cos(result.states[-1, 3]) == pytest.approx(1e-3, rel=1e-2)
 
 
+def test_a_finite_time_escape_is_reported_as_diverged(unicycle):
+    """v = 1 / (1 - t) escapes at t = 1: scipy gives up just before it; reported, not raised (issue 11)."""
+
+    def law(t, q):
+        return np.array([1.0 / (1.0 - t) if t < 1.0 else 1e300, 0.0])
+
+    result = simulate(unicycle, [0, 0, 0], 5.0, law)
+    assert result.status == "diverged" and "gave up" in result.message, result.message
+    assert 0.9 < result.time[-1] < 1.0 and np.all(np.isfinite(result.states))
+
+
 def test_bad_arguments(unicycle, auv):
     with pytest.raises(ValueError, match="positive"):
         simulate(unicycle, [0, 0, 0], 0.0, [1, 0])

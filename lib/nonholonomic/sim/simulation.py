@@ -324,11 +324,17 @@ def _simulate_scipy(run: _Run, law: InputLaw) -> SimulationResult:
             f"stopped near t = {stop.time:.5g} s: {stop.error}",
             states=stop.error.states, reason=stop.error.reason, time=stop.time,
         ) from stop.error  # fmt: skip
-    if not sol.success:
-        raise RuntimeError(f"{system.name}: integration failed: {sol.message}")
     time, states = solution_arrays(sol, system.n)
     status, message = Status.COMPLETED, f"completed the horizon of {run.t_final:g} s"
-    if sol.status == 1:
+    if not sol.success:  # the integrator gave up (finite-time escape, extreme stiffness): said, not raised
+        last = float(time[-1]) if len(time) else 0.0
+        status, message = (
+            Status.DIVERGED,
+            f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})",
+        )
+        if not len(time):
+            time, states = np.zeros(1), np.asarray(run.q0, dtype=float)[None, :]
+    elif sol.status == 1:
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
         t_stop = float(sol.t_events[k][0])
         sing = system.singularities[k]
