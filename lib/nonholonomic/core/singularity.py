@@ -43,6 +43,9 @@ DEFAULT_SINGULAR_TOLERANCE = 1e-6
 #: ``d(q) = ±1e-3``) and within which it refuses to start.
 DEFAULT_EVENT_MARGIN = 1e-3
 
+#: What a closed loop's refusal of its start says to do (names the arguments concerned).
+START_HINT = "move initial_state away from it or lower event_margin"
+
 
 @dataclass(frozen=True)
 class Condition:

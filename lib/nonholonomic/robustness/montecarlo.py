@@ -147,6 +147,7 @@ def _plant_rows(value, n_plant, names, runs):
 
 def _sides(loop, S: np.ndarray, margin: float) -> np.ndarray:
     """Signs of the plant's singular quantities at the start of each row; refuse a start within the margin."""
+    from ..core.singularity import START_HINT as _START_HINT
     from ..core.singularity import Condition, start_sides
 
     N = S.shape[0]
@@ -158,7 +159,7 @@ def _sides(loop, S: np.ndarray, margin: float) -> np.ndarray:
     for r in range(N):
         loop.plant_events(0.0, np.ascontiguousarray(S[r]), pp, values[r])
     conditions = [Condition(d, d.split(" = ")[0]) for d in loop.plant_event_descriptions]
-    sides = start_sides(values, conditions, margin, owner="the plant", hint="")
+    sides = start_sides(values, conditions, margin, owner="the plant", hint=_START_HINT)
     return np.ascontiguousarray(sides)
 
 

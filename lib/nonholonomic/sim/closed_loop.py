@@ -34,6 +34,7 @@ from ..control.trajectories import SIGNAL_NAMES, TIME, FlatReference, signal_blo
 from ..core.errors import SingularConfigurationError
 from ..core.numeric import CompiledMatrix, compile_matrix
 from ..core.singularity import DEFAULT_EVENT_MARGIN, Condition, start_sides
+from ..core.singularity import START_HINT as _START_HINT
 from .closed_loop_run import wrap_angles
 from .plants import Plant, as_plant
 from .result import BatchResult, ClosedLoopResult, Status, solution_arrays
@@ -492,7 +493,7 @@ def _post_process(loop, controller, reference, parameters, time, states, gains, 
 def _check_start(loop, args0, margin):
     """Signs of the loop's singular quantities at the start (a row per run); refuse a start within margin."""
     conditions = [Condition(e.description, sp.sstr(e.expression)) for e in loop.events]
-    sides = start_sides(loop.event_values(args0), conditions, margin, owner="closed loop", hint="")
+    sides = start_sides(loop.event_values(args0), conditions, margin, owner="closed loop", hint=_START_HINT)
     return None if sides is None else np.atleast_2d(sides)
 
 

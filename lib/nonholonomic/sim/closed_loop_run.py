@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.trajectories import signal_block
+from ..core.singularity import START_HINT as _START_HINT
 from ..core.singularity import Condition, start_sides
 from .closed_loop_kernels import N_OBSERVATIONS, OBSERVATION_SLICES, CompiledClosedLoop
 from .result import BatchResult, ClosedLoopResult, Status
@@ -170,7 +171,9 @@ def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: floa
     values = np.empty((N, loop.n_events))
     _evaluate_rows(loop.events, s0, P, values)
     conditions = [Condition(d, d.split(" = ")[0]) for d in loop.event_descriptions]
-    sides = start_sides(values if N > 1 else values[0], conditions, margin, owner="closed loop", hint="")
+    sides = start_sides(
+        values if N > 1 else values[0], conditions, margin, owner="closed loop", hint=_START_HINT
+    )
     return np.ascontiguousarray(np.atleast_2d(sides))
 
 
