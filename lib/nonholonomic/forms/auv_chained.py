@@ -211,7 +211,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
 
         Examples
         --------
@@ -246,7 +246,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
 
         Examples
         --------
@@ -267,7 +267,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
 
         Examples
         --------
@@ -355,7 +355,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
 
         Examples
         --------
@@ -377,7 +377,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
         v : array_like, shape (4,) or (N, 4)
             AUV inputs ``(v, wx, wy, wz)``; a single state or input is paired with every row of
             the other argument's batch.
@@ -398,7 +398,7 @@ class AUVChainedTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)``.
+            As for :meth:`to_chained`.
         u : array_like, shape (4,) or (N, 4)
             Chained inputs ``(u1, u2, u3, u4)``.
 

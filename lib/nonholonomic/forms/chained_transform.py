@@ -929,15 +929,13 @@ class ChainedTransform:
         Parameters
         ----------
         q : array_like, shape (n,) or (N, n)
-            State(s) of the system.
-            Each must lie in the domain.
+            As for :meth:`to_chained` (each in the domain).
 
         Examples
         --------
         >>> import numpy as np
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.unicycle())
-        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T, q = chained_transform(nh.models.unicycle()), np.array([1.0, 2.0, 0.3])
         >>> T.push_forward_gap([q, [0.0, 0.0, 1.0]]) < 1e-12
         True
         """
@@ -971,7 +969,7 @@ class ChainedTransform:
         Parameters
         ----------
         q : array_like, shape (n,) or (N, n)
-            State(s) of the system.
+            The state(s), as for :meth:`to_chained`.
 
         Examples
         --------
@@ -1005,13 +1003,13 @@ class ChainedTransform:
         Parameters
         ----------
         q : array_like, shape (n,) or (N, n)
-            State(s) of the system.
+            The state(s) to check (each a state of the system).
 
         Examples
         --------
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))  # states (x, y, theta, phi)
-        >>> T.check_domain([0.0, 0.0, 2.0, 0.0])
+        >>> T = chained_transform(nh.models.kinematic_car(wheelbase=1.0))
+        >>> T.check_domain([0.0, 0.0, 2.0, 0.0])  # theta = 2 rad: cos(theta) < 0
         Traceback (most recent call last):
         ...
         nonholonomic.core.errors.SingularConfigurationError: chained_transform.check_domain: ... cos(theta)...
@@ -1025,7 +1023,7 @@ class ChainedTransform:
         Parameters
         ----------
         q : array_like, shape (n,) or (N, n)
-            State(s) of the system.
+            The state(s), as for :meth:`to_chained`.
 
         Examples
         --------
@@ -1084,8 +1082,7 @@ class ChainedTransform:
         --------
         >>> import numpy as np
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.unicycle())
-        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T, q = chained_transform(nh.models.unicycle()), np.array([1.0, 2.0, 0.3])
         >>> T.to_chained(q).round(4)  # (theta, x cos(theta) + y sin(theta), x sin(theta) - y cos(theta))
         array([ 0.3   ,  1.5464, -1.6152])
         """
@@ -1161,15 +1158,13 @@ class ChainedTransform:
         Parameters
         ----------
         q : array_like, shape (n,) or (N, n)
-            State(s) of the system.
-            Each must lie in the domain.
+            As for :meth:`to_chained` (each in the domain).
 
         Examples
         --------
         >>> import numpy as np
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.unicycle())
-        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T, q = chained_transform(nh.models.unicycle()), np.array([1.0, 2.0, 0.3])
         >>> T.jacobian_at(q)[0]  # x1 = theta
         array([0., 0., 1.])
         """
@@ -1192,8 +1187,7 @@ class ChainedTransform:
         --------
         >>> import numpy as np
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.unicycle())
-        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T, q = chained_transform(nh.models.unicycle()), np.array([1.0, 2.0, 0.3])
         >>> u = T.inputs_to_chained(q, [1.0, 0.5])  # v = (forward speed, turn rate): u1 = theta' = 0.5
         >>> u.round(4)
         array([0.5   , 1.8076])
@@ -1215,8 +1209,7 @@ class ChainedTransform:
         --------
         >>> import numpy as np
         >>> import nonholonomic as nh
-        >>> T = chained_transform(nh.models.unicycle())
-        >>> q = np.array([1.0, 2.0, 0.3])
+        >>> T, q = chained_transform(nh.models.unicycle()), np.array([1.0, 2.0, 0.3])
         >>> T.inputs_from_chained(q, T.inputs_to_chained(q, [1.0, 0.5]))
         array([1. , 0.5])
         """
