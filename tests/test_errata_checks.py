@@ -123,13 +123,13 @@ def test_no_chapter_writes_its_own_tolerance():
 
 
 def test_nothing_is_registered_on_import():
-    """Importing the chapters builds no table (in a fresh interpreter): entries() builds it when asked."""
+    """Importing the chapters builds no table (in a fresh interpreter): errata.table() builds it on demand."""
     import subprocess
     import sys
 
     code = (
         "import nonholonomic.book.errata as errata, nonholonomic.book.errata.chapter2 as c\n"
-        "assert c.entries.cache_info().currsize == 0\n"
-        "assert {e.key for e in c.entries()} <= {e.key for e in errata.all_errata()}\n"
+        "assert c._entries.cache_info().currsize == 0\n"
+        "assert {e.key for e in errata.table('chapter2')} <= {e.key for e in errata.all_errata()}\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -3,8 +3,8 @@
 Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
 equation, what the seed prints, the correct form, a severity and a ``check`` function that
 evaluates both versions and reports whether the seed's fails where the correct one holds.
-The library's entries are tables: each chapter module listed in :data:`CHAPTERS` has an ``entries()``
-function that builds its table on demand from the generic checkers of
+The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds one table,
+built on demand (:func:`table`) from the generic checkers of
 :mod:`~nonholonomic.book.errata.checks` (formula residuals at random states with sympy expressions for both
 versions, ranks, simulations; bespoke code only where the property is none of these), under the one
 tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.  Nothing registers itself on import:
@@ -26,9 +26,18 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 
-__all__ = ["CHAPTERS", "SEVERITIES", "CheckResult", "Erratum", "all_errata", "register", "run_checks"]
+__all__ = [
+    "CHAPTERS",
+    "SEVERITIES",
+    "CheckResult",
+    "Erratum",
+    "all_errata",
+    "register",
+    "run_checks",
+    "table",
+]
 
-#: The chapter modules whose ``entries()`` tables make the library's errata, in the seed's order.
+#: The chapter modules whose tables (:func:`table`) make the library's errata, in the seed's order.
 CHAPTERS = ("chapter2", "chapter3_model", "chapter3_forms", "chapter4_tracking", "chapter4_stabilization")
 
 #: Allowed severities, from mild to serious.
@@ -116,11 +125,34 @@ _ADDED: dict[str, Erratum] = {}  # errata added by a reader with register()
 def _library() -> dict[str, Erratum]:
     entries: dict[str, Erratum] = {}
     for chapter in CHAPTERS:
-        for entry in importlib.import_module(f"{__name__}.{chapter}").entries():
+        for entry in table(chapter):
             if entry.key in entries:
                 raise ValueError(f"two errata have the key {entry.key!r}")
             entries[entry.key] = entry
     return entries
+
+
+def table(chapter: str) -> tuple[Erratum, ...]:
+    """The errata table of one chapter module, built when first asked for (nothing is built on import).
+
+    Parameters
+    ----------
+    chapter : str
+        One of :data:`CHAPTERS`.
+
+    Returns
+    -------
+    tuple of Erratum
+        The chapter's entries, in the seed's order.
+
+    Examples
+    --------
+    >>> [e.key for e in table("chapter2")][:2]
+    ['1.1-linear', '2.2-nullspace-dim']
+    """
+    if chapter not in CHAPTERS:
+        raise ValueError(f"table: chapter must be one of {CHAPTERS}; got {chapter!r}")
+    return importlib.import_module(f"{__name__}.{chapter}")._entries()
 
 
 def register(erratum: Erratum) -> Erratum:

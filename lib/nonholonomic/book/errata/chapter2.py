@@ -11,10 +11,10 @@ the filtration (2.9).
 
 Examples
 --------
->>> from nonholonomic.book.errata import chapter2
->>> [e.key for e in chapter2.entries()]
+>>> from nonholonomic.book.errata import table
+>>> [e.key for e in table("chapter2")]
 ['1.1-linear', '2.2-nullspace-dim', '2.3-shape', '2.5-chow-necessity', '2.15-compensator', '2.19-singular']
->>> all(e.check().passed for e in chapter2.entries())
+>>> all(e.check().passed for e in table("chapter2"))
 True
 """
 
@@ -28,7 +28,7 @@ import sympy as sp
 from . import CheckResult, Erratum
 from .checks import holds, random_states, residual
 
-__all__ = ["entries"]
+__all__: list[str] = []
 
 _SAMPLES = 16
 
@@ -215,18 +215,8 @@ def _check_215_compensator() -> CheckResult:
 
 # ---------------------------------------------------------------------- the entries
 @cache
-def entries() -> tuple[Erratum, ...]:
-    """The errata of chapters 1 and 2, built on demand (nothing is registered on import).
-
-    Returns
-    -------
-    tuple of Erratum
-
-    Examples
-    --------
-    >>> entries()[0].key, entries()[0].equation
-    ('1.1-linear', '(1.1)')
-    """
+def _entries() -> tuple[Erratum, ...]:
+    """The errata of chapters 1 and 2, built on demand (nothing is registered on import)."""
     return (
         Erratum(
             key="1.1-linear",

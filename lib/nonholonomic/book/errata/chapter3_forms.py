@@ -13,10 +13,10 @@ factorials of (4.35).
 
 Examples
 --------
->>> from nonholonomic.book.errata import chapter3_forms
->>> [e.key for e in chapter3_forms.entries()][:3]
+>>> from nonholonomic.book.errata import table
+>>> [e.key for e in table("chapter3_forms")][:3]
 ['3.19-levels', '3.19-gamma', '3.22-alpha0']
->>> all(e.check().passed for e in chapter3_forms.entries())
+>>> all(e.check().passed for e in table("chapter3_forms"))
 True
 """
 
@@ -30,7 +30,7 @@ import sympy as sp
 from . import CheckResult, Erratum
 from .checks import equation, formula, holds, identity, rank, residual, tolerance
 
-__all__ = ["entries"]
+__all__: list[str] = []
 
 _SAMPLES = 24
 
@@ -327,18 +327,8 @@ _check_437 = rank(
 
 # ---------------------------------------------------------------------- the entries
 @cache
-def entries() -> tuple[Erratum, ...]:
-    """The errata of (3.19)-(3.25) and (4.34)-(4.38), built on demand (nothing is registered on import).
-
-    Returns
-    -------
-    tuple of Erratum
-
-    Examples
-    --------
-    >>> [e.key for e in entries()][-3:]
-    ['4.34-chains', '4.36-dot', '4.37-z3']
-    """
+def _entries() -> tuple[Erratum, ...]:
+    """The errata of (3.19)-(3.25) and (4.34)-(4.38), built on demand (nothing is registered on import)."""
     return (
         Erratum(
             key="3.19-levels",

@@ -14,10 +14,10 @@ brackets ``[g1,g3] = a``, ``[g1,g4] = -s`` with the matrix ``C_c`` of §3.2.1 (d
 
 Examples
 --------
->>> from nonholonomic.book.errata import chapter3_model
->>> [e.key for e in chapter3_model.entries()][:3]
+>>> from nonholonomic.book.errata import table
+>>> [e.key for e in table("chapter3_model")][:3]
 ['3.2-r13', '3.9-a-row', '3.15-nilpotent']
->>> all(e.check().passed for e in chapter3_model.entries())
+>>> all(e.check().passed for e in table("chapter3_model"))
 True
 """
 
@@ -31,7 +31,7 @@ import sympy as sp
 from . import CheckResult, Erratum
 from .checks import equation, formula, tolerance
 
-__all__ = ["entries"]
+__all__: list[str] = []
 
 _SAMPLES = 16
 
@@ -315,18 +315,8 @@ def _check_318_frozen() -> CheckResult:
 
 # ---------------------------------------------------------------------- the entries
 @cache
-def entries() -> tuple[Erratum, ...]:
-    """The errata of the AUV model and its controllability, (3.1)-(3.18), built on demand.
-
-    Returns
-    -------
-    tuple of Erratum
-
-    Examples
-    --------
-    >>> [e.key for e in entries()][:3]
-    ['3.2-r13', '3.9-a-row', '3.15-nilpotent']
-    """
+def _entries() -> tuple[Erratum, ...]:
+    """The errata of the AUV model and its controllability, (3.1)-(3.18), built on demand."""
     return (
         Erratum(
             key="3.2-r13",

@@ -22,10 +22,10 @@ The seven-coordinate power form (4.37)-(4.38) is entry ``4.37-z3`` of :mod:`.cha
 
 Examples
 --------
->>> from nonholonomic.book.errata import chapter4_stabilization as c4
->>> [e.key for e in c4.entries()][:3]
+>>> from nonholonomic.book.errata import table
+>>> [e.key for e in table("chapter4_stabilization")][:3]
 ['4.26-zeta-dot', '4.27-zeta1', '4.32-x2']
->>> all(e.check().passed for e in c4.entries())
+>>> all(e.check().passed for e in table("chapter4_stabilization"))
 True
 """
 
@@ -47,7 +47,7 @@ from ...core.singularity import DEFAULT_EVENT_MARGIN
 from . import CheckResult, Erratum
 from .checks import holds, identity, rank, residual, simulation
 
-__all__ = ["entries", "seed_initialization"]
+__all__ = ["seed_initialization"]
 
 
 # ---------------------------------------------------------------------- §4.4: the dynamic extension
@@ -361,18 +361,8 @@ def _check_441() -> CheckResult:
 
 # ---------------------------------------------------------------------- the entries
 @cache
-def entries() -> tuple[Erratum, ...]:
-    """The errata of the exact linearization and point stabilization (§4.4-4.5), built on demand.
-
-    Returns
-    -------
-    tuple of Erratum
-
-    Examples
-    --------
-    >>> [e.key for e in entries()][:3]
-    ['4.26-zeta-dot', '4.27-zeta1', '4.32-x2']
-    """
+def _entries() -> tuple[Erratum, ...]:
+    """The errata of the exact linearization and point stabilization (§4.4-4.5), built on demand."""
     return (
         Erratum(
             key="4.26-zeta-dot",

@@ -15,10 +15,10 @@ corrections of the chapter-3 errata ``3.25-*``); all nine entries of (4.6); (4.7
 
 Examples
 --------
->>> from nonholonomic.book.errata import chapter4_tracking
->>> [e.key for e in chapter4_tracking.entries()][:3]
+>>> from nonholonomic.book.errata import table
+>>> [e.key for e in table("chapter4_tracking")][:3]
 ['4.1-source', '4.4-phi-cot', '4.4-phi-x6']
->>> all(e.check().passed for e in chapter4_tracking.entries())
+>>> all(e.check().passed for e in table("chapter4_tracking"))
 True
 """
 
@@ -32,7 +32,7 @@ import sympy as sp
 from . import CheckResult, Erratum
 from .checks import equation, formula, holds, residual
 
-__all__ = ["entries", "seed_closed_loop_matrix", "seed_phi", "seed_speed"]
+__all__ = ["seed_closed_loop_matrix", "seed_phi", "seed_speed"]
 
 _SAMPLES = 24
 
@@ -330,18 +330,8 @@ def _check_431_initial() -> CheckResult:
 
 # ---------------------------------------------------------------------- the entries
 @cache
-def entries() -> tuple[Erratum, ...]:
-    """The errata of the reference trajectories and the approximate-linearization tracker, built on demand.
-
-    Returns
-    -------
-    tuple of Erratum
-
-    Examples
-    --------
-    >>> [e.key for e in entries()][:3]
-    ['4.1-source', '4.4-phi-cot', '4.4-phi-x6']
-    """
+def _entries() -> tuple[Erratum, ...]:
+    """The errata of the reference trajectories and the approximate-linearization tracker, built on demand."""
     return (
         Erratum(
             key="4.1-source",
