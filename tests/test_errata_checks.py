@@ -62,10 +62,8 @@ def test_rank_confirms_a_wrong_seed_and_rejects_a_right_one():
     one_field = nh.DriftlessSystem(unicycle.states, unicycle.fields[:1], name="g1 only")
     assert checks.rank(one_field, unicycle, "unicycle")().passed
     assert not checks.rank(unicycle, unicycle, "unicycle")().passed
-    # a numeric stack: its generic rank; a matrix of more rows than columns is never full
-    stack = np.stack([np.eye(2), np.diag([1.0, 0.0])])
-    assert checks.rank(np.zeros((3, 2, 2)), stack, "stack")().passed
-    assert not checks.rank(sp.ones(3, 2), stack, "stack")().seed_holds
+    # a matrix of more rows than columns is never full (seven functions of six states are no coordinates)
+    assert not checks.rank(sp.ones(3, 2), regular, "M")().seed_holds
 
 
 def test_simulation_confirms_a_wrong_seed_and_rejects_a_right_one():

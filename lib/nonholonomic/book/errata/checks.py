@@ -39,7 +39,6 @@ __all__ = [
     "TOLERANCES",
     "equation",
     "formula",
-    "generic_rank",
     "holds",
     "identity",
     "random_states",
@@ -323,32 +322,8 @@ def identity(seed, correct, truth, what: str) -> Callable[[], CheckResult]:
     return check
 
 
-def generic_rank(stack, *, kind: str = "exact") -> int:
-    """The generic (largest) numeric rank of a stack of matrices ``(N, r, c)``.
-
-    Parameters
-    ----------
-    stack : array_like
-        The matrices, one per random point.
-    kind : str, optional
-        The relative singular-value threshold, from :func:`tolerance`.
-
-    Returns
-    -------
-    int
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> generic_rank(np.stack([np.eye(2), np.diag([1.0, 0.0])]))
-    2
-    """
-    stack = np.asarray(stack, dtype=float)
-    return max(int(np.linalg.matrix_rank(M, tol=tolerance(kind) * max(1.0, np.abs(M).max()))) for M in stack)
-
-
 def _rank(target) -> tuple[int, int, str]:
-    """(rank, full rank, what it is the rank of) of a system, a sympy matrix or a numeric stack."""
+    """(rank, full rank, what is ranked) of a system or a sympy matrix (or of a callable returning one)."""
     from ...core.system import DriftlessSystem
 
     if callable(target) and not isinstance(target, (DriftlessSystem, sp.MatrixBase)):
@@ -357,10 +332,7 @@ def _rank(target) -> tuple[int, int, str]:
         from ...analysis.controllability import accessibility
 
         return accessibility(target).rank, target.n, "accessibility rank"
-    if isinstance(target, sp.MatrixBase):
-        return target.rank(simplify=True), target.rows, "rank"
-    stack = np.asarray(target, dtype=float)
-    return generic_rank(stack), stack.shape[-2], "generic rank"
+    return _matrix(target).rank(simplify=True), _matrix(target).rows, "rank"
 
 
 def rank(seed, correct, what: str) -> Callable[[], CheckResult]:
@@ -368,10 +340,9 @@ def rank(seed, correct, what: str) -> Callable[[], CheckResult]:
 
     Parameters
     ----------
-    seed, correct : DriftlessSystem, sympy.Matrix, array_like ``(N, r, c)``, or a callable returning one
+    seed, correct : DriftlessSystem or sympy.Matrix, or a callable returning one
         The seed's and the corrected object: a system is full when its accessibility rank is ``n``, a matrix
-        when its rank is its number of rows ``r`` (independent rows: coordinates, a decoupling matrix; a
-        numeric stack: its generic rank over the random points).
+        when its rank is its number of rows (independent rows: coordinates, a decoupling matrix).
     what : str
         What is ranked, for the detail.
 
