@@ -174,7 +174,9 @@ a {{ color: #0b5cad; }} .note {{ background: #fff8e5; padding: 0.6em 1em; border
 <p>The executed HTML edition of the book. Every page shows the run of its notebook that the test suite made,
 from top to bottom with the settings a reader gets; each ends with the checks that assert its claims.</p>
 <p class="note">The widget explorers are shown as the figure they drew when the notebook ran; the sliders are live
-only in JupyterLab (<code>make lab</code>). Formulas are typeset by a local copy of MathJax.</p>
+only in JupyterLab (<code>make lab</code>). The vehicle viewer plays in the page (its play button and slider). The
+solutions of the exercises are folded: click "Solution" to open one. Formulas are typeset by a local copy of
+MathJax; nothing is loaded from the network.</p>
 <table>{"".join(rows)}</table>
 </body></html>
 """
