@@ -405,10 +405,8 @@ class FlatReference:
 
         Parameters
         ----------
-        t : float or array_like
-            Times [s]; a scalar gives one row.
-        parameters : mapping, optional
-            Values of some of the reference's parameters; the others keep their defaults.
+        t, parameters
+            As for :meth:`chained_states`.
 
         Examples
         --------
@@ -422,10 +420,8 @@ class FlatReference:
 
         Parameters
         ----------
-        t : float or array_like
-            Times [s]; a scalar gives one row.
-        parameters : mapping, optional
-            Values of some of the reference's parameters; the others keep their defaults.
+        t, parameters
+            As for :meth:`chained_states`.
 
         Examples
         --------
@@ -442,10 +438,8 @@ class FlatReference:
 
         Parameters
         ----------
-        t : float or array_like
-            Times [s]; a scalar gives one row.
-        parameters : mapping, optional
-            Values of some of the reference's parameters; the others keep their defaults.
+        t, parameters
+            As for :meth:`chained_states`.
 
         Examples
         --------

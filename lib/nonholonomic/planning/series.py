@@ -152,12 +152,8 @@ class Series:
 
         Parameters
         ----------
-        amplitude : float
-            The amplitude.
-        omega : float
-            Base angular frequency (rad per unit time).
-        harmonic : int, optional
-            The multiple of ``omega`` (default 1).
+        amplitude, omega, harmonic
+            As for :meth:`sine`.
 
         Examples
         --------

@@ -528,17 +528,7 @@ class Plan:
                [1. , 0. , 0.5],
                [0. , 0. , 1. ]])
         """
-        t = self._times(t)
-        if self._chained_states_override is not None:
-            return self._chained_states_override(t)
-        index = self._segment_index(t)
-        out = np.empty((len(t), self.chained.n))
-        for k, segment in enumerate(self.segments):
-            mask = index == k
-            if np.any(mask):
-                local = t[mask] - segment.start
-                out[mask] = np.column_stack([s(local) for s in segment.states])
-        return out
+        return self._piecewise(t, self._chained_states_override, "states", self.chained.n)
 
     def chained_inputs(self, t) -> np.ndarray:
         """The planned chained input u(t), shape (len(t), m).
@@ -546,7 +536,7 @@ class Plan:
         Parameters
         ----------
         t : float or array_like
-            Times in ``[0, duration]`` (s).
+            As for :meth:`chained_states`.
 
         Examples
         --------
@@ -557,16 +547,20 @@ class Plan:
                [ 1., -2.],
                [-1.,  2.]])
         """
+        return self._piecewise(t, self._chained_inputs_override, "inputs", self.chained.m)
+
+    def _piecewise(self, t, override, kind: str, width: int) -> np.ndarray:
+        """The segments' ``kind`` ("states" or "inputs") series at checked times t, or ``override(t)``."""
         t = self._times(t)
-        if self._chained_inputs_override is not None:
-            return self._chained_inputs_override(t)
+        if override is not None:
+            return override(t)
         index = self._segment_index(t)
-        out = np.empty((len(t), self.chained.m))
+        out = np.empty((len(t), width))
         for k, segment in enumerate(self.segments):
             mask = index == k
             if np.any(mask):
                 local = t[mask] - segment.start
-                out[mask] = np.column_stack([s(local) for s in segment.inputs])
+                out[mask] = np.column_stack([s(local) for s in getattr(segment, kind)])
         return out
 
     def states(self, t) -> np.ndarray:
@@ -575,7 +569,7 @@ class Plan:
         Parameters
         ----------
         t : float or array_like
-            Times in ``[0, duration]`` (s).
+            As for :meth:`chained_states`.
 
         Examples
         --------
@@ -596,7 +590,7 @@ class Plan:
         Parameters
         ----------
         t : float or array_like
-            Times in ``[0, duration]`` (s).
+            Times in ``[0, duration]`` (s), as for :meth:`chained_states`.
 
         Examples
         --------
