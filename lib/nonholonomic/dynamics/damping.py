@@ -35,7 +35,12 @@ def linear_damping_diagonal(parameters: TorpedoParameters | None = None) -> np.n
     Parameters
     ----------
     parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+        The vehicle, whose time constants and damping ratios are used (default ``TorpedoParameters()``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6,), every entry positive.
 
     Examples
     --------
@@ -74,6 +79,11 @@ def linear_damping_matrix(nu_r, parameters: TorpedoParameters | None = None) -> 
     parameters : TorpedoParameters, optional
         The vehicle (default ``TorpedoParameters()``).
 
+    Returns
+    -------
+    numpy.ndarray
+        The (6, 6) diagonal matrix.
+
     Examples
     --------
     >>> D0 = linear_damping_matrix(np.zeros(6)); D2 = linear_damping_matrix([2.0, 0, 0, 0, 0, 0])
@@ -94,10 +104,13 @@ def cross_flow_drag(nu_r, parameters: TorpedoParameters | None = None) -> np.nda
 
     Parameters
     ----------
-    nu_r : array_like
-        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (m/s, rad/s).
-    parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+    nu_r, parameters
+        As for :func:`linear_damping_matrix`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6,): only the sway force and the yaw moment are non-zero.
 
     Examples
     --------
@@ -123,9 +136,14 @@ def lift_and_drag(nu_r, parameters: TorpedoParameters | None = None) -> np.ndarr
     Parameters
     ----------
     nu_r : array_like
-        Velocity relative to the water ``(u, v, w, p, q, r)`` in body axes (m/s, rad/s).
+        The relative velocity, as for :func:`linear_damping_matrix`.
     parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+        The vehicle.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6,): surge and heave forces.
 
     Examples
     --------

@@ -110,6 +110,11 @@ def rigid_body_mass_matrix(parameters: TorpedoParameters | None = None) -> np.nd
     parameters : TorpedoParameters, optional
         The vehicle (default ``TorpedoParameters()``).
 
+    Returns
+    -------
+    numpy.ndarray
+        The symmetric (6, 6) rigid-body mass matrix.
+
     Examples
     --------
     >>> M = rigid_body_mass_matrix()
@@ -129,7 +134,12 @@ def added_mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray
     Parameters
     ----------
     parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+        As for :func:`rigid_body_mass_matrix`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The diagonal (6, 6) added-mass matrix.
 
     Examples
     --------
@@ -151,7 +161,12 @@ def mass_matrix(parameters: TorpedoParameters | None = None) -> np.ndarray:
     Parameters
     ----------
     parameters : TorpedoParameters, optional
-        The vehicle (default ``TorpedoParameters()``).
+        The vehicle, as for :func:`rigid_body_mass_matrix`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6, 6).
 
     Examples
     --------
