@@ -13,6 +13,7 @@ from mpl_toolkits.mplot3d import proj3d
 
 import nonholonomic as nh
 import nonholonomic.book.viewer as viewer
+from nonholonomic.core.errors import ArgumentError
 from nonholonomic.models.auv import rotation_matrix
 
 RNG = np.random.default_rng(1010)
@@ -217,22 +218,22 @@ def test_a_batch_row_in_chained_coordinates_is_mapped_back_to_the_vehicle():
     expected = nh.forms.auv_chained().from_chained(batch.states[0][:, :6])
     assert np.allclose(traj.states, expected)
     assert np.allclose(traj.reference, scenario.reference.original_states(batch.time), atol=1e-12)
-    with pytest.raises(ValueError, match="row="):
+    with pytest.raises(ArgumentError, match="row must be the row to draw"):
         viewer.trajectory(batch)
 
 
 def test_wrong_inputs_are_refused_with_a_reason():
     t, q = helix()
-    with pytest.raises(ValueError, match=r"shape \(T, 6\)"):
+    with pytest.raises(ArgumentError, match=r"states must be shape \(T, 6\)"):
         viewer.trajectory((t, q[:, :4]))
-    with pytest.raises(ValueError, match="time must have shape"):
+    with pytest.raises(ArgumentError, match=r"run must be times of shape \(61,\)"):
         viewer.trajectory((t[:-1], q))
     run = nh.simulation.simulate(nh.models.unicycle(), [0, 0, 0], 1.0, [1.0, 0.0])
-    with pytest.raises(ValueError, match="draws the AUV"):
+    with pytest.raises(ArgumentError, match="run must be a run of the AUV; got unicycle"):
         viewer.trajectory(run)
     with pytest.raises(TypeError, match="run must be"):
         viewer.trajectory("a run")
-    with pytest.raises(ValueError, match="every"):
+    with pytest.raises(ArgumentError, match="every must be a positive integer"):
         viewer.show((t, q), every=0)
 
 

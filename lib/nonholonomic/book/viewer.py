@@ -93,6 +93,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from ..core.errors import ArgumentError
 from .plotting import BOOK_COLORS, book_style
 
 __all__ = [
@@ -289,12 +290,12 @@ class Trajectory:
 def _states(values, what: str) -> np.ndarray:
     values = np.asarray(values, dtype=float)
     if values.ndim != 2 or values.shape[1] != 6:
-        raise ValueError(
-            f"{what} must have shape (T, 6) with columns x, y, z, phi, theta, psi (m, rad); "
-            f"got {values.shape}"
-        )
+        raise ArgumentError(
+            "viewer", what, "shape (T, 6) with columns x, y, z, phi, theta, psi (m, rad)",
+            received_text=f"shape {values.shape}",
+        )  # fmt: skip
     if not np.all(np.isfinite(values)):
-        raise ValueError(f"{what} contains non-finite values")
+        raise ArgumentError("viewer", what, "finite values", received_text="non-finite values")
     return values
 
 
@@ -311,9 +312,10 @@ def _from_plant(states: np.ndarray, names: Sequence[str]) -> np.ndarray:
     power = chained_to_power((2, 2, 1))
     if names == power.power.state_names:
         return transform.from_chained(power.from_power(states[..., :6]))
-    raise ValueError(
-        f"cannot draw a run whose states are {names}: not the AUV's, chained or power coordinates"
-    )
+    raise ArgumentError(
+        "viewer", "run", "a run of the AUV, in its own, chained or power coordinates",
+        received_text=f"states {names}",
+    )  # fmt: skip
 
 
 def _reference_states(reference, time: np.ndarray, parameters) -> np.ndarray | None:
@@ -352,7 +354,7 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
     >>> trajectory((np.linspace(0, 1, 3), np.zeros((3, 4))))
     Traceback (most recent call last):
     ...
-    ValueError: states must have shape (T, 6) with columns x, y, z, phi, theta, psi (m, rad); got (3, 4)
+    nonholonomic.core.errors.ArgumentError: viewer: states must be shape (T, 6) with columns x, y, z, ...; got shape (3, 4)
     """
     if isinstance(run, Trajectory):
         traj = Trajectory(run.time, run.states, run.reference, run.label, run.reference_label, run.message)
@@ -361,7 +363,8 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
         traj = Trajectory(time, states)
     elif hasattr(run, "stop_time") and hasattr(run, "state_names"):  # BatchResult
         if row is None:
-            raise ValueError(f"a batch holds {run.states.shape[0]} runs: pass row= to choose one")
+            expected = f"the row to draw (the batch holds {run.states.shape[0]} runs)"
+            raise ArgumentError("viewer.trajectory", "row", expected, received_text="None")
         states = _from_plant(np.asarray(run.states[row], dtype=float), run.state_names)
         status = run.status[row]
         message = status if status == "completed" else f"{status} at t = {run.stop_time[row]:.4g} s"
@@ -372,10 +375,10 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
         )
     elif hasattr(run, "original_states") and hasattr(run, "controller"):  # ClosedLoopResult
         if run.original_states is None:
-            raise ValueError(
-                "this closed-loop run has no vehicle states (a state left the domain of the chained map): "
-                f"{run.message}"
-            )
+            raise ArgumentError(
+                "viewer.trajectory", "run", "a closed-loop run with vehicle states",
+                received_text=f"a run that left the domain of the chained map ({run.message})",
+            )  # fmt: skip
         ref = run.reference_original_states
         ref_label = "reference"
         if ref is None and not getattr(run.controller, "needs_reference", True):
@@ -391,9 +394,10 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
     elif hasattr(run, "system") and hasattr(run, "states"):  # SimulationResult
         names = tuple(run.system.state_names)
         if names != _STATE_NAMES:
-            raise ValueError(
-                f"the viewer draws the AUV; this run is of {run.system.name} with states {names}"
-            )
+            raise ArgumentError(
+                "viewer.trajectory", "run", "a run of the AUV",
+                received_text=f"{run.system.name}, states {names}",
+            )  # fmt: skip
         traj = Trajectory(
             np.asarray(run.time, dtype=float),
             _states(run.states, "states"),
@@ -406,12 +410,15 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
         expected = "a SimulationResult, ClosedLoopResult, BatchResult (with row=), Trajectory or (time, q)"
         raise ArgumentTypeError("viewer.trajectory", "run", expected, received_text=type(run).__name__)
     if traj.time.ndim != 1 or len(traj.time) != len(traj.states) or len(traj.time) < 1:
-        raise ValueError(f"time must have shape ({len(traj.states)},); got {traj.time.shape}")
+        expected = f"times of shape ({len(traj.states)},), one per state"
+        raise ArgumentError("viewer.trajectory", "run", expected, received_text=f"shape {traj.time.shape}")
     if reference is not None:
         traj.reference = _reference_states(reference, traj.time, reference_parameters)
         traj.reference_label = "target" if np.ndim(reference) == 1 else "reference"
     if traj.reference is not None and traj.reference.shape != traj.states.shape:
-        raise ValueError(f"the reference has shape {traj.reference.shape}, the run {traj.states.shape}")
+        expected = f"a reference of the run's shape {traj.states.shape}"
+        received = f"shape {traj.reference.shape}"
+        raise ArgumentError("viewer.trajectory", "reference", expected, received_text=received)
     return traj
 
 
@@ -726,7 +733,7 @@ def _frames(count: int, every: int | None) -> np.ndarray:
     if every is None:
         every = max(1, int(np.ceil(count / MAX_FRAMES)))
     if int(every) != every or every < 1:
-        raise ValueError(f"every must be a positive integer; got {every!r}")
+        raise ArgumentError("viewer", "every", "a positive integer", every)
     frames = np.arange(0, count, int(every))
     if frames[-1] != count - 1:
         frames = np.append(frames, count - 1)  # always end on the last sample (where the run stopped)
@@ -777,7 +784,7 @@ class Viewer:
         self.trajectory = traj
         self.frames = _frames(len(traj.time), every)
         if not fps > 0:
-            raise ValueError(f"fps must be positive; got {fps!r}")
+            raise ArgumentError("Viewer", "fps", "a positive number", fps)
         self.fps = float(fps)
         self._scene = _Scene(
             traj, trail=trail, length=length, figsize=figsize, dpi=dpi, title=title, animated=True
@@ -1135,7 +1142,7 @@ def frame(
     """
     traj = trajectory(run, reference=reference, reference_parameters=reference_parameters, row=row)
     if time is not None and index is not None:
-        raise ValueError("give time or index, not both")
+        raise ArgumentError("viewer.frame", "index", "None when time is given (give time or index)", index)
     if time is not None:
         index = int(np.argmin(np.abs(traj.time - time)))
     if index is None:
