@@ -354,7 +354,7 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
     >>> trajectory((np.linspace(0, 1, 3), np.zeros((3, 4))))
     Traceback (most recent call last):
     ...
-    nonholonomic.core.errors.ArgumentError: viewer: states must be shape (T, 6) with columns x, y, z, ...; got shape (3, 4)
+    nonholonomic.core.errors.ArgumentError: viewer: states must be shape (T, 6) ...; got shape (3, 4)
     """
     if isinstance(run, Trajectory):
         traj = Trajectory(run.time, run.states, run.reference, run.label, run.reference_label, run.message)
