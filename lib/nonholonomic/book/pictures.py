@@ -153,6 +153,7 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
     Returns
     -------
     matplotlib.figure.Figure
+        The car with its axles and allowed rolling directions.
 
     Examples
     --------
@@ -509,6 +510,7 @@ def power_phase_portrait(
     Returns
     -------
     matplotlib.figure.Figure
+        The (z1, z2) plane: the averaged flow (and the simulated runs).
 
     Examples
     --------
@@ -606,6 +608,7 @@ def pd_phase_portrait(
     Returns
     -------
     matplotlib.figure.Figure
+        The (e, e') plane: the flow of the error law and a few solutions.
 
     Examples
     --------
@@ -705,6 +708,7 @@ def pole_plot(poles, *, ax=None, title: str | None = None):
     Returns
     -------
     matplotlib.figure.Figure
+        The complex plane with the poles marked and the stable half-plane shaded.
 
     Examples
     --------
