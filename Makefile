@@ -39,11 +39,14 @@ lab: $(STAMP)
 
 # One mode: the suite runs every notebook exactly as a reader does (nbmake), once, and keeps each
 # execution in build/executed/ (conftest.py); the HTML edition is converted from those executions and
-# checked.  The book is never executed twice.
+# checked.  The book is never executed twice.  The notebooks run in a pytest session of their own: in a
+# worker that has run the browser tests (playwright) or the dask tests, an event loop is left behind and
+# nbclient then waited about 300 s after some notebooks' last cell.
 test: $(STAMP)
 	rm -rf build/executed build/html
 	$(BIN)/python -m nonholonomic.sim.warmup
-	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal --ignore=tests/test_html_edition.py
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal notebooks
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal tests lib/nonholonomic --ignore=tests/test_html_edition.py
 	$(BIN)/python scripts/build_html.py --executed build/executed --out build/html
 	$(BIN)/python -m pytest -o addopts="-p no:cacheprovider" tests/test_html_edition.py
 
