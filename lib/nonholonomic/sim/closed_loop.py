@@ -181,13 +181,7 @@ class ClosedLoop:
         Examples
         --------
         >>> import numpy as np
-        >>> from nonholonomic.control.controllers import ApproximateLinearization
-        >>> from nonholonomic.control.trajectories import sinusoid
-        >>> controller = ApproximateLinearization()
-        >>> loop = closed_loop(controller, "chained")
-        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
-        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
-        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
         >>> loop.derivative(args).round(4) + 0.0
         array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
         """
@@ -204,13 +198,7 @@ class ClosedLoop:
         Examples
         --------
         >>> import numpy as np
-        >>> from nonholonomic.control.controllers import ApproximateLinearization
-        >>> from nonholonomic.control.trajectories import sinusoid
-        >>> controller = ApproximateLinearization()
-        >>> loop = closed_loop(controller, "chained")
-        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
-        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
-        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
         >>> loop.inputs(args)  # u1 = u_d1 - k1 (x1 - x_d1) = 1 - 2
         array([-1., -8., -8.,  0.])
         """
@@ -227,13 +215,7 @@ class ClosedLoop:
         Examples
         --------
         >>> import numpy as np
-        >>> from nonholonomic.control.controllers import ApproximateLinearization
-        >>> from nonholonomic.control.trajectories import sinusoid
-        >>> controller = ApproximateLinearization()
-        >>> loop = closed_loop(controller, "chained")
-        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
-        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
-        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
         >>> np.allclose(loop.chained(args), x)  # on the chained plant, x is the state itself
         True
         """
@@ -250,17 +232,27 @@ class ClosedLoop:
         Examples
         --------
         >>> import numpy as np
-        >>> from nonholonomic.control.controllers import ApproximateLinearization
-        >>> from nonholonomic.control.trajectories import sinusoid
-        >>> controller = ApproximateLinearization()
-        >>> loop = closed_loop(controller, "chained")
-        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
-        >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
-        >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
+        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
         >>> [event.description for event in loop.events], loop.event_values(args)
         (['u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)'], array([1.]))
         """
         return None if self._events is None else self._events(args)[..., 0]
+
+
+def _scenario_a_arguments():
+    """The loop, state and arguments of the example of :meth:`ClosedLoop.arguments`, for the other examples.
+
+    The approximate linearization with its default gains on the chained plant, at scenario A's start on the
+    sinusoid reference, at t = 0.
+    """
+    from ..control.controllers import ApproximateLinearization
+    from ..control.trajectories import sinusoid
+
+    controller = ApproximateLinearization()
+    loop = closed_loop(controller, "chained")
+    gains = np.array(list(controller.gain_values().values()), dtype=float)
+    x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])
+    return loop, x, loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
 
 
 _COMPILED: dict[tuple, ClosedLoop] = {}
