@@ -189,14 +189,7 @@ class BatchResult:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> t = np.linspace(0.0, 1.0, 3)
-        >>> batch = BatchResult(
-        ...     time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
-        ...     status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
-        ...     stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
-        ...     message=np.array(["", "singular at t = 0.5 s"], dtype=object),
-        ...     inputs=np.ones((2, 3, 1)), input_names=("u",))
+        >>> batch = _demo_batch()  # the batch built by hand in the example of :class:`BatchResult`
         >>> stopped = batch.row(1)
         >>> stopped.time, stopped.status, stopped.event_time, stopped.message
         (array([0. , 0.5]), <Status.SINGULAR: 'singular'>, 0.5, 'singular at t = 0.5 s')
@@ -225,14 +218,7 @@ class BatchResult:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> t = np.linspace(0.0, 1.0, 3)
-        >>> batch = BatchResult(
-        ...     time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
-        ...     status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
-        ...     stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
-        ...     message=np.array(["", "singular at t = 0.5 s"], dtype=object),
-        ...     inputs=np.ones((2, 3, 1)), input_names=("u",))
+        >>> batch = _demo_batch()  # the batch built by hand in the example of :class:`BatchResult`
         >>> response = batch.to_response()
         >>> response.states.shape, response.ntraces  # (states, traces, times)
         ((2, 2, 3), 2)
@@ -340,18 +326,7 @@ class ClosedLoopResult(Result):
 
         Examples
         --------
-        >>> import numpy as np
-        >>> from types import SimpleNamespace
-        >>> t = np.linspace(0.0, 1.0, 3)
-        >>> zeros = lambda *shape: np.zeros(shape)
-        >>> run = ClosedLoopResult(
-        ...     time=t, states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
-        ...     message="reached t = 1 s",
-        ...     controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
-        ...     chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
-        ...     reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
-        ...     reference_original_inputs=None, original_error=None, output_error=None,
-        ...     chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
+        >>> run = _demo_run()  # the run built by hand in the example of :class:`ClosedLoopResult`
         >>> run.norm_at("chained_error", [0.0, 0.25, 1.0])  # 5 at t = 0, 1 at t = 0.5
         [5.0, 3.0, 0.0]
         >>> run.norm_at("original_error", [0.0])
@@ -376,18 +351,7 @@ class ClosedLoopResult(Result):
 
         Examples
         --------
-        >>> import numpy as np
-        >>> from types import SimpleNamespace
-        >>> t = np.linspace(0.0, 1.0, 3)
-        >>> zeros = lambda *shape: np.zeros(shape)
-        >>> run = ClosedLoopResult(
-        ...     time=t, states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
-        ...     message="reached t = 1 s",
-        ...     controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
-        ...     chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
-        ...     reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
-        ...     reference_original_inputs=None, original_error=None, output_error=None,
-        ...     chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
+        >>> run = _demo_run()  # the run built by hand in the example of :class:`ClosedLoopResult`
         >>> response = run.to_response()
         >>> response.output_labels[:2], response.title
         (['e_x1', 'e_x2'], 'demo on the chained plant: reached t = 1 s')
@@ -404,6 +368,38 @@ class ClosedLoopResult(Result):
             input_labels=[f"u{i}" for i in range(1, 5)],
             title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
         )
+
+
+def _demo_batch() -> BatchResult:
+    """The batch of the example of :class:`BatchResult`, for the examples of its methods.
+
+    Two rows on three output times in [0, 1] s: the first completed, the second singular at t = 0.5 s.
+    """
+    t = np.linspace(0.0, 1.0, 3)
+    return BatchResult(
+        time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
+        status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
+        stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
+        message=np.array(["", "singular at t = 0.5 s"], dtype=object),
+        inputs=np.ones((2, 3, 1)), input_names=("u",))
+
+
+def _demo_run() -> ClosedLoopResult:
+    """The run of the example of :class:`ClosedLoopResult`, for the examples of its methods.
+
+    Three output times on [0, 1] s, zeros everywhere but the chained error, whose norm is 5, 1, 0.
+    """
+    from types import SimpleNamespace
+
+    zeros = lambda *shape: np.zeros(shape)  # noqa: E731
+    return ClosedLoopResult(
+        time=np.linspace(0.0, 1.0, 3), states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
+        message="reached t = 1 s",
+        controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
+        chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
+        reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
+        reference_original_inputs=None, original_error=None, output_error=None,
+        chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
 
 
 def solution_arrays(sol, n: int) -> tuple[np.ndarray, np.ndarray]:
