@@ -165,67 +165,147 @@ def _dense_eval_lane(t, t_old, h, y_old, F, lane, out):
         out[i] = v + y_old[i, lane]
 
 
-@numba.njit(**_OPTIONS)
-def _integrate_group(
-    rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
-    first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
-    redo,
-):  # fmt: skip
-    n = Y0.shape[1]
-    n_p = P.shape[1]
-    n_eval = t_eval.size
+@numba.njit(**_STEP_OPTIONS)
+def _gather(Y0, P, shared, r0, L):
+    """The group's states as columns, and its parameters (one column when the rows share them)."""
+    n, n_p = Y0.shape[1], P.shape[1]
     y = np.empty((n, L))
     for lane in range(L):
         for i in range(n):
             y[i, lane] = Y0[r0 + lane, i]
-    if shared:
-        Pg = np.empty((n_p, 1))
+    columns = 1 if shared else L
+    Pg = np.empty((n_p, columns))
+    for lane in range(columns):
         for j in range(n_p):
-            Pg[j, 0] = P[r0, j]
-    else:
-        Pg = np.empty((n_p, L))
-        for lane in range(L):
-            for j in range(n_p):
-                Pg[j, lane] = P[r0 + lane, j]
-    K = np.empty((_N_EXTENDED, n, L))
-    F = np.empty((_POWER, n, L))
-    y_new = np.empty((n, L))
-    f = np.empty((n, L))
-    tmp = np.empty((n, L))
-    errors = np.empty(L)
-    active = np.ones(L, dtype=np.bool_)
-    column = np.empty(n)
-    f_column = np.empty(n)
-    tmp1 = np.empty(n)
-    f1 = np.empty(n)
+            Pg[j, lane] = P[r0 + lane, j]
+    return y, Pg
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _retire(lane, r0, active, redo):
+    """Leave row ``r0 + lane`` to the one-row integrator; returns 1 (one active lane fewer)."""
+    active[lane] = False
+    redo[r0 + lane] = True
+    return 1
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, active, redo,
+           old_values):  # fmt: skip
+    """Check each lane's start (finite derivative, event margins); the smallest of the lanes' first steps."""
+    n, L = y.shape
+    column, f_column, tmp, f1 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     m = max(n_events, 1)
-    g = np.empty(m)
-    values = np.empty(m)
-    old_values = np.empty((m, L))
-    t = t0
-    rhs_lanes(t, y, Pg, f)
+    g, values = np.empty(m), np.empty(m)
     h_abs = np.inf
     for lane in range(L):
         finite = True
         for i in range(n):
             column[i] = y[i, lane]
             f_column[i] = f[i, lane]
-            if not math.isfinite(f_column[i]):
-                finite = False
+            finite = finite and math.isfinite(f_column[i])
         if not finite:
-            active[lane] = False
-            redo[r0 + lane] = True
+            _retire(lane, r0, active, redo)
             continue
         p_row = P[r0 + lane]
         if n_events > 0:
             _margin_values(events, n_events, t, column, p_row, sides[r0 + lane], margin, g, values)
             for k in range(n_events):
                 old_values[k, lane] = values[k]
-        if first_step <= 0.0:
-            h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp1, f1)
-            h_abs = min(h_abs, h_lane)
+        h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp, f1)
+        h_abs = min(h_abs, h_lane)
+    return h_abs
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _group_error(errors, active, redo, r0):
+    """The largest error norm of the active lanes, after retiring those whose step is not finite."""
+    error = 0.0
+    retired = 0
+    for lane in range(errors.size):
+        if active[lane]:
+            if errors[lane] == np.inf:
+                retired += _retire(lane, r0, active, redo)
+            elif errors[lane] > error:
+                error = errors[lane]
+    return error, retired
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _retire_crossings(events, n_events, t_new, y_new, P, r0, sides, margin, bound, active, redo, old_values):
+    """After an accepted step: lanes that crossed an event margin or the divergence bound leave the group."""
+    n, L = y_new.shape
+    column = np.empty(n)
+    m = max(n_events, 1)
+    g, values = np.empty(m), np.empty(m)
+    retired = 0
+    for lane in range(L):
+        if not active[lane]:
+            continue
+        largest = 0.0
+        for i in range(n):
+            column[i] = y_new[i, lane]
+            a = abs(column[i])
+            if a > largest or a != a:
+                largest = a
+        crossed = largest >= bound
+        if n_events > 0:
+            side = sides[r0 + lane]
+            _margin_values(events, n_events, t_new, column, P[r0 + lane], side, margin, g, values)
+            for k in range(n_events):
+                crossed = crossed or (old_values[k, lane] >= 0.0 and values[k] <= 0.0)
+                old_values[k, lane] = values[k]
+        if crossed:
+            retired += _retire(lane, r0, active, redo)
+    return retired
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _finish(t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_out, t_stop, event_index,
+            steps):  # fmt: skip
+    """Results of the lanes that completed; lanes of a group that gave up go to the one-row integrator."""
+    n, L = y.shape
+    for lane in range(L):
+        if not active[lane]:
+            continue
+        if t < t_final:  # the group gave up (step limit, step below round-off)
+            _retire(lane, r0, active, redo)
+            continue
+        row = r0 + lane
+        status[row] = COMPLETED
+        n_out[row] = count
+        t_stop[row] = t
+        event_index[row] = -1
+        steps[row] = n_steps
+        for i in range(n):
+            Y_stop[row, i] = y[i, lane]
+
+
+@numba.njit(**_OPTIONS)
+def _integrate_group(
+    rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
+    first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
+    redo,
+):  # fmt: skip
+    """Rows ``r0 .. r0 + L - 1`` as lanes: the loop of :func:`nonholonomic.sim.dop853.integrate`."""
+    n = Y0.shape[1]
+    n_eval = t_eval.size
+    y, Pg = _gather(Y0, P, shared, r0, L)
+    K = np.empty((_N_EXTENDED, n, L))
+    F = np.empty((_POWER, n, L))
+    y_new, f, tmp = np.empty((n, L)), np.empty((n, L)), np.empty((n, L))
+    errors = np.empty(L)
+    active = np.ones(L, dtype=np.bool_)
+    old_values = np.empty((max(n_events, 1), L))
+    t = t0
+    rhs_lanes(t, y, Pg, f)
+    h_abs = _start(
+        rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, active, redo,
+        old_values,
+    )  # fmt: skip
     if first_step > 0.0:
         h_abs = min(first_step, abs(t_final - t0))
+    n_active = int(np.sum(active))
     i_eval = 0
     count = 0
     while i_eval < n_eval and t_eval[i_eval] <= t:
@@ -235,80 +315,38 @@ def _integrate_group(
         count += 1
         i_eval += 1
     n_steps = 0
-    n_active = 0
-    for lane in range(L):
-        if active[lane]:
-            n_active += 1
     while t < t_final and n_active > 0:
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
-        if h_abs > max_step:
-            h_abs = max_step
-        elif h_abs < min_step:
-            h_abs = min_step
+        h_abs = min(max(h_abs, min_step), max_step)
         rejected = False
         give_up = False
         t_new = t
         h = 0.0
-        while True:
+        while True:  # attempt steps until one is accepted for every active lane
             n_steps += 1
             if h_abs < min_step or n_steps > max_steps:
                 give_up = True
                 break
-            t_new = t + h_abs
-            if t_new > t_final:
-                t_new = t_final
+            t_new = min(t + h_abs, t_final)
             h = t_new - t
             h_abs = abs(h)
             _rk_step(rhs_lanes, t, y, f, h, Pg, K, y_new, tmp)
             _error_norms(K, h, y, y_new, rtol, atol, errors)
-            error = 0.0
-            for lane in range(L):
-                if active[lane]:
-                    if errors[lane] == np.inf:  # not finite: this row is integrated alone
-                        active[lane] = False
-                        redo[r0 + lane] = True
-                        n_active -= 1
-                    elif errors[lane] > error:
-                        error = errors[lane]
+            error, retired = _group_error(errors, active, redo, r0)
+            n_active -= retired
             if n_active == 0:
                 break
             if error < 1.0:
-                if error == 0.0:
-                    factor = _MAX_FACTOR
-                else:
-                    factor = min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+                factor = _MAX_FACTOR if error == 0.0 else min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
+                h_abs *= min(1.0, factor) if rejected else factor
                 break
             h_abs *= max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
             rejected = True
         if give_up or n_active == 0:
             break
-        # accepted: events and divergence of each lane leave it to the one-row integrator
-        for lane in range(L):
-            if not active[lane]:
-                continue
-            crossed = False
-            largest = 0.0
-            for i in range(n):
-                column[i] = y_new[i, lane]
-                a = abs(column[i])
-                if a > largest or a != a:
-                    largest = a
-            if largest >= bound:
-                crossed = True
-            if n_events > 0:
-                side = sides[r0 + lane]
-                _margin_values(events, n_events, t_new, column, P[r0 + lane], side, margin, g, values)
-                for k in range(n_events):
-                    if old_values[k, lane] >= 0.0 and values[k] <= 0.0:
-                        crossed = True
-                    old_values[k, lane] = values[k]
-            if crossed:
-                active[lane] = False
-                redo[r0 + lane] = True
-                n_active -= 1
+        n_active -= _retire_crossings(
+            events, n_events, t_new, y_new, P, r0, sides, margin, bound, active, redo, old_values
+        )
         if i_eval < n_eval and t_eval[i_eval] <= t_new:
             _dense_coefficients(rhs_lanes, t, h, y, y_new, K[_N_STAGES], Pg, K, F, tmp)
             while i_eval < n_eval and t_eval[i_eval] <= t_new:
@@ -322,20 +360,9 @@ def _integrate_group(
             for lane in range(L):
                 y[i, lane] = y_new[i, lane]
                 f[i, lane] = K[_N_STAGES, i, lane]
-    for lane in range(L):
-        if not active[lane]:
-            continue
-        if t < t_final:  # the group gave up (step limit, step below round-off)
-            redo[r0 + lane] = True
-            continue
-        row = r0 + lane
-        status[row] = COMPLETED
-        n_out[row] = count
-        t_stop[row] = t
-        event_index[row] = -1
-        steps[row] = n_steps
-        for i in range(n):
-            Y_stop[row, i] = y[i, lane]
+    _finish(
+        t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_out, t_stop, event_index, steps
+    )
 
 
 _LANES_SIGNATURE = types.void(
