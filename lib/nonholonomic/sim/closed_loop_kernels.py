@@ -75,17 +75,15 @@ def structure_key(controller, plant, reference) -> str:
 
     Examples
     --------
-    >>> import numpy as np
     >>> from nonholonomic.control.controllers import ApproximateLinearization
     >>> from nonholonomic.control.trajectories import sinusoid
     >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    >>> key = structure_key(controller, CHAINED, reference)
+    >>> key = structure_key(ApproximateLinearization(), CHAINED, sinusoid())
     >>> key.split("|")[:3]
     ['closed-loop', "('nonholonomic.control.controllers.approximate', 'ApproximateLinearization')", 'chained']
     >>> key == structure_key(ApproximateLinearization(poles=[-1.0] * 6), CHAINED, sinusoid(a=2.0))
     True
-    >>> structure_key(controller, CHAINED, None).endswith("|origin")
+    >>> structure_key(ApproximateLinearization(), CHAINED, None).endswith("|origin")
     True
     """
     return f"closed-loop|{controller.structure_key!r}|{plant.key}|{_reference_key(reference)}"
@@ -125,16 +123,11 @@ class CompiledClosedLoop:
     Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
 
     >>> import numpy as np
-    >>> from nonholonomic.control.controllers import ApproximateLinearization
-    >>> from nonholonomic.control.trajectories import sinusoid
-    >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+    >>> controller, reference, loop, p, s0 = _example_loop()  # as built in :func:`compiled_closed_loop`
     >>> loop.n, loop.n_plant, loop.event_descriptions  # the chained form is defined everywhere
     (6, 6, ())
     >>> out = np.zeros(loop.n)
-    >>> p = loop.parameter_vector(controller, reference, None)
-    >>> loop.rhs(0.0, np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0]), p, out)  # scenario A's start
+    >>> loop.rhs(0.0, s0, p, out)  # scenario A's start
     >>> out.round(4) + 0.0
     array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
     >>> loop.batch_outputs is not None  # the batch kernels, compiled when first asked for
@@ -202,12 +195,7 @@ class CompiledClosedLoop:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> from nonholonomic.control.controllers import ApproximateLinearization
-        >>> from nonholonomic.control.trajectories import sinusoid
-        >>> from nonholonomic.sim.plants import CHAINED
-        >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-        >>> loop = compiled_closed_loop(controller, CHAINED, reference)
+        >>> controller, reference, loop, p, s0 = _example_loop()  # as built in :func:`compiled_closed_loop`
         >>> loop.parameter_vector(controller, reference, {"a": 2.0}).round(4)  # k1..k6, a, omega
         array([2.    , 4.    , 4.    , 4.    , 4.    , 2.    , 2.    , 3.1416])
         >>> loop.parameter_vector(controller, reference, {"b": 2.0})
@@ -456,3 +444,20 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
         plant,
         StructureHolder(_reference_key(reference), reference),
     )
+
+
+def _example_loop():
+    """The setup of the examples here and in :mod:`~nonholonomic.sim.closed_loop_run`, said once.
+
+    The approximate linearization on the chained plant tracking ``sinusoid(a=1.0, omega=np.pi)``, as
+    built in the example of :func:`compiled_closed_loop`: ``(controller, reference, loop, p, s0)`` with
+    ``p`` the default parameter vector and ``s0`` scenario A's start.
+    """
+    from ..control.controllers import ApproximateLinearization
+    from ..control.trajectories import sinusoid
+    from .plants import CHAINED
+
+    controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
+    loop = compiled_closed_loop(controller, CHAINED, reference)
+    p = loop.parameter_vector(controller, reference, None)
+    return controller, reference, loop, p, np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])

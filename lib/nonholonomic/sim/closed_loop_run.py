@@ -111,14 +111,8 @@ def status_and_message(
     Examples
     --------
     >>> import numpy as np
-    >>> from nonholonomic.control.controllers import ApproximateLinearization
-    >>> from nonholonomic.control.trajectories import sinusoid
-    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
-    >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
-    >>> p = loop.parameter_vector(controller, reference, None)
-    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
+    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
     >>> from nonholonomic.sim import dop853
     >>> status_and_message(dop853.COMPLETED, 1.0, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=s0)
     (<Status.COMPLETED: 'completed'>, 'completed the horizon of 1 s')
@@ -255,14 +249,9 @@ def run_one(
     Examples
     --------
     >>> import numpy as np
-    >>> from nonholonomic.control.controllers import ApproximateLinearization
-    >>> from nonholonomic.control.trajectories import sinusoid
-    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
     >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
-    >>> p = loop.parameter_vector(controller, reference, None)
-    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
     >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=1e6, max_steps=DEFAULT_MAX_STEPS)
     >>> run = run_one(loop, controller, CHAINED, s0, p, 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
     ...               control=control)
@@ -479,14 +468,8 @@ def run_batch(
     reference, completes:
 
     >>> import numpy as np
-    >>> from nonholonomic.control.controllers import ApproximateLinearization
-    >>> from nonholonomic.control.trajectories import sinusoid
-    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
-    >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    >>> loop = compiled_closed_loop(controller, CHAINED, reference)
-    >>> p = loop.parameter_vector(controller, reference, None)
-    >>> s0 = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
+    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
+    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
     >>> S0 = np.stack([s0, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]])
     >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=3.5, max_steps=DEFAULT_MAX_STEPS)
     >>> batch = run_batch(loop, S0, np.stack([p, p]), 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
