@@ -445,7 +445,7 @@ class AUVPowerTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+            As for :meth:`to_power`.
         v : array_like, shape (4,) or (N, 4)
             AUV inputs ``(v, wx, wy, wz)``.
 
@@ -463,7 +463,7 @@ class AUVPowerTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+            As for :meth:`to_power`.
         u : array_like, shape (4,) or (N, 4)
             Power-form inputs ``(u1, u2, u3, u4)`` (the chained inputs).
 
@@ -483,7 +483,7 @@ class AUVPowerTransform:
         Parameters
         ----------
         q : array_like, shape (6,) or (N, 6)
-            AUV state(s) ``(x, y, z, phi, theta, psi)`` in the domain of the chained coordinates.
+            As for :meth:`to_power`.
 
         Examples
         --------

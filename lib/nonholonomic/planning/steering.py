@@ -175,7 +175,7 @@ class IdentityTransform:
         Parameters
         ----------
         q : array_like
-            A state (n,) or states (..., n).
+            As for :meth:`to_chained`.
 
         Examples
         --------
