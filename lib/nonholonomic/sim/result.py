@@ -90,10 +90,7 @@ class Result:
 
         Examples
         --------
-        >>> import numpy as np
-        >>> t = np.linspace(0.0, 1.0, 3)
-        >>> run = Result(t, np.column_stack([t, 2 * t]), np.ones((3, 1)), Status.COMPLETED, "reached t = 1 s",
-        ...              state_names=("x", "y"), input_names=("u",))
+        >>> run = _demo_result()  # the run built by hand in the example of :class:`Result`
         >>> response = run.to_response()
         >>> response.outputs.shape, response.output_labels, response.title
         ((2, 3), ['x', 'y'], 'reached t = 1 s')
@@ -368,6 +365,13 @@ class ClosedLoopResult(Result):
             input_labels=[f"u{i}" for i in range(1, 5)],
             title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
         )
+
+
+def _demo_result() -> Result:
+    """The run of the example of :class:`Result`, for the example of its method: x = t, y = 2 t, u = 1."""
+    t = np.linspace(0.0, 1.0, 3)
+    return Result(t, np.column_stack([t, 2 * t]), np.ones((3, 1)), Status.COMPLETED, "reached t = 1 s",
+                  state_names=("x", "y"), input_names=("u",))
 
 
 def _demo_batch() -> BatchResult:
