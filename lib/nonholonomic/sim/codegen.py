@@ -59,6 +59,25 @@ class _Printer(PythonCodePrinter):
         return f"{float(expr)!r}"
 
 
+def _renamed(name: str, expressions, time, states, parameters) -> tuple[list, set, list, list]:
+    """The entries of ``expressions`` in the kernels' names (``t``, ``y0``, ..., ``p0``, ...), the names
+    they use, and the state and parameter names in order; a free symbol that is no argument is a ValueError.
+    """
+    names: dict[sp.Symbol, sp.Symbol] = {}
+    if time is not None:
+        names[time] = sp.Symbol("t", real=True)
+    ys = [sp.Symbol(f"y{i}", real=True) for i in range(len(states))]
+    ps = [sp.Symbol(f"p{j}", real=True) for j in range(len(parameters))]
+    names.update(zip(states, ys))
+    names.update(zip(parameters, ps))
+    entries = [sp.sympify(e).xreplace(names) for e in sp.Matrix(expressions)]
+    used = set().union(*(e.free_symbols for e in entries)) if entries else set()
+    stray = used - set(names.values())
+    if stray:
+        raise ValueError(f"kernel {name}: free symbols {sorted(map(str, stray))} are not arguments")
+    return entries, used, ys, ps
+
+
 def kernel_source(
     name: str,
     expressions: sp.Matrix,
@@ -95,27 +114,10 @@ def kernel_source(
         p0 = p[0]
         out[0] = -p0*y0 + math.sin(t)
     """
-    entries = list(sp.Matrix(expressions))
-    names: dict[sp.Symbol, sp.Symbol] = {}
+    entries, used, ys, ps = _renamed(name, expressions, time, states, parameters)
     lines = [f"def {name}(t, y, p, out):"]
-    if time is not None:
-        names[time] = sp.Symbol("t", real=True)
-    for i, s in enumerate(states):
-        names[s] = sp.Symbol(f"y{i}", real=True)
-    for j, s in enumerate(parameters):
-        names[s] = sp.Symbol(f"p{j}", real=True)
-    entries = [sp.sympify(e).xreplace(names) for e in entries]
-    allowed = set(names.values())
-    used = set().union(*(e.free_symbols for e in entries)) if entries else set()
-    stray = used - allowed
-    if stray:
-        raise ValueError(f"kernel {name}: free symbols {sorted(map(str, stray))} are not arguments")
-    for i in range(len(states)):
-        if sp.Symbol(f"y{i}", real=True) in used:
-            lines.append(f"    y{i} = y[{i}]")
-    for j in range(len(parameters)):
-        if sp.Symbol(f"p{j}", real=True) in used:
-            lines.append(f"    p{j} = p[{j}]")
+    lines += [f"    y{i} = y[{i}]" for i, y in enumerate(ys) if y in used]
+    lines += [f"    p{j} = p[{j}]" for j, p in enumerate(ps) if p in used]
     printer = _Printer()
     replacements, reduced = sp.cse(entries, symbols=sp.numbered_symbols("c"), optimizations="basic")
     for symbol, value in replacements:
@@ -246,19 +248,7 @@ def lane_kernel_source(
                 p0 = P[0, lane]
                 OUT[0, lane] = -p0*y0 + math.sin(p0*t)
     """
-    entries = list(sp.Matrix(expressions))
-    names: dict[sp.Symbol, sp.Symbol] = {}
-    if time is not None:
-        names[time] = sp.Symbol("t", real=True)
-    ys = [sp.Symbol(f"y{i}", real=True) for i in range(len(states))]
-    ps = [sp.Symbol(f"p{j}", real=True) for j in range(len(parameters))]
-    names.update(zip(states, ys))
-    names.update(zip(parameters, ps))
-    entries = [sp.sympify(e).xreplace(names) for e in entries]
-    used = set().union(*(e.free_symbols for e in entries)) if entries else set()
-    stray = used - set(names.values())
-    if stray:
-        raise ValueError(f"kernel {name}: free symbols {sorted(map(str, stray))} are not arguments")
+    entries, used, ys, ps = _renamed(name, expressions, time, states, parameters)
     printer = _Printer()
     replacements, reduced = sp.cse(entries, symbols=sp.numbered_symbols("c"), optimizations="basic")
     per_row = set(ys)  # symbols whose value differs between rows when the parameters are shared
