@@ -39,9 +39,9 @@ lab: $(STAMP)
 
 # One mode: the suite runs every notebook exactly as a reader does (nbmake), once, and keeps each
 # execution in build/executed/ (conftest.py); the HTML edition is converted from those executions and
-# checked.  The book is never executed twice.  The notebooks run in a pytest session of their own: in a
-# worker that has run the browser tests (playwright) or the dask tests, an event loop is left behind and
-# nbclient then waited about 300 s after some notebooks' last cell.
+# checked.  The book is never executed twice.  The notebooks run first, in a pytest session of their own,
+# so that the two workers share out the long items alone and the browser tests' kernels never compete with
+# theirs.
 test: $(STAMP)
 	rm -rf build/executed build/html
 	$(BIN)/python -m nonholonomic.sim.warmup
