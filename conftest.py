@@ -33,7 +33,42 @@ def source_sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def _poll_kernel_channels_in_slices() -> None:
+    """Make nbclient's waits for kernel messages robust to a missed wake-up (a workaround, test process only).
+
+    ``jupyter_client``'s ``AsyncZMQSocketChannel.get_msg(timeout)`` waits with one ``socket.poll(timeout)``.
+    pyzmq's asyncio poll wakes on the socket's edge-triggered descriptor; when that wake-up is missed (seen
+    about once in 20-30 notebooks, more often on a loaded machine), the poll returns only when its timeout
+    fires, finds the message ready then and goes on: the kernel had answered, but nbclient waited the whole
+    cell timeout (300 s) before it saw the reply, between two cells or after the last one.  Polling in slices
+    of at most one second bounds that delay to a second; timeouts and results are unchanged.
+    """
+    import time
+    from queue import Empty
+
+    try:
+        from jupyter_client.channels import AsyncZMQSocketChannel
+    except ImportError:  # pragma: no cover - no Jupyter: no notebooks to run
+        return
+    if getattr(AsyncZMQSocketChannel.get_msg, "_in_slices", False):
+        return
+
+    async def get_msg(self, timeout=None):
+        assert self.socket is not None
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            remaining = 1.0 if deadline is None else max(0.0, deadline - time.monotonic())
+            if await self.socket.poll(int(1000 * min(1.0, remaining))):
+                return await self._recv()
+            if deadline is not None and time.monotonic() >= deadline:
+                raise Empty
+
+    get_msg._in_slices = True
+    AsyncZMQSocketChannel.get_msg = get_msg
+
+
 def pytest_configure(config):
+    _poll_kernel_channels_in_slices()
     # Kernels inherit this process's environment: an Agg backend there would leave every figure out
     # of the executed notebooks (ipykernel picks the inline backend only when MPLBACKEND is unset).
     if os.environ.get("MPLBACKEND", "").lower() == "agg":
