@@ -499,7 +499,7 @@ def run_batch(
         redo = np.zeros(N, dtype=np.bool_)
         shared = bool(np.all(P == P[0]))
         dop853_lanes.integrate_lanes(
-            loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, int(lanes), 0.0,
+            loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, lanes, 0.0,
             float(t_final), timepts, c.rtol, c.atol, c.max_step, 0.0, sides, c.margin, c.bound, c.max_steps,
             Y, Y_stop, code, n_out, t_stop, event, steps, redo,
         )  # fmt: skip
@@ -537,15 +537,12 @@ def run_batch(
             int(code[row]), float(t_stop[row]), int(event[row]), loop, t_final,
             bound=c.bound, max_steps=c.max_steps, y_stop=Y_stop[row],
         )  # fmt: skip
-        if code[row] != dop853.COMPLETED:
-            stop_time[row] = t_stop[row]
-            reason[row] = (
-                loop.event_descriptions[event[row]]
-                if code[row] == dop853.EVENT
-                else message[row].split(": ", 1)[-1]
-            )
-        else:
-            reason[row] = ""
+        stop_time[row] = t_stop[row]  # only rows that stopped early come here
+        reason[row] = (
+            loop.event_descriptions[event[row]]
+            if code[row] == dop853.EVENT
+            else message[row].split(": ", 1)[-1]
+        )
     error = inputs = None
     if outputs:
         columns = np.arange(16, dtype=np.int64)  # batch_outputs: chained state, chained input, x_d

@@ -190,9 +190,10 @@ def _retire(lane, r0, active, redo):
 
 
 @numba.njit(**_STEP_OPTIONS)
-def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, active, redo,
-           old_values):  # fmt: skip
-    """Check each lane's start (finite derivative, event margins); the smallest of the lanes' first steps."""
+def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, first_step,
+           active, redo, old_values):  # fmt: skip
+    """Check each lane's start (finite derivative, event margins); the first step (given, or the smallest of
+    the lanes' own first steps)."""
     n, L = y.shape
     column, f_column, tmp, f1 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     m = max(n_events, 1)
@@ -212,9 +213,10 @@ def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_st
             _margin_values(events, n_events, t, column, p_row, sides[r0 + lane], margin, g, values)
             for k in range(n_events):
                 old_values[k, lane] = values[k]
-        h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp, f1)
-        h_abs = min(h_abs, h_lane)
-    return h_abs
+        if first_step <= 0.0:
+            h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp, f1)
+            h_abs = min(h_abs, h_lane)
+    return min(first_step, abs(t_final - t)) if first_step > 0.0 else h_abs
 
 
 @numba.njit(**_STEP_OPTIONS)
@@ -300,11 +302,9 @@ def _integrate_group(
     t = t0
     rhs_lanes(t, y, Pg, f)
     h_abs = _start(
-        rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, active, redo,
-        old_values,
+        rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, first_step,
+        active, redo, old_values,
     )  # fmt: skip
-    if first_step > 0.0:
-        h_abs = min(first_step, abs(t_final - t0))
     n_active = int(np.sum(active))
     i_eval = 0
     count = 0
