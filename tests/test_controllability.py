@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from hypothesis import given
+from hypothesis import strategies as st
 from strategies import states_for
 
 import nonholonomic as nh
@@ -13,6 +14,7 @@ from nonholonomic import SingularConfigurationError
 from nonholonomic.analysis.controllability import (
     accessibility,
     is_involutive,
+    kalman_matrix_numeric,
     kalman_rank,
     ltv_gramian,
     nilpotency,
@@ -144,3 +146,15 @@ def test_gramian_singular_for_stopped_reference(unicycle):
     stopped = np.linalg.eigvalsh(ltv_gramian(A(0.0), B, 0.0, 1.0))
     assert moving.min() > 1e-3
     assert stopped.min() < 1e-12
+
+
+@given(st.integers(1, 5), st.integers(1, 3), st.integers(0, 2**32 - 1))
+def test_numeric_kalman_matrix_is_the_blocks_b_ab_and_so_on(n, m, seed):
+    # (2.12): [B, AB, ..., A^(n-1) B], built here by repeated multiplication
+    rng = np.random.default_rng(seed)
+    A, B = rng.normal(size=(n, n)), rng.normal(size=(n, m))
+    blocks, block = [], B
+    for _ in range(n):
+        blocks.append(block)
+        block = A @ block
+    np.testing.assert_allclose(kalman_matrix_numeric(A, B), np.hstack(blocks), rtol=1e-12, atol=1e-12)

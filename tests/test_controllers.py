@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -15,7 +17,7 @@ from nonholonomic.control.controllers import (
     Saturation,
     smooth_saturation,
 )
-from nonholonomic.control.controllers.base import SIGNALS, chain_gains_from_poles
+from nonholonomic.control.controllers.base import CHAINED_STATES, SIGNALS, chain_gains_from_poles
 
 real_pole = st.floats(-6.0, -0.2)
 
@@ -109,3 +111,136 @@ def test_power_stabilizer_validation():
         PowerFormStabilizer(c1=0.0)
     with pytest.raises(ValueError, match="variant"):
         PowerFormStabilizer(variant="other")
+
+
+# ---------------------------------------------------------------- the seed's equations, checked independently
+_chained_value = st.floats(-2.0, 2.0)
+
+
+def _chained_field():
+    """The (2, 2, 1) chained field ``F(x) u`` in the controllers' symbols, from the forms module."""
+    from nonholonomic.forms import chained_form
+
+    chained = chained_form((2, 2, 1))
+    G = chained.G.xreplace(dict(zip(chained.states, CHAINED_STATES)))
+    u = sp.Matrix(sp.symbols("u1:5", real=True))
+    return G, u
+
+
+def test_error_dynamics_are_the_jacobians_of_the_chained_field_along_the_reference():
+    # (4.11)-(4.14): e' = F(x) u - F(xd) ud, linearized at (xd, ud)
+    G, u = _chained_field()
+    xd = sp.Matrix([SIGNALS[f"xd{i}"] for i in range(1, 7)])
+    ud = sp.Matrix([SIGNALS[f"ud{i}"] for i in range(1, 5)])
+    at_reference = {**dict(zip(CHAINED_STATES, xd)), **dict(zip(u, ud))}
+    field = G * u
+    A_expected = field.jacobian(CHAINED_STATES).xreplace(at_reference)
+    B_expected = field.jacobian(u).xreplace(at_reference)
+    A, B = ApproximateLinearization.error_dynamics()
+    assert sp.simplify(A - A_expected) == sp.zeros(6, 6), "A(t) is not dF/dx at the reference"
+    assert sp.simplify(B - B_expected) == sp.zeros(6, 4), "B(t) is not F(xd)"
+
+
+@given(
+    st.lists(_chained_value, min_size=6, max_size=6),
+    st.lists(_chained_value, min_size=6, max_size=6),
+    st.lists(_chained_value, min_size=4, max_size=4).filter(lambda v: abs(v[0]) > 0.1),
+)
+def test_approximate_law_is_the_reference_input_minus_the_gain_matrix_times_the_error(x, xd, ud):
+    # (4.16)-(4.18): u = ud - K(t) (x - xd)
+    ctrl = ApproximateLinearization(poles=[-1, -1.5, -2, -2.5, -3, -3.5])
+    values = {**ctrl.gain_values(), **dict(zip(CHAINED_STATES, x))}
+    values.update({SIGNALS[f"xd{i + 1}"]: xd[i] for i in range(6)})
+    values.update({SIGNALS[f"ud{i + 1}"]: ud[i] for i in range(4)})
+    u, xi_dot = ctrl.law()
+    K = np.array(ApproximateLinearization.gain_matrix().xreplace(values), dtype=float)
+    expected = np.array(ud) - K @ (np.array(x) - np.array(xd))
+    np.testing.assert_allclose(np.array(u.xreplace(values), dtype=float).ravel(), expected, atol=1e-12)
+    assert xi_dot.shape == (0, 1), "the approximate linearization is a static law"
+
+
+def test_every_controller_law_has_four_inputs_and_one_rate_per_compensator_state():
+    # (4.20): a law is u = a(t, x, xi) and xi' = b(t, x, xi) in the chained state, compensator and signals
+    from nonholonomic.control.controllers import Controller
+
+    allowed_base = set(CHAINED_STATES) | set(SIGNALS.values())
+    for ctrl in (ApproximateLinearization(), DynamicExtension(), PowerFormStabilizer()):
+        assert isinstance(ctrl, Controller)
+        u, xi_dot = ctrl.law()
+        assert u.shape == (4, 1), f"{ctrl.name}: {u.shape} inputs"
+        assert xi_dot.shape == (len(ctrl.compensator_states), 1), f"{ctrl.name}: {xi_dot.shape} rates"
+        allowed = allowed_base | set(ctrl.compensator_symbols) | set(ctrl.gain_values()) | {ctrl.time}
+        stray = (u.free_symbols | xi_dot.free_symbols) - allowed
+        assert not stray, f"{ctrl.name}: the law depends on {stray}"
+
+
+_DYNAMIC = DynamicExtension(poles=[-1, -2, -1.5, -2.5, -3, -0.5, -1, -1])
+
+
+@cache
+def _dynamic_extension_outputs():
+    """(state, z, z', z'') of the closed loop of :data:`_DYNAMIC`, differentiated along its own field."""
+    state = sp.Matrix([*CHAINED_STATES, *_DYNAMIC.compensator_symbols])
+    G, _ = _chained_field()
+    z = DynamicExtension.outputs()
+    u, zeta_dot = _DYNAMIC.law()
+    field = sp.Matrix([*(G * u), *zeta_dot])  # the closed loop on (x, zeta)
+    z_dot = z.jacobian(state) * field
+    return state, z, z_dot, z_dot.jacobian(state) * field
+
+
+@given(
+    st.lists(_chained_value, min_size=6, max_size=6),
+    st.lists(_chained_value, min_size=2, max_size=2).filter(lambda z: abs(z[0]) > 0.1),
+    st.lists(_chained_value, min_size=12, max_size=12),
+)
+def test_dynamic_extension_closes_the_loop_on_four_pd_controlled_double_integrators(x, zeta, zd):
+    # (4.21)-(4.30): with the compensator (4.26) and inputs (4.29),
+    # z'' = r = zd'' + kv (zd' - z') + kp (zd - z)
+    ctrl = _DYNAMIC
+    state, z, z_dot, z_ddot = _dynamic_extension_outputs()
+    values = {**ctrl.gain_values(), **dict(zip(state, [*x, *zeta]))}
+    names = (
+        [f"zd{i}" for i in range(1, 5)]
+        + [f"zd{i}_dot" for i in range(1, 5)]
+        + [f"zd{i}_ddot" for i in range(1, 5)]
+    )
+    values.update({SIGNALS[name]: value for name, value in zip(names, zd)})
+    numeric = lambda expr: np.array(expr.xreplace(values), dtype=float).ravel()  # noqa: E731
+    z_now, z_rate, z_acc = numeric(z), numeric(z_dot), numeric(z_ddot)
+    zd_now, zd_rate, zd_acc = np.array(zd[:4]), np.array(zd[4:8]), np.array(zd[8:])
+    r = zd_acc + ctrl.kv * (zd_rate - z_rate) + ctrl.kp * (zd_now - z_now)
+    np.testing.assert_allclose(z_acc, r, atol=1e-9)
+
+
+def test_initial_compensator_starts_the_outputs_at_the_reference_rate():
+    # (4.32): zeta(0) = (zd1'(0), zd4'(0)) makes z'(0) = zd'(0) when x(0) = xd(0)
+    from nonholonomic.control.trajectories import SIGNAL_NAMES, sinusoid
+
+    signals0 = sinusoid().signals(0.0)
+    ctrl = DynamicExtension()
+    zeta0 = ctrl.initial_compensator(signals0)
+    by_name = dict(zip(SIGNAL_NAMES, signals0))
+    x0 = [by_name[f"xd{i}"] for i in range(1, 7)]
+    z_rate = [
+        zeta0[0],
+        x0[1] * zeta0[0],
+        x0[3] * zeta0[0],
+        zeta0[1],
+    ]  # z' = H(x) u with u1 = zeta1, u4 = zeta2
+    expected = [by_name[f"zd{i}_dot"] for i in range(1, 5)]
+    np.testing.assert_allclose(z_rate, expected, atol=1e-12)
+
+
+def test_extended_system_is_the_chained_form_with_integrators_on_u1_and_u4():
+    # (2.11), (4.26): u1 = zeta1, u4 = zeta2, zeta1' = r1, zeta2' = r4; u2, u3 stay inputs
+    from nonholonomic.control.controllers.extension import extended_system
+
+    state, inputs, field = extended_system()
+    G, u = _chained_field()
+    zeta1, zeta2 = state[6:]
+    r1, u2, u3, r4 = inputs
+    expected = sp.Matrix([*(G * u).xreplace({u[0]: zeta1, u[1]: u2, u[2]: u3, u[3]: zeta2}), r1, r4])
+    assert tuple(state[:6]) == CHAINED_STATES, f"the extended state starts with {state[:6]}"
+    assert sp.simplify(field - expected) == sp.zeros(8, 1), f"extended field {field.T} != {expected.T}"
+    assert set(state[6:]) == set(DynamicExtension().compensator_symbols), "the compensator states differ"

@@ -98,6 +98,7 @@ def test_zeta1_follows_the_linear_error_law(d, v, pole):
 )
 def test_averaged_drift_predicts_one_period(z1, z2, c1, c2, variant):
     measured, predicted = averaging.drift_over_one_period((z1, z2), variant, c1, c2)
+    assert np.array_equal(predicted, averaging.averaged_drift((z1, z2), variant, c1, c2))
     assert np.allclose(measured, predicted, rtol=0.1, atol=2e-7)
     outward = float(np.dot(measured, [z1, z2])) > 0
     assert outward == (variant == "seed")
