@@ -57,18 +57,26 @@ True
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
 
 from ..core.errors import ArgumentError, NonholonomicError, SingularConfigurationError
 from ..core.numeric import compile_matrix
-from ..core.symbolic import denominator_factors, is_zero, to_sin_cos, trig_reduce
+from ..core.symbolic import is_zero
 from ..core.system import DEFAULT_SINGULAR_TOLERANCE, DriftlessSystem
 from ..core.validation import check_array, check_expression, check_instance, check_integer, check_tolerance
+from ._chained_inverse import symbolic_inverse
+from ._chained_search import (
+    Candidate,
+    Context,
+    NoConversion,
+    factor_values,
+    search,
+    simplify,
+    simplify_matrix,
+)
 from .chained import ChainedSystem, as_rows, chained_form, finish, pair_rows, refuse
 
 __all__ = ["CONDITIONS", "ChainedTransform", "NotConvertibleError", "chained_transform"]
@@ -86,10 +94,7 @@ CONDITIONS = (
     "domain",
 )
 
-_RANK_TOLERANCE = 1e-9
 _SAMPLES = 24
-_MAX_SIMPLIFIED = 400  # larger expressions are not simplified further
-_MAX_OPERATIONS = 4000  # a chained coordinate larger than this abandons the choice of h1, h2
 
 
 class NotConvertibleError(NonholonomicError, ValueError):
@@ -126,662 +131,6 @@ class NotConvertibleError(NonholonomicError, ValueError):
         self.system = system
         self.attempts = tuple(attempts)
         super().__init__(message)
-
-
-class _Failure(Exception):
-    def __init__(self, condition: str, text: str) -> None:
-        super().__init__(text)
-        self.condition = condition
-        self.text = text
-
-
-# --------------------------------------------------------------------------------------------- helpers
-def _simplify(expr) -> sp.Expr:
-    """trig_reduce where it applies (fast), else a cancellation."""
-    expr = sp.sympify(expr)
-    if expr.is_number or not expr.free_symbols:
-        return sp.nsimplify(expr) if expr.is_Float else expr
-    try:
-        reduced = trig_reduce(expr)
-    except Exception:
-        try:
-            return sp.cancel(expr)
-        except Exception:
-            return expr
-    # prefer tan/sec forms only if shorter; trig_reduce returns sin/cos rational functions
-    return reduced
-
-
-def _simplify_matrix(M: sp.Matrix) -> sp.Matrix:
-    return M.applyfunc(_simplify)
-
-
-def _bracket(f: sp.Matrix, g: sp.Matrix, q) -> sp.Matrix:
-    return _simplify_matrix(g.jacobian(q) * f - f.jacobian(q) * g)
-
-
-def _raw_bracket(f: sp.Matrix, g: sp.Matrix, q) -> sp.Matrix:
-    """[f, g] unsimplified (for numeric ranks)."""
-    return g.jacobian(q) * f - f.jacobian(q) * g
-
-
-def _lie(h, f, q) -> sp.Expr:
-    return _simplify((sp.Matrix([h]).jacobian(q) * f)[0, 0])
-
-
-def _lie_raw(h, f, q) -> sp.Expr:
-    return (sp.Matrix([h]).jacobian(q) * f)[0, 0]
-
-
-def _rank(M: np.ndarray) -> int:
-    """Numeric rank with every column scaled to unit length (fields of very different sizes)."""
-    norms = np.linalg.norm(M, axis=0)
-    M = M[:, norms > 1e-12] / norms[norms > 1e-12]
-    s = np.linalg.svd(M, compute_uv=False)
-    if s.size == 0 or not np.all(np.isfinite(s)):
-        return -1
-    return int(np.sum(s > _RANK_TOLERANCE * max(1.0, s[0])))
-
-
-@dataclass
-class _Context:
-    system: DriftlessSystem
-    states: tuple
-    values: dict  # parameter symbol -> value
-    samples: np.ndarray
-    reference: np.ndarray
-
-    def numeric(self, M: sp.Matrix):
-        return compile_matrix(sp.Matrix(M).xreplace(self.values), self.states)
-
-    def generic_rank(self, columns: Sequence[sp.Matrix], extra: Sequence[sp.Matrix] = ()) -> int:
-        if not columns and not extra:
-            return 0
-        M = sp.Matrix.hstack(*columns, *extra)
-        with np.errstate(all="ignore"):
-            values = self.numeric(M)(self.samples)
-        ranks = [_rank(v) for v in values if np.all(np.isfinite(v)) and np.max(np.abs(v)) < 1e8]
-        return max(ranks) if ranks else -1
-
-
-@dataclass
-class _Candidate:
-    h1: sp.Expr
-    h2: sp.Expr
-    f1: sp.Matrix
-    f2: sp.Matrix
-    choice: str
-    conditions: dict
-    map: sp.Matrix = None
-    beta: sp.Matrix = None
-    factors: list = field(default_factory=list)
-    reference_inside: bool = True
-
-    @property
-    def score(self) -> tuple:
-        return (0 if self.reference_inside else 1, len(self.factors), sp.count_ops(self.map))
-
-
-# ------------------------------------------------------------------------------- the candidate search
-def _fields_for_h1(ctx: _Context, h1: sp.Expr) -> tuple[sp.Matrix, sp.Matrix, str]:
-    q = ctx.states
-    g1, g2 = ctx.system.fields
-    a1, a2 = _lie(h1, g1, q), _lie(h1, g2, q)
-    zero1, zero2 = is_zero(a1), is_zero(a2)
-    v1, v2 = ctx.system.inputs
-    if zero1 and zero2:
-        raise _Failure("h1", f"h1 = {h1} is constant along both fields (L_g1 h1 = L_g2 h1 = 0)")
-    if zero2:
-        return _simplify_matrix(g1 / a1), g2, f"{v1} drives the generator (f1 = g1 / ({a1})), f2 = g2"
-    if zero1:
-        return (
-            _simplify_matrix(g2 / a2),
-            g1,
-            f"inputs swapped: {v2} drives the generator (f1 = g2 / ({a2})), f2 = g1",
-        )
-    f2 = _simplify_matrix(a2 * g1 - a1 * g2)
-    return (
-        _simplify_matrix(g1 / a1),
-        f2,
-        f"feedback: f1 = g1 / ({a1}), f2 = ({a2}) g1 - ({a1}) g2",
-    )
-
-
-def _involutive(ctx: _Context, columns: Sequence[sp.Matrix], rank: int) -> bool:
-    if len(columns) <= 1:
-        return True
-    brackets = [_raw_bracket(a, b, ctx.states) for a, b in itertools.combinations(columns, 2)]
-    return ctx.generic_rank(columns, brackets) == rank
-
-
-def _distributions(ctx: _Context, f1: sp.Matrix, f2: sp.Matrix) -> tuple[list, dict]:
-    """ad_f1^k f2 for k = 0..n-2 and the Murray conditions on Delta0, Delta1, Delta2 (raises _Failure)."""
-    n = len(ctx.states)
-    ads = [f2]
-    for k in range(n - 2):
-        if k == n - 3:  # the last bracket only enters ranks and dh1 . Delta1: no need to simplify it
-            ads.append(_raw_bracket(f1, ads[-1], ctx.states))
-        else:
-            ads.append(_bracket(f1, ads[-1], ctx.states))
-    conditions = {}
-    r0 = ctx.generic_rank([f1, *ads])
-    conditions["Delta0 spans R^n"] = f"rank {r0} of {n}"
-    if r0 != n:
-        involutive = _involutive(ctx, list(ctx.system.fields), 2)
-        why = (
-            "span{g1, g2} is involutive (Frobenius: motions stay on 2-dimensional leaves)"
-            if involutive
-            else "the brackets ad_f1^k f2 do not fill the state space" + _growth_note(ctx)
-        )
-        raise _Failure(
-            "Delta0 spans R^n", f"Delta0 = span{{f1, f2, ad_f1 f2, ...}} has rank {r0} < {n}: {why}"
-        )
-    delta1 = ads
-    r1 = ctx.generic_rank(delta1)
-    conditions["Delta1 has rank n-1"] = f"rank {r1} of {n - 1}"
-    if r1 != n - 1:
-        raise _Failure(
-            "Delta1 has rank n-1", f"Delta1 = span{{f2, ..., ad_f1^{n - 2} f2}} has rank {r1}, not {n - 1}"
-        )
-    delta2 = ads[: n - 2]
-    r2 = ctx.generic_rank(delta2)
-    conditions["Delta2 has rank n-2"] = f"rank {r2} of {n - 2}"
-    if r2 != n - 2:
-        raise _Failure(
-            "Delta2 has rank n-2", f"Delta2 = span{{f2, ..., ad_f1^{n - 3} f2}} has rank {r2}, not {n - 2}"
-        )
-    return ads, conditions
-
-
-def _growth_note(ctx: _Context) -> str:
-    """The growth vector, when it already rules out every chained form (which has (2, 3, ..., n))."""
-    from ..analysis.controllability import accessibility
-
-    try:
-        growth = accessibility(ctx.system).growth_vector
-    except Exception:
-        return ""
-    chained = tuple(range(2, len(ctx.states) + 1))
-    if growth == chained:
-        return ""
-    return f"; the growth vector is {growth}, a chained form has {chained}, so no choice of inputs can work"
-
-
-def _numerically_annihilates(ctx: _Context, h: sp.Expr, columns: Sequence[sp.Matrix]) -> bool:
-    """``dh . X = 0`` at the sample states (relative to the sizes of dh and X)."""
-    dh = sp.Matrix([h]).jacobian(ctx.states)
-    with np.errstate(all="ignore"):
-        grad = ctx.numeric(dh)(ctx.samples)[:, 0, :]
-        fields = ctx.numeric(sp.Matrix.hstack(*columns))(ctx.samples)
-    products = np.einsum("ni,nik->nk", grad, fields)
-    scale = np.einsum("ni,nik->nk", np.abs(grad), np.abs(fields))
-    ok = np.isfinite(products) & np.isfinite(scale)
-    return bool(np.all(np.abs(products[ok]) <= 1e-9 * (1 + scale[ok])))
-
-
-def _annihilates(h: sp.Expr, columns: Sequence[sp.Matrix], q) -> bool:
-    return all(is_zero(_lie(h, X, q)) for X in columns)
-
-
-def _cofactor_covector(columns: Sequence[sp.Matrix]) -> list[sp.Expr]:
-    """The covector annihilating k = m - 1 independent columns in R^m (generalized cross product)."""
-    M = sp.Matrix.hstack(*columns)
-    m = M.shape[0]
-    out = []
-    for i in range(m):
-        minor = M.extract([r for r in range(m) if r != i], list(range(M.shape[1])))
-        out.append(_simplify((-1) ** i * minor.det(method="berkowitz")) if M.shape[1] else sp.Integer(1))
-    return out
-
-
-def _potentials(covector: Sequence[sp.Expr], variables: Sequence[sp.Symbol], ctx: _Context) -> list[sp.Expr]:
-    """Functions F with dF = a * covector (in ``variables``), for a = 1 and a = 1 / (each entry)."""
-    found = []
-    scales = [sp.Integer(1)] + [1 / c for c in covector if not is_zero(c)]
-    for a in scales:
-        nu = [_simplify(a * c) for c in covector]
-        closed = all(
-            is_zero(sp.diff(nu[i], variables[j]) - sp.diff(nu[j], variables[i]))
-            for i, j in itertools.combinations(range(len(nu)), 2)
-        )
-        if not closed:
-            continue
-        F = _integrate_gradient(nu, variables, ctx)
-        if F is not None and all(not is_zero(F - other) for other in found):
-            found.append(F)
-    return found
-
-
-def _real_at_samples(expr: sp.Expr, ctx: _Context) -> bool:
-    try:
-        f = ctx.numeric(sp.Matrix([expr]))
-        with np.errstate(all="ignore"):
-            values = f(ctx.samples)[..., 0, 0]
-    except Exception:
-        return False
-    try:
-        at_reference = ctx.numeric(sp.Matrix([expr]))(ctx.reference)[0, 0]
-    except Exception:
-        return False
-    return bool(np.isfinite(at_reference) and np.mean(np.isfinite(values)) >= 0.25)
-
-
-def _real_logs(expr: sp.Expr, ctx: _Context) -> sp.Expr:
-    """Replace log(u) by log(-u) where u < 0 at the reference: the same derivative, and real there."""
-    replacements = {}
-    for term in expr.atoms(sp.log):
-        try:
-            value = ctx.numeric(sp.Matrix([term.args[0]]))(ctx.reference)[0, 0]
-        except Exception:
-            continue
-        if np.isfinite(value) and value < 0:
-            replacements[term] = sp.log(-term.args[0])
-    if not replacements:
-        return expr
-    out = sp.expand_log(expr.xreplace(replacements), force=True)
-    return sp.logcombine(out, force=True)
-
-
-def _integrate_gradient(
-    nu: Sequence[sp.Expr], variables: Sequence[sp.Symbol], ctx: _Context
-) -> sp.Expr | None:
-    F = sp.Integer(0)
-    for k, (component, var) in enumerate(zip(nu, variables)):
-        remainder = _simplify(component - sp.diff(F, var))
-        if is_zero(remainder):
-            continue
-        if any(not is_zero(sp.diff(remainder, v)) for v in variables[:k]):
-            return None
-        term = None
-        for manual in (False, True):
-            try:
-                candidate = sp.integrate(remainder, var, manual=manual)
-            except Exception:
-                continue
-            candidate = _real_logs(candidate, ctx)
-            if candidate.has(sp.Integral) or not _real_at_samples(candidate, ctx):
-                continue
-            term = candidate
-            break
-        if term is None:
-            return None
-        F = F + term
-    return sp.simplify(F) if sp.count_ops(F) < 40 else F
-
-
-def _h1_from_delta1(ctx: _Context, order: tuple[int, int]) -> list[tuple[sp.Expr, str]]:
-    """Murray-Sastry: f1 = g_order[0], Delta1 from it; h1 with dh1 . Delta1 = 0."""
-    q, n = ctx.states, len(ctx.states)
-    g1, g2 = (ctx.system.fields[i] for i in order)
-    ads = [g2]
-    for _ in range(n - 2):
-        ads.append(_raw_bracket(g1, ads[-1], q))
-    if ctx.generic_rank(ads) != n - 1 or not _involutive(ctx, ads, n - 1):
-        return []
-    found = [(s, "state") for s in q if _annihilates(s, ads, q) and not is_zero(_lie(s, g1, q))]
-    if not found:
-        covector = _cofactor_covector(ads)
-        found = [(F, "integrated") for F in _potentials(covector, q, ctx) if not is_zero(_lie(F, g1, q))]
-    return found
-
-
-def _h2_candidates(ctx: _Context, h1: sp.Expr, delta2: Sequence[sp.Matrix]) -> list[sp.Expr]:
-    q = ctx.states
-    dh1 = sp.Matrix([h1]).jacobian(q)
-    found = []
-    for s in q:
-        if _annihilates(s, delta2, q) and ctx.generic_rank([dh1.T, sp.Matrix([s]).jacobian(q).T]) == 2:
-            found.append(s)
-    if h1 in q:  # integrate the annihilator of Delta2 in the other coordinates (h1 a parameter)
-        k = q.index(h1)
-        rest = [s for s in q if s != h1]
-        columns = [X.extract([i for i in range(len(q)) if i != k], [0]) for X in delta2]
-        if columns:
-            covector = _cofactor_covector(columns)
-            for F in _potentials(covector, rest, ctx):
-                if F not in found and _annihilates(F, delta2, q):
-                    found.append(F)
-    return found
-
-
-def _complete(
-    ctx: _Context, h1: sp.Expr, h2: sp.Expr, f1: sp.Matrix, f2: sp.Matrix, choice: str, conditions
-) -> _Candidate:
-    q, n = ctx.states, len(ctx.states)
-    chain = [h2]
-    for _ in range(n - 2):
-        chain.append(_lie(chain[-1], f1, q))
-        if sp.count_ops(chain[-1]) > _MAX_OPERATIONS:
-            raise _Failure(
-                "h2",
-                f"the chained coordinates from h2 = {h2} grow too large to handle "
-                f"(> {_MAX_OPERATIONS} operations)",
-            )
-    x = sp.Matrix([h1, *reversed(chain)])
-    g1, g2 = ctx.system.fields
-    # large expressions stay as the chain rule gives them: expanded trigonometric polynomials lose accuracy
-    lie = _lie if sp.count_ops(x[1]) < _MAX_SIMPLIFIED else _lie_raw
-    beta = sp.Matrix([[_lie(x[0], g1, q), _lie(x[0], g2, q)], [lie(x[1], g1, q), lie(x[1], g2, q)]])
-    det = _simplify(beta.det())
-    if is_zero(det):
-        raise _Failure("h2", f"with h2 = {h2} the top x2 is not driven by the inputs (det beta = 0)")
-    candidate = _Candidate(
-        h1=h1, h2=h2, f1=f1, f2=f2, choice=choice, conditions=dict(conditions), map=x, beta=beta
-    )
-    candidate.factors = _singular_factors(ctx, x, beta, det)
-    values = _factor_values(ctx, candidate.factors, ctx.reference[None, :])[0]
-    candidate.reference_inside = bool(np.all(np.isfinite(values)) and np.all(np.abs(values) > 1e-6))
-    return candidate
-
-
-def _canonical(factor: sp.Expr) -> sp.Expr:
-    factor = sp.factor_terms(sp.sympify(factor))
-    _, factor = factor.as_coeff_Mul()
-    return factor
-
-
-def _recognize(factor: sp.Expr) -> list[sp.Expr]:
-    """Short factors with the same zero set as ``factor``.
-
-    trig_reduce expands products such as ``cos(theta)^2 cos(theta - theta1)^7`` into long polynomials in the
-    sines and cosines of each angle.  A least-squares fit of ``log|factor|`` on ``log|c|`` at random points,
-    for c = sin and cos of each angle and of sums and differences of two, finds the integer powers of such
-    a product; the fit is confirmed at fresh points.  Returns ``[factor]`` when no product fits.
-    """
-    if sp.count_ops(factor) < 12:
-        return [factor]
-    angles = sorted({a.args[0] for a in factor.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
-    simple = [f(a) for a in angles for f in (sp.cos, sp.sin)]
-    for a, b in itertools.combinations(angles, 2):
-        simple += [f(a - b) for f in (sp.cos, sp.sin)] + [f(a + b) for f in (sp.cos, sp.sin)]
-    symbols = sorted(factor.free_symbols, key=str)
-    if not simple or set(symbols) - set().union(*(c.free_symbols for c in simple)):
-        return [factor]
-    rng = np.random.default_rng(5)
-    value = sp.lambdify(symbols, factor, modules="numpy")
-    pieces = sp.lambdify(symbols, simple, modules="numpy")
-
-    def evaluate(points):
-        with np.errstate(all="ignore"):
-            F = np.array([value(*p) for p in points], dtype=float)
-            C = np.array([pieces(*p) for p in points], dtype=float)
-        return F, C
-
-    F, C = evaluate(rng.uniform(-1.3, 1.3, (8 * len(simple) + 20, len(symbols))))
-    keep = np.isfinite(F) & (np.abs(F) > 1e-3) & np.all(np.abs(C) > 1e-2, axis=1)  # no cancellation noise
-    F, C = F[keep], C[keep]
-    if len(F) < 2 * len(simple) + 2:
-        return [factor]
-    A = np.column_stack([np.ones(len(F)), np.log(np.abs(C))])
-    solution = np.linalg.lstsq(A, np.log(np.abs(F)), rcond=None)[0]
-    powers = np.round(solution[1:])
-    if np.any(powers < 0) or not np.any(powers > 0) or np.max(np.abs(solution[1:] - powers)) > 1e-6:
-        return [factor]
-    F2, C2 = evaluate(rng.uniform(-1.3, 1.3, (40, len(symbols))))
-    keep = np.isfinite(F2) & (np.abs(F2) > 1e-3) & np.all(np.abs(C2) > 1e-2, axis=1)
-    F2, C2 = F2[keep], C2[keep]
-    model = np.prod(C2**powers, axis=1)
-    ratio = F2 / model
-    if len(ratio) < 10 or not (
-        np.all(np.isfinite(ratio)) and np.ptp(ratio) < 1e-7 * max(1.0, np.max(np.abs(ratio)))
-    ):
-        return [factor]
-    return [c for c, k in zip(simple, powers) if k > 0]
-
-
-def _singular_factors(ctx: _Context, x: sp.Matrix, beta: sp.Matrix, det: sp.Expr) -> list[sp.Expr]:
-    states = set(ctx.states)
-    factors: list[sp.Expr] = [s.expression for s in ctx.system.singularities]
-    pieces = denominator_factors(x) + denominator_factors(beta)
-    numerator, _ = sp.fraction(sp.together(to_sin_cos(det)))
-    _, numerator_factors = sp.factor_list(numerator)
-    pieces += [f for f, _ in numerator_factors]
-    for piece in [short for long in pieces for short in _recognize(_canonical(long))]:
-        if not (piece.free_symbols & states):
-            continue
-        if any(is_zero(piece - other) or is_zero(piece + other) for other in factors):
-            continue
-        factors.append(piece)
-    return factors
-
-
-def _factor_values(ctx: _Context, factors: Sequence[sp.Expr], q: np.ndarray) -> np.ndarray:
-    if not factors:
-        return np.ones((len(q), 0))
-    with np.errstate(all="ignore"):
-        return ctx.numeric(sp.Matrix(factors))(q)[..., 0]
-
-
-def _search(ctx: _Context, h1=None, h2=None) -> tuple[_Candidate, list[str]]:
-    """All choices of (h1, h2) that pass the conditions; the best one and the log of attempts."""
-    q = ctx.states
-    attempts: list[str] = []
-    first_failure: _Failure | None = None
-    h1_choices: list[tuple[sp.Expr, str]] = []
-    if h1 is not None:
-        h1_choices.append((h1, "given"))
-    else:
-        for order, label in (
-            ((0, 1), "Murray-Sastry test, inputs as given"),
-            ((1, 0), "Murray-Sastry test, inputs swapped"),
-        ):
-            try:
-                h1_choices += [(h, f"{label} ({how})") for h, how in _h1_from_delta1(ctx, order)]
-            except _Failure:
-                pass
-        h1_choices += [(s, "a state") for s in q]
-    seen = []
-    passed: list[_Candidate] = []
-    deferred: list[tuple[sp.Expr, str, tuple]] = []
-
-    def evaluate(h1_choice, origin, fields) -> _Candidate | None:
-        nonlocal first_failure
-        try:
-            f1, f2, choice = fields
-            ads, conditions = _distributions(ctx, f1, f2)
-            delta2 = ads[: len(q) - 2]
-            # L_f1 h1 = 1 and L_f2 h1 = 0 make dh1 annihilate every ad_f1^k f2:
-            # with rank n - 1, Delta1 = ker dh1
-            if not _numerically_annihilates(ctx, h1_choice, ads):  # pragma: no cover - excluded by the above
-                raise _Failure("Delta1 is involutive", f"dh1 does not annihilate Delta1 for h1 = {h1_choice}")
-            conditions["Delta1 is involutive"] = "yes: Delta1 = ker dh1"
-            if h2 is not None:
-                if not _annihilates(h2, delta2, q):
-                    involutive = _involutive(ctx, delta2, len(q) - 2)
-                    raise _Failure(
-                        "h2" if involutive else "Delta2 is involutive",
-                        f"dh2 does not annihilate Delta2 = span{{f2, ..., ad_f1^(n-3) f2}} for h2 = {h2}"
-                        + ("" if involutive else " (and Delta2 is not involutive)"),
-                    )
-                dh = sp.Matrix([[h1_choice], [h2]]).jacobian(q)
-                if ctx.generic_rank([dh.T]) != 2:
-                    raise _Failure("h2", f"h2 = {h2} is not independent of h1 = {h1_choice}")
-                h2_choices = [h2]
-            else:
-                h2_choices = _h2_candidates(ctx, h1_choice, delta2)
-                if not h2_choices:
-                    if not _involutive(ctx, delta2, len(q) - 2):
-                        conditions["Delta2 is involutive"] = "no"
-                        raise _Failure(
-                            "Delta2 is involutive", "Delta2 = span{f2, ..., ad_f1^(n-3) f2} is not involutive"
-                        )
-                    raise _Failure(
-                        "h2",
-                        "the conditions hold, but no h2 with dh2 . Delta2 = 0 was found among the states or "
-                        "by "
-                        "integrating the annihilator of Delta2; pass h2=...",
-                    )
-            conditions["Delta2 is involutive"] = "yes: Delta2 = ker dh1 ∩ ker dh2"
-            for h2_choice in h2_choices:
-                try:
-                    candidate = _complete(ctx, h1_choice, h2_choice, f1, f2, choice, conditions)
-                except _Failure as failure:
-                    attempts.append(f"h1 = {h1_choice}, h2 = {h2_choice}: {failure.text}")
-                    continue
-                attempts.append(
-                    f"h1 = {h1_choice} ({origin}), h2 = {h2_choice}: passes; "
-                    f"{len(candidate.factors)} singular condition(s), reference "
-                    f"{'inside' if candidate.reference_inside else 'outside'} the domain"
-                )
-                passed.append(candidate)
-                if candidate.reference_inside:
-                    return candidate
-        except _Failure as failure:
-            attempts.append(f"h1 = {h1_choice} ({origin}): {failure.condition} fails: {failure.text}")
-            if first_failure is None:
-                first_failure = failure
-        return None
-
-    for h1_choice, origin in h1_choices:
-        if any(is_zero(h1_choice - other) for other in seen):
-            continue
-        seen.append(h1_choice)
-        try:
-            fields = _fields_for_h1(ctx, h1_choice)
-        except _Failure as failure:
-            attempts.append(f"h1 = {h1_choice} ({origin}): {failure.condition} fails: {failure.text}")
-            first_failure = first_failure or failure
-            continue
-        with np.errstate(all="ignore"):
-            at_reference = ctx.numeric(fields[0])(ctx.reference)
-        if not np.all(np.isfinite(at_reference)):  # the generator is undefined at the reference: try it last
-            deferred.append((h1_choice, origin, fields))
-            continue
-        found = evaluate(h1_choice, origin, fields)
-        if found is not None:
-            return found, attempts  # the first conversion valid at the reference
-    for h1_choice, origin, fields in deferred:
-        attempts.append(
-            f"h1 = {h1_choice} ({origin}): its generator f1 is undefined at the reference; tried last"
-        )
-        evaluate(h1_choice, origin, fields)
-    if passed:
-        return min(passed, key=lambda c: c.score), attempts
-    failure = first_failure or _Failure("h2", "no h2 found")
-    raise NotConvertibleError(
-        f"chained_transform: {ctx.system.name} cannot be converted to the chained form: the condition "
-        f"'{failure.condition}' fails ({failure.text}). Tried:\n  " + "\n  ".join(attempts),
-        condition=failure.condition,
-        system=ctx.system.name,
-        attempts=attempts,
-    )
-
-
-# -------------------------------------------------------------------------------------- the inverse
-def _solve_one(equation: sp.Expr, var: sp.Symbol) -> list[sp.Expr]:
-    """Solutions of ``equation = 0`` for ``var``: linear in var, or rational in tan(var) (both branches)."""
-    equation = to_sin_cos(equation)
-    if not equation.has(sp.sin(var), sp.cos(var)) or not any(
-        a.has(var) for a in equation.atoms(sp.sin, sp.cos)
-    ):
-        slope = sp.diff(equation, var)
-        if var not in slope.free_symbols and not is_zero(slope):
-            return [sp.cancel(var - equation / slope)]
-        return []
-    w = sp.Dummy("w", real=True)
-    out = []
-    for sign, shift in ((1, 0), (-1, sp.pi)):
-        root = sp.sqrt(1 + w**2)
-        substituted = equation.subs({sp.sin(var): sign * w / root, sp.cos(var): sign / root})
-        if substituted.has(var):
-            return []
-        numerator, _ = sp.fraction(sp.together(substituted))
-        numerator = sp.expand(numerator)
-        if numerator.has(sp.sqrt(1 + w**2)):
-            continue
-        try:
-            poly = sp.Poly(numerator, w)
-        except sp.PolynomialError:
-            continue
-        if poly.degree() == 1:
-            a, b = poly.all_coeffs()
-            out.append(sp.atan(sp.cancel(-b / a)) + shift)
-        elif poly.degree() == 2:
-            a, b, c = poly.all_coeffs()
-            for r in ((-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a), (-b - sp.sqrt(b**2 - 4 * a * c)) / (2 * a)):
-                out.append(sp.atan(r) + shift)
-    return out
-
-
-def _solve_linear(equations: Sequence[sp.Expr], variables: Sequence[sp.Symbol]) -> dict | None:
-    A = sp.Matrix(equations).jacobian(variables)
-    if A.free_symbols & set(variables):
-        return None
-    rest = sp.Matrix(equations).xreplace(dict.fromkeys(variables, 0))
-    det = _simplify(A.det())
-    if is_zero(det):
-        return None
-    solution = _simplify_matrix(-(A.adjugate() / det) * rest)
-    return dict(zip(variables, solution))
-
-
-def _symbolic_inverse(
-    ctx: _Context, x: sp.Matrix, X: Sequence[sp.Symbol], cell: np.ndarray
-) -> sp.Matrix | None:
-    """Solve x = Phi(q) for q equation by equation, choosing the branch that reproduces q on ``cell``."""
-    q = ctx.states
-    n = len(q)
-    if len(cell) == 0 or any(sp.count_ops(e) > 400 for e in x):
-        return None  # Newton's method
-    values = ctx.numeric(x)(cell)[..., 0]
-    solved: dict[sp.Symbol, sp.Expr] = {}
-    remaining = list(range(n))
-
-    def matches(var, expr) -> bool:
-        try:
-            f = compile_matrix(sp.Matrix([expr]).xreplace(ctx.values), tuple(X))
-            with np.errstate(all="ignore"):
-                got = f(values)[..., 0, 0]
-        except Exception:
-            return False
-        want = cell[:, q.index(var)]
-        return bool(np.all(np.isfinite(got)) and np.allclose(got, want, rtol=1e-8, atol=1e-8))
-
-    for _ in range(2 * n + 2):
-        if not remaining:
-            break
-        progress = False
-        equations = {i: x[i].xreplace(solved) - X[i] for i in remaining}
-        unknown_sets = {i: equations[i].free_symbols & set(q) for i in remaining}
-        for i in sorted(remaining, key=lambda i: len(unknown_sets[i])):
-            if len(unknown_sets[i]) == 0:
-                remaining.remove(i)
-                progress = True
-                break
-            if len(unknown_sets[i]) != 1:
-                continue
-            (var,) = unknown_sets[i]
-            good = [s for s in _solve_one(equations[i], var) if matches(var, s)]
-            if good:
-                solved[var] = _simplify_inverse(good[0])
-                remaining.remove(i)
-                progress = True
-                break
-        if progress:
-            continue
-        for size in (2, 3):
-            for subset in itertools.combinations(remaining, size):
-                variables = sorted(set().union(*(unknown_sets[i] for i in subset)), key=q.index)
-                if len(variables) != size:
-                    continue
-                solution = _solve_linear([equations[i] for i in subset], variables)
-                if solution is not None and all(matches(v, solution[v]) for v in variables):
-                    solved.update(solution)
-                    for i in subset:
-                        remaining.remove(i)
-                    progress = True
-                    break
-            if progress:
-                break
-        if not progress:
-            return None
-    if set(solved) != set(q):
-        return None
-    return sp.Matrix([solved[s] for s in q])
-
-
-def _simplify_inverse(expr: sp.Expr) -> sp.Expr:
-    return _simplify(expr) if sp.count_ops(expr) < 60 else expr
 
 
 # --------------------------------------------------------------------------------------- the result
@@ -850,35 +199,42 @@ class ChainedTransform:
     [1, -x*sin(theta) + y*cos(theta)]])
     """
 
-    def __init__(
-        self, ctx: _Context, candidate: _Candidate, attempts: Sequence[str], tolerance: float
-    ) -> None:
+    def __init__(self, ctx: Context, candidate: Candidate, attempts: Sequence[str], tolerance: float) -> None:
         system = ctx.system
         self.system = system
         self.states = ctx.states
         self.tolerance = tolerance
         self.reference = ctx.reference.copy()
-        n = system.n
-        self.chained: ChainedSystem = chained_form((n - 1,), name=f"{system.name} chained form")
+        self.chained: ChainedSystem = chained_form((system.n - 1,), name=f"{system.name} chained form")
         self.chained_states = self.chained.states
+        self.attempts = tuple(attempts)
+        self._values = ctx.values
+        self._ctx = ctx
+        self._store(candidate)
+        self._compile_domain(ctx)
+        self._compile_maps(ctx)
+        self.identity_proved = self._prove_identity()
+        self._find_inverse(ctx)
+
+    def _store(self, candidate: Candidate) -> None:
+        """The conversion's symbolic pieces: h, f1, f2, the map, its jacobian, beta and its inverse."""
         self.h = (candidate.h1, candidate.h2)
         self.f1, self.f2 = candidate.f1, candidate.f2
         self.choice = candidate.choice
         self.conditions = dict(candidate.conditions)
-        self.attempts = tuple(attempts)
         self.map = candidate.map
         self.beta = candidate.beta
         self.jacobian = self.map.jacobian(self.states)
-        det = _simplify(self.beta.det())
+        det = simplify(self.beta.det())
         self.beta_determinant = det
         inverse = self.beta.adjugate() / det
-        self.beta_inverse = _simplify_matrix(inverse) if sp.count_ops(inverse) < 400 else inverse
+        self.beta_inverse = simplify_matrix(inverse) if sp.count_ops(inverse) < 400 else inverse
         self.singular_factors = tuple(candidate.factors)
-        self._values = ctx.values
-        self._ctx = ctx
 
-        factor_values = _factor_values(ctx, self.singular_factors, self.reference[None, :])[0]
-        self._signs = np.sign(factor_values)
+    def _compile_domain(self, ctx: Context) -> None:
+        """The signs of the singular factors at the reference, the conditions they state and their guard."""
+        factor_at_reference = factor_values(ctx, self.singular_factors, self.reference[None, :])[0]
+        self._signs = np.sign(factor_at_reference)
         self._conditions = tuple(
             (
                 f"{sp.sstr(f)} {'>' if s > 0 else '<'} 0",
@@ -887,14 +243,18 @@ class ChainedTransform:
             for f, s in zip(self.singular_factors, self._signs)
         )
         self._guards = ctx.numeric(sp.Matrix(self.singular_factors)) if self.singular_factors else None
+
+    def _compile_maps(self, ctx: Context) -> None:
+        """The numeric map, jacobian, beta and beta inverse."""
         self._map = ctx.numeric(self.map)
         self._jacobian = ctx.numeric(self.jacobian)
         self._beta = ctx.numeric(self.beta)
         self._beta_inverse = ctx.numeric(self.beta_inverse)
 
-        self.identity_proved = self._prove_identity()
+    def _find_inverse(self, ctx: Context) -> None:
+        """The closed-form inverse map when sympy finds one on sample states of the domain (else Newton)."""
         cell = self.sample_states(np.random.default_rng(7), 12, margin=0.05)
-        self.inverse_map = _symbolic_inverse(ctx, self.map, self.chained_states, cell)
+        self.inverse_map = symbolic_inverse(ctx, self.map, self.chained_states, cell)
         self._inverse = None
         if self.inverse_map is not None:
             self._inverse = compile_matrix(self.inverse_map.xreplace(self._values), self.chained_states)
@@ -912,7 +272,7 @@ class ChainedTransform:
         lhs = self.jacobian * self.system.G
         rhs = self.chained.G.xreplace(dict(zip(self.chained_states, self.map))) * self.beta
         small = sum(sp.count_ops(e) for e in self.map) < 600
-        proved = small and all(is_zero(_simplify(a - b)) for a, b in zip(lhs, rhs))
+        proved = small and all(is_zero(simplify(a - b)) for a, b in zip(lhs, rhs))
         gap = self.push_forward_gap(self.sample_states(np.random.default_rng(3), 200))
         if not gap < 1e-7:  # pragma: no cover - a derivation error would land here
             raise AssertionError(f"chained_transform: the push-forward identity fails (gap {gap:.3g})")
@@ -1332,6 +692,35 @@ def chained_transform(
         system, "system", where=where, types=DriftlessSystem, expected="a DriftlessSystem"
     )
     tolerance = check_tolerance(tolerance, "tolerance", where=where)
+    _check_shape(system, where)
+    given = [
+        None if h is None else _given_function(system, h, label, where)
+        for label, h in (("h1", h1), ("h2", h2))
+    ]
+    if reference is None:
+        ref = np.zeros(system.n)
+    else:
+        ref = check_array(reference, "reference", where=where, shape=(system.n,))
+    key = (_system_key(system), *(None if h is None else sp.srepr(h) for h in given), tuple(ref), tolerance)
+    if key in _CACHE:
+        return _CACHE[key]
+    samples = system.sample_states(np.random.default_rng(20240613), _SAMPLES, margin=0.1)
+    ctx = Context(
+        system=system, states=system.states, values=dict(system.parameters), samples=samples, reference=ref
+    )
+    try:
+        candidate, attempts = search(ctx, *given)
+    except NoConversion as failed:
+        raise _not_convertible(system, failed.failure, failed.attempts, where) from None
+    if not candidate.reference_inside:
+        ctx.reference = _reference_inside(ctx, candidate, attempts, given_reference=reference is not None)
+    transform = ChainedTransform(ctx, candidate, attempts, tolerance)
+    _CACHE[key] = transform
+    return transform
+
+
+def _check_shape(system: DriftlessSystem, where: str) -> None:
+    """Two inputs (else NotConvertibleError) and at least two states (else ArgumentError)."""
     if system.m != 2:
         raise NotConvertibleError(
             f"{where}: {system.name} has {system.m} inputs; the conversion of this function is for two-input "
@@ -1341,55 +730,56 @@ def chained_transform(
         )
     if system.n < 2:
         raise ArgumentError(where, "system", "a system with at least 2 states", system.n)
-    given = []
-    for label, h in (("h1", h1), ("h2", h2)):
-        if h is None:
-            given.append(None)
-            continue
-        expr = check_expression(h, label, where=where)
-        stray = expr.free_symbols - set(system.states) - set(system.parameters)
-        by_name = {s.name: s for s in (*system.states, *system.parameters)}
-        expr = expr.xreplace({s: by_name[s.name] for s in stray if s.name in by_name})
-        stray = expr.free_symbols - set(system.states) - set(system.parameters)
-        if stray:
-            raise ArgumentError(
-                where,
-                label,
-                "an expression in the system's states and parameters",
-                received_text=f"{expr}, which depends on {sorted(map(str, stray))}",
-            )
-        given.append(expr)
-    if reference is None:
-        ref = np.zeros(system.n)
-    else:
-        ref = check_array(reference, "reference", where=where, shape=(system.n,))
-    key = (_system_key(system), *(None if h is None else sp.srepr(h) for h in given), tuple(ref), tolerance)
-    if key in _CACHE:
-        return _CACHE[key]
-    samples = system.sample_states(np.random.default_rng(20240613), _SAMPLES, margin=0.1)
-    ctx = _Context(
-        system=system, states=system.states, values=dict(system.parameters), samples=samples, reference=ref
+
+
+def _given_function(system: DriftlessSystem, h, label: str, where: str) -> sp.Expr:
+    """A user's h1 or h2 as an expression in the system's own state and parameter symbols."""
+    expr = check_expression(h, label, where=where)
+    stray = expr.free_symbols - set(system.states) - set(system.parameters)
+    by_name = {s.name: s for s in (*system.states, *system.parameters)}
+    expr = expr.xreplace({s: by_name[s.name] for s in stray if s.name in by_name})
+    stray = expr.free_symbols - set(system.states) - set(system.parameters)
+    if stray:
+        raise ArgumentError(
+            where,
+            label,
+            "an expression in the system's states and parameters",
+            received_text=f"{expr}, which depends on {sorted(map(str, stray))}",
+        )
+    return expr
+
+
+def _not_convertible(
+    system: DriftlessSystem, failure, attempts: Sequence[str], where: str
+) -> NotConvertibleError:
+    """The error for a system that fails a condition for every choice, naming the first failure."""
+    return NotConvertibleError(
+        f"{where}: {system.name} cannot be converted to the chained form: the condition "
+        f"'{failure.condition}' fails ({failure.text}). Tried:\n  " + "\n  ".join(attempts),
+        condition=failure.condition,
+        system=system.name,
+        attempts=attempts,
     )
-    candidate, attempts = _search(ctx, *given)
-    if not candidate.reference_inside:
-        if reference is not None:
-            raise NotConvertibleError(
-                f"{where}: the reference configuration {ref.tolist()} is on the boundary of the domain of "
-                "the "
-                f"conversion with h1 = {candidate.h1}, h2 = {candidate.h2}",
-                condition="domain",
-                system=system.name,
-                attempts=attempts,
-            )
-        values = _factor_values(ctx, candidate.factors, samples)
-        inside = np.all(np.isfinite(values) & (np.abs(values) > 0.05), axis=1)
-        if not np.any(inside):
-            raise NotConvertibleError(
-                f"{where}: no sample state lies inside the domain of the conversion",
-                condition="domain",
-                system=system.name,
-            )
-        ctx.reference = samples[int(np.argmax(inside))]
-    transform = ChainedTransform(ctx, candidate, attempts, tolerance)
-    _CACHE[key] = transform
-    return transform
+
+
+def _reference_inside(ctx: Context, candidate: Candidate, attempts: Sequence[str], *, given_reference: bool):
+    """A sample state inside the domain, for a default reference on the domain's boundary."""
+    where = "chained_transform"
+    if given_reference:
+        raise NotConvertibleError(
+            f"{where}: the reference configuration {ctx.reference.tolist()} is on the boundary of the domain "
+            "of the "
+            f"conversion with h1 = {candidate.h1}, h2 = {candidate.h2}",
+            condition="domain",
+            system=ctx.system.name,
+            attempts=attempts,
+        )
+    values = factor_values(ctx, candidate.factors, ctx.samples)
+    inside = np.all(np.isfinite(values) & (np.abs(values) > 0.05), axis=1)
+    if not np.any(inside):
+        raise NotConvertibleError(
+            f"{where}: no sample state lies inside the domain of the conversion",
+            condition="domain",
+            system=ctx.system.name,
+        )
+    return ctx.samples[int(np.argmax(inside))]
