@@ -25,7 +25,7 @@ from .actuators import CONTROL_NAMES
 from .inner_loop import InnerLoopGains, inner_parameter_vector
 from .kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
 from .rhs import N_STATES, parameter_vector
-from .vehicle import PITCH_MARGIN, STATE_NAMES, Torpedo, TorpedoResult, _stop
+from .vehicle import PITCH_MARGIN, STATE_NAMES, Torpedo, TorpedoResult, _columns, _stop
 
 __all__ = ["KinematicControlResult", "simulate_kinematic_control", "torpedo_reference"]
 
@@ -85,6 +85,11 @@ def torpedo_reference(speed: float = 1.5, amplitude: float = 5.0, wavelength: fl
     )
 
 
+def _saturation_flag(bit: int, doc: str) -> property:
+    """A read-only property: True where the observed saturation code (column 9) has ``bit`` set."""
+    return property(lambda self: (self.observations[:, 9].astype(int) & bit) > 0, doc=doc)
+
+
 @dataclass
 class KinematicControlResult(TorpedoResult):
     """A kinematic controller on the torpedo: :class:`TorpedoResult` plus the loop's signals.
@@ -120,40 +125,23 @@ class KinematicControlResult(TorpedoResult):
     fin_limit: float = math.radians(15.0)
     n_max: float = 1525.0
 
-    @property
-    def kinematic_commands(self) -> np.ndarray:
-        """(T, 4): the outer law's ``(v, omega_x, omega_y, omega_z)``."""
-        return self.observations[:, 0:4]
-
-    @property
-    def actuator_commands(self) -> np.ndarray:
-        """(T, 5): the inner loop's fin and rpm commands."""
-        return self.observations[:, 4:9]
-
-    @property
-    def saturated(self) -> np.ndarray:
-        """(T,): True where the rudders or stern planes were at their limit (the steering channels)."""
-        return (self.observations[:, 9].astype(int) & 1) > 0
-
-    @property
-    def roll_saturated(self) -> np.ndarray:
-        """(T,): True where the roll channel (common fin deflection) was at its share of the limit."""
-        return (self.observations[:, 9].astype(int) & 2) > 0
-
-    @property
-    def rpm_saturated(self) -> np.ndarray:
-        """(T,): True where the propeller was commanded beyond +-1525 rpm."""
-        return (self.observations[:, 9].astype(int) & 4) > 0
-
-    @property
-    def reference_pose(self) -> np.ndarray:
-        """(T, 6): the reference's pose ``q_d``."""
-        return self.observations[:, 10:16]
-
-    @property
-    def reference_inputs(self) -> np.ndarray:
-        """(T, 4): the reference's kinematic inputs ``v_d``."""
-        return self.observations[:, 16:20]
+    kinematic_commands = _columns(
+        "observations", slice(0, 4), "(T, 4): the outer law's ``(v, omega_x, omega_y, omega_z)``."
+    )
+    actuator_commands = _columns(
+        "observations", slice(4, 9), "(T, 5): the inner loop's fin and rpm commands."
+    )
+    saturated = _saturation_flag(
+        1, "(T,): True where the rudders or stern planes were at their limit (the steering channels)."
+    )
+    roll_saturated = _saturation_flag(
+        2, "(T,): True where the roll channel (common fin deflection) was at its share of the limit."
+    )
+    rpm_saturated = _saturation_flag(4, "(T,): True where the propeller was commanded beyond +-1525 rpm.")
+    reference_pose = _columns("observations", slice(10, 16), "(T, 6): the reference's pose ``q_d``.")
+    reference_inputs = _columns(
+        "observations", slice(16, 20), "(T, 4): the reference's kinematic inputs ``v_d``."
+    )
 
     def metrics(self, kinematic=None, *, after: float = 0.0) -> dict:
         """Constraint violation, tracking and saturation, over ``t >= after``.
@@ -294,8 +282,6 @@ def simulate_kinematic_control(
     >>> sampled.status, bool(sampled.metrics()["final error to reference (m)"] < 1.0)
     (<Status.COMPLETED: 'completed'>, True)
     """
-    from ..control.trajectories import SIGNAL_NAMES
-
     where = "simulate_kinematic_control"
     t_final = check_final_time(t_final, where=where)
     vehicle = vehicle or Torpedo()
@@ -312,44 +298,12 @@ def simulate_kinematic_control(
 
         check_instance(perturbation, "perturbation", where=where, types=Perturbation)
         seed = check_integer(seed, "seed", where=where, minimum=0)
-    times = None
-    if timepts is not None or perturbation is None:
-        grid = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1) if timepts is None else timepts
-        times = check_time_grid(grid, "timepts", where=where, stop=t_final)
-    signals0 = None
-    if reference is not None:
-        params = {**{str(k): v for k, v in reference.parameters.items()}, **dict(reference_parameters or {})}
-        signals0 = reference.signal_function({sp.Symbol(k, real=True): v for k, v in params.items()})(0.0)
-    if eta0 is None:
-        eta0 = np.zeros(6)
-        if reference is not None:
-            out = np.empty(len(OBSERVATION_NAMES))
-            y_probe = np.zeros(loop.n)
-            loop.observe(0.0, y_probe, p, out)
-            eta0 = out[10:16].copy()
-    eta0 = check_array(eta0, "eta0", where=where, shape=(6,))
-    nu0 = np.zeros(6) if nu0 is None else check_array(nu0, "nu0", where=where, shape=(6,))
-    from .controls import check_controls
-
-    act0 = np.zeros(5) if actuators0 is None else check_controls(
-        actuators0, vehicle.parameters, where=where, name="actuators0"
+    times = _output_times(t_final, timepts, perturbation, where)
+    y0 = _initial_state(
+        loop, p, controller, reference, reference_parameters, vehicle,
+        (eta0, nu0, actuators0, initial_compensator), where,
     )  # fmt: skip
-    xi0 = np.zeros(0)
-    if loop.n_compensator:
-        if initial_compensator is None:
-            zero = np.zeros(len(SIGNAL_NAMES)) if signals0 is None else np.asarray(signals0, dtype=float)
-            initial_compensator = controller.initial_compensator(zero)
-        xi0 = check_array(
-            initial_compensator, "initial_compensator", where=where, shape=(loop.n_compensator,)
-        )
-    y0 = np.ascontiguousarray(np.concatenate([eta0, nu0, act0, xi0, np.zeros(4)]))
-    g0 = np.empty(max(loop.n_events, 1))
-    loop.events(0.0, y0, p, g0)
-    if loop.n_events and np.any(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN):
-        k = int(np.argmax(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN))
-        expected = f"away from a singular configuration ({loop.event_descriptions[k]})"
-        raise ArgumentError(where, "eta0", expected, eta0)
-    sides = np.sign(g0[: loop.n_events]).astype(float) if loop.n_events else np.ones(1)
+    sides = _start_sides(loop, p, y0, where)
     if perturbation is not None:
         out_t, out_y, obs, status, message, event_time = _sampled(
             loop, p, y0, perturbation, seed, t_final, times, rtol, atol, max_steps, where
@@ -374,6 +328,58 @@ def simulate_kinematic_control(
         fin_limit=pr.fin_limit,
         n_max=pr.propeller.n_max,
     )
+
+
+def _output_times(t_final, timepts, perturbation, where):
+    """The checked output times (default every 0.1 s); None for the sampled loop's own default."""
+    if timepts is None and perturbation is not None:
+        return None
+    grid = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1) if timepts is None else timepts
+    return check_time_grid(grid, "timepts", where=where, stop=t_final)
+
+
+def _initial_state(loop, p, controller, reference, reference_parameters, vehicle, starts, where):
+    """The loop's checked initial state: pose, velocity, actuators, compensator, inner integrators."""
+    from ..control.trajectories import SIGNAL_NAMES
+    from .controls import check_controls
+
+    eta0, nu0, actuators0, initial_compensator = starts
+    signals0 = None
+    if reference is not None:
+        params = {**{str(k): v for k, v in reference.parameters.items()}, **dict(reference_parameters or {})}
+        signals0 = reference.signal_function({sp.Symbol(k, real=True): v for k, v in params.items()})(0.0)
+    if eta0 is None:
+        eta0 = np.zeros(6)
+        if reference is not None:  # the reference's pose at t = 0
+            out = np.empty(len(OBSERVATION_NAMES))
+            y_probe = np.zeros(loop.n)
+            loop.observe(0.0, y_probe, p, out)
+            eta0 = out[10:16].copy()
+    eta0 = check_array(eta0, "eta0", where=where, shape=(6,))
+    nu0 = np.zeros(6) if nu0 is None else check_array(nu0, "nu0", where=where, shape=(6,))
+    act0 = np.zeros(5) if actuators0 is None else check_controls(
+        actuators0, vehicle.parameters, where=where, name="actuators0"
+    )  # fmt: skip
+    xi0 = np.zeros(0)
+    if loop.n_compensator:
+        if initial_compensator is None:
+            zero = np.zeros(len(SIGNAL_NAMES)) if signals0 is None else np.asarray(signals0, dtype=float)
+            initial_compensator = controller.initial_compensator(zero)
+        xi0 = check_array(
+            initial_compensator, "initial_compensator", where=where, shape=(loop.n_compensator,)
+        )
+    return np.ascontiguousarray(np.concatenate([eta0, nu0, act0, xi0, np.zeros(4)]))
+
+
+def _start_sides(loop, p, y0, where):
+    """The signs of the loop's singular quantities at the start (a start within the margin is refused)."""
+    g0 = np.empty(max(loop.n_events, 1))
+    loop.events(0.0, y0, p, g0)
+    if loop.n_events and np.any(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN):
+        k = int(np.argmax(np.abs(g0[: loop.n_events]) <= EVENT_MARGIN))
+        expected = f"away from a singular configuration ({loop.event_descriptions[k]})"
+        raise ArgumentError(where, "eta0", expected, y0[:6])
+    return np.sign(g0[: loop.n_events]).astype(float) if loop.n_events else np.ones(1)
 
 
 def _continuous(loop, p, y0, t_final, times, sides, rtol, atol, max_step, max_steps):

@@ -35,6 +35,11 @@ PITCH_MARGIN = 1e-3
 _BOUND = 1e9
 
 
+def _columns(array: str, columns, doc: str) -> property:
+    """A read-only property: the columns ``columns`` of the attribute ``array`` (time along axis 0)."""
+    return property(lambda self: getattr(self, array)[:, columns], doc=doc)
+
+
 @dataclass
 class TorpedoResult(Result):
     """A run of the torpedo: :class:`~nonholonomic.sim.Result` plus named views of the states.
@@ -62,25 +67,10 @@ class TorpedoResult(Result):
     current: tuple[float, float] = (0.0, 0.0)  #: (speed, direction) of the current
     parameters: TorpedoParameters = field(default_factory=TorpedoParameters)
 
-    @property
-    def eta(self) -> np.ndarray:
-        """(T, 6): x, y, z (NED, m), phi, theta, psi (rad)."""
-        return self.states[:, :6]
-
-    @property
-    def nu(self) -> np.ndarray:
-        """(T, 6): u, v, w (m/s), p, q, r (rad/s) in body axes."""
-        return self.states[:, 6:12]
-
-    @property
-    def fins(self) -> np.ndarray:
-        """(T, 4): the fin angles (rad), in the control order."""
-        return self.states[:, 12:16]
-
-    @property
-    def rpm(self) -> np.ndarray:
-        """(T,): the propeller's rpm."""
-        return self.states[:, 16]
+    eta = _columns("states", slice(0, 6), "(T, 6): x, y, z (NED, m), phi, theta, psi (rad).")
+    nu = _columns("states", slice(6, 12), "(T, 6): u, v, w (m/s), p, q, r (rad/s) in body axes.")
+    fins = _columns("states", slice(12, 16), "(T, 4): the fin angles (rad), in the control order.")
+    rpm = _columns("states", 16, "(T,): the propeller's rpm.")
 
     @property
     def relative_velocity(self) -> np.ndarray:
@@ -302,20 +292,41 @@ class Torpedo:
         >>> run.status, round(float(run.nu[-1, 0]), 2)        # steady surge at full rpm
         (<Status.COMPLETED: 'completed'>, 2.55)
         """
-        from ..sim import dop853
-        from ..sim.dop853 import Kernel
-        from .rhs import events, rhs
-
         where = "Torpedo.simulate"
         t_final = check_final_time(t_final, where=where)
-        if isinstance(controls, ControlSchedule):
-            schedule = controls
-            check_controls(schedule.values, self.parameters, where=where, name="controls.values")
-        else:
-            schedule = ControlSchedule.constant(check_controls(controls, self.parameters, where=where))
+        schedule = self._schedule(controls, where)
         if timepts is None:
             timepts = np.linspace(0.0, t_final, int(round(t_final / 0.1)) + 1)
         times = check_time_grid(timepts, "timepts", where=where, stop=t_final)
+        y0 = self._initial_state(eta0, nu0, actuators0, where)
+        rtol = check_scalar(rtol, "rtol", where=where, positive=True)
+        atol = check_scalar(atol, "atol", where=where, positive=True)
+        max_step = check_scalar(max_step, "max_step", where=where, positive=True)
+        out_times, out_states, status, message, event_time = self._integrate(
+            schedule, times, y0, t_final, (rtol, atol, max_step, max_steps)
+        )
+        return TorpedoResult(
+            time=out_times,
+            states=out_states,
+            inputs=schedule.at(out_times),
+            status=status,
+            message=message,
+            event_time=event_time,
+            state_names=STATE_NAMES,
+            input_names=CONTROL_NAMES,
+            current=(self.parameters.current_speed, self.parameters.current_direction),
+            parameters=self.parameters,
+        )
+
+    def _schedule(self, controls, where: str) -> ControlSchedule:
+        """``controls`` as a checked ControlSchedule (a constant one for five numbers)."""
+        if isinstance(controls, ControlSchedule):
+            check_controls(controls.values, self.parameters, where=where, name="controls.values")
+            return controls
+        return ControlSchedule.constant(check_controls(controls, self.parameters, where=where))
+
+    def _initial_state(self, eta0, nu0, actuators0, where: str) -> np.ndarray:
+        """The checked 17 initial states (default at rest at the origin), away from the pitch singularity."""
         eta0 = np.zeros(6) if eta0 is None else check_array(eta0, "eta0", where=where, shape=(6,))
         nu0 = np.zeros(6) if nu0 is None else check_array(nu0, "nu0", where=where, shape=(6,))
         act0 = np.zeros(5) if actuators0 is None else check_controls(
@@ -328,10 +339,15 @@ class Torpedo:
                 "away from +-pi/2 (the Euler angles are singular there)",
                 float(eta0[4]),
             )
-        rtol = check_scalar(rtol, "rtol", where=where, positive=True)
-        atol = check_scalar(atol, "atol", where=where, positive=True)
-        max_step = check_scalar(max_step, "max_step", where=where, positive=True)
-        y = np.ascontiguousarray(np.concatenate([eta0, nu0, act0]))
+        return np.ascontiguousarray(np.concatenate([eta0, nu0, act0]))
+
+    def _integrate(self, schedule, times, y, t_final, settings):
+        """Integrate one constant stretch of the commands at a time; the samples, status and message."""
+        from ..sim import dop853
+        from ..sim.dop853 import Kernel
+        from .rhs import events, rhs
+
+        rtol, atol, max_step, max_steps = settings
         rhs_k, events_k = Kernel(rhs), Kernel(events)
         states = np.empty((times.size, N_STATES))
         written = 0
@@ -362,18 +378,7 @@ class Torpedo:
         if status != Status.COMPLETED and (written == 0 or out_times[-1] < t_end):
             out_times = np.append(out_times, t_end)
             out_states = np.vstack([out_states, y])
-        return TorpedoResult(
-            time=out_times,
-            states=out_states,
-            inputs=schedule.at(out_times),
-            status=status,
-            message=message,
-            event_time=event_time,
-            state_names=STATE_NAMES,
-            input_names=CONTROL_NAMES,
-            current=(self.parameters.current_speed, self.parameters.current_direction),
-            parameters=self.parameters,
-        )
+        return out_times, out_states, status, message, event_time
 
 
 def _stop(code: int, t_stop: float, y: np.ndarray, max_steps: int):
