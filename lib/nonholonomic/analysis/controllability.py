@@ -688,31 +688,7 @@ def ltv_gramian(
     n = A0.shape[0]
     if A0.shape != (n, n):
         raise ArgumentError(where, f"A({t0:g})", "a square matrix", received_text=f"shape {A0.shape}")
-    calls = [0]
-
-    def rhs(s, y):
-        calls[0] += 1
-        if calls[0] > limit:
-            raise ArgumentError(
-                where,
-                "A, B",
-                f"moderate enough to integrate on [{t0:g}, {t1:g}] within {limit} evaluations",
-                received_text=f"data that stalled the integration at s = {s:.6g}",
-                detail="the Gramian equations are too stiff or the window too long; split the window",
-            )
-        As = check_returned(A(s), f"A({s:g})", where=where, shape=(n, n))
-        Bs = check_returned(B(s), f"B({s:g})", where=where)
-        if Bs.ndim not in (1, 2) or Bs.shape[0] != n:
-            raise ArgumentError(
-                where, f"B({s:g})", f"an array of shape ({n}, m) or ({n},)", received_text=f"shape {Bs.shape}"
-            )
-        Bs = Bs.reshape(n, -1)
-        Psi = y[: n * n].reshape(n, n)
-        with np.errstate(over="ignore", invalid="ignore"):
-            PB = Psi @ Bs
-            out = np.concatenate([(-Psi @ As).ravel(), (PB @ PB.T).ravel()])
-        return check_finite_result(out, where=where, arguments="A, B")
-
+    rhs = _GramianEquations(A, B, n, (t0, t1), limit)
     y0 = np.concatenate([np.eye(n).ravel(), np.zeros(n * n)])
     sol = solve_ivp(rhs, (t0, t1), y0, rtol=rtol, atol=atol, method="DOP853")
     if not sol.success:
@@ -724,3 +700,46 @@ def ltv_gramian(
         )
     W = sol.y[n * n :, -1].reshape(n, n)
     return 0.5 * (W + W.T)
+
+
+class _GramianEquations:
+    """``d/ds (Phi(t0, s), W)`` for :func:`ltv_gramian`: A and B checked, their evaluations bounded."""
+
+    def __init__(self, A: Callable, B: Callable, n: int, window: tuple[float, float], limit: int) -> None:
+        self.A, self.B, self.n, self.window, self.limit = A, B, n, window, limit
+        self.calls = 0
+
+    def __call__(self, s: float, y: np.ndarray) -> np.ndarray:
+        """The right-hand side at s: ``-Psi A(s)`` and ``Psi B B^T Psi^T`` (y holds Psi, then W)."""
+        self._count(s)
+        n = self.n
+        As, Bs = self._matrices(s)
+        Psi = y[: n * n].reshape(n, n)
+        with np.errstate(over="ignore", invalid="ignore"):
+            PB = Psi @ Bs
+            out = np.concatenate([(-Psi @ As).ravel(), (PB @ PB.T).ravel()])
+        return check_finite_result(out, where="ltv_gramian", arguments="A, B")
+
+    def _count(self, s: float) -> None:
+        """Refuse data that needs more than ``limit`` evaluations (never left running)."""
+        self.calls += 1
+        if self.calls > self.limit:
+            t0, t1 = self.window
+            raise ArgumentError(
+                "ltv_gramian",
+                "A, B",
+                f"moderate enough to integrate on [{t0:g}, {t1:g}] within {self.limit} evaluations",
+                received_text=f"data that stalled the integration at s = {s:.6g}",
+                detail="the Gramian equations are too stiff or the window too long; split the window",
+            )
+
+    def _matrices(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """A(s) of shape (n, n) and B(s) as an (n, m) matrix, checked."""
+        where, n = "ltv_gramian", self.n
+        As = check_returned(self.A(s), f"A({s:g})", where=where, shape=(n, n))
+        Bs = check_returned(self.B(s), f"B({s:g})", where=where)
+        if Bs.ndim not in (1, 2) or Bs.shape[0] != n:
+            raise ArgumentError(
+                where, f"B({s:g})", f"an array of shape ({n}, m) or ({n},)", received_text=f"shape {Bs.shape}"
+            )
+        return As, Bs.reshape(n, -1)

@@ -547,49 +547,16 @@ def _rank_condition(
     samples = check_integer(samples, "samples", where=where, minimum=1)
     seed = check_integer(seed, "seed", where=where, minimum=0)
     m = system.m
-    q_d, v_d = reference_symbols(system)
-    by_name = {str(s): s for s in (*q_d, *v_d)}
-    resolved = {}
-    if fixed is not None and not isinstance(fixed, Mapping):
-        raise ArgumentTypeError(where, "fixed", "a mapping of reference symbols (or names) to numbers", fixed)
-    for key, value in dict(fixed or {}).items():
-        if not isinstance(key, (str, sp.Symbol)):
-            raise ArgumentTypeError(where, "fixed", "keyed by reference symbols or their names", key)
-        symbol = by_name.get(str(key))
-        if symbol is None:
-            raise ArgumentError(
-                where,
-                "fixed",
-                f"keyed by reference symbols ({', '.join(sorted(by_name))})",
-                str(key),
-                detail=f"{str(key)!r} is not a reference symbol",
-            )
-        resolved[symbol] = check_scalar(value, f"fixed[{str(key)!r}]", where=where)
-    rng = np.random.default_rng(seed)
-    evaluator = _Evaluator(system, numeric, resolved, rng, samples)
+    resolved = _fixed_references(system, fixed, where)
+    evaluator = _Evaluator(system, numeric, resolved, np.random.default_rng(seed), samples)
     pts = evaluator.points()
     rank = evaluator.generic_rank(pts)
     total = evaluator.compiled(pts[:1]).shape[-1] // m
     blocks = next(k for k in range(1, total + 1) if evaluator.generic_rank(pts, slice(0, k * m)) == rank)
-
     restricted = symbolic_blocks(blocks).subs(resolved)
-    values = evaluator.compiled(pts)
-    base_rank = evaluator.generic_rank(pts, slice(0, m))
-    if resolved and (not np.all(np.isfinite(values)) or np.abs(values).max() > 1e150 or rank < base_rank):
-        raise ArgumentError(
-            where,
-            "fixed",
-            "moderate values (the matrices overflow or lose their numeric rank at these references)",
-            {str(k): v for k, v in resolved.items()},
-        )
+    _refuse_degenerate_fixed(evaluator, pts, rank, resolved, where)
     rows, chosen, minor, determinant = _simplest_minor(evaluator, restricted, pts[0], rank, blocks, m)
-    reference = set(q_d) | set(v_d)
-    numerator, denominator = sp.fraction(sp.together(determinant))
-    vanishing = tuple(b for b, _ in sp.factor_list(numerator)[1] if b.free_symbols & reference)
-    undefined: tuple[sp.Expr, ...] = ()
-    for f in [b for b, _ in sp.factor_list(denominator)[1]] + list(denominators):
-        if f.free_symbols & reference and not any(is_zero(f - u) or is_zero(f + u) for u in undefined):
-            undefined += (f,)
+    vanishing, undefined = _determinant_factors(system, determinant, denominators)
     labels = _column_labels(system, blocks, kind)
     return RankCondition(
         system=system,
@@ -605,6 +572,55 @@ def _rank_condition(
         undefined=undefined,
         rank_where_vanishing={f: evaluator.rank_on_zero_set(f) for f in vanishing},
     )
+
+
+def _fixed_references(system: DriftlessSystem, fixed, where: str) -> dict:
+    """The ``fixed`` argument as reference symbols -> floats (keys may be the symbols' names)."""
+    q_d, v_d = reference_symbols(system)
+    by_name = {str(s): s for s in (*q_d, *v_d)}
+    if fixed is not None and not isinstance(fixed, Mapping):
+        raise ArgumentTypeError(where, "fixed", "a mapping of reference symbols (or names) to numbers", fixed)
+    resolved = {}
+    for key, value in dict(fixed or {}).items():
+        if not isinstance(key, (str, sp.Symbol)):
+            raise ArgumentTypeError(where, "fixed", "keyed by reference symbols or their names", key)
+        symbol = by_name.get(str(key))
+        if symbol is None:
+            raise ArgumentError(
+                where,
+                "fixed",
+                f"keyed by reference symbols ({', '.join(sorted(by_name))})",
+                str(key),
+                detail=f"{str(key)!r} is not a reference symbol",
+            )
+        resolved[symbol] = check_scalar(value, f"fixed[{str(key)!r}]", where=where)
+    return resolved
+
+
+def _refuse_degenerate_fixed(evaluator: _Evaluator, pts: np.ndarray, rank: int, resolved: dict, where: str):
+    """Refuse fixed values at which the matrices overflow or fall below the rank of B."""
+    values = evaluator.compiled(pts)
+    base_rank = evaluator.generic_rank(pts, slice(0, evaluator.system.m))
+    if resolved and (not np.all(np.isfinite(values)) or np.abs(values).max() > 1e150 or rank < base_rank):
+        raise ArgumentError(
+            where,
+            "fixed",
+            "moderate values (the matrices overflow or lose their numeric rank at these references)",
+            {str(k): v for k, v in resolved.items()},
+        )
+
+
+def _determinant_factors(system: DriftlessSystem, determinant: sp.Expr, denominators) -> tuple[tuple, tuple]:
+    """The reference-dependent factors of the determinant's numerator and of the denominators."""
+    q_d, v_d = reference_symbols(system)
+    reference = set(q_d) | set(v_d)
+    numerator, denominator = sp.fraction(sp.together(determinant))
+    vanishing = tuple(b for b, _ in sp.factor_list(numerator)[1] if b.free_symbols & reference)
+    undefined: tuple[sp.Expr, ...] = ()
+    for f in [b for b, _ in sp.factor_list(denominator)[1]] + list(denominators):
+        if f.free_symbols & reference and not any(is_zero(f - u) or is_zero(f + u) for u in undefined):
+            undefined += (f,)
+    return vanishing, undefined
 
 
 def _compiled_in_reference(system: DriftlessSystem, M: sp.Matrix):
