@@ -111,24 +111,43 @@ def flat_system(system, *, name: str | None = None):
             "a chained form (nh.forms.chained_form) or a power form (nh.forms.power_form)",
             received_text=getattr(system, "name", type(system).__name__),
         )
-    structure: ChainStructure = system.structure
-    power = chained_to_power(structure.chain_lengths) if isinstance(system, PowerSystem) else None
-    flag = max(structure.chain_lengths) + 1
-    maps = [_chain_maps(length, flag) for length in structure.chain_lengths]
+    maps = _FlatMaps(system)
+    structure = maps.structure
+    flat = fs.FlatSystem(
+        maps.forward,
+        maps.reverse,
+        maps.update,
+        inputs=list(system.inputs),
+        outputs=[f"y{i + 1}" for i in range(structure.m)],
+        states=list(system.state_names),
+        name=name or f"{system.name} (flat)",
+    )
+    flat.structure = structure
+    flat.flag_length = maps.flag
+    flat.reverse_chained = maps.reverse_chained
+    return flat
 
-    def to_chained(x):
-        return power.from_power(x) if power is not None else np.asarray(x, dtype=float)
 
-    def from_chained(x):
-        return power.to_power(x) if power is not None else x
+class _FlatMaps:
+    """The flat maps of a chained or power form: state and input <-> flags of the flat outputs."""
 
-    def forward(x, u, params=None):
-        xc = to_chained(np.asarray(x, dtype=float))
+    def __init__(self, system: ChainedSystem | PowerSystem) -> None:
+        self.system = system
+        self.structure: ChainStructure = system.structure
+        lengths = self.structure.chain_lengths
+        self.power = chained_to_power(lengths) if isinstance(system, PowerSystem) else None
+        self.flag = max(lengths) + 1
+        self.maps = [_chain_maps(length, self.flag) for length in lengths]
+
+    def forward(self, x, u, params=None) -> list[np.ndarray]:
+        """The flags of the outputs at state x and input u (input derivatives taken as zero)."""
+        flag = self.flag
+        xc = self._to_chained(np.asarray(x, dtype=float))
         u = np.asarray(u, dtype=float)
         u1 = u[0]
         flags = [np.zeros(flag)]
         flags[0][0], flags[0][1] = xc[0], u1
-        for j, chain in enumerate(structure.chains):
+        for j, chain in enumerate(self.structure.chains):
             z = np.zeros(flag)
             length = len(chain)
             for k in range(length):  # y^(k) = level (L-1-k) * u1^k
@@ -137,38 +156,36 @@ def flat_system(system, *, name: str | None = None):
             flags.append(z)
         return flags
 
-    def reverse(zflag, params=None):
-        states, inputs = _reverse(zflag)
-        return from_chained(states), inputs
+    def reverse(self, zflag, params=None) -> tuple[np.ndarray, np.ndarray]:
+        """The state (in the system's own coordinates) and input of the flags."""
+        states, inputs = self.reverse_chained(zflag)
+        return self._from_chained(states), inputs
 
-    def _reverse(zflag):
+    def reverse_chained(self, zflag) -> tuple[np.ndarray, np.ndarray]:
+        """The chained state and input of the flags (vectorized over times)."""
+        structure = self.structure
         a = [np.asarray(v, dtype=float) for v in zflag[0]]
         x = np.empty((structure.n, *np.shape(a[0])))
         u = np.empty((structure.m, *np.shape(a[0])))
         x[0], u[0] = a[0], a[1]
         for j, chain in enumerate(structure.chains):
-            values = maps[j](a, [np.asarray(v, dtype=float) for v in zflag[j + 1]])
+            values = self.maps[j](a, [np.asarray(v, dtype=float) for v in zflag[j + 1]])
             for index, value in zip(chain, values[:-1]):
                 x[index] = value
             u[j + 1] = values[-1]
         return x, u
 
-    def update(t, x, u, params=None):
-        return system.rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+    def update(self, t, x, u, params=None) -> np.ndarray:
+        """The system's own right-hand side (so the flat system also simulates)."""
+        return self.system.rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float))
 
-    flat = fs.FlatSystem(
-        forward,
-        reverse,
-        update,
-        inputs=list(system.inputs),
-        outputs=[f"y{i + 1}" for i in range(structure.m)],
-        states=list(system.state_names),
-        name=name or f"{system.name} (flat)",
-    )
-    flat.structure = structure
-    flat.flag_length = flag
-    flat.reverse_chained = _reverse
-    return flat
+    def _to_chained(self, x):
+        """A state in chained coordinates."""
+        return self.power.from_power(x) if self.power is not None else np.asarray(x, dtype=float)
+
+    def _from_chained(self, x):
+        """A chained state in the system's own coordinates."""
+        return self.power.to_power(x) if self.power is not None else x
 
 
 def _evaluate(flat, traj, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -287,13 +304,44 @@ def steer_flat(
     where = "steer_flat"
     T = check_scalar(T, "T", where=where, positive=True)
     transform = transform_for(system, transform)
-    chained = transform.chained
-    flat = flat_system(chained)
+    flat = flat_system(transform.chained)
     q0 = check_array(q0, "q0", where=where, shape=(system.n,))
     qf = check_array(qf, "qf", where=where, shape=(system.n,))
+    x0, xf, u0, uf = _end_points(transform, q0, qf, v0, vf, T, where)
+    if basis is None:
+        basis = fs.PolyFamily(2 * flat.flag_length, T)
+    if timepts is None:
+        timepts = np.linspace(0.0, T, 30)
+    timepts = np.asarray(timepts, dtype=float)
+    traj = fs.point_to_point(
+        flat, timepts, x0, u0, xf, uf, basis=basis, integral_cost=cost, trajectory_constraints=constraints
+    )
+    polynomials = _polynomial_outputs(flat, traj, basis, T)
+    evaluate = _TrajectoryEvaluator(flat, traj, polynomials)
+    plan = Plan(
+        system=system,
+        transform=transform,
+        method="flatness",
+        q0=q0,
+        qf=qf,
+        duration=T,
+        segments=[],
+        _chained_inputs_override=evaluate.inputs,
+        _chained_states_override=evaluate.states,
+    )
+    plan.trajectory = traj
+    plan.flat_system = flat
+    if polynomials is not None:
+        plan._chained_input_column = _input_column(flat, polynomials)
+    _check_path(plan)
+    return plan
+
+
+def _end_points(transform, q0, qf, v0, vf, T: float, where: str) -> tuple[np.ndarray, ...]:
+    """Chained states and inputs at both ends (refused unless u1 != 0 at both: x1 must move)."""
     x0 = np.asarray(transform.to_chained(q0), dtype=float)
     xf = np.asarray(transform.to_chained(qf), dtype=float)
-    default = np.zeros(chained.m)
+    default = np.zeros(transform.chained.m)
     default[0] = (xf[0] - x0[0]) / T
     u0 = default if v0 is None else np.asarray(transform.inputs_to_chained(q0, v0), dtype=float)
     uf = default if vf is None else np.asarray(transform.inputs_to_chained(qf, vf), dtype=float)
@@ -304,49 +352,29 @@ def steer_flat(
             "inputs with u1 != 0 at both ends (the flat outputs need x1 to move: u1 = x1')",
             received_text=f"u1 = {u0[0]:g} at the start and {uf[0]:g} at the end",
         )
-    if basis is None:
-        basis = fs.PolyFamily(2 * flat.flag_length, T)
-    if timepts is None:
-        timepts = np.linspace(0.0, T, 30)
-    timepts = np.asarray(timepts, dtype=float)
-    traj = fs.point_to_point(
-        flat, timepts, x0, u0, xf, uf, basis=basis, integral_cost=cost, trajectory_constraints=constraints
-    )
+    return x0, xf, u0, uf
 
-    polynomials = _polynomial_outputs(flat, traj, basis, T)
-    if polynomials is None:  # another basis (B-splines): evaluate python-control's trajectory
 
-        def evaluate(t):
-            return _evaluate(flat, traj, np.asarray(t, dtype=float))
+class _TrajectoryEvaluator:
+    """Chained states and inputs of a flat trajectory at many times (numpy polynomials when available)."""
 
-    else:
+    def __init__(self, flat, traj, polynomials) -> None:
+        self.flat, self.traj, self.polynomials = flat, traj, polynomials
 
-        def evaluate(t):
-            t = np.asarray(t, dtype=float)
-            zflag = [[P.deriv(k)(t) if k else P(t) for k in range(flat.flag_length)] for P in polynomials]
-            x, u = flat.reverse_chained(zflag)
-            return x.T, u.T
+    def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """States (N, n) and inputs (N, m) at the times t."""
+        t = np.asarray(t, dtype=float)
+        if self.polynomials is None:  # another basis (B-splines): evaluate python-control's trajectory
+            return _evaluate(self.flat, self.traj, t)
+        length = self.flat.flag_length
+        zflag = [[P.deriv(k)(t) if k else P(t) for k in range(length)] for P in self.polynomials]
+        x, u = self.flat.reverse_chained(zflag)
+        return x.T, u.T
 
-    def states(t):
-        return evaluate(t)[0]
+    def states(self, t) -> np.ndarray:
+        """The chained states at the times t."""
+        return self(t)[0]
 
-    def inputs(t):
-        return evaluate(t)[1]
-
-    plan = Plan(
-        system=system,
-        transform=transform,
-        method="flatness",
-        q0=q0,
-        qf=qf,
-        duration=T,
-        segments=[],
-        _chained_inputs_override=inputs,
-        _chained_states_override=states,
-    )
-    plan.trajectory = traj
-    plan.flat_system = flat
-    if polynomials is not None:
-        plan._chained_input_column = _input_column(flat, polynomials)
-    _check_path(plan)
-    return plan
+    def inputs(self, t) -> np.ndarray:
+        """The chained inputs at the times t."""
+        return self(t)[1]
