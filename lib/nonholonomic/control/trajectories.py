@@ -143,6 +143,43 @@ def _admissible(out: np.ndarray, t: np.ndarray, where: str) -> np.ndarray:
     return out
 
 
+def _reference_parameters(outputs: Sequence[sp.Expr], parameters, where: str) -> dict[sp.Symbol, float]:
+    """The ``parameters`` of a reference as symbols -> checked values (a name is the outputs' symbol)."""
+    symbols = {s.name: s for e in outputs for s in e.free_symbols if isinstance(s, sp.Symbol)}
+    if parameters is not None and not isinstance(parameters, Mapping):
+        raise ArgumentTypeError(where, "parameters", "a mapping of parameter symbols to numbers", parameters)
+    resolved = {}
+    for key, value in (parameters or {}).items():
+        if isinstance(key, str):
+            key = symbols.get(key, sp.Symbol(key))
+        if not isinstance(key, sp.Symbol) or key == TIME:
+            raise ArgumentTypeError(where, "parameters", "keyed by parameter symbols (not t)", key)
+        resolved[key] = check_parameter_value(value, key, f"parameters[{key.name!r}]", where=where)
+    return resolved
+
+
+def _check_output_symbols(e: sp.Expr, label: str, allowed: set, where: str) -> None:
+    """Refuse a flat output in symbols other than TIME and the parameters (a lookalike t by name)."""
+    stray = e.free_symbols - allowed
+    impostor = [s for s in stray if getattr(s, "name", None) == TIME.name]
+    if impostor:
+        raise ArgumentError(
+            where,
+            label,
+            "an expression of nonholonomic.control.trajectories.TIME (t with real=True)",
+            e,
+            detail="it uses a different symbol named t; derivatives by TIME would be zero",
+        )
+    if stray:
+        raise ArgumentError(
+            where,
+            label,
+            "an expression of t and the parameters",
+            received_text=f"flat output {label} depends on {sorted(map(str, stray))}, "
+            "which are neither t nor parameters",
+        )
+
+
 class FlatReference:
     """A reference for the chained form (2, 2, 1) from its flat outputs (seed §4.2).
 
@@ -181,38 +218,9 @@ class FlatReference:
         where = "FlatReference"
         labels = ("x1", "x3", "x5", "x6")
         outputs = tuple(check_expression(e, label, where=where) for label, e in zip(labels, (x1, x3, x5, x6)))
-        symbols = {s.name: s for e in outputs for s in e.free_symbols if isinstance(s, sp.Symbol)}
-        if parameters is not None and not isinstance(parameters, Mapping):
-            raise ArgumentTypeError(
-                where, "parameters", "a mapping of parameter symbols to numbers", parameters
-            )
-        self.parameters = {}
-        for key, value in (parameters or {}).items():
-            if isinstance(key, str):
-                key = symbols.get(key, sp.Symbol(key))
-            if not isinstance(key, sp.Symbol) or key == TIME:
-                raise ArgumentTypeError(where, "parameters", "keyed by parameter symbols (not t)", key)
-            self.parameters[key] = check_parameter_value(value, key, f"parameters[{key.name!r}]", where=where)
-        allowed = {TIME, *self.parameters}
+        self.parameters = _reference_parameters(outputs, parameters, where)
         for label, e in zip(labels, outputs):
-            stray = e.free_symbols - allowed
-            impostor = [s for s in stray if getattr(s, "name", None) == TIME.name]
-            if impostor:
-                raise ArgumentError(
-                    where,
-                    label,
-                    "an expression of nonholonomic.control.trajectories.TIME (t with real=True)",
-                    e,
-                    detail="it uses a different symbol named t; derivatives by TIME would be zero",
-                )
-            if stray:
-                raise ArgumentError(
-                    where,
-                    label,
-                    "an expression of t and the parameters",
-                    received_text=f"flat output {label} depends on {sorted(map(str, stray))}, "
-                    "which are neither t nor parameters",
-                )
+            _check_output_symbols(e, label, {TIME, *self.parameters}, where)
         if not isinstance(name, str):
             raise ArgumentTypeError(where, "name", "a string", name)
         self.outputs = outputs
