@@ -13,13 +13,13 @@ import nonholonomic as nh
 from nonholonomic import controllers
 from nonholonomic.book.errata import chapter2 as c2
 
-KEYS = tuple(e.key for e in c2._entries())
+KEYS = tuple(e.key for e in nh.errata.table("chapter2"))
 
 
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 6
-    for entry in c2._entries():
+    for entry in nh.errata.table("chapter2"):
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -28,7 +28,7 @@ def test_entries_are_registered_once_with_valid_fields():
 
 
 def test_severities_and_order():
-    severity = {e.key: e.severity for e in c2._entries()}
+    severity = {e.key: e.severity for e in nh.errata.table("chapter2")}
     assert severity["1.1-linear"] == severity["2.3-shape"] == severity["2.15-compensator"] == "typo"
     assert severity["2.2-nullspace-dim"] == "wrong maths"
     assert severity["2.19-singular"] == severity["2.5-chow-necessity"] == "incomplete"

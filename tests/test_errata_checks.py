@@ -127,7 +127,25 @@ def test_nothing_is_registered_on_import():
 
     code = (
         "import nonholonomic.book.errata as errata, nonholonomic.book.errata.chapter2 as c\n"
-        "assert c._entries.cache_info().currsize == 0\n"
+        "assert isinstance(c.TABLE[0], dict) and errata._built.cache_info().currsize == 0\n"
         "assert {e.key for e in errata.table('chapter2')} <= {e.key for e in errata.all_errata()}\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_every_bespoke_check_says_why_and_no_generic_one_does():
+    """A row whose check is not built by the generic checkers carries a one-line reason; others none."""
+    from nonholonomic.book import errata
+
+    bespoke = 0
+    for chapter in errata.CHAPTERS:
+        for row in __import__(f"nonholonomic.book.errata.{chapter}", fromlist=["x"]).TABLE:
+            generic = row["check"].__module__ == checks.__name__
+            reason = row.get("bespoke", "")
+            assert generic != bool(reason) and "\n" not in reason, row["key"]
+            bespoke += not generic
+    assert bespoke <= 21, f"expected at most 21 bespoke checks; {bespoke}"
+    with pytest.raises(ValueError, match="bespoke reason"):
+        errata._erratum({**errata.chapter2.TABLE[0], "bespoke": ""})
+    with pytest.raises(ValueError, match="no bespoke reason"):
+        errata._erratum({**errata.chapter3_forms.TABLE[1], "bespoke": "why"})

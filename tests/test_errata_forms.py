@@ -13,13 +13,13 @@ from nonholonomic.book.errata import chapter3_forms as c3
 from nonholonomic.book.errata.checks import equation
 from nonholonomic.core.numeric import compile_matrix
 
-KEYS = tuple(e.key for e in c3._entries())
+KEYS = tuple(e.key for e in nh.errata.table("chapter3_forms"))
 
 
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 13
-    for entry in c3._entries():
+    for entry in nh.errata.table("chapter3_forms"):
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -28,7 +28,7 @@ def test_entries_are_registered_once_with_valid_fields():
 
 
 def test_severities():
-    severity = {e.key: e.severity for e in c3._entries()}
+    severity = {e.key: e.severity for e in nh.errata.table("chapter3_forms")}
     assert severity["3.22-alpha0"] == severity["4.36-dot"] == "typo"
     assert severity["3.19-gamma"] == severity["3.25-domain"] == "incomplete"
     assert severity["3.25-u3"] == severity["4.37-z3"] == "wrong maths"
@@ -81,7 +81,7 @@ def test_the_corrected_forms_are_the_library_maps():
 
 
 def test_the_shown_latex_is_generated_from_the_checked_expressions():
-    shown = {e.key: e for e in c3._entries()}
+    shown = {e.key: e for e in nh.errata.table("chapter3_forms")}
     assert shown["3.25-u3"].seed == equation("u_3", c3._u3(True))
     assert shown["3.25-u4"].correct == equation("u_4", c3._u4(False))
     assert shown["3.25-v2-r13"].seed != shown["3.25-v2-r13"].correct

@@ -10,13 +10,13 @@ import nonholonomic as nh
 from nonholonomic.book.errata import chapter3_model as c3
 from nonholonomic.core.numeric import compile_matrix
 
-KEYS = tuple(e.key for e in c3._entries())
+KEYS = tuple(e.key for e in nh.errata.table("chapter3_model"))
 
 
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 7
-    for entry in c3._entries():
+    for entry in nh.errata.table("chapter3_model"):
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -31,7 +31,7 @@ def test_entries_come_in_the_order_of_the_seed():
 
 
 def test_severities():
-    severity = {e.key: e.severity for e in c3._entries()}
+    severity = {e.key: e.severity for e in nh.errata.table("chapter3_model")}
     assert severity["3.9-a-row"] == "typo"
     assert severity["3.2-r13"] == severity["3.15-singular-set"] == severity["3.18-A2"] == "incomplete"
     assert severity["3.15-nilpotent"] == severity["3.18-rank-condition"] == "wrong maths"

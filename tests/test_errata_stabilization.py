@@ -15,13 +15,13 @@ from nonholonomic.control.controllers import DynamicExtension, PowerFormStabiliz
 from nonholonomic.control.trajectories import sinusoid
 from nonholonomic.sim.closed_loop import simulate_closed_loop
 
-KEYS = tuple(e.key for e in c4._entries())
+KEYS = tuple(e.key for e in nh.errata.table("chapter4_stabilization"))
 
 
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 10
-    for entry in c4._entries():
+    for entry in nh.errata.table("chapter4_stabilization"):
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -33,7 +33,7 @@ def test_entries_are_registered_once_with_valid_fields():
 
 
 def test_severities():
-    severity = {e.key: e.severity for e in c4._entries()}
+    severity = {e.key: e.severity for e in nh.errata.table("chapter4_stabilization")}
     assert severity["4.26-zeta-dot"] == severity["4.27-zeta1"] == severity["4.4.3-poles"] == "typo"
     assert severity["4.39-phase"] == severity["4.40-sigma"] == "wrong maths"
     assert severity["4.32-global"] == severity["4.39-global"] == severity["4.5.4-levels"] == "incomplete"

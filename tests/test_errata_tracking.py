@@ -17,7 +17,7 @@ from nonholonomic.control.controllers.base import SIGNALS
 from nonholonomic.control.trajectories import sinusoid
 from nonholonomic.core.numeric import compile_matrix
 
-KEYS = tuple(e.key for e in c4._entries())
+KEYS = tuple(e.key for e in nh.errata.table("chapter4_tracking"))
 T = forms.auv_chained()
 K_SYMBOLS = sp.symbols("k1:7", real=True)
 UD1, XD2, XD4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
@@ -26,7 +26,7 @@ UD1, XD2, XD4 = SIGNALS["ud1"], SIGNALS["xd2"], SIGNALS["xd4"]
 def test_entries_are_registered_once_with_valid_fields():
     registered = {e.key: e for e in nh.errata.all_errata()}
     assert len(set(KEYS)) == len(KEYS) == 7
-    for entry in c4._entries():
+    for entry in nh.errata.table("chapter4_tracking"):
         assert registered[entry.key] is entry
         assert entry.severity in nh.errata.SEVERITIES
         assert entry.seed and entry.correct and entry.explanation and entry.how_checked
@@ -38,7 +38,7 @@ def test_entries_are_registered_once_with_valid_fields():
 
 
 def test_severities():
-    severity = {e.key: e.severity for e in c4._entries()}
+    severity = {e.key: e.severity for e in nh.errata.table("chapter4_tracking")}
     assert severity["4.1-source"] == severity["4.18-label"] == severity["4.3.1-initial"] == "typo"
     assert severity["4.4-phi-x6"] == severity["4.5-speed-sign"] == "incomplete"
     assert severity["4.4-phi-cot"] == severity["4.19-signs"] == "wrong maths"

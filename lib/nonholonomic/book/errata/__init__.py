@@ -4,7 +4,9 @@ Every discrepancy between the seed and the verified library is an :class:`Erratu
 equation, what the seed prints, the correct form, a severity and a ``check`` function that
 evaluates both versions and reports whether the seed's fails where the correct one holds.
 The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds one table,
-built on demand (:func:`table`) from the generic checkers of
+``TABLE``, a tuple of rows (a dict of the fields of :class:`Erratum`, plus a one-line ``bespoke`` reason
+where the check is not a generic one), turned into entries on demand (:func:`table`); the checks come from
+the generic checkers of
 :mod:`~nonholonomic.book.errata.checks` (formula residuals at random states with sympy expressions for both
 versions, ranks, simulations; bespoke code only where the property is none of these), under the one
 tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.  Nothing registers itself on import:
@@ -25,6 +27,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 __all__ = [
     "CHAPTERS",
@@ -152,7 +155,34 @@ def table(chapter: str) -> tuple[Erratum, ...]:
     """
     if chapter not in CHAPTERS:
         raise ValueError(f"table: chapter must be one of {CHAPTERS}; got {chapter!r}")
-    return importlib.import_module(f"{__name__}.{chapter}")._entries()
+    return _built(chapter)
+
+
+@cache
+def _built(chapter: str) -> tuple[Erratum, ...]:
+    """The entries of a chapter module's ``TABLE``, built once (its LaTeX typeset, its checks not yet run)."""
+    return tuple(_erratum(row) for row in importlib.import_module(f"{__name__}.{chapter}").TABLE)
+
+
+def _erratum(row: dict) -> Erratum:
+    """One row as an :class:`Erratum`: ``seed``/``correct`` given as ``() -> str`` are typeset now.
+
+    A check built outside :mod:`~nonholonomic.book.errata.checks` (a chapter's ``_check_*``) must say in
+    its row, ``bespoke="..."``, which property it tests that the generic checkers cannot; a generic one
+    must not.
+    """
+    from . import checks
+
+    fields = dict(row)
+    reason = fields.pop("bespoke", "")
+    generic = getattr(fields["check"], "__module__", None) == checks.__name__
+    if generic == bool(reason) or "\n" in reason:
+        need = "no bespoke reason (its check is generic)" if generic else "a one-line bespoke reason"
+        raise ValueError(f"erratum {fields['key']!r}: its row needs {need}")
+    for name in ("seed", "correct"):
+        if callable(fields[name]):
+            fields[name] = fields[name]()
+    return Erratum(**fields)
 
 
 def register(erratum: Erratum) -> Erratum:

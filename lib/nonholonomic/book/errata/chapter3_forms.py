@@ -22,13 +22,13 @@ True
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, partial
 
 import numpy as np
 import sympy as sp
 
-from . import CheckResult, Erratum
-from .checks import equation, formula, holds, identity, rank, residual, tolerance
+from . import CheckResult
+from .checks import deferred, formula, holds, identity, rank, residual, tolerance, typeset
 
 __all__: list[str] = []
 
@@ -326,170 +326,171 @@ _check_437 = rank(
 
 
 # ---------------------------------------------------------------------- the entries
-@cache
-def _entries() -> tuple[Erratum, ...]:
-    """The errata of (3.19)-(3.25) and (4.34)-(4.38), built on demand (nothing is registered on import)."""
-    return (
-        Erratum(
-            key="3.19-levels",
-            equation="(3.19)",
-            seed=r"$\dot\alpha_1 = \dot x^0_{n2} = \alpha_0 u_1,\ \dot\eta_1 = \dot x^0_{n3} = \eta_0 u_1$",
-            correct=r"$\alpha_1 = x_2^{1} = x_2^{n_2},\ \eta_1 = x_3^{1} = x_3^{n_3}$: "
-            r"$\dot x_j^{k} = x_j^{k-1} u_1$",
-            severity="typo",
-            explanation="Sub- and superscripts are swapped: alpha_1 and eta_1 are the bottom levels "
-            "(k = n_j = 1) of chains 2 and 3, not level 0 (the tops alpha_0, eta_0, whose rates are u2, u3).",
-            check=_check_319_levels,
-            how_checked="In the chained form (2,2,1), alpha_1 = x3 has rate x2 u1, which depends on u1: it "
-            "is level 1 of chain 2, not a level-0 state.",
-        ),
-        Erratum(
-            key="3.19-gamma",
-            equation="(3.19)",
-            seed=r"five equations for $\xi_0, \alpha_0, \alpha_1, \eta_0, \eta_1$",
-            correct=r"add the fourth chain $\dot\gamma_0 = \dot x_4^0 = u_4$ ($n_4 = 0$): "
-            "six states, four inputs",
-            severity="incomplete",
-            explanation="The display omits the one-state chain gamma_0 = x6 (x6' = u4 in (3.24)); without it "
-            "the form has five states and three inputs for a six-state, four-input vehicle.",
-            check=_check_319_gamma,
-            how_checked="Accessibility rank of the printed equations (on the six chained coordinates) versus "
-            "the chained form (2,2,1).",
-        ),
-        Erratum(
-            key="3.22-alpha0",
-            equation="(3.22)",
-            seed=r"$\alpha_0 = L^1_{f_1} h_1$",
-            correct=r"$\alpha_0 = L^1_{f_1} h_2 = \tan\psi$",
-            severity="typo",
-            explanation="L_f1 h1 = L_f1 x = 1 is constant (f1 is normalised so), so it cannot be a "
-            "coordinate; (3.23) uses the intended L_f1 h2 = tan(psi).",
-            check=_check_322_alpha0,
-            how_checked="Lie derivatives computed with nh.lie.lie_derivative and compared with x2 of (3.23).",
-        ),
-        Erratum(
-            key="3.22-eta0",
-            equation="(3.22)",
-            seed=r"$\eta_0 = L^0_{f_1} h_3$",
-            correct=r"$\eta_0 = L^1_{f_1} h_3 = -\tan\theta\sec\psi$",
-            severity="typo",
-            explanation="L^0 h3 = h3 = z is eta_1 again; the top of chain 3 is the first Lie derivative, as "
-            "(3.23) has it.",
-            check=_check_322_eta0,
-            how_checked="Lie derivatives computed with nh.lie.lie_derivative and compared with x4 of (3.23).",
-        ),
-        Erratum(
-            key="3.22-annihilators",
-            equation="(3.22)",
-            seed=r"$G_0$ is annihilated by $dh_1, dh_2, dL^0_{f_1}h_2, dL^1_{f_1}h_2, dh_3, dL^0_{f_1}h_3, "
-            r"dL^1_{f_1}h_3, dh_4$",
-            correct=r"$G_0$ is annihilated by $dh_1, dh_2, dh_3$ (the levels below the tops); the tops "
-            r"$dL_{f_1}h_2, dL_{f_1}h_3, dh_4$ must not annihilate it: "
-            r"$[dL_{f_1}h_2; dL_{f_1}h_3; dh_4]\,[f_2\ f_3\ f_4]$ is nonsingular",
-            severity="wrong maths",
-            explanation="If the tops annihilated G0 = span{f2, f3, f4}, the inputs u2, u3, u4 would not "
-            "depend on wx, wy, wz and the input map beta(q) would be singular. The condition is that dL^k "
-            "h_j annihilates G0 for k < n_j only; d tan(psi) . f3 = sin(phi) sec^2(psi) sec(theta) != 0.",
-            check=_check_322_annihilators,
-            how_checked="Gradients of the listed functions applied to f2, f3, f4 at random states, and the "
-            "determinant of the tops' decoupling matrix.",
-        ),
-        Erratum(
-            key="3.25-u3",
-            equation="(3.25)",
-            seed=equation("u_3", _u3(True)),
-            correct=equation("u_3", _u3(False)),
-            severity="wrong maths",
-            explanation="Sign of the cos(psi) sin(phi) term in the omega_z coefficient of u3 = x4'. The "
-            "seed's inverse formulas for omega_y, omega_z are those of the correct u3.",
-            check=_forward(_u3, 2),
-            how_checked="u3 compared with x4' measured by central differences along the AUV's flow.",
-        ),
-        Erratum(
-            key="3.25-u4",
-            equation="(3.25)",
-            seed=equation("u_4", _u4(True)),
-            correct=equation("u_4", _u4(False)),
-            severity="wrong maths",
-            explanation="The omega_z coefficient must be r13 (cos psi in its first term, not sin psi). The "
-            "denominator 1 + trace R (not its square, as the quotient rule suggests) is right: the identity "
-            "(r32 - r23)^2 + (1 + trace R)^2 = 2 (1 + r11)(1 + trace R) cancels one factor.",
-            check=_forward(_u4, 3),
-            how_checked="u4 compared with x6' measured by central differences along the AUV's flow.",
-        ),
-        Erratum(
-            key="3.25-v2-denominator",
-            equation="(3.25)",
-            seed=equation(r"\omega_x", _omega_x(denominator=True, r13=False)),
-            correct=equation(r"\omega_x", _omega_x(denominator=False, r13=False)),
-            severity="wrong maths",
-            explanation="Solving u4 for omega_x divides by its coefficient (1 + r11)/(1 + trace R), i.e. by "
-            "1 + cos psi cos theta, not by cos psi cos theta.",
-            check=_inverse(denominator=True, r13=False),
-            how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
-            "central differences along the flow from random v, compared with the v2 that produced them.",
-        ),
-        Erratum(
-            key="3.25-v2-r13",
-            equation="(3.25)",
-            seed=equation(r"\omega_x", _omega_x(denominator=False, r13=True)),
-            correct=equation(r"\omega_x", _omega_x(denominator=False, r13=False)),
-            severity="wrong maths",
-            explanation="The same r13 slip as in u4, carried into the inverse.",
-            check=_inverse(denominator=False, r13=True),
-            how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
-            "central differences along the flow from random v, compared with the v2 that produced them.",
-        ),
-        Erratum(
-            key="3.25-domain",
-            equation="(3.25)",
-            seed=r"the inputs can be calculated provided $\cos\psi\cos\theta \neq 0$",
-            correct=r"the transformation is a diffeomorphism on "
-            r"$\{\cos\psi > 0,\ \cos\theta > 0,\ 1 + \mathrm{tr}R > 0\}$ onto $\mathbb{R}^6$",
-            severity="incomplete",
-            explanation="x6 is infinite where 1 + trace R = 0 (R is a rotation by pi: phi = alpha(theta, "
-            "psi) + pi), and the Euler triples (phi + pi, pi - theta, psi + pi) have the same R and hence "
-            "the same chained coordinates: with cos psi cos theta != 0 alone the map is not invertible.",
-            check=_check_325_domain,
-            how_checked="Two distinct states with cos psi cos theta != 0 and the same chained coordinates, "
-            "and one where x6 is infinite; the library's round trip on its domain and its refusals.",
-        ),
-        Erratum(
-            key="4.34-chains",
-            equation="(4.34)",
-            seed=r"$\dot x_1 = x_1^0 = u_1,\ \dot x_2 = x_2^0 = u_2,\ \dot x_4 = x_3^0 = u_3,\ "
-            r"\dot x_6 = x_4^0 = u_4$",
-            correct=r"$x_1 = x_1^0, x_2 = x_2^0, x_4 = x_3^0, x_6 = x_4^0$ with $\dot x = u$, and "
-            r"$\dot x_3 = x_2 u_1,\ \dot x_5 = x_4 u_1$ (3.24)",
-            severity="incomplete",
-            explanation="The display equates states with their rates and drops the two chain equations, "
-            "which carry all of the nonholonomy; what is printed is an integrator chain of rank 4.",
-            check=_check_434,
-            how_checked="Accessibility rank of the printed equations versus the chained form (3.24).",
-        ),
-        Erratum(
-            key="4.36-dot",
-            equation="(4.36)",
-            seed=r"$z_{j0}^k = \frac{1}{k!}(y_1)^k u_j$",
-            correct=r"$\dot z_{j}^k = \frac{1}{k!}(y_1)^k u_j$",
-            severity="typo",
-            explanation="The time derivative is missing: the power form prescribes the rates of the z's.",
-            check=_formula_436(),
-            how_checked="For the pattern (3, 2), z and z' from the chained -> power map compared with "
-            "y1^k u_j / k! at random states and inputs.",
-        ),
-        Erratum(
-            key="4.37-z3",
-            equation="(4.37)-(4.38)",
-            seed=r"$y_4 = x_6$ and $z_3 = z_{40}^0 = x_6$, $\dot z_{40}^0 = u_4$: seven coordinates",
-            correct=r"six coordinates $(y_1, y_2, y_3, y_4, z_1, z_2)$; chain 4 has $n_4 = 0$, "
-            r"so (4.35) gives it no $z$",
-            severity="wrong maths",
-            explanation="z3 duplicates y4 (k = 0 is outside 1 <= k <= n_j in (4.35)), so (4.37) is not a "
-            "coordinate system and (4.38) repeats y4' = u4. The library uses the six coordinates with chain "
-            "lengths (2, 2, 1); rho(z) of (4.39) then reads z1^2 + z2^2 + y4^2.",
-            check=_check_437,
-            how_checked="Rank of the Jacobian of the seed's seven functions versus the determinant of the "
-            "library's six.",
-        ),
-    )
+#: The errata of (3.19)-(3.25) and (4.34)-(4.38), built on demand (nothing is registered on import).
+TABLE = (
+    dict(
+        key="3.19-levels",
+        equation="(3.19)",
+        seed=r"$\dot\alpha_1 = \dot x^0_{n2} = \alpha_0 u_1,\ \dot\eta_1 = \dot x^0_{n3} = \eta_0 u_1$",
+        correct=r"$\alpha_1 = x_2^{1} = x_2^{n_2},\ \eta_1 = x_3^{1} = x_3^{n_3}$: "
+        r"$\dot x_j^{k} = x_j^{k-1} u_1$",
+        severity="typo",
+        explanation="Sub- and superscripts are swapped: alpha_1 and eta_1 are the bottom levels "
+        "(k = n_j = 1) of chains 2 and 3, not level 0 (the tops alpha_0, eta_0, whose rates are u2, u3).",
+        check=_check_319_levels,
+        bespoke="the level of a coordinate in the chained structure (whether its rate involves u1)",
+        how_checked="In the chained form (2,2,1), alpha_1 = x3 has rate x2 u1, which depends on u1: it "
+        "is level 1 of chain 2, not a level-0 state.",
+    ),
+    dict(
+        key="3.19-gamma",
+        equation="(3.19)",
+        seed=r"five equations for $\xi_0, \alpha_0, \alpha_1, \eta_0, \eta_1$",
+        correct=r"add the fourth chain $\dot\gamma_0 = \dot x_4^0 = u_4$ ($n_4 = 0$): "
+        "six states, four inputs",
+        severity="incomplete",
+        explanation="The display omits the one-state chain gamma_0 = x6 (x6' = u4 in (3.24)); without it "
+        "the form has five states and three inputs for a six-state, four-input vehicle.",
+        check=_check_319_gamma,
+        how_checked="Accessibility rank of the printed equations (on the six chained coordinates) versus "
+        "the chained form (2,2,1).",
+    ),
+    dict(
+        key="3.22-alpha0",
+        equation="(3.22)",
+        seed=r"$\alpha_0 = L^1_{f_1} h_1$",
+        correct=r"$\alpha_0 = L^1_{f_1} h_2 = \tan\psi$",
+        severity="typo",
+        explanation="L_f1 h1 = L_f1 x = 1 is constant (f1 is normalised so), so it cannot be a "
+        "coordinate; (3.23) uses the intended L_f1 h2 = tan(psi).",
+        check=_check_322_alpha0,
+        how_checked="Lie derivatives computed with nh.lie.lie_derivative and compared with x2 of (3.23).",
+    ),
+    dict(
+        key="3.22-eta0",
+        equation="(3.22)",
+        seed=r"$\eta_0 = L^0_{f_1} h_3$",
+        correct=r"$\eta_0 = L^1_{f_1} h_3 = -\tan\theta\sec\psi$",
+        severity="typo",
+        explanation="L^0 h3 = h3 = z is eta_1 again; the top of chain 3 is the first Lie derivative, as "
+        "(3.23) has it.",
+        check=_check_322_eta0,
+        how_checked="Lie derivatives computed with nh.lie.lie_derivative and compared with x4 of (3.23).",
+    ),
+    dict(
+        key="3.22-annihilators",
+        equation="(3.22)",
+        seed=r"$G_0$ is annihilated by $dh_1, dh_2, dL^0_{f_1}h_2, dL^1_{f_1}h_2, dh_3, dL^0_{f_1}h_3, "
+        r"dL^1_{f_1}h_3, dh_4$",
+        correct=r"$G_0$ is annihilated by $dh_1, dh_2, dh_3$ (the levels below the tops); the tops "
+        r"$dL_{f_1}h_2, dL_{f_1}h_3, dh_4$ must not annihilate it: "
+        r"$[dL_{f_1}h_2; dL_{f_1}h_3; dh_4]\,[f_2\ f_3\ f_4]$ is nonsingular",
+        severity="wrong maths",
+        explanation="If the tops annihilated G0 = span{f2, f3, f4}, the inputs u2, u3, u4 would not "
+        "depend on wx, wy, wz and the input map beta(q) would be singular. The condition is that dL^k "
+        "h_j annihilates G0 for k < n_j only; d tan(psi) . f3 = sin(phi) sec^2(psi) sec(theta) != 0.",
+        check=_check_322_annihilators,
+        bespoke="annihilation by lists of different lengths, and nonsingularity of the tops' matrix",
+        how_checked="Gradients of the listed functions applied to f2, f3, f4 at random states, and the "
+        "determinant of the tops' decoupling matrix.",
+    ),
+    dict(
+        key="3.25-u3",
+        equation="(3.25)",
+        seed=typeset("u_3", _u3, True),
+        correct=typeset("u_3", _u3, False),
+        severity="wrong maths",
+        explanation="Sign of the cos(psi) sin(phi) term in the omega_z coefficient of u3 = x4'. The "
+        "seed's inverse formulas for omega_y, omega_z are those of the correct u3.",
+        check=deferred(_forward, _u3, 2),
+        how_checked="u3 compared with x4' measured by central differences along the AUV's flow.",
+    ),
+    dict(
+        key="3.25-u4",
+        equation="(3.25)",
+        seed=typeset("u_4", _u4, True),
+        correct=typeset("u_4", _u4, False),
+        severity="wrong maths",
+        explanation="The omega_z coefficient must be r13 (cos psi in its first term, not sin psi). The "
+        "denominator 1 + trace R (not its square, as the quotient rule suggests) is right: the identity "
+        "(r32 - r23)^2 + (1 + trace R)^2 = 2 (1 + r11)(1 + trace R) cancels one factor.",
+        check=deferred(_forward, _u4, 3),
+        how_checked="u4 compared with x6' measured by central differences along the AUV's flow.",
+    ),
+    dict(
+        key="3.25-v2-denominator",
+        equation="(3.25)",
+        seed=typeset(r"\omega_x", partial(_omega_x, denominator=True, r13=False)),
+        correct=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=False)),
+        severity="wrong maths",
+        explanation="Solving u4 for omega_x divides by its coefficient (1 + r11)/(1 + trace R), i.e. by "
+        "1 + cos psi cos theta, not by cos psi cos theta.",
+        check=deferred(partial(_inverse, denominator=True, r13=False)),
+        how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
+        "central differences along the flow from random v, compared with the v2 that produced them.",
+    ),
+    dict(
+        key="3.25-v2-r13",
+        equation="(3.25)",
+        seed=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=True)),
+        correct=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=False)),
+        severity="wrong maths",
+        explanation="The same r13 slip as in u4, carried into the inverse.",
+        check=deferred(partial(_inverse, denominator=False, r13=True)),
+        how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
+        "central differences along the flow from random v, compared with the v2 that produced them.",
+    ),
+    dict(
+        key="3.25-domain",
+        equation="(3.25)",
+        seed=r"the inputs can be calculated provided $\cos\psi\cos\theta \neq 0$",
+        correct=r"the transformation is a diffeomorphism on "
+        r"$\{\cos\psi > 0,\ \cos\theta > 0,\ 1 + \mathrm{tr}R > 0\}$ onto $\mathbb{R}^6$",
+        severity="incomplete",
+        explanation="x6 is infinite where 1 + trace R = 0 (R is a rotation by pi: phi = alpha(theta, "
+        "psi) + pi), and the Euler triples (phi + pi, pi - theta, psi + pi) have the same R and hence "
+        "the same chained coordinates: with cos psi cos theta != 0 alone the map is not invertible.",
+        check=_check_325_domain,
+        bespoke="injectivity and domain of a map (twins with one image, a point where it is infinite)",
+        how_checked="Two distinct states with cos psi cos theta != 0 and the same chained coordinates, "
+        "and one where x6 is infinite; the library's round trip on its domain and its refusals.",
+    ),
+    dict(
+        key="4.34-chains",
+        equation="(4.34)",
+        seed=r"$\dot x_1 = x_1^0 = u_1,\ \dot x_2 = x_2^0 = u_2,\ \dot x_4 = x_3^0 = u_3,\ "
+        r"\dot x_6 = x_4^0 = u_4$",
+        correct=r"$x_1 = x_1^0, x_2 = x_2^0, x_4 = x_3^0, x_6 = x_4^0$ with $\dot x = u$, and "
+        r"$\dot x_3 = x_2 u_1,\ \dot x_5 = x_4 u_1$ (3.24)",
+        severity="incomplete",
+        explanation="The display equates states with their rates and drops the two chain equations, "
+        "which carry all of the nonholonomy; what is printed is an integrator chain of rank 4.",
+        check=_check_434,
+        how_checked="Accessibility rank of the printed equations versus the chained form (3.24).",
+    ),
+    dict(
+        key="4.36-dot",
+        equation="(4.36)",
+        seed=r"$z_{j0}^k = \frac{1}{k!}(y_1)^k u_j$",
+        correct=r"$\dot z_{j}^k = \frac{1}{k!}(y_1)^k u_j$",
+        severity="typo",
+        explanation="The time derivative is missing: the power form prescribes the rates of the z's.",
+        check=deferred(_formula_436),
+        how_checked="For the pattern (3, 2), z and z' from the chained -> power map compared with "
+        "y1^k u_j / k! at random states and inputs.",
+    ),
+    dict(
+        key="4.37-z3",
+        equation="(4.37)-(4.38)",
+        seed=r"$y_4 = x_6$ and $z_3 = z_{40}^0 = x_6$, $\dot z_{40}^0 = u_4$: seven coordinates",
+        correct=r"six coordinates $(y_1, y_2, y_3, y_4, z_1, z_2)$; chain 4 has $n_4 = 0$, "
+        r"so (4.35) gives it no $z$",
+        severity="wrong maths",
+        explanation="z3 duplicates y4 (k = 0 is outside 1 <= k <= n_j in (4.35)), so (4.37) is not a "
+        "coordinate system and (4.38) repeats y4' = u4. The library uses the six coordinates with chain "
+        "lengths (2, 2, 1); rho(z) of (4.39) then reads z1^2 + z2^2 + y4^2.",
+        check=_check_437,
+        how_checked="Rank of the Jacobian of the seed's seven functions versus the determinant of the "
+        "library's six.",
+    ),
+)

@@ -11,7 +11,13 @@ properties are of three kinds, each with a checker here that builds the erratum'
 * :func:`simulation` - a simulated run and the error it must keep small.
 
 Bespoke checks (a chapter's ``_check_*`` functions) remain only where the property is none of these (shapes,
-singular sets, averaging, escape times, ...).  They decide with :func:`holds` too.
+singular sets, averaging, escape times, ...); their table row says why in one line (``bespoke=...``).  They
+decide with :func:`holds` too.
+
+A chapter's table is data, cheap to write down: :func:`typeset` and :func:`deferred` put off the sympy work
+(the LaTeX shown, a compiled formula) until the table is built or the check first runs; :func:`auv` and
+:func:`auv_chained` are the models most tables check against, and :func:`euler_trig` the trigonometry of their
+Euler angles.
 
 The tolerance policy is :func:`tolerance` (:data:`TOLERANCES` holds its levels): a residual below the level
 of its kind of computation means "holds", a quantity above ``tolerance("significant")`` is nonzero.
@@ -27,6 +33,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import cache, partial
 from types import MappingProxyType
 
 import numpy as np
@@ -37,7 +44,11 @@ from . import CheckResult
 __all__ = [
     "SAMPLES",
     "TOLERANCES",
+    "auv",
+    "auv_chained",
+    "deferred",
     "equation",
+    "euler_trig",
     "formula",
     "holds",
     "identity",
@@ -46,6 +57,7 @@ __all__ = [
     "residual",
     "simulation",
     "tolerance",
+    "typeset",
     "verdict",
 ]
 
@@ -418,3 +430,111 @@ def simulation(
         )
 
     return check
+
+
+def deferred(factory: Callable[..., Callable[[], CheckResult]], *args) -> Callable[[], CheckResult]:
+    """A check that ``factory(*args)`` builds on its first run (a table row names it for free).
+
+    Parameters
+    ----------
+    factory : callable
+        Returns the check (for example a function calling :func:`formula`, which compiles its expressions).
+    *args
+        Passed to ``factory`` (bind keywords with :func:`functools.partial`).
+
+    Returns
+    -------
+    callable
+        ``() -> CheckResult``.
+
+    Examples
+    --------
+    >>> built = []
+    >>> check = deferred(lambda what: built.append(what) or (lambda: CheckResult(False, True, what)), "demo")
+    >>> len(built)
+    0
+    >>> check().passed, check().detail, len(built)  # built once, on the first run
+    (True, 'demo', 1)
+    """
+    build = cache(partial(factory, *args))
+
+    def check() -> CheckResult:
+        return build()()
+
+    return check
+
+
+def typeset(lhs: str, build: Callable[..., object], *args) -> Callable[[], str]:
+    """``() -> equation(lhs, build(*args))``: an entry's LaTeX, generated when its table is built.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side.
+    build : callable
+        Returns the sympy expression the check evaluates.
+    *args
+        Passed to ``build`` (bind keywords with :func:`functools.partial`).
+
+    Returns
+    -------
+    callable
+        ``() -> str``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> typeset("y", lambda k: k * sp.Symbol("x"), 3)()
+    '$y = 3 x$'
+    """
+    return lambda: equation(lhs, build(*args))
+
+
+def auv():
+    """The AUV model (:func:`nonholonomic.models.auv`, cached there), imported on first use.
+
+    Returns
+    -------
+    DriftlessSystem
+
+    Examples
+    --------
+    >>> auv().n
+    6
+    """
+    from ...models import auv as model
+
+    return model()
+
+
+def auv_chained():
+    """The AUV's chained-form transformation (:func:`nonholonomic.forms.auv_chained`, cached there).
+
+    Returns
+    -------
+    AUVChainedTransform
+
+    Examples
+    --------
+    >>> auv_chained().system is auv()
+    True
+    """
+    from ...forms import auv_chained as transform
+
+    return transform()
+
+
+def euler_trig() -> tuple[sp.Expr, ...]:
+    """``(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi)`` in the AUV's Euler-angle symbols.
+
+    Returns
+    -------
+    tuple of sympy.Expr
+
+    Examples
+    --------
+    >>> euler_trig()[:2]
+    (sin(phi), cos(phi))
+    """
+    phi, theta, psi = auv().states[3:]
+    return sp.sin(phi), sp.cos(phi), sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
