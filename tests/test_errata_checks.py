@@ -85,7 +85,7 @@ def test_a_real_erratum_fails_when_its_seed_is_replaced_by_the_correct_version()
 
     assert c3._forward(c3._u3, 2)().passed
     as_if_right = checks.formula(
-        (*c3._transform().states, *c3.V),
+        (*checks.auv_chained().states, *c3.V),
         c3._u3(False),
         c3._u3(False),
         lambda: c3._forward_sample(2),

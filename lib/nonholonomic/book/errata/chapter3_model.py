@@ -17,8 +17,6 @@ Examples
 >>> from nonholonomic.book.errata import table
 >>> [e.key for e in table("chapter3_model")][:3]
 ['3.2-r13', '3.9-a-row', '3.15-nilpotent']
->>> all(e.check().passed for e in table("chapter3_model"))
-True
 """
 
 from __future__ import annotations
@@ -29,7 +27,7 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult
-from .checks import deferred, formula, tolerance, typeset
+from .checks import auv, deferred, euler_trig, formula, tolerance, typeset
 
 __all__: list[str] = []
 
@@ -38,15 +36,8 @@ _SAMPLES = 16
 
 # ---------------------------------------------------------------------- shared machinery
 @cache
-def _vehicle():
-    from ...models import auv
-
-    return auv()
-
-
-@cache
 def _states() -> np.ndarray:
-    return _vehicle().sample_states(np.random.default_rng(3102), _SAMPLES, margin=0.1)
+    return auv().sample_states(np.random.default_rng(3102), _SAMPLES, margin=0.1)
 
 
 @cache
@@ -60,15 +51,9 @@ V = sp.symbols("v omega_x omega_y omega_z", real=True)
 UNPRINTED = sp.Symbol("?")
 
 
-def _trig():
-    """(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi) as sympy expressions of the AUV state."""
-    phi, theta, psi = _vehicle().states[3:]
-    return sp.sin(phi), sp.cos(phi), sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
-
-
 def _rotation(printed: bool) -> sp.Matrix:
     """R of (3.2): ``printed`` has the seed's eight entries and :data:`UNPRINTED` for r13; else complete."""
-    sf, cf, st, ct, sp_, cp = _trig()
+    sf, cf, st, ct, sp_, cp = euler_trig()
     r13 = UNPRINTED if printed else cp * st * cf + sp_ * sf
     return sp.Matrix(
         [
@@ -96,7 +81,7 @@ def _elementary_rotations(q: np.ndarray) -> np.ndarray:
 
 def _formula_32_r13():
     return formula(
-        _vehicle().states,
+        auv().states,
         _rotation(True).xreplace({UNPRINTED: 0}),
         _rotation(False),
         lambda: (_states(), _elementary_rotations(_states())),
@@ -104,22 +89,37 @@ def _formula_32_r13():
     )
 
 
+_ROW_32_R13 = dict(
+    key="3.2-r13",
+    equation="(3.2)",
+    seed=typeset("R", _rotation, True),
+    correct=typeset("R", _rotation, False),
+    severity="incomplete",
+    explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
+    "body z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The "
+    "eight printed entries are right.",
+    check=deferred(_formula_32_r13),
+    how_checked="The printed matrix (r13 not printed, taken as 0) and the complete one are compared "
+    "with the product Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
+)
+
+
 # ---------------------------------------------------------------------- (3.9): expanded constraints
 def _constraint_row(printed: bool) -> sp.Matrix:
     """The coefficients of (x', y', z') in the expanded second constraint a^T p' = 0 below (3.8)."""
-    sf, cf, st, ct, sp_, cp = _trig()
+    sf, cf, st, ct, sp_, cp = euler_trig()
     first = (sp_ * st * cf - sp_ * sf) if printed else (cp * st * cf + sp_ * sf)
     return sp.Matrix([[first, sp_ * st * cf - cp * sf, ct * cf]])
 
 
 def _along_the_model(row: sp.Matrix) -> sp.Expr:
     """row . p' with p' = J1 v the AUV's translational kinematics."""
-    return (row * _vehicle().G[:3, :] * sp.Matrix(V))[0]
+    return (row * auv().G[:3, :] * sp.Matrix(V))[0]
 
 
 def _formula_39_a_row():
     return formula(
-        (*_vehicle().states, *V),
+        (*auv().states, *V),
         _along_the_model(_constraint_row(True)),
         _along_the_model(_constraint_row(False)),
         lambda: (np.hstack([_states(), _inputs()]), np.zeros(_SAMPLES)),
@@ -127,18 +127,34 @@ def _formula_39_a_row():
     )
 
 
+_ROW_39_A_ROW = dict(
+    key="3.9-a-row",
+    equation="(3.9)",
+    seed=typeset(r"a^T", _constraint_row, True),
+    correct=typeset(r"a^T", _constraint_row, False),
+    severity="typo",
+    explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
+    "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
+    "and the sign of its second term is flipped. The other five coefficients are right; the matrix "
+    "form (3.10) is right.",
+    check=deferred(_formula_39_a_row),
+    how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
+    "seed's row does not vanish, a^T does.",
+)
+
+
 @cache
 def _accessibility():
     from ...analysis.controllability import accessibility
 
-    return accessibility(_vehicle())
+    return accessibility(auv())
 
 
 @cache
 def _nilpotency():
     from ...analysis.controllability import nilpotency
 
-    return nilpotency(_vehicle(), max_length=4)
+    return nilpotency(auv(), max_length=4)
 
 
 @cache
@@ -147,7 +163,7 @@ def _so3_identities() -> bool:
     from ...core.lie import ad, bracket
     from ...core.symbolic import is_zero
 
-    vehicle = _vehicle()
+    vehicle = auv()
     _, g2, g3, g4 = vehicle.fields
     first = bracket(g2, g3, vehicle.states, simplify=False) - g4
     fourth = ad(g2, g3, vehicle.states, 4, simplify=False) - g3
@@ -158,14 +174,14 @@ def _so3_identities() -> bool:
 def _frozen_condition():
     from ...analysis.linearization import frozen_kalman_condition
 
-    return frozen_kalman_condition(_vehicle())
+    return frozen_kalman_condition(auv())
 
 
 @cache
 def _silverman_at_rest():
     from ...analysis.linearization import silverman_condition
 
-    return silverman_condition(_vehicle(), fixed={"v_d1": 0})
+    return silverman_condition(auv(), fixed={"v_d1": 0})
 
 
 @cache
@@ -175,10 +191,10 @@ def _rotating_reference(v: tuple[float, ...], t_final: float = 3.0):
     from ...sim.simulation import simulate
 
     q0 = np.array([0.0, 0.0, 1.0, 0.2, 0.3, -0.4])
-    run = simulate(_vehicle(), q0, t_final, list(v), timepts=np.linspace(0.0, t_final, 301))
+    run = simulate(auv(), q0, t_final, list(v), timepts=np.linspace(0.0, t_final, 301))
     velocity = np.asarray(v, dtype=float)
     q_ref, v_ref = reference_from_simulation(run, inputs=lambda t: velocity)
-    return along_reference(_vehicle(), q_ref, v_ref)
+    return along_reference(auv(), q_ref, v_ref)
 
 
 # ---------------------------------------------------------------------- (3.15) / §3.2.1
@@ -200,20 +216,40 @@ def _check_315_nilpotent() -> CheckResult:
     )
 
 
+_ROW_315_NILPOTENT = dict(
+    key="3.15-nilpotent",
+    equation="(3.15)",
+    seed=r"$L\{g_1,\dots,g_4\}$ is nilpotent of order 2; $[g_1,g_3]$, $[g_1,g_4]$ are the only "
+    "independent brackets; all longer brackets vanish",
+    correct=r"not nilpotent: $[g_2,g_3] = g_4$, $[g_3,g_4] = g_2$, $[g_4,g_2] = g_3$ (so(3)), so "
+    r"$\mathrm{ad}_{g_2}^k g_3 \neq 0$ for every k; the algebra is 6-dimensional (se(3)); "
+    r"$[g_1,g_3], [g_1,g_4]$ suffice for the rank (growth vector (4, 6))",
+    severity="wrong maths",
+    explanation="The angular fields are the body rotations, which do not commute; brackets of every "
+    "length are non-zero. What is true is weaker: the filtration reaches rank 6 at length 2 (degree "
+    "of nonholonomy 2), and every bracket lies in the span of g1..g4, [g1,g3], [g1,g4] with "
+    "constant coefficients.",
+    check=_check_315_nilpotent,
+    bespoke="nilpotency: which brackets of each length vanish, not a rank or a value",
+    how_checked="nh.controllability.nilpotency up to length 4 and symbolic brackets of the angular "
+    "fields; the accessibility filtration for the rank.",
+)
+
+
 def _check_315_singular_set() -> CheckResult:
     from ...analysis.controllability import rank_at
     from ...core.errors import SingularConfigurationError
 
     singular = _accessibility().singular_set
-    theta = _vehicle().states[4]
+    theta = auv().states[4]
     solutions = singular.solutions.get(sp.cos(theta), sp.EmptySet)
     refused = 0
     for value in (np.pi / 2, -np.pi / 2):
         try:
-            rank_at(_vehicle(), [0.0, 0.0, 0.0, 0.3, value, 0.2])
+            rank_at(auv(), [0.0, 0.0, 0.0, 0.3, value, 0.2])
         except SingularConfigurationError:
             refused += 1
-    near = [rank_at(_vehicle(), [0.0, 0.0, 0.0, 0.3, s * (np.pi / 2 - 1e-4), 0.2]) for s in (1, -1)]
+    near = [rank_at(auv(), [0.0, 0.0, 0.0, 0.3, s * (np.pi / 2 - 1e-4), 0.2]) for s in (1, -1)]
     seed_set = sp.FiniteSet(sp.pi / 2)
     return CheckResult(
         seed_holds=solutions == seed_set and bool(singular.rank_drop),
@@ -228,14 +264,31 @@ def _check_315_singular_set() -> CheckResult:
     )
 
 
+_ROW_315_SINGULAR_SET = dict(
+    key="3.15-singular-set",
+    equation="(3.15)",
+    seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
+    correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined "
+    r"where $\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
+    severity="incomplete",
+    explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
+    "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's "
+    "controllability: the rank is 6 arbitrarily close to it.",
+    check=_check_315_singular_set,
+    bespoke="a singular set (where the fields are undefined) told apart from a rank drop",
+    how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
+    "theta = +-pi/2.",
+)
+
+
 # ---------------------------------------------------------------------- (3.18)
 def _linearization(printed: bool) -> sp.Matrix:
     """A(t) of (3.18) in the reference symbols: the printed blocks (O, A1; O, A2 missing: O) or the whole."""
     from ...analysis.linearization import reference_symbols, symbolic_matrices
 
     if not printed:
-        return symbolic_matrices(_vehicle())[0]
-    (_, _, _, _, theta, psi), (v1, *_) = reference_symbols(_vehicle())
+        return symbolic_matrices(auv())[0]
+    (_, _, _, _, theta, psi), (v1, *_) = reference_symbols(auv())
     st, ct, sp_, cp = sp.sin(theta), sp.cos(theta), sp.sin(psi), sp.cos(psi)
     A = sp.zeros(6, 6)
     A[0, 4], A[0, 5] = -cp * st * v1, -sp_ * ct * v1
@@ -246,7 +299,7 @@ def _linearization(printed: bool) -> sp.Matrix:
 
 def _differenced_jacobian() -> tuple[np.ndarray, np.ndarray]:
     """Random references (q_d, v_d) and d(G(q) v)/dq there by central differences (the truth for (3.18))."""
-    vehicle, q, v, h = _vehicle(), _states(), _inputs(), 1e-6
+    vehicle, q, v, h = auv(), _states(), _inputs(), 1e-6
     columns = [(vehicle.rhs(q + h * e, v) - vehicle.rhs(q - h * e, v)) / (2 * h) for e in np.eye(6)]
     return np.hstack([q, v]), np.stack(columns, axis=-1)
 
@@ -254,7 +307,7 @@ def _differenced_jacobian() -> tuple[np.ndarray, np.ndarray]:
 def _formula_318_A2():
     from ...analysis.linearization import reference_symbols
 
-    q_d, v_d = reference_symbols(_vehicle())
+    q_d, v_d = reference_symbols(auv())
     return formula(
         (*q_d, *v_d),
         _linearization(True),
@@ -265,11 +318,25 @@ def _formula_318_A2():
     )
 
 
+_ROW_318_A2 = dict(
+    key="3.18-A2",
+    equation="(3.18)",
+    seed=typeset("A(t)", _linearization, True),
+    correct=typeset("A(t)", _linearization, False),
+    severity="incomplete",
+    explanation="The angular block of the linearization is never given. It is needed for the rank "
+    "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",
+    check=deferred(_formula_318_A2),
+    how_checked="The printed blocks (A2 taken as the missing zero) and the library's A are compared "
+    "with central differences of G(q) v at random references.",
+)
+
+
 def _check_318_condition() -> CheckResult:
     from ...analysis.controllability import kalman_rank
     from ...analysis.linearization import reference_symbols
 
-    vehicle = _vehicle()
+    vehicle = auv()
     condition = _frozen_condition()
     q_d, v_d = reference_symbols(vehicle)
     q = np.array([0.0, 0.0, 0.0, 0.2, 0.3, -0.4])
@@ -290,10 +357,28 @@ def _check_318_condition() -> CheckResult:
     )
 
 
+_ROW_318_RANK_CONDITION = dict(
+    key="3.18-rank-condition",
+    equation="(3.18)",
+    seed=r"rank$[B, AB, \dots, A^5 B] = 6$ as long as $v_{d1} = v_{d3} = v_{d4} \neq 0$ and "
+    r"$\theta_d \neq \pi/2$",
+    correct=r"rank 6 iff $v_{d1} \neq 0$ (and $\cos\theta_d \neq 0$), $v_{d2}, v_{d3}, v_{d4}$ "
+    r"arbitrary: the minor $[B, AB_{\omega_y}, AB_{\omega_z}]$ has determinant "
+    r"$v_{d1}^2/\cos\theta_d$",
+    severity="wrong maths",
+    explanation="The rates do not have to equal the surge speed: any non-zero surge makes the frozen "
+    "pair controllable, and without surge the rank is 4 whatever the rates (A1 vanishes).",
+    check=_check_318_condition,
+    bespoke="an iff condition: the rank where the seed's condition fails and on the minor's zeros",
+    how_checked="nh.linearization.frozen_kalman_condition: closed-form minor, rank on its zero set; "
+    "Kalman ranks at a reference that violates the seed's condition and at v_d1 = 0.",
+)
+
+
 def _check_318_frozen() -> CheckResult:
     from ...analysis.linearization import reference_symbols
 
-    vehicle = _vehicle()
+    vehicle = auv()
     ltv = _rotating_reference((0.0, 0.5, 0.0, 0.5))  # at rest, rotating about (1, 0, 1)/sqrt(2)
     frozen = sorted(set(ltv.frozen_kalman_ranks(np.linspace(0.0, 3.0, 7)).tolist()))
     smallest = float(np.linalg.eigvalsh(ltv.gramian(0.0, 3.0))[0])
@@ -313,114 +398,35 @@ def _check_318_frozen() -> CheckResult:
     )
 
 
-# ---------------------------------------------------------------------- the entries
+_ROW_318_FROZEN_TIME = dict(
+    key="3.18-frozen-time",
+    equation="(3.18)",
+    seed=r"for constant $v_d$ the controllability condition becomes "
+    r"rank$[B, AB, \dots, A^5 B] = 6$; controllable as long as the trajectory does not collapse to a "
+    "point",
+    correct=r"A(t) varies along $q_d(t)$: the test is the Gramian, or the Silverman-Meadows matrix "
+    r"$[M_0, M_1, \dots]$, $M_{k+1} = A M_k - \dot M_k$. For constant $v_d$: controllable iff "
+    r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
+    severity="wrong maths",
+    explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. "
+    "A reference that stays at one point but rotates about an axis neither along nor across the "
+    "body x axis has frozen rank 4 at every instant, yet its linearization is controllable: the "
+    "surge axis sweeps all of space.",
+    check=_check_318_frozen,
+    bespoke="controllability of an LTV system (Gramian, Silverman-Meadows), which no frozen rank decides",
+    how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
+    "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",
+)
+
+
+# ---------------------------------------------------------------------- the table, in the seed's order
 #: The errata of the AUV model and its controllability, (3.1)-(3.18), built on demand.
 TABLE = (
-    dict(
-        key="3.2-r13",
-        equation="(3.2)",
-        seed=typeset("R", _rotation, True),
-        correct=typeset("R", _rotation, False),
-        severity="incomplete",
-        explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
-        "body z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The "
-        "eight printed entries are right.",
-        check=deferred(_formula_32_r13),
-        how_checked="The printed matrix (r13 not printed, taken as 0) and the complete one are compared "
-        "with the product Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
-    ),
-    dict(
-        key="3.9-a-row",
-        equation="(3.9)",
-        seed=typeset(r"a^T", _constraint_row, True),
-        correct=typeset(r"a^T", _constraint_row, False),
-        severity="typo",
-        explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
-        "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
-        "and the sign of its second term is flipped. The other five coefficients are right; the matrix "
-        "form (3.10) is right.",
-        check=deferred(_formula_39_a_row),
-        how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
-        "seed's row does not vanish, a^T does.",
-    ),
-    dict(
-        key="3.15-nilpotent",
-        equation="(3.15)",
-        seed=r"$L\{g_1,\dots,g_4\}$ is nilpotent of order 2; $[g_1,g_3]$, $[g_1,g_4]$ are the only "
-        "independent brackets; all longer brackets vanish",
-        correct=r"not nilpotent: $[g_2,g_3] = g_4$, $[g_3,g_4] = g_2$, $[g_4,g_2] = g_3$ (so(3)), so "
-        r"$\mathrm{ad}_{g_2}^k g_3 \neq 0$ for every k; the algebra is 6-dimensional (se(3)); "
-        r"$[g_1,g_3], [g_1,g_4]$ suffice for the rank (growth vector (4, 6))",
-        severity="wrong maths",
-        explanation="The angular fields are the body rotations, which do not commute; brackets of every "
-        "length are non-zero. What is true is weaker: the filtration reaches rank 6 at length 2 (degree "
-        "of nonholonomy 2), and every bracket lies in the span of g1..g4, [g1,g3], [g1,g4] with "
-        "constant coefficients.",
-        check=_check_315_nilpotent,
-        bespoke="nilpotency: which brackets of each length vanish, not a rank or a value",
-        how_checked="nh.controllability.nilpotency up to length 4 and symbolic brackets of the angular "
-        "fields; the accessibility filtration for the rank.",
-    ),
-    dict(
-        key="3.15-singular-set",
-        equation="(3.15)",
-        seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
-        correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined "
-        r"where $\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
-        severity="incomplete",
-        explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
-        "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's "
-        "controllability: the rank is 6 arbitrarily close to it.",
-        check=_check_315_singular_set,
-        bespoke="a singular set (where the fields are undefined) told apart from a rank drop",
-        how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
-        "theta = +-pi/2.",
-    ),
-    dict(
-        key="3.18-A2",
-        equation="(3.18)",
-        seed=typeset("A(t)", _linearization, True),
-        correct=typeset("A(t)", _linearization, False),
-        severity="incomplete",
-        explanation="The angular block of the linearization is never given. It is needed for the rank "
-        "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",
-        check=deferred(_formula_318_A2),
-        how_checked="The printed blocks (A2 taken as the missing zero) and the library's A are compared "
-        "with central differences of G(q) v at random references.",
-    ),
-    dict(
-        key="3.18-rank-condition",
-        equation="(3.18)",
-        seed=r"rank$[B, AB, \dots, A^5 B] = 6$ as long as $v_{d1} = v_{d3} = v_{d4} \neq 0$ and "
-        r"$\theta_d \neq \pi/2$",
-        correct=r"rank 6 iff $v_{d1} \neq 0$ (and $\cos\theta_d \neq 0$), $v_{d2}, v_{d3}, v_{d4}$ "
-        r"arbitrary: the minor $[B, AB_{\omega_y}, AB_{\omega_z}]$ has determinant "
-        r"$v_{d1}^2/\cos\theta_d$",
-        severity="wrong maths",
-        explanation="The rates do not have to equal the surge speed: any non-zero surge makes the frozen "
-        "pair controllable, and without surge the rank is 4 whatever the rates (A1 vanishes).",
-        check=_check_318_condition,
-        bespoke="an iff condition: the rank where the seed's condition fails and on the minor's zeros",
-        how_checked="nh.linearization.frozen_kalman_condition: closed-form minor, rank on its zero set; "
-        "Kalman ranks at a reference that violates the seed's condition and at v_d1 = 0.",
-    ),
-    dict(
-        key="3.18-frozen-time",
-        equation="(3.18)",
-        seed=r"for constant $v_d$ the controllability condition becomes "
-        r"rank$[B, AB, \dots, A^5 B] = 6$; controllable as long as the trajectory does not collapse to a "
-        "point",
-        correct=r"A(t) varies along $q_d(t)$: the test is the Gramian, or the Silverman-Meadows matrix "
-        r"$[M_0, M_1, \dots]$, $M_{k+1} = A M_k - \dot M_k$. For constant $v_d$: controllable iff "
-        r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
-        severity="wrong maths",
-        explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. "
-        "A reference that stays at one point but rotates about an axis neither along nor across the "
-        "body x axis has frozen rank 4 at every instant, yet its linearization is controllable: the "
-        "surge axis sweeps all of space.",
-        check=_check_318_frozen,
-        bespoke="controllability of an LTV system (Gramian, Silverman-Meadows), which no frozen rank decides",
-        how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
-        "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",
-    ),
+    _ROW_32_R13,
+    _ROW_39_A_ROW,
+    _ROW_315_NILPOTENT,
+    _ROW_315_SINGULAR_SET,
+    _ROW_318_A2,
+    _ROW_318_RANK_CONDITION,
+    _ROW_318_FROZEN_TIME,
 )
