@@ -437,10 +437,9 @@ def deferred(factory: Callable[..., Callable[[], CheckResult]], *args) -> Callab
 
     Parameters
     ----------
-    factory : callable
-        Returns the check (for example a function calling :func:`formula`, which compiles its expressions).
-    *args
-        Passed to ``factory`` (bind keywords with :func:`functools.partial`).
+    factory, *args : callable and its positional arguments
+        ``factory(*args)`` returns the check: for example a function calling :func:`formula`, which compiles
+        its expressions (bind keywords with :func:`functools.partial`).
 
     Returns
     -------
@@ -471,10 +470,8 @@ def typeset(lhs: str, build: Callable[..., object], *args) -> Callable[[], str]:
     ----------
     lhs : str
         LaTeX of the left-hand side.
-    build : callable
-        Returns the sympy expression the check evaluates.
-    *args
-        Passed to ``build`` (bind keywords with :func:`functools.partial`).
+    build, *args : callable and its positional arguments
+        ``build(*args)`` is the sympy expression the check evaluates.
 
     Returns
     -------
