@@ -144,7 +144,7 @@ def test_every_bespoke_check_says_why_and_no_generic_one_does():
             reason = row.get("bespoke", "")
             assert generic != bool(reason) and "\n" not in reason, row["key"]
             bespoke += not generic
-    assert bespoke <= 21, f"expected at most 21 bespoke checks; {bespoke}"
+    assert bespoke <= 20, f"expected at most 20 bespoke checks; {bespoke}"
     with pytest.raises(ValueError, match="bespoke reason"):
         errata._erratum({**errata.chapter2.TABLE[0], "bespoke": ""})
     with pytest.raises(ValueError, match="no bespoke reason"):

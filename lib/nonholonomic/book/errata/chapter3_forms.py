@@ -38,6 +38,7 @@ from .checks import (
     residual,
     tolerance,
     typeset,
+    versions,
 )
 
 __all__: list[str] = []
@@ -143,30 +144,32 @@ def _forward(expression_of, k: int):
     )
 
 
-_ROW_325_U3 = dict(
-    key="3.25-u3",
-    equation="(3.25)",
-    seed=typeset("u_3", _u3, True),
-    correct=typeset("u_3", _u3, False),
-    severity="wrong maths",
-    explanation="Sign of the cos(psi) sin(phi) term in the omega_z coefficient of u3 = x4'. The "
-    "seed's inverse formulas for omega_y, omega_z are those of the correct u3.",
-    check=deferred(_forward, _u3, 2),
-    how_checked="u3 compared with x4' measured by central differences along the AUV's flow.",
+def _input_row(k: int, printed_and_corrected, explanation: str) -> dict:
+    """The row of the chained input u_(k+1) of (3.25), both versions checked against a rate along the flow."""
+    x = (1, 2, 4, 6)[k]
+    return dict(
+        key=f"3.25-u{k + 1}",
+        equation="(3.25)",
+        **versions(f"u_{k + 1}", printed_and_corrected),
+        severity="wrong maths",
+        explanation=explanation,
+        check=deferred(_forward, printed_and_corrected, k),
+        how_checked=f"u{k + 1} compared with x{x}' measured by central differences along the AUV's flow.",
+    )
+
+
+_ROW_325_U3 = _input_row(
+    2,
+    _u3,
+    "Sign of the cos(psi) sin(phi) term in the omega_z coefficient of u3 = x4'. The seed's inverse formulas "
+    "for omega_y, omega_z are those of the correct u3.",
 )
-
-
-_ROW_325_U4 = dict(
-    key="3.25-u4",
-    equation="(3.25)",
-    seed=typeset("u_4", _u4, True),
-    correct=typeset("u_4", _u4, False),
-    severity="wrong maths",
-    explanation="The omega_z coefficient must be r13 (cos psi in its first term, not sin psi). The "
-    "denominator 1 + trace R (not its square, as the quotient rule suggests) is right: the identity "
+_ROW_325_U4 = _input_row(
+    3,
+    _u4,
+    "The omega_z coefficient must be r13 (cos psi in its first term, not sin psi). The denominator "
+    "1 + trace R (not its square, as the quotient rule suggests) is right: the identity "
     "(r32 - r23)^2 + (1 + trace R)^2 = 2 (1 + r11)(1 + trace R) cancels one factor.",
-    check=deferred(_forward, _u4, 3),
-    how_checked="u4 compared with x6' measured by central differences along the AUV's flow.",
 )
 
 
@@ -178,51 +181,35 @@ def _inverse(**printed):
     )
 
 
-_ROW_325_V2_DENOMINATOR = dict(
-    key="3.25-v2-denominator",
-    equation="(3.25)",
-    seed=typeset(r"\omega_x", partial(_omega_x, denominator=True, r13=False)),
-    correct=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=False)),
-    severity="wrong maths",
-    explanation="Solving u4 for omega_x divides by its coefficient (1 + r11)/(1 + trace R), i.e. by "
-    "1 + cos psi cos theta, not by cos psi cos theta.",
-    check=deferred(partial(_inverse, denominator=True, r13=False)),
-    how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
-    "central differences along the flow from random v, compared with the v2 that produced them.",
-)
+def _inverse_row(slip: str, explanation: str) -> dict:
+    """The row of omega_x = v2 of the inverse (3.25) with one printed ``slip`` ("denominator" or "r13")."""
+    printed = {"denominator": slip == "denominator", "r13": slip == "r13"}
+    return dict(
+        key=f"3.25-v2-{slip}",
+        equation="(3.25)",
+        seed=typeset(r"\omega_x", partial(_omega_x, **printed)),
+        correct=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=False)),
+        severity="wrong maths",
+        explanation=explanation,
+        check=deferred(partial(_inverse, **printed)),
+        how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
+        "central differences along the flow from random v, compared with the v2 that produced them.",
+    )
 
 
-_ROW_325_V2_R13 = dict(
-    key="3.25-v2-r13",
-    equation="(3.25)",
-    seed=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=True)),
-    correct=typeset(r"\omega_x", partial(_omega_x, denominator=False, r13=False)),
-    severity="wrong maths",
-    explanation="The same r13 slip as in u4, carried into the inverse.",
-    check=deferred(partial(_inverse, denominator=False, r13=True)),
-    how_checked="The seed's omega_x (with only this discrepancy) at the chained inputs measured by "
-    "central differences along the flow from random v, compared with the v2 that produced them.",
+_ROW_325_V2_DENOMINATOR = _inverse_row(
+    "denominator",
+    "Solving u4 for omega_x divides by its coefficient (1 + r11)/(1 + trace R), i.e. by 1 + cos psi cos "
+    "theta, not by cos psi cos theta.",
 )
+_ROW_325_V2_R13 = _inverse_row("r13", "The same r13 slip as in u4, carried into the inverse.")
 
 
 # ---------------------------------------------------------------------- (3.19)
-def _check_319_levels() -> CheckResult:
-    T = auv_chained()
-    u = sp.symbols("u1:5")
-    xdot = T.chained.G * sp.Matrix(u)
-    alpha1 = 2  # x3 = alpha_1 in (3.23)
-    rate_depends_on_u1 = sp.diff(xdot[alpha1], u[0])
-    # a level-0 state x_j^0 has x' = u_j, independent of the generator's input u1
-    seed_holds = rate_depends_on_u1 == 0
-    correct_holds = (
-        T.chained.structure.position(alpha1) == (0, 1) and rate_depends_on_u1 == T.chained.states[1]
-    )
-    return CheckResult(
-        bool(seed_holds),
-        bool(correct_holds),
-        f"alpha_1' = {xdot[alpha1]}: d/du1 = {rate_depends_on_u1}, so alpha_1 is level 1 of chain 2, "
-        "not level 0",
-    )
+def _rate_in_u1(index: int):
+    """d/du1 of the rate of the chained coordinate ``index`` in the form (2,2,1): zero at level 0."""
+    chained = auv_chained().chained
+    return sp.diff((chained.G * sp.Matrix(U))[index], U[0])
 
 
 _ROW_319_LEVELS = dict(
@@ -234,8 +221,12 @@ _ROW_319_LEVELS = dict(
     severity="typo",
     explanation="Sub- and superscripts are swapped: alpha_1 and eta_1 are the bottom levels "
     "(k = n_j = 1) of chains 2 and 3, not level 0 (the tops alpha_0, eta_0, whose rates are u2, u3).",
-    check=_check_319_levels,
-    bespoke="the level of a coordinate in the chained structure (whether its rate involves u1)",
+    check=identity(
+        sp.Integer(0),  # a level-0 state x_j^0 has x' = u_j, independent of the generator's input u1
+        lambda: auv_chained().chained.states[1],  # level 1: x_2^1' = x_2^0 u1
+        lambda: _rate_in_u1(2),
+        "d/du1 of alpha_1' (alpha_1 = x3)",
+    ),
     how_checked="In the chained form (2,2,1), alpha_1 = x3 has rate x2 u1, which depends on u1: it "
     "is level 1 of chain 2, not a level-0 state.",
 )

@@ -27,7 +27,7 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult
-from .checks import auv, deferred, euler_trig, formula, tolerance, typeset
+from .checks import auv, deferred, euler_trig, formula, tolerance, versions
 
 __all__: list[str] = []
 
@@ -92,8 +92,7 @@ def _formula_32_r13():
 _ROW_32_R13 = dict(
     key="3.2-r13",
     equation="(3.2)",
-    seed=typeset("R", _rotation, True),
-    correct=typeset("R", _rotation, False),
+    **versions("R", _rotation),
     severity="incomplete",
     explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
     "body z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The "
@@ -130,8 +129,7 @@ def _formula_39_a_row():
 _ROW_39_A_ROW = dict(
     key="3.9-a-row",
     equation="(3.9)",
-    seed=typeset(r"a^T", _constraint_row, True),
-    correct=typeset(r"a^T", _constraint_row, False),
+    **versions(r"a^T", _constraint_row),
     severity="typo",
     explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
     "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
@@ -321,8 +319,7 @@ def _formula_318_A2():
 _ROW_318_A2 = dict(
     key="3.18-A2",
     equation="(3.18)",
-    seed=typeset("A(t)", _linearization, True),
-    correct=typeset("A(t)", _linearization, False),
+    **versions("A(t)", _linearization),
     severity="incomplete",
     explanation="The angular block of the linearization is never given. It is needed for the rank "
     "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",

@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sp
 
 from . import CheckResult
-from .checks import SAMPLES, auv_chained, deferred, equation, formula, holds, residual, typeset
+from .checks import SAMPLES, auv_chained, deferred, equation, formula, holds, residual, typeset, versions
 
 __all__ = ["seed_closed_loop_matrix", "seed_phi", "seed_speed"]
 
@@ -222,8 +222,7 @@ def _speed_check():
 _ROW_45_SPEED_SIGN = dict(
     key="4.5-speed-sign",
     equation="(4.5)",
-    seed=typeset("v_{d1}", _speed, True),
-    correct=typeset("v_{d1}", _speed, False),
+    **versions("v_{d1}", _speed),
     severity="incomplete",
     explanation="On the chart's domain r11 = cos psi cos theta > 0, so v has the sign of x_d' = "
     "u_d1; the square root gives |v| and is the speed only for references with x_d' > 0. (The seed "

@@ -59,6 +59,7 @@ __all__ = [
     "tolerance",
     "typeset",
     "verdict",
+    "versions",
 ]
 
 #: The tolerance policy, one level per kind of computation (read it through :func:`tolerance`):
@@ -485,6 +486,30 @@ def typeset(lhs: str, build: Callable[..., object], *args) -> Callable[[], str]:
     '$y = 3 x$'
     """
     return lambda: equation(lhs, build(*args))
+
+
+def versions(lhs: str, build: Callable[[bool], object]) -> dict[str, Callable[[], str]]:
+    """A row's ``seed`` and ``correct`` LaTeX from one builder: ``build(True)`` as printed, ``build(False)``.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side.
+    build : callable
+        ``printed -> sympy expression``.
+
+    Returns
+    -------
+    dict
+        ``{"seed": typeset(lhs, build, True), "correct": typeset(lhs, build, False)}``, to unpack into a row.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> {k: v() for k, v in versions("y", lambda printed: sp.Symbol("x") + (1 if printed else 2)).items()}
+    {'seed': '$y = x + 1$', 'correct': '$y = x + 2$'}
+    """
+    return {"seed": typeset(lhs, build, True), "correct": typeset(lhs, build, False)}
 
 
 def auv():
