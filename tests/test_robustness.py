@@ -152,6 +152,26 @@ def test_attraction_map_does_not_run_starts_outside_the_chained_chart(case_a):
         case_a.run(initial_state=reference_start(case_a) + np.array([0, 0, 0, 0, 0, beyond]))
 
 
+def test_the_default_compensator_start_is_the_controllers_own():
+    """Without initial_compensator a dynamic extension starts where the controller puts it (it used to fail:
+    the rows' parameter vectors were not C-contiguous for the compiled signal kernel)."""
+    b = scenario_b(t_final=2.0)
+    options = {
+        "reference": b.reference,
+        "reference_parameters": b.reference_parameters,
+        "perturbation": Perturbation(noise=0.01, period=0.05),
+        "runs": 2,
+        "seed": 4,
+    }
+    start = b.initial_state_for("chained")
+    default = monte_carlo(b.controller, "chained", start, 2.0, **options)
+    xi0 = b.initial_compensator
+    given = monte_carlo(b.controller, "chained", start, 2.0, initial_compensator=xi0, **options)
+    assert default.completed.all(), default.message
+    assert np.array_equal(default.states, given.states)
+    assert np.array_equal(default.states[:, 0, 6:], np.tile(b.initial_compensator, (2, 1)))
+
+
 def test_perturbation_and_argument_errors(case_a):
     with pytest.raises(ArgumentError, match="noise"):
         Perturbation(noise=-0.1)

@@ -137,29 +137,16 @@ def attraction_map(
     >>> m.converged.shape, bool(m.converged[0, 0])
     ((2, 2), True)
     """
-    from ..core.errors import ArgumentError, ArgumentTypeError
-    from ..core.validation import check_array, check_instance, check_scalar
+    from ..core.errors import ArgumentError
+    from ..core.validation import check_instance, check_scalar
     from .cases import RobustnessCase, check_run_options
 
     where = "attraction_map"
     options = check_run_options(options, where=where, exclude=("seed",))
     check_instance(case, "case", where=where, types=RobustnessCase)
     tolerance = check_scalar(tolerance, "tolerance", where=where, positive=True)
-    if isinstance(axes, str) or not isinstance(axes, (tuple, list)):
-        raise ArgumentTypeError(where, "axes", "a pair of plant-state names", axes)
-    if isinstance(values, str) or not isinstance(values, (tuple, list)) or len(values) != 2:
-        raise ArgumentTypeError(where, "values", "a pair of sequences of offsets (one per axis)", values)
-    start = reference_start(case)
-    names = _plant_state_names(case)
-    if len(axes) != 2 or any(a not in names for a in axes) or axes[0] == axes[1]:
-        raise ArgumentError(where, "axes", f"two different names among {names}", axes)
-    v0 = check_array(values[0], "values[0]", where=where, ndim=1)
-    v1 = check_array(values[1], "values[1]", where=where, ndim=1)
-    i, j = names.index(axes[0]), names.index(axes[1])
-    grid = np.repeat(start[None, :], v0.size * v1.size, axis=0)
-    A, B = np.meshgrid(v0, v1, indexing="ij")
-    grid[:, i] += A.ravel()
-    grid[:, j] += B.ravel()
+    (i, j), (v0, v1), grid = _offset_grid(case, axes, values, where)
+    shape = (v0.size, v1.size)
     inside, outside_message = _inside_the_chart(case, grid)
     bound = np.full(grid.shape[0], np.inf)
     status = np.full(grid.shape[0], Status.SINGULAR, dtype=object)
@@ -175,14 +162,37 @@ def attraction_map(
         axes=(axes[0], axes[1]),
         units=tuple(_units(case)[k] for k in (i, j)),
         values=(v0, v1),
-        converged=((bound <= tolerance) & completed).reshape(A.shape),
-        ultimate_bound=bound.reshape(A.shape),
-        status=status.reshape(A.shape),
-        message=message.reshape(A.shape),
+        converged=((bound <= tolerance) & completed).reshape(shape),
+        ultimate_bound=bound.reshape(shape),
+        status=status.reshape(shape),
+        message=message.reshape(shape),
         tolerance=tolerance,
         case=case,
         perturbation=runs.perturbation,
     )
+
+
+def _offset_grid(case, axes, values, where: str):
+    """The two state indices, the checked offsets, and the starts: the reference's plus each grid offset."""
+    from ..core.errors import ArgumentError, ArgumentTypeError
+    from ..core.validation import check_array
+
+    if isinstance(axes, str) or not isinstance(axes, (tuple, list)):
+        raise ArgumentTypeError(where, "axes", "a pair of plant-state names", axes)
+    if isinstance(values, str) or not isinstance(values, (tuple, list)) or len(values) != 2:
+        raise ArgumentTypeError(where, "values", "a pair of sequences of offsets (one per axis)", values)
+    start = reference_start(case)
+    names = _plant_state_names(case)
+    if len(axes) != 2 or any(a not in names for a in axes) or axes[0] == axes[1]:
+        raise ArgumentError(where, "axes", f"two different names among {names}", axes)
+    v0 = check_array(values[0], "values[0]", where=where, ndim=1)
+    v1 = check_array(values[1], "values[1]", where=where, ndim=1)
+    i, j = names.index(axes[0]), names.index(axes[1])
+    grid = np.repeat(start[None, :], v0.size * v1.size, axis=0)
+    A, B = np.meshgrid(v0, v1, indexing="ij")
+    grid[:, i] += A.ravel()
+    grid[:, j] += B.ravel()
+    return (i, j), (v0, v1), grid
 
 
 def _inside_the_chart(case: RobustnessCase, grid: np.ndarray) -> tuple[np.ndarray, list[str]]:

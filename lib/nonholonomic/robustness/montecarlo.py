@@ -190,48 +190,29 @@ def _run_rows(
     loop = compiled_sampled_loop(controller, as_plant(plant), reference)
     N, n = S0.shape
     K = noise.shape[1]
-    Y = np.empty((N, K + 1, n))
-    W = np.empty((N, K, 4))
-    code = np.empty(N, dtype=np.int64)
-    done = np.empty(N, dtype=np.int64)
-    t_stop = np.empty(N)
-    event = np.empty(N, dtype=np.int64)
+    out = {
+        "Y": np.empty((N, K + 1, n)),
+        "W": np.empty((N, K, 4)),
+        "code": np.empty(N, dtype=np.int64),
+        "done": np.empty(N, dtype=np.int64),
+        "t_stop": np.empty(N),
+        "event": np.empty(N, dtype=np.int64),
+    }
+    kernels = (
+        loop.law, loop.law_events, len(loop.law_event_descriptions),
+        loop.plant, loop.plant_events, len(loop.plant_event_descriptions), loop.n_plant, loop.n_plant,
+    )  # fmt: skip
+    held = np.concatenate([np.zeros((N, 4)), current], axis=1)  # the held input, then the current
+    inputs = (_writeable(S0), _writeable(P), _writeable(held), 0, _writeable(noise), _writeable(gain))
+    settings = (_writeable(level), float(h), int(delay), float(rtol), float(atol), _writeable(sides))
+    limits = (float(margin), float(bound), int(max_steps))
+    sampled_batch(*kernels, *inputs, *settings, *limits, *out.values())
+    return out
 
-    def c(a):  # C-contiguous, writeable float arrays (chunks of broadcast rows are read-only views)
-        return np.require(a, dtype=float, requirements=["C", "W"])
 
-    sampled_batch(
-        loop.law,
-        loop.law_events,
-        len(loop.law_event_descriptions),
-        loop.plant,
-        loop.plant_events,
-        len(loop.plant_event_descriptions),
-        loop.n_plant,
-        loop.n_plant,
-        c(S0),
-        c(P),
-        c(np.concatenate([np.zeros((N, 4)), current], axis=1)),  # the held input, then the current
-        0,
-        c(noise),
-        c(gain),
-        c(level),
-        float(h),
-        int(delay),
-        float(rtol),
-        float(atol),
-        c(sides),
-        float(margin),
-        float(bound),
-        int(max_steps),
-        Y,
-        W,
-        code,
-        done,
-        t_stop,
-        event,
-    )
-    return {"Y": Y, "W": W, "code": code, "done": done, "t_stop": t_stop, "event": event}
+def _writeable(a) -> np.ndarray:
+    """``a`` as a C-contiguous, writeable float array (chunks of broadcast rows are read-only views)."""
+    return np.require(a, dtype=float, requirements=["C", "W"])
 
 
 def _status(loop, code: int, event: int, t_stop: float, t_final: float, bound: float, max_steps: int):
@@ -345,6 +326,7 @@ def monte_carlo(
     """
     from ..core.validation import check_choice, check_instance, check_integer, check_scalar
     from ..sim.closed_loop import _check_run, _checked_plant
+    from ..sim.executors import run_chunks
 
     plant = _checked_plant(plant, _WHERE)
     t_final = _check_run(
@@ -365,82 +347,11 @@ def monte_carlo(
     eps = check_scalar(eps, "eps", where=_WHERE, positive=True)
     tail = check_scalar(tail, "tail", where=_WHERE, positive=True, high=1.0)
     max_steps = check_integer(max_steps, "max_steps", where=_WHERE, minimum=1)
-    h = perturbation.period
-    K = int(round(t_final / h))
-    if K < 1 or perturbation.delay >= K:
-        from ..core.errors import ArgumentError
-
-        raise ArgumentError(
-            _WHERE,
-            "perturbation",
-            "a sample period and a delay shorter than the horizon",
-            received_text=f"period {h:g} s, delay {perturbation.delay} samples, t_final {t_final:g} s",
-        )
-    if np.any(perturbation.current_vector()) and plant.key != "original":
-        from ..core.errors import ArgumentError
-
-        raise ArgumentError(
-            _WHERE,
-            "perturbation",
-            "without a current on the chained and power plants "
-            "(a current is a world-frame velocity of the original AUV)",
-            received_text=f"current {perturbation.current} on the {plant.key} plant",
-        )
-    from ..sim.closed_loop_kernels import compiled_closed_loop
-    from ..sim.closed_loop_run import initial_signals, reference_signals
-    from ..sim.sampled_kernels import compiled_sampled_loop
-
-    loop = compiled_sampled_loop(controller, plant, reference)
-    closed = compiled_closed_loop(controller, plant, reference)
-    assert closed.parameter_names == (*loop.gain_names, *loop.reference_parameter_names)
-    S = _plant_rows(initial_state, loop.n_plant, loop.state_names[: loop.n_plant], runs)
-    from ..sim.closed_loop import check_in_chained_domain
-
-    check_in_chained_domain(S, plant.key, where=_WHERE, argument="initial_state")
-    N = S.shape[0]
-    n = loop.n
-    if N * (K + 1) * (n + 6) > _MAX_NUMBERS:
-        from ..core.errors import ArgumentError
-
-        raise ArgumentError(
-            _WHERE,
-            "perturbation",
-            "a sample period giving fewer samples",
-            received_text=f"{N} runs x {K} samples is too large a batch",
-        )
-    p = closed.parameter_vector(controller, reference, reference_parameters, where=_WHERE)
-    if reference is not None:
-        reference.check_horizon(
-            t_final, parameters=reference_parameters, signals=reference_signals(closed, p)
-        )
-    P = np.array(np.broadcast_to(p, (N, p.size)))
-    if loop.n_compensator:
-        from ..core.validation import check_array
-
-        if initial_compensator is None:
-            xi0 = controller.initial_compensator(initial_signals(closed, P[:1])[0])
-        else:
-            xi0 = initial_compensator
-        xi0 = check_array(xi0, "initial_compensator", where=_WHERE, shape=(loop.n_compensator,))
-        S = np.concatenate([S, np.broadcast_to(xi0, (N, loop.n_compensator))], axis=1)
-    S = np.ascontiguousarray(S)
-    sides = _sides(loop, S[:, : loop.n_plant], event_margin)
-    rng = np.random.default_rng(seed)
-    gains = perturbation.gain_vector() * (1.0 + perturbation.gain_spread * rng.standard_normal((N, 4)))
-    noise = rng.standard_normal((N, K, loop.n_plant)) * perturbation.noise_vector(loop.n_plant)
-    level = np.array(np.broadcast_to(perturbation.saturation_vector(), (N, 4)))
-    current = np.array(np.broadcast_to(perturbation.current_vector(), (N, 3)))
-    from ..sim.executors import run_chunks
-
-    rows = {
-        "S0": S,
-        "P": P,
-        "current": current,
-        "noise": noise,
-        "gain": gains,
-        "level": level,
-        "sides": sides,
-    }
+    h, K = _samples(perturbation, t_final, plant)
+    batch = _Batch(controller, plant, reference)
+    S, P = batch.initial_rows(initial_state, runs, K, reference_parameters, initial_compensator, t_final)
+    rows = {"S0": S, "P": P, **_random_rows(perturbation, seed, S.shape[0], K, batch.loop.n_plant)}
+    rows["sides"] = _sides(batch.loop, S[:, : batch.loop.n_plant], event_margin)
     shared = {
         "controller": controller,
         "plant": plant.key,
@@ -453,44 +364,144 @@ def monte_carlo(
         "bound": float(divergence_bound),
         "max_steps": max_steps,
     }
-    parts = run_chunks(_run_rows, N, rows=rows, shared=shared, executor=executor, chunks=chunks, where=_WHERE)
+    parts = run_chunks(_run_rows, S.shape[0], rows=rows, shared=shared, executor=executor, chunks=chunks,
+                       where=_WHERE)  # fmt: skip
     raw = {k: np.concatenate([part[k] for part in parts], axis=0) for k in parts[0]}
-    time = np.arange(K + 1) * h
-    t_final = K * h
-    Y, W = raw["Y"], raw["W"]
-    norm, chained_error, original_error, qd, finite = _observed_errors(closed, plant, time, Y, P, error)
-    status, message, stop_time = _row_statuses(loop, raw, t_final, float(divergence_bound), max_steps)
-    measures = metrics(time, np.where(np.isfinite(norm), norm, np.inf), W, eps=eps, tail=tail)
-    failed = np.array([s != Status.COMPLETED for s in status], dtype=bool)
-    measures["ultimate_bound"][failed] = np.inf
-    measures["time_to_epsilon"][failed] = np.inf
-    measures["decay_rate"][failed] = np.nan
-    return SampledRuns(
-        time=time,
-        states=Y,
-        inputs=W,
-        error=norm,
-        chained_error=chained_error,
-        original_error=original_error,
-        status=status,
-        message=message,
-        stop_time=stop_time,
-        gains=gains,
-        metrics=measures,
-        perturbation=perturbation,
-        error_kind=error,
-        reference_original_states=qd[int(np.argmax(finite))].copy(),
-        eps=eps,
-        state_names=loop.state_names,
-        input_names=loop.input_names,
-        parameters={
-            "controller": repr(controller),
-            "plant": plant.key,
-            "t_final": t_final,
-            "reference": None if reference is None else repr(reference),
-            "perturbation": perturbation.as_dict(),
-        },
-    )
+    return batch.result(raw, P, rows["gain"], K * h, h, perturbation, error, (eps, tail),
+                        float(divergence_bound), max_steps)  # fmt: skip
+
+
+def _samples(perturbation: Perturbation, t_final: float, plant) -> tuple[float, int]:
+    """The sample period and the number of samples ``K = round(t_final / h)`` (refused if none fit)."""
+    from ..core.errors import ArgumentError
+
+    h = perturbation.period
+    K = int(round(t_final / h))
+    if K < 1 or perturbation.delay >= K:
+        raise ArgumentError(
+            _WHERE,
+            "perturbation",
+            "a sample period and a delay shorter than the horizon",
+            received_text=f"period {h:g} s, delay {perturbation.delay} samples, t_final {t_final:g} s",
+        )
+    if np.any(perturbation.current_vector()) and plant.key != "original":
+        raise ArgumentError(
+            _WHERE,
+            "perturbation",
+            "without a current on the chained and power plants "
+            "(a current is a world-frame velocity of the original AUV)",
+            received_text=f"current {perturbation.current} on the {plant.key} plant",
+        )
+    return h, K
+
+
+def _random_rows(perturbation: Perturbation, seed: int, N: int, K: int, n_plant: int) -> dict:
+    """The seeded actuator gains and measurement noise of every row, and its saturation and current."""
+    rng = np.random.default_rng(seed)
+    gains = perturbation.gain_vector() * (1.0 + perturbation.gain_spread * rng.standard_normal((N, 4)))
+    noise = rng.standard_normal((N, K, n_plant)) * perturbation.noise_vector(n_plant)
+    return {
+        "current": np.array(np.broadcast_to(perturbation.current_vector(), (N, 3))),
+        "noise": noise,
+        "gain": gains,
+        "level": np.array(np.broadcast_to(perturbation.saturation_vector(), (N, 4))),
+    }
+
+
+class _Batch:
+    """The compiled loops of one batch: its initial rows before the run, its :class:`SampledRuns` after."""
+
+    def __init__(self, controller, plant, reference):
+        from ..sim.closed_loop_kernels import compiled_closed_loop
+        from ..sim.sampled_kernels import compiled_sampled_loop
+
+        self.controller, self.plant, self.reference = controller, plant, reference
+        self.loop = compiled_sampled_loop(controller, plant, reference)
+        self.closed = compiled_closed_loop(controller, plant, reference)
+        assert self.closed.parameter_names == (*self.loop.gain_names, *self.loop.reference_parameter_names)
+
+    def initial_rows(self, initial_state, runs, K, reference_parameters, initial_compensator, t_final):
+        """The checked initial states (plant, then compensator) and the parameter vector of every row."""
+        from ..sim.closed_loop import check_in_chained_domain
+
+        loop, closed, controller, reference = self.loop, self.closed, self.controller, self.reference
+        S = _plant_rows(initial_state, loop.n_plant, loop.state_names[: loop.n_plant], runs)
+        check_in_chained_domain(S, self.plant.key, where=_WHERE, argument="initial_state")
+        N = S.shape[0]
+        if N * (K + 1) * (loop.n + 6) > _MAX_NUMBERS:
+            from ..core.errors import ArgumentError
+
+            raise ArgumentError(
+                _WHERE,
+                "perturbation",
+                "a sample period giving fewer samples",
+                received_text=f"{N} runs x {K} samples is too large a batch",
+            )
+        p = closed.parameter_vector(controller, reference, reference_parameters, where=_WHERE)
+        if reference is not None:
+            from ..sim.closed_loop_run import reference_signals
+
+            reference.check_horizon(
+                t_final, parameters=reference_parameters, signals=reference_signals(closed, p)
+            )
+        P = np.array(np.broadcast_to(p, (N, p.size)), order="C")
+        if loop.n_compensator:
+            xi0 = self._compensator(P, initial_compensator)
+            S = np.concatenate([S, np.broadcast_to(xi0, (N, loop.n_compensator))], axis=1)
+        return np.ascontiguousarray(S), P
+
+    def _compensator(self, P, initial_compensator) -> np.ndarray:
+        """The checked initial compensator state (default the controller's, from the signals at t = 0)."""
+        from ..core.validation import check_array
+        from ..sim.closed_loop_run import initial_signals
+
+        if initial_compensator is None:
+            initial_compensator = self.controller.initial_compensator(initial_signals(self.closed, P[:1])[0])
+        return check_array(
+            initial_compensator, "initial_compensator", where=_WHERE, shape=(self.loop.n_compensator,)
+        )
+
+    def result(self, raw, P, gains, t_final, h, perturbation, error, levels, bound, max_steps) -> SampledRuns:
+        """The batch's SampledRuns: errors observed at the samples, statuses and measures."""
+        eps, tail = levels
+        loop, plant, controller, reference = self.loop, self.plant, self.controller, self.reference
+        time = np.arange(raw["W"].shape[1] + 1) * h
+        Y, W = raw["Y"], raw["W"]
+        norm, chained_error, original_error, qd, finite = _observed_errors(
+            self.closed, plant, time, Y, P, error
+        )
+        status, message, stop_time = _row_statuses(loop, raw, t_final, bound, max_steps)
+        measures = metrics(time, np.where(np.isfinite(norm), norm, np.inf), W, eps=eps, tail=tail)
+        failed = np.array([s != Status.COMPLETED for s in status], dtype=bool)
+        measures["ultimate_bound"][failed] = np.inf
+        measures["time_to_epsilon"][failed] = np.inf
+        measures["decay_rate"][failed] = np.nan
+        return SampledRuns(
+            time=time,
+            states=Y,
+            inputs=W,
+            error=norm,
+            chained_error=chained_error,
+            original_error=original_error,
+            status=status,
+            message=message,
+            stop_time=stop_time,
+            gains=gains,
+            metrics=measures,
+            perturbation=perturbation,
+            error_kind=error,
+            reference_original_states=qd[int(np.argmax(finite))].copy(),
+            eps=eps,
+            state_names=loop.state_names,
+            input_names=loop.input_names,
+            parameters={
+                "controller": repr(controller),
+                "plant": plant.key,
+                "t_final": t_final,
+                "reference": None if reference is None else repr(reference),
+                "perturbation": perturbation.as_dict(),
+            },
+        )
 
 
 def _observed_errors(closed, plant, time, Y, P, error):
