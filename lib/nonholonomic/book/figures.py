@@ -227,138 +227,95 @@ def _point_state(index: int, name: str):
     return curves
 
 
+def _chained_errors(r):
+    return _errors(r.chained_error, [f"{n} - {n}d" for n in _CHAINED])
+
+
+def _input_errors(r):
+    return _errors(r.chained_inputs - r.reference_chained_inputs, [f"{n} - {n}d" for n in _INPUTS_U])
+
+
+def _position_errors(r):
+    return _errors(_need(r.original_error, "original error")[:, :3], [f"{n} - {n}d" for n in _POSITION])
+
+
+def _angle_errors(r):
+    e = _need(r.original_error, "original error")[:, _angle_columns()]
+    return _errors(e, [f"{n} - {n}d" for n, _ in _ANGLES])
+
+
+def _chained_states(r):
+    return _actual_desired(r.chained_states, r.reference_chained_states, _CHAINED)
+
+
+def _chained_inputs(r):
+    return _actual_desired(r.chained_inputs, r.reference_chained_inputs, _INPUTS_U)
+
+
+def _positions(r):
+    q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
+    return _actual_desired(q[:, :3], qd[:, :3], _POSITION)
+
+
+def _angles(r):
+    q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
+    return _actual_desired(q[:, _angle_columns()], qd[:, _angle_columns()], [n for n, _ in _ANGLES])
+
+
+def _chained_gap(r):
+    return r.chained_error
+
+
+def _chained_input_gap(r):
+    return r.chained_inputs - r.reference_chained_inputs
+
+
+def _position_gap(r):
+    return r.original_error[:, :3]
+
+
+def _angle_gap(r):
+    return r.original_error[:, 3:]
+
+
+#: Figures 4.1-4.8 of a tracking scenario (4.13-4.20 for B): caption, y label, curves, compact legend, gap.
+_TRACKING = (
+    ("tracking errors in the chained states", "chained-state error [m, -]", _chained_errors, False,
+     _chained_gap),
+    ("tracking errors in the chained inputs", "chained-input error [m/s, 1/s]", _input_errors, False,
+     _chained_input_gap),
+    ("actual and desired chained states", "chained states [m, -]", _chained_states, True, _chained_gap),
+    ("actual and desired chained inputs", "chained inputs [m/s, 1/s]", _chained_inputs, True,
+     _chained_input_gap),
+    ("tracking errors in x, y, z", "position error [m]", _position_errors, False, _position_gap),
+    ("tracking errors in psi, theta, phi", "orientation error [rad]", _angle_errors, False, _angle_gap),
+    ("actual and desired x, y, z", "position [m]", _positions, True, _position_gap),
+    ("actual and desired psi, theta, phi", "orientation [rad]", _angles, True, _angle_gap),
+)  # fmt: skip
+#: The states of the point-stabilization figures 4.25-4.30: column, name, unit.
+_POINT_STATES = ((0, "x", "m"), (1, "y", "m"), (2, "z", "m"), (5, "psi", "rad"), (4, "theta", "rad"),
+                 (3, "phi", "rad"))  # fmt: skip
+
+
 def _build() -> dict[str, FigureSpec]:
-    specs: dict[str, FigureSpec] = {}
-
-    def add(number, scenario, caption, ylabel, curves, **options):
-        specs[number] = FigureSpec(number, scenario, caption, ylabel, curves, **options)
-
-    def chained_errors(r):
-        return _errors(r.chained_error, [f"{n} - {n}d" for n in _CHAINED])
-
-    def input_errors(r):
-        return _errors(r.chained_inputs - r.reference_chained_inputs, [f"{n} - {n}d" for n in _INPUTS_U])
-
-    def position_errors(r):
-        return _errors(_need(r.original_error, "original error")[:, :3], [f"{n} - {n}d" for n in _POSITION])
-
-    def angle_errors(r):
-        e = _need(r.original_error, "original error")[:, _angle_columns()]
-        return _errors(e, [f"{n} - {n}d" for n, _ in _ANGLES])
-
-    def states(r):
-        return _actual_desired(r.chained_states, r.reference_chained_states, _CHAINED)
-
-    def inputs(r):
-        return _actual_desired(r.chained_inputs, r.reference_chained_inputs, _INPUTS_U)
-
-    def position(r):
-        q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
-        return _actual_desired(q[:, :3], qd[:, :3], _POSITION)
-
-    def angles(r):
-        q, qd = _need(r.original_states, "original states"), _need(r.reference_original_states, "reference")
-        return _actual_desired(q[:, _angle_columns()], qd[:, _angle_columns()], [n for n, _ in _ANGLES])
-
+    """The 34 figures: per tracking scenario :data:`_TRACKING` and its four inputs, then scenario C's."""
+    specs: list[FigureSpec] = []
     for base, key in ((0, "A"), (12, "B")):
-        add(
-            f"4.{base + 1}",
-            key,
-            "tracking errors in the chained states",
-            "chained-state error [m, -]",
-            chained_errors,
-            gap=lambda r: r.chained_error,
-        )
-        add(
-            f"4.{base + 2}",
-            key,
-            "tracking errors in the chained inputs",
-            "chained-input error [m/s, 1/s]",
-            input_errors,
-            gap=lambda r: r.chained_inputs - r.reference_chained_inputs,
-        )
-        add(
-            f"4.{base + 3}",
-            key,
-            "actual and desired chained states",
-            "chained states [m, -]",
-            states,
-            compact_legend=True,
-            gap=lambda r: r.chained_error,
-        )
-        add(
-            f"4.{base + 4}",
-            key,
-            "actual and desired chained inputs",
-            "chained inputs [m/s, 1/s]",
-            inputs,
-            compact_legend=True,
-            gap=lambda r: r.chained_inputs - r.reference_chained_inputs,
-        )
-        add(
-            f"4.{base + 5}",
-            key,
-            "tracking errors in x, y, z",
-            "position error [m]",
-            position_errors,
-            gap=lambda r: r.original_error[:, :3],
-        )
-        add(
-            f"4.{base + 6}",
-            key,
-            "tracking errors in psi, theta, phi",
-            "orientation error [rad]",
-            angle_errors,
-            gap=lambda r: r.original_error[:, 3:],
-        )
-        add(
-            f"4.{base + 7}",
-            key,
-            "actual and desired x, y, z",
-            "position [m]",
-            position,
-            compact_legend=True,
-            gap=lambda r: r.original_error[:, :3],
-        )
-        add(
-            f"4.{base + 8}",
-            key,
-            "actual and desired psi, theta, phi",
-            "orientation [rad]",
-            angles,
-            compact_legend=True,
-            gap=lambda r: r.original_error[:, 3:],
-        )
-        for k in range(4):
-            label, unit = _V[k]
-            add(
-                f"4.{base + 9 + k}",
-                key,
-                f"input v{k + 1}",
-                f"{label} [{unit}]",
-                _input_curves(k, True),
-                gap=_input_gap(k),
-            )
-    names = [
-        (0, "x", "m"),
-        (1, "y", "m"),
-        (2, "z", "m"),
-        (5, "psi", "rad"),
-        (4, "theta", "rad"),
-        (3, "phi", "rad"),
+        rows = list(_TRACKING) + [
+            (f"input v{k + 1}", f"{label} [{unit}]", _input_curves(k, True), False, _input_gap(k))
+            for k, (label, unit) in enumerate(_V)
+        ]
+        specs += [FigureSpec(f"4.{base + 1 + k}", key, *row) for k, row in enumerate(rows)]
+    rows = [
+        (f"point stabilization: {name}", f"{name} [{unit}]", _point_state(index, name), False, None)
+        for index, name, unit in _POINT_STATES
     ]
-    for k, (index, name, unit) in enumerate(names):
-        add(f"4.{25 + k}", "C", f"point stabilization: {name}", f"{name} [{unit}]", _point_state(index, name))
-    for k in range(4):
-        label, unit = _V[k]
-        add(
-            f"4.{31 + k}",
-            "C",
-            f"point stabilization: input v{k + 1}",
-            f"{label} [{unit}]",
-            _input_curves(k, False),
-        )
-    return specs
+    rows += [
+        (f"point stabilization: input v{k + 1}", f"{label} [{unit}]", _input_curves(k, False), False, None)
+        for k, (label, unit) in enumerate(_V)
+    ]
+    specs += [FigureSpec(f"4.{25 + k}", "C", *row) for k, row in enumerate(rows)]
+    return {spec.number: spec for spec in specs}
 
 
 FIGURES: dict[str, FigureSpec] = _build()
