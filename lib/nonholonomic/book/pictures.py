@@ -170,37 +170,58 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
     )
     car = kinematic_car(wheelbase=wheelbase)
     C = compile_matrix(car.constraints.subs(car.parameters), car.states)(np.array([x, y, theta, phi]))
-    rear, heading = np.array([x, y]), np.array([np.cos(theta), np.sin(theta)])
-    front = rear + wheelbase * heading
-    steer = np.array([np.cos(theta + phi), np.sin(theta + phi)])
     with plt.rc_context(book_style()):
         fig, ax = _axes(ax, (6.0, 4.8))
-        c = BOOK_COLORS
-        normal = np.array([-heading[1], heading[0]])
-        width = 0.35 * wheelbase
-        body = np.array(
-            [rear - 0.25 * wheelbase * heading + s * width * normal for s in (1, -1)]
-            + [front + 0.25 * wheelbase * heading + s * width * normal for s in (-1, 1)]
+        picture = _CarPicture(ax, x, y, theta, phi, wheelbase)
+        picture.body()
+        picture.axles(C)
+        picture.annotations()
+        picture.frame()
+    return fig
+
+
+class _CarPicture:
+    """The steps of :func:`car_geometry` on one Axes: body and wheels, axles, labels and angles, frame."""
+
+    def __init__(self, ax, x, y, theta, phi, wheelbase):
+        self.ax, self.theta, self.phi, self.l = ax, theta, phi, wheelbase
+        self.rear, self.heading = np.array([x, y]), np.array([np.cos(theta), np.sin(theta)])
+        self.front = self.rear + wheelbase * self.heading
+        self.steer = np.array([np.cos(theta + phi), np.sin(theta + phi)])
+        self.normal = np.array([-self.heading[1], self.heading[0]])
+        self.width = 0.35 * wheelbase
+        # the axles meet at the instantaneous centre of rotation (none when driving straight)
+        self.icr = self.rear + wheelbase / np.tan(phi) * self.normal if abs(np.tan(phi)) > 1e-3 else None
+
+    def body(self) -> None:
+        """The body, the wheelbase and the wheels (the front one steered)."""
+        ax, rear, front, heading, l = self.ax, self.rear, self.front, self.heading, self.l
+        self.corners = np.array(
+            [rear - 0.25 * l * heading + s * self.width * self.normal for s in (1, -1)]
+            + [front + 0.25 * l * heading + s * self.width * self.normal for s in (-1, 1)]
         )
-        ax.fill(*body.T, color="#dde3ea", ec="#555555", lw=1, label="body")
+        ax.fill(*self.corners.T, color="#dde3ea", ec="#555555", lw=1, label="body")
         ax.plot(*np.c_[rear, front], color="#333333", lw=2)
-
-        def wheel(centre, direction, color, label):
-            half = 0.18 * wheelbase * direction
-            ax.plot(
-                *np.c_[centre - half, centre + half], color=color, lw=6, solid_capstyle="butt", label=label
-            )
-
         for s in (1, -1):
-            wheel(rear + s * width * normal, heading, "#222222", "rear wheels" if s == 1 else None)
-        wheel(front, steer, c[1], "front wheel (steered)")
-        # the directions the constraints forbid (the rows of C(q), position part) and the allowed rolling ones
-        icr = rear + wheelbase / np.tan(phi) * normal if abs(np.tan(phi)) > 1e-3 else None
-        for row, point, roll in ((C[1], rear, heading), (C[0], front, steer)):
+            self._wheel(
+                rear + s * self.width * self.normal, heading, "#222222", "rear wheels" if s == 1 else None
+            )
+        self._wheel(front, self.steer, BOOK_COLORS[1], "front wheel (steered)")
+
+    def _wheel(self, centre, direction, color, label) -> None:
+        half = 0.18 * self.l * direction
+        self.ax.plot(
+            *np.c_[centre - half, centre + half], color=color, lw=6, solid_capstyle="butt", label=label
+        )
+
+    def axles(self, C) -> None:
+        """The directions the constraints forbid (rows of C(q), position part), the allowed rolling ones."""
+        ax, c, icr, l = self.ax, BOOK_COLORS, self.icr, self.l
+        for row, point, roll in ((C[1], self.rear, self.heading), (C[0], self.front, self.steer)):
             d = row[:2] / np.linalg.norm(row[:2])
-            reach = 1.2 * np.linalg.norm(icr - point) if icr is not None else 1.5 * wheelbase
+            reach = 1.2 * np.linalg.norm(icr - point) if icr is not None else 1.5 * l
             ax.plot(
-                *np.c_[point - 0.3 * wheelbase * d, point + reach * d * np.sign(d @ (icr - point))]
+                *np.c_[point - 0.3 * l * d, point + reach * d * np.sign(d @ (icr - point))]
                 if icr is not None
                 else np.c_[point - reach * d, point + reach * d],
                 ":",
@@ -209,24 +230,32 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
             )
             ax.annotate(
                 "",
-                xy=point + 0.45 * wheelbase * roll,
+                xy=point + 0.45 * l * roll,
                 xytext=point,
                 arrowprops={"arrowstyle": "->", "color": c[2], "lw": 1.8},
             )
         ax.plot([], [], ":", color=c[3], label="axles: no motion along them (rows of C(q))")
         ax.plot([], [], "-", color=c[2], label="allowed rolling directions")
+
+    def annotations(self) -> None:
+        """The point (x, y), the wheelbase l, the heading angle theta and the steering angle phi."""
+        ax, c, rear, front, theta, phi, l = (
+            self.ax,
+            BOOK_COLORS,
+            self.rear,
+            self.front,
+            self.theta,
+            self.phi,
+            self.l,
+        )
         ax.plot(*rear, "o", color="k", ms=5)
         ax.annotate("(x, y)", rear, xytext=(-28, -16), textcoords="offset points", fontsize=9)
         ax.annotate(
-            f"l = {wheelbase:g} m",
-            (rear + front) / 2,
-            xytext=(4, 8),
-            textcoords="offset points",
-            fontsize=9,
+            f"l = {l:g} m", (rear + front) / 2, xytext=(4, 8), textcoords="offset points", fontsize=9,
             rotation=np.degrees(theta),
-        )
+        )  # fmt: skip
         # heading angle theta from the x axis, steering angle phi from the body axis
-        r1 = 0.55 * wheelbase
+        r1 = 0.55 * l
         arc = np.linspace(0.0, theta, 30)
         ax.plot(rear[0] + r1 * np.cos(arc), rear[1] + r1 * np.sin(arc), color=c[0], lw=1.2)
         ax.plot(*np.c_[rear, rear + np.array([1.1 * r1, 0.0])], "--", color="#999999", lw=1)
@@ -236,32 +265,33 @@ def car_geometry(q: Sequence[float] = (0.0, 0.0, 0.5, 0.6), *, wheelbase: float 
             color=c[0],
             fontsize=12,
         )
-        r2 = 0.4 * wheelbase
+        r2 = 0.4 * l
         arc = np.linspace(theta, theta + phi, 30)
         ax.plot(front[0] + r2 * np.cos(arc), front[1] + r2 * np.sin(arc), color=c[1], lw=1.2)
-        ax.plot(*np.c_[front, front + 0.6 * wheelbase * heading], "--", color="#999999", lw=1)
+        ax.plot(*np.c_[front, front + 0.6 * l * self.heading], "--", color="#999999", lw=1)
         mid = theta + phi / 2
         ax.text(*(front + 1.1 * r2 * np.array([np.cos(mid), np.sin(mid)])), "φ", color=c[1], fontsize=12)
-        corners = body
-        if icr is not None:  # the axles meet at the instantaneous centre of rotation
+
+    def frame(self) -> None:
+        """The turning centre, the limits around everything drawn, the labels and the legend."""
+        ax, icr, l = self.ax, self.icr, self.l
+        corners = self.corners
+        if icr is not None:
             ax.plot(
-                *icr,
-                "+",
-                color=c[3],
-                ms=12,
-                mew=2,
-                label=f"turning centre: l / tan φ = {wheelbase / np.tan(phi):.2f} m from (x, y)",
-            )
-            corners = np.vstack([body, icr])
-        low, high = corners.min(axis=0) - 0.3 * wheelbase, corners.max(axis=0) + 0.3 * wheelbase
+                *icr, "+", color=BOOK_COLORS[3], ms=12, mew=2,
+                label=f"turning centre: l / tan φ = {l / np.tan(self.phi):.2f} m from (x, y)",
+            )  # fmt: skip
+            corners = np.vstack([corners, icr])
+        low, high = corners.min(axis=0) - 0.3 * l, corners.max(axis=0) + 0.3 * l
         ax.set_xlim(low[0], high[0])
         ax.set_ylim(low[1], high[1])
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"kinematic car: θ = {np.degrees(theta):.0f}°, φ = {np.degrees(phi):.0f}°", fontsize=10)
+        ax.set_title(
+            f"kinematic car: θ = {np.degrees(self.theta):.0f}°, φ = {np.degrees(self.phi):.0f}°", fontsize=10
+        )
         ax.legend(loc="upper left", fontsize=7, bbox_to_anchor=(1.01, 1.0))
-    return fig
 
 
 # ---------------------------------------------------------------------------------------------- fields
