@@ -344,16 +344,28 @@ def field_values(system, points) -> dict[str, np.ndarray]:
     >>> values["[g1,g2]"].round(12) + 0.0   # the sideways direction (sin theta, -cos theta, 0)
     array([[ 0., -1.,  0.]])
     """
-    from ..core.numeric import compile_matrix
-
     system = _planar(system)
     if system.m != 2:
         raise ValueError(f"field_values draws two-input systems; {system.name} has {system.m} inputs")
-    arguments = (*system.states, *system.parameters)
     points = np.atleast_2d(np.asarray(points, dtype=float))
     system.check_configuration(points)
-    full = np.column_stack([points, np.tile(list(system.parameters.values()), (len(points), 1))])
-    return {name: compile_matrix(f, arguments)(full)[..., 0] for name, f in _fields(system).items()}
+    full = _with_parameters(system, points)
+    return {name: _compiled(system, f)(full)[..., 0] for name, f in _fields(system).items()}
+
+
+def _compiled(system, field):
+    """``field`` (a sympy column) compiled in the model's states then its parameters."""
+    from ..core.numeric import compile_matrix
+
+    return compile_matrix(field, (*system.states, *system.parameters))
+
+
+def _with_parameters(system, points: np.ndarray) -> np.ndarray:
+    """A state (n,) or states (N, n) followed by the model's parameter values: :func:`_compiled`'s input."""
+    values = list(system.parameters.values())
+    if points.ndim == 1:
+        return np.r_[points, values]
+    return np.column_stack([points, np.tile(values, (len(points), 1))])
 
 
 def vector_fields(
@@ -402,10 +414,6 @@ def vector_fields(
     >>> len(fig.axes)
     4
     """
-    from ..core.lie import bracket
-    from ..core.numeric import compile_matrix
-    from ..sim.simulation import bracket_motion
-
     system = _planar(system)
     centre = np.array([0.0, 0.0, theta] if system.n == 3 else [0.0, 0.0, theta, phi])
     xs = np.linspace(-half_width, half_width, grid)
@@ -419,84 +427,82 @@ def vector_fields(
             fig, axes = plt.subplots(1, len(values), figsize=(3.4 * len(values), 4.0))
         fig = axes[0].figure
         for ax, (name, value), color in zip(axes, values.items(), BOOK_COLORS):
-            planar, angular = value[:, :2], value[:, 2:]
-            scale = np.max(np.linalg.norm(planar, axis=1))
-            if scale > 1e-12:
-                ax.quiver(
-                    X,
-                    Y,
-                    planar[:, 0],
-                    planar[:, 1],
-                    color=color,
-                    angles="xy",
-                    scale_units="xy",
-                    scale=scale / (0.8 * (xs[1] - xs[0])),
-                    width=0.008,
-                )
-            else:
-                ax.plot(X, Y, ".", color=color, ms=5)
-                ax.text(
-                    0.5,
-                    0.04,
-                    "no (x, y) motion: a pure rotation",
-                    transform=ax.transAxes,
-                    ha="center",
-                    fontsize=8,
-                    color=color,
-                )
-            rates = ", ".join(f"{n}' = {v:+.2f}" for n, v in zip(angle_names, angular[0]))
-            planar0 = ", ".join(f"{v:+.2f}" for v in planar[0])
-            ax.set_title(f"{name}\n(x', y') = ({planar0}), {rates}", fontsize=8)
-            ax.set_xlabel("x [m]")
-            ax.set_ylabel("y [m]")
-            ax.set_aspect("equal")
+            _field_panel(ax, (X, Y), xs[1] - xs[0], name, value, color, angle_names)
             ax.set_xlim(-1.3 * half_width, 1.3 * half_width)
             ax.set_ylim(-1.3 * half_width, 1.3 * half_width)
         if loop_eps is not None:
-            _, corners = bracket_motion(system, 0, 1, loop_eps, centre, return_path=True)
-            g1, g2 = system.fields
-            b = bracket(g1, g2, system.states)
-            third = (bracket(g1, b, system.states) + bracket(g2, b, system.states)) / 2
-            arguments = (*system.states, *system.parameters)
-            at = np.r_[centre, list(system.parameters.values())]
-            predicted = (
-                loop_eps**2 * compile_matrix(b, arguments)(at)[:, 0]
-                + loop_eps**3 * compile_matrix(third, arguments)(at)[:, 0]
-            )
-            ax = axes[-1]
-            ax.plot(
-                *corners[:, :2].T,
-                "-o",
-                color=BOOK_COLORS[6],
-                ms=3,
-                lw=1.2,
-                label=f"loop g1, g2, -g1, -g2, eps = {loop_eps:g} s",
-            )
-            net = corners[-1, :2] - centre[:2]
-            ax.annotate(
-                "",
-                xy=corners[-1, :2],
-                xytext=centre[:2],
-                arrowprops={"arrowstyle": "->", "color": BOOK_COLORS[6], "lw": 2},
-            )
-            ax.plot(
-                *(centre[:2] + predicted[:2]),
-                "*",
-                color=BOOK_COLORS[1],
-                ms=11,
-                label="predicted: eps² [g1,g2] + eps³ c",
-            )
-            ax.legend(loc="upper left", fontsize=7)
-            ax.set_xlabel(
-                f"x [m]; net move ({net[0]:+.3f}, {net[1]:+.3f}) m,\npredicted "
-                f"({predicted[0]:+.3f}, {predicted[1]:+.3f}) m",
-                fontsize=8,
-            )
+            _switching_loop(axes[-1], system, centre, loop_eps)
         angles = ", ".join(f"{n} = {v:g} rad" for n, v in zip(angle_names, centre[2:]))
         fig.suptitle(
             f"{system.name}: input fields and brackets at {angles}; arrows: the (x, y) part", fontsize=10
         )
     return fig
+
+
+def _field_panel(ax, grid, spacing: float, name: str, value: np.ndarray, color, angle_names) -> None:
+    """One field on the (x, y) grid: arrows of its (x, y) part (dots if none), its rates in the title."""
+    X, Y = grid
+    planar, angular = value[:, :2], value[:, 2:]
+    scale = np.max(np.linalg.norm(planar, axis=1))
+    if scale > 1e-12:
+        ax.quiver(
+            X, Y, planar[:, 0], planar[:, 1], color=color, angles="xy", scale_units="xy",
+            scale=scale / (0.8 * spacing), width=0.008,
+        )  # fmt: skip
+    else:
+        ax.plot(X, Y, ".", color=color, ms=5)
+        ax.text(
+            0.5, 0.04, "no (x, y) motion: a pure rotation", transform=ax.transAxes, ha="center", fontsize=8,
+            color=color,
+        )  # fmt: skip
+    rates = ", ".join(f"{n}' = {v:+.2f}" for n, v in zip(angle_names, angular[0]))
+    planar0 = ", ".join(f"{v:+.2f}" for v in planar[0])
+    ax.set_title(f"{name}\n(x', y') = ({planar0}), {rates}", fontsize=8)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+
+
+def _switching_loop(ax, system, centre: np.ndarray, eps: float) -> None:
+    """The loop g1, g2, -g1, -g2 (each for ``eps`` s) from ``centre``, its net move and the prediction
+    ``eps^2 [g1, g2] + eps^3 ([g1, [g1, g2]] + [g2, [g1, g2]]) / 2``."""
+    from ..core.lie import bracket
+    from ..sim.simulation import bracket_motion
+
+    _, corners = bracket_motion(system, 0, 1, eps, centre, return_path=True)
+    g1, g2 = system.fields
+    b = bracket(g1, g2, system.states)
+    third = (bracket(g1, b, system.states) + bracket(g2, b, system.states)) / 2
+    at = _with_parameters(system, centre)
+    predicted = eps**2 * _compiled(system, b)(at)[:, 0] + eps**3 * _compiled(system, third)(at)[:, 0]
+    ax.plot(
+        *corners[:, :2].T,
+        "-o",
+        color=BOOK_COLORS[6],
+        ms=3,
+        lw=1.2,
+        label=f"loop g1, g2, -g1, -g2, eps = {eps:g} s",
+    )
+    net = corners[-1, :2] - centre[:2]
+    ax.annotate(
+        "",
+        xy=corners[-1, :2],
+        xytext=centre[:2],
+        arrowprops={"arrowstyle": "->", "color": BOOK_COLORS[6], "lw": 2},
+    )
+    ax.plot(
+        *(centre[:2] + predicted[:2]),
+        "*",
+        color=BOOK_COLORS[1],
+        ms=11,
+        label="predicted: eps² [g1,g2] + eps³ c",
+    )
+    ax.legend(loc="upper left", fontsize=7)
+    ax.set_xlabel(
+        f"x [m]; net move ({net[0]:+.3f}, {net[1]:+.3f}) m,\npredicted "
+        f"({predicted[0]:+.3f}, {predicted[1]:+.3f}) m",
+        fontsize=8,
+    )
 
 
 # -------------------------------------------------------------------------------------- phase portraits
@@ -548,56 +554,12 @@ def power_phase_portrait(
     >>> fig.axes[0].get_xlabel()
     'z1 [m]'
     """
-    from ..analysis.averaging import averaged_drift, orbit_start
-
     with plt.rc_context(book_style()):
         fig, ax = _axes(ax, (5.6, 5.0))
         span = 1.25 * radius
-        grid = np.linspace(-span, span, 41)
-        Z1, Z2 = np.meshgrid(grid, grid)
-        rates = averaged_drift(np.stack([Z1, Z2], axis=-1), variant, c1, c2)
-        speed = np.linalg.norm(rates, axis=-1)
-        ax.streamplot(
-            Z1,
-            Z2,
-            rates[..., 0],
-            rates[..., 1],
-            color=speed,
-            cmap="Greys",
-            density=0.9,
-            linewidth=0.8,
-            arrowsize=0.9,
-        )
-        ax.plot([], [], "-", color="#777777", label="averaged flow (streamlines; darker = faster)")
+        _averaged_flow(ax, span, variant, c1, c2)
         if simulate:
-            from ..control.controllers import PowerFormStabilizer
-            from ..sim.closed_loop import simulate_batch
-
-            angles = np.linspace(0, 2 * np.pi, starts, endpoint=False) + np.pi / starts
-            z0 = radius * np.column_stack([np.cos(angles), np.sin(angles)])
-            x0 = np.array([orbit_start(z, variant, c1, c2) for z in z0])
-            period = 2 * np.pi
-            times = period * np.arange(int(horizon / period) + 1)
-            batch = simulate_batch(
-                PowerFormStabilizer(c1, c2, variant=variant),
-                "power",
-                x0,
-                times[-1],
-                timepts=times,
-                rtol=1e-8,
-                atol=1e-10,
-            )
-            for k in range(starts):
-                z = batch.states[k, :, 4:6]
-                ax.plot(
-                    *z.T,
-                    "o-",
-                    ms=2.5,
-                    lw=1,
-                    color=BOOK_COLORS[k % 6],
-                    label="closed loop, once per period" if k == 0 else None,
-                )
-            ax.plot(*z0.T, "s", color="k", ms=4, label="starts")
+            _power_runs(ax, variant, c1, c2, radius, starts, horizon)
         ax.plot(0, 0, "*", color="k", ms=10)
         ax.set_xlim(-span, span)
         ax.set_ylim(-span, span)
@@ -611,6 +573,45 @@ def power_phase_portrait(
         )
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7, ncol=2)
     return fig
+
+
+def _averaged_flow(ax, span: float, variant: str, c1: float, c2: float) -> None:
+    """Streamlines of the averaged rates of (z1, z2) on the square of half side ``span``."""
+    from ..analysis.averaging import averaged_drift
+
+    grid = np.linspace(-span, span, 41)
+    Z1, Z2 = np.meshgrid(grid, grid)
+    rates = averaged_drift(np.stack([Z1, Z2], axis=-1), variant, c1, c2)
+    speed = np.linalg.norm(rates, axis=-1)
+    ax.streamplot(
+        Z1, Z2, rates[..., 0], rates[..., 1], color=speed, cmap="Greys", density=0.9, linewidth=0.8,
+        arrowsize=0.9,
+    )  # fmt: skip
+    ax.plot([], [], "-", color="#777777", label="averaged flow (streamlines; darker = faster)")
+
+
+def _power_runs(ax, variant: str, c1: float, c2: float, radius: float, starts: int, horizon: float) -> None:
+    """Closed-loop runs of the power form from the circle ``|z| = radius``, sampled once per period 2 pi."""
+    from ..analysis.averaging import orbit_start
+    from ..control.controllers import PowerFormStabilizer
+    from ..sim.closed_loop import simulate_batch
+
+    angles = np.linspace(0, 2 * np.pi, starts, endpoint=False) + np.pi / starts
+    z0 = radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    x0 = np.array([orbit_start(z, variant, c1, c2) for z in z0])
+    period = 2 * np.pi
+    times = period * np.arange(int(horizon / period) + 1)
+    batch = simulate_batch(
+        PowerFormStabilizer(c1, c2, variant=variant), "power", x0, times[-1], timepts=times, rtol=1e-8,
+        atol=1e-10,
+    )  # fmt: skip
+    for k in range(starts):
+        z = batch.states[k, :, 4:6]
+        ax.plot(
+            *z.T, "o-", ms=2.5, lw=1, color=BOOK_COLORS[k % 6],
+            label="closed loop, once per period" if k == 0 else None,
+        )  # fmt: skip
+    ax.plot(*z0.T, "s", color="k", ms=4, label="starts")
 
 
 def pd_phase_portrait(
