@@ -253,6 +253,23 @@ def _locate(events, n_events, which, t_old, t_new, h, y_old, F, p, sides, margin
     return hi
 
 
+@numba.njit(**_STEP_OPTIONS)
+def _next_step(h_abs, error, rejected):
+    """scipy's step-size update after an error norm ``error`` (no growth right after a rejection)."""
+    if error < 1.0:
+        factor = _MAX_FACTOR if error == 0.0 else min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
+        return h_abs * (min(1.0, factor) if rejected else factor)
+    return h_abs * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _dense_ready(ready, rhs, t, h, y, y_new, p, K, F, tmp):
+    """The step's interpolant in ``F``, computed on first need; returns True."""
+    if not ready:
+        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+    return True
+
+
 _INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, types.int64))(
     KERNEL,  # rhs
     KERNEL,  # events
@@ -277,25 +294,9 @@ _INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, 
 
 @numba.njit(_INTEGRATE_SIGNATURE, **_OPTIONS)
 def integrate(
-    rhs,
-    events,
-    n_events,
-    y0,
-    p,
-    t0,
-    t_final,
-    t_eval,
-    rtol,
-    atol,
-    max_step,
-    first_step,
-    sides,
-    margin,
-    bound,
-    max_steps,
-    y_out,
-    y_stop,
-):
+    rhs, events, n_events, y0, p, t0, t_final, t_eval, rtol, atol, max_step, first_step, sides, margin, bound,
+    max_steps, y_out, y_stop,
+):  # fmt: skip
     """Integrate ``y' = rhs(t, y, p)`` from ``t0`` to ``t_final``.
 
     Returns ``(status, n_out, t_stop, event_index, n_steps)``: the status code, the number of rows of
@@ -384,9 +385,7 @@ def integrate(
             _margin_values(events, n_events, t_new, y_new, p, sides, margin, g, h_new_vals)
             for k in range(n_events):
                 if h_old_vals[k] >= 0.0 and h_new_vals[k] <= 0.0:
-                    if not dense_ready:
-                        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
-                        dense_ready = True
+                    dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
                     root = _locate(
                         events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
                     )
@@ -394,9 +393,7 @@ def integrate(
                         stop_which = k
                         t_stop = root
         if _max_abs(y_new) >= bound:
-            if not dense_ready:
-                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
-                dense_ready = True
+            dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
             root = _locate(
                 events, n_events, n_events, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
             )
@@ -412,9 +409,7 @@ def integrate(
             status = EVENT if stop_which < n_events else DIVERGED
             return status, n_out, t_stop, stop_which, n_steps
         if i_eval < n_eval and t_eval[i_eval] <= t_new:
-            if not dense_ready:
-                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
-                dense_ready = True
+            dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
             while i_eval < n_eval and t_eval[i_eval] <= t_new:
                 _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
                 n_out += 1

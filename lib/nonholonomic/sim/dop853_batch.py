@@ -7,90 +7,46 @@ that fails (singular, diverged, non-finite, step limit) never affects the others
 
 from __future__ import annotations
 
+import inspect
+
 import numba
 import numpy as np
 from numba import types
 
-from .dop853 import _OPTIONS, KERNEL, _f8, _mat, _vec, integrate
+from .dop853 import _INTEGRATE_SIGNATURE, _OPTIONS, KERNEL, _f8, _mat, _vec, integrate
 
 __all__ = ["evaluate_rows", "integrate_batch", "observe_rows"]
 
 
-_BATCH_SIGNATURE = types.void(
-    KERNEL,  # rhs
-    KERNEL,  # events
-    types.int64,  # number of events
-    _mat,  # Y0 (N, n)
-    _mat,  # P (N, n_p)
-    _f8,  # t0
-    _f8,  # t_final
-    _vec,  # t_eval
-    _f8,  # rtol
-    _f8,  # atol
-    _f8,  # max_step
-    _f8,  # first_step
-    _mat,  # sides (N, n_events or 1)
-    _f8,  # margin
-    _f8,  # bound
-    types.int64,  # step limit
-    types.float64[:, :, ::1],  # Y_out (N, T, n)
-    _mat,  # Y_stop (N, n)
-    types.int64[::1],  # status (N)
-    types.int64[::1],  # n_out (N)
-    _vec,  # t_stop (N)
-    types.int64[::1],  # event index (N)
-    types.int64[::1],  # steps (N)
-)
+#: Arguments of :func:`integrate` that a batch gives per row (a row of a matrix, a matrix of a cube): the
+#: initial state, the parameters, the events' sides, the output states and the final state.
+_PER_ROW = ("y0", "p", "sides", "y_out", "y_stop")
+#: The per-row results of a batch: status, n_out, t_stop, event index, steps (each of length N).
+_ROW_RESULTS = (types.int64[::1], types.int64[::1], _vec, types.int64[::1], types.int64[::1])
 
 
-@numba.njit(_BATCH_SIGNATURE, parallel=True, **_OPTIONS)
+def _batched_arguments() -> list:
+    """The argument types of :func:`integrate` with a leading row axis on the per-row arguments."""
+    names = inspect.signature(integrate.py_func).parameters
+    more = {_vec: _mat, _mat: types.float64[:, :, ::1]}
+    return [more[a] if name in _PER_ROW else a for name, a in zip(names, _INTEGRATE_SIGNATURE.args)]
+
+
+#: :func:`integrate`'s arguments for N rows, then the rows' results.
+BATCH_SIGNATURE = types.void(*_batched_arguments(), *_ROW_RESULTS)
+
+
+@numba.njit(BATCH_SIGNATURE, parallel=True, **_OPTIONS)
 def integrate_batch(
-    rhs,
-    events,
-    n_events,
-    Y0,
-    P,
-    t0,
-    t_final,
-    t_eval,
-    rtol,
-    atol,
-    max_step,
-    first_step,
-    sides,
-    margin,
-    bound,
-    max_steps,
-    Y_out,
-    Y_stop,
-    status,
-    n_out,
-    t_stop,
-    event_index,
-    steps,
-):
+    rhs, events, n_events, Y0, P, t0, t_final, t_eval, rtol, atol, max_step, first_step, sides, margin, bound,
+    max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
+):  # fmt: skip
     """:func:`integrate` for every row of ``Y0`` (with parameters ``P[row]``), rows in parallel."""
     for row in numba.prange(Y0.shape[0]):
         s, m, ts, k, ns = integrate(
-            rhs,
-            events,
-            n_events,
-            Y0[row],
-            P[row],
-            t0,
-            t_final,
-            t_eval,
-            rtol,
-            atol,
-            max_step,
-            first_step,
-            sides[row],
-            margin,
-            bound,
-            max_steps,
-            Y_out[row],
-            Y_stop[row],
-        )
+            rhs, events, n_events, Y0[row], P[row], t0, t_final, t_eval, rtol, atol, max_step, first_step,
+            sides[row], margin, bound, max_steps, Y_out[row], Y_stop[row],
+        )  # fmt: skip
         status[row] = s
         n_out[row] = m
         t_stop[row] = ts

@@ -34,24 +34,20 @@ from .dop853 import (
     _D,
     _E3,
     _E5,
-    _EXPONENT,
-    _MAX_FACTOR,
-    _MIN_FACTOR,
     _N_EXTENDED,
     _N_STAGES,
     _OPTIONS,
     _POWER,
-    _SAFETY,
     _STEP_OPTIONS,
     COMPLETED,
-    KERNEL,
     Kernel,
     _f8,
     _initial_step,
     _margin_values,
     _mat,
-    _vec,
+    _next_step,
 )
+from .dop853_batch import BATCH_SIGNATURE
 
 __all__ = ["DEFAULT_LANES", "LANE_KERNEL", "LaneKernel", "integrate_lanes"]
 
@@ -61,8 +57,6 @@ LANE_KERNEL = types.FunctionType(types.void(_f8, _mat, _mat, _mat))
 #: Rows per group (measured on scenario A: 1 -> 16 lanes cut the time per row 3.4x, 32 lanes 3.9x; wider
 #: groups share one step size among more rows, which costs steps when the rows differ).
 DEFAULT_LANES = 16
-
-_cube = types.float64[:, :, ::1]
 
 
 @numba.njit(**_STEP_OPTIONS)
@@ -283,6 +277,59 @@ def _finish(t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_o
             Y_stop[row, i] = y[i, lane]
 
 
+@numba.njit(**_STEP_OPTIONS)
+def _attempt_steps(rhs_lanes, t, y, f, h_abs, min_step, t_final, Pg, K, y_new, tmp, rtol, atol, errors, r0,
+                   active, redo, n_active, n_steps, max_steps):  # fmt: skip
+    """Group steps from ``t`` until one is accepted for every active lane (lanes whose step is not finite
+    retire on the way).
+
+    Returns ``(accepted, t_new, h, h_abs, n_active, n_steps)``; not ``accepted``: the group gives up (step
+    limit, step below round-off) or has no active lane left.
+    """
+    rejected = False
+    while True:
+        n_steps += 1
+        if h_abs < min_step or n_steps > max_steps:
+            return False, t, 0.0, h_abs, n_active, n_steps
+        t_new = min(t + h_abs, t_final)
+        h = t_new - t
+        h_abs = abs(h)
+        _rk_step(rhs_lanes, t, y, f, h, Pg, K, y_new, tmp)
+        _error_norms(K, h, y, y_new, rtol, atol, errors)
+        error, retired = _group_error(errors, active, redo, r0)
+        n_active -= retired
+        if n_active == 0:
+            return False, t_new, h, h_abs, n_active, n_steps
+        h_abs = _next_step(h_abs, error, rejected)
+        if error < 1.0:
+            return True, t_new, h, h_abs, n_active, n_steps
+        rejected = True
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _start_outputs(t_eval, t, y, r0, Y_out):
+    """Rows of ``Y_out`` at the output times at the start (the initial states); returns their number."""
+    n, L = y.shape
+    count = 0
+    while count < t_eval.size and t_eval[count] <= t:
+        for lane in range(L):
+            for i in range(n):
+                Y_out[r0 + lane, count, i] = y[i, lane]
+        count += 1
+    return count
+
+
+@numba.njit(**_STEP_OPTIONS)
+def _dense_outputs(t_eval, count, t, t_new, h, y, F, r0, active, Y_out):
+    """The active lanes' rows of ``Y_out`` at the output times up to ``t_new``; returns the new count."""
+    while count < t_eval.size and t_eval[count] <= t_new:
+        for lane in range(y.shape[1]):
+            if active[lane]:
+                _dense_eval_lane(t_eval[count], t, h, y, F, lane, Y_out[r0 + lane, count])
+        count += 1
+    return count
+
+
 @numba.njit(**_OPTIONS)
 def _integrate_group(
     rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
@@ -291,7 +338,6 @@ def _integrate_group(
 ):  # fmt: skip
     """Rows ``r0 .. r0 + L - 1`` as lanes: the loop of :func:`nonholonomic.sim.dop853.integrate`."""
     n = Y0.shape[1]
-    n_eval = t_eval.size
     y, Pg = _gather(Y0, P, shared, r0, L)
     K = np.empty((_N_EXTENDED, n, L))
     F = np.empty((_POWER, n, L))
@@ -306,55 +352,23 @@ def _integrate_group(
         active, redo, old_values,
     )  # fmt: skip
     n_active = int(np.sum(active))
-    i_eval = 0
-    count = 0
-    while i_eval < n_eval and t_eval[i_eval] <= t:
-        for lane in range(L):
-            for i in range(n):
-                Y_out[r0 + lane, count, i] = y[i, lane]
-        count += 1
-        i_eval += 1
+    count = _start_outputs(t_eval, t, y, r0, Y_out)
     n_steps = 0
     while t < t_final and n_active > 0:
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         h_abs = min(max(h_abs, min_step), max_step)
-        rejected = False
-        give_up = False
-        t_new = t
-        h = 0.0
-        while True:  # attempt steps until one is accepted for every active lane
-            n_steps += 1
-            if h_abs < min_step or n_steps > max_steps:
-                give_up = True
-                break
-            t_new = min(t + h_abs, t_final)
-            h = t_new - t
-            h_abs = abs(h)
-            _rk_step(rhs_lanes, t, y, f, h, Pg, K, y_new, tmp)
-            _error_norms(K, h, y, y_new, rtol, atol, errors)
-            error, retired = _group_error(errors, active, redo, r0)
-            n_active -= retired
-            if n_active == 0:
-                break
-            if error < 1.0:
-                factor = _MAX_FACTOR if error == 0.0 else min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
-                h_abs *= min(1.0, factor) if rejected else factor
-                break
-            h_abs *= max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
-            rejected = True
-        if give_up or n_active == 0:
+        accepted, t_new, h, h_abs, n_active, n_steps = _attempt_steps(
+            rhs_lanes, t, y, f, h_abs, min_step, t_final, Pg, K, y_new, tmp, rtol, atol, errors, r0, active,
+            redo, n_active, n_steps, max_steps,
+        )  # fmt: skip
+        if not accepted:
             break
         n_active -= _retire_crossings(
             events, n_events, t_new, y_new, P, r0, sides, margin, bound, active, redo, old_values
         )
-        if i_eval < n_eval and t_eval[i_eval] <= t_new:
+        if count < t_eval.size and t_eval[count] <= t_new:
             _dense_coefficients(rhs_lanes, t, h, y, y_new, K[_N_STAGES], Pg, K, F, tmp)
-            while i_eval < n_eval and t_eval[i_eval] <= t_new:
-                for lane in range(L):
-                    if active[lane]:
-                        _dense_eval_lane(t_eval[i_eval], t, h, y, F, lane, Y_out[r0 + lane, count])
-                count += 1
-                i_eval += 1
+            count = _dense_outputs(t_eval, count, t, t_new, h, y, F, r0, active, Y_out)
         t = t_new
         for i in range(n):
             for lane in range(L):
@@ -365,34 +379,12 @@ def _integrate_group(
     )
 
 
+_BATCH = BATCH_SIGNATURE.args
+#: :func:`nonholonomic.sim.dop853_batch.integrate_batch`'s arguments with the lane kernel first, whether
+#: every row has the same parameters and the lanes per group after ``P``, and ``redo`` (N) last: the rows
+#: left to the one-row integrator.
 _LANES_SIGNATURE = types.void(
-    LANE_KERNEL,  # rhs on lanes
-    KERNEL,  # rhs of one row (initial step)
-    KERNEL,  # events of one row
-    types.int64,  # number of events
-    _mat,  # Y0 (N, n)
-    _mat,  # P (N, n_p)
-    types.boolean,  # every row has the same parameters
-    types.int64,  # lanes per group
-    _f8,  # t0
-    _f8,  # t_final
-    _vec,  # t_eval
-    _f8,  # rtol
-    _f8,  # atol
-    _f8,  # max_step
-    _f8,  # first_step
-    _mat,  # sides (N, n_events or 1)
-    _f8,  # margin
-    _f8,  # bound
-    types.int64,  # step limit
-    _cube,  # Y_out (N, T, n)
-    _mat,  # Y_stop (N, n)
-    types.int64[::1],  # status (N)
-    types.int64[::1],  # n_out (N)
-    _vec,  # t_stop (N)
-    types.int64[::1],  # event index (N)
-    types.int64[::1],  # steps (N)
-    types.boolean[::1],  # redo (N): rows left to the one-row integrator
+    LANE_KERNEL, *_BATCH[:5], types.boolean, types.int64, *_BATCH[5:], types.boolean[::1]
 )
 
 
