@@ -270,6 +270,14 @@ def _dense_ready(ready, rhs, t, h, y, y_new, p, K, F, tmp):
     return True
 
 
+@numba.njit(**_STEP_OPTIONS)
+def _earlier(which, t_stop, k, root):
+    """The first stop of a step: ``(k, root)`` if it comes first (or is the first found), else unchanged."""
+    if which < 0 or root < t_stop:
+        return k, root
+    return which, t_stop
+
+
 _INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, types.int64))(
     KERNEL,  # rhs
     KERNEL,  # events
@@ -389,17 +397,13 @@ def integrate(
                     root = _locate(
                         events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
                     )
-                    if stop_which < 0 or root < t_stop:
-                        stop_which = k
-                        t_stop = root
+                    stop_which, t_stop = _earlier(stop_which, t_stop, k, root)
         if _max_abs(y_new) >= bound:
             dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
             root = _locate(
                 events, n_events, n_events, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
             )
-            if stop_which < 0 or root < t_stop:
-                stop_which = n_events
-                t_stop = root
+            stop_which, t_stop = _earlier(stop_which, t_stop, n_events, root)
         if stop_which >= 0:
             while i_eval < n_eval and t_eval[i_eval] <= t_stop:
                 _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
