@@ -280,59 +280,66 @@ def _final(states: Sequence[Series], duration: float) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------- methods
 def _sinusoids(structure: ChainStructure, x0, xf, T) -> list[_Segment]:
-    depth = max(structure.chain_lengths)
-    first_needed = None
-    if abs(xf[0] - x0[0]) > _ZERO or any(abs(xf[c[0]] - x0[c[0]]) > _ZERO for c in structure.chains):
-        first_needed = 0
-    else:
-        for k in range(1, depth):
-            if any(len(c) > k and abs(xf[c[k]] - x0[c[k]]) > _ZERO for c in structure.chains):
-                first_needed = k
-                break
+    """Murray-Sastry: constant inputs, then one segment of sinusoids per level of the chains."""
+    first_needed = _first_level_to_move(structure, x0, xf)
     if first_needed is None:
-        return [
-            _Segment(
-                0.0,
-                T,
-                [Series.constant(0.0) for _ in range(structure.m)],
-                _propagate(structure, x0, [Series.constant(0.0)] * structure.m),
-                "rest",
-            )
-        ]
-    steps = list(range(first_needed, depth))
+        rest = [Series.constant(0.0) for _ in range(structure.m)]
+        states = _propagate(structure, x0, [Series.constant(0.0)] * structure.m)
+        return [_Segment(0.0, T, rest, states, "rest")]
+    steps = list(range(first_needed, max(structure.chain_lengths)))
     duration = T / len(steps)
     segments, x, start = [], np.array(x0, dtype=float), 0.0
     for k in steps:
         if k == 0:
-            inputs = [Series.constant((xf[0] - x[0]) / duration)]
-            inputs += [Series.constant((xf[c[0]] - x[c[0]]) / duration) for c in structure.chains]
-            label = "constant inputs: x1 and the chain tops to their targets"
+            inputs, label = _constant_inputs(structure, x, xf, duration)
         else:
-            omega = 2 * np.pi / duration
-            unit_u1 = Series.sine(1.0, omega)
-            deltas = np.array([xf[c[k]] - x[c[k]] if len(c) > k else 0.0 for c in structure.chains])
-            # effect on level k of b = 1 with a = 1 (it scales as a^k b)
-            gain = np.array(
-                [
-                    _chain_response(structure, j, unit_u1, Series.cosine(1.0, omega, k), duration)[k]
-                    if len(c) > k
-                    else 0.0
-                    for j, c in enumerate(structure.chains)
-                ]
-            )
-            reference = np.max(np.abs(gain)) if np.any(gain) else 1.0
-            biggest = np.max(np.abs(deltas)) if deltas.size else 0.0
-            a = (biggest / reference) ** (1.0 / (k + 1)) if biggest > _ZERO else 0.0
-            inputs = [Series.sine(a, omega)]
-            for j, c in enumerate(structure.chains):
-                b = deltas[j] / (a**k * gain[j]) if (len(c) > k and a > 0 and abs(gain[j]) > 0) else 0.0
-                inputs.append(Series.cosine(b, omega, k))
-            label = f"sinusoids at harmonic {k}: level {k} of the chains"
+            inputs, label = _harmonic_inputs(structure, x, xf, k, duration)
         states = _propagate(structure, x, inputs)
         segments.append(_Segment(start, duration, inputs, states, label))
         x = _final(states, duration)
         start += duration
     return segments
+
+
+def _first_level_to_move(structure: ChainStructure, x0, xf) -> int | None:
+    """The lowest chain level (0: x1 and the tops) whose target differs from the start; None: at rest."""
+    if abs(xf[0] - x0[0]) > _ZERO or any(abs(xf[c[0]] - x0[c[0]]) > _ZERO for c in structure.chains):
+        return 0
+    for k in range(1, max(structure.chain_lengths)):
+        if any(len(c) > k and abs(xf[c[k]] - x0[c[k]]) > _ZERO for c in structure.chains):
+            return k
+    return None
+
+
+def _constant_inputs(structure: ChainStructure, x, xf, duration: float) -> tuple[list, str]:
+    """Constant inputs that take x1 and the chain tops to their targets in ``duration``."""
+    inputs = [Series.constant((xf[0] - x[0]) / duration)]
+    inputs += [Series.constant((xf[c[0]] - x[c[0]]) / duration) for c in structure.chains]
+    return inputs, "constant inputs: x1 and the chain tops to their targets"
+
+
+def _harmonic_inputs(structure: ChainStructure, x, xf, k: int, duration: float) -> tuple[list, str]:
+    """``u1 = a sin(w t)``, ``w_j = b_j cos(k w t)``: level k of every chain to its target."""
+    omega = 2 * np.pi / duration
+    unit_u1 = Series.sine(1.0, omega)
+    deltas = np.array([xf[c[k]] - x[c[k]] if len(c) > k else 0.0 for c in structure.chains])
+    # effect on level k of b = 1 with a = 1 (it scales as a^k b)
+    gain = np.array(
+        [
+            _chain_response(structure, j, unit_u1, Series.cosine(1.0, omega, k), duration)[k]
+            if len(c) > k
+            else 0.0
+            for j, c in enumerate(structure.chains)
+        ]
+    )
+    reference = np.max(np.abs(gain)) if np.any(gain) else 1.0
+    biggest = np.max(np.abs(deltas)) if deltas.size else 0.0
+    a = (biggest / reference) ** (1.0 / (k + 1)) if biggest > _ZERO else 0.0
+    inputs = [Series.sine(a, omega)]
+    for j, c in enumerate(structure.chains):
+        b = deltas[j] / (a**k * gain[j]) if (len(c) > k and a > 0 and abs(gain[j]) > 0) else 0.0
+        inputs.append(Series.cosine(b, omega, k))
+    return inputs, f"sinusoids at harmonic {k}: level {k} of the chains"
 
 
 def _generator_profile(x0, xf, T, excursion):
@@ -722,17 +729,27 @@ class Plan:
             if not run.completed:
                 break
             q = run.states[-1]
-        message = run.message if not run.completed else (
-            f"completed: the {self.method} plan integrated over {self.duration:g} s, "
-            f"{len(pieces)} segment{'s' if len(pieces) > 1 else ''} one at a time"
+        message = (
+            run.message
+            if not run.completed
+            else (
+                f"completed: the {self.method} plan integrated over {self.duration:g} s, "
+                f"{len(pieces)} segment{'s' if len(pieces) > 1 else ''} one at a time"
+            )
         )
         event = None
         if not run.completed:
             event = start + (run.event_time if run.event_time is not None else run.time[-1])
         return SimulationResult(
-            time=np.concatenate(times), states=np.concatenate(states), inputs=np.concatenate(inputs),
-            status=run.status, message=message, event_time=event, state_names=run.state_names,
-            input_names=run.input_names, system=self.system,
+            time=np.concatenate(times),
+            states=np.concatenate(states),
+            inputs=np.concatenate(inputs),
+            status=run.status,
+            message=message,
+            event_time=event,
+            state_names=run.state_names,
+            input_names=run.input_names,
+            system=self.system,
         )
 
     def _segment_law(self, segment, start: float, inverse, open_loop: bool):
