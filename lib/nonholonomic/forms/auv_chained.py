@@ -137,15 +137,30 @@ class AUVChainedTransform:
         self.tolerance = check_tolerance(tolerance, "tolerance", where="AUVChainedTransform")
         self.system: DriftlessSystem = auv()
         self.chained: ChainedSystem = chained_form((2, 2, 1), name="auv chained form")
-        q = self.system.states
-        x, y, z, phi, theta, psi = q
-        self.states = q
+        self.states = self.system.states
         self.chained_states = self.chained.states
-        R = rotation_matrix(phi, theta, psi)
-        self.rotation = R
-        r = lambda i, j: R[i - 1, j - 1]  # noqa: E731 - the seed's 1-based r_ij
-        trace1 = 1 + R.trace()
+        _, _, _, phi, theta, psi = self.states
+        self.rotation = rotation_matrix(phi, theta, psi)
+        self._coordinates()
+        self._inputs()
+        self._inverse()
+        self._guards = compile_matrix(
+            sp.Matrix([sp.cos(psi), sp.cos(theta), 1 + self.rotation.trace()]), self.states
+        )
+        self._map = compile_matrix(self.map, self.states)
+        self._jacobian = compile_matrix(self.jacobian, self.states)
+        self._beta = compile_matrix(self.beta, self.states)
+        self._beta_inverse = compile_matrix(self.beta_inverse, self.states)
 
+    def _r(self, i: int, j: int) -> sp.Expr:
+        """The seed's 1-based entry r_ij of the rotation matrix."""
+        return self.rotation[i - 1, j - 1]
+
+    def _coordinates(self) -> None:
+        """f1, h and the chained coordinates (seed eq. (3.21)-(3.23)), derived and checked (readable form)."""
+        q = self.states
+        x, y, z, phi, theta, psi = q
+        r, trace1 = self._r, 1 + self.rotation.trace()
         # seed eq. (3.21): normalise g1 so that L_f1 h1 = 1
         self.f1 = (self.system.fields[0] / (sp.cos(psi) * sp.cos(theta))).applyfunc(trig_reduce)
         self.h = (x, y, z, (r(3, 2) - r(2, 3)) / trace1)
@@ -159,6 +174,9 @@ class AUVChainedTransform:
         self.jacobian = self.map.jacobian(q)
         self.jacobian_determinant = -(1 + r(1, 1)) / (trace1 * r(1, 1) ** 2 * sp.cos(psi))
 
+    def _inputs(self) -> None:
+        """beta (seed eq. (3.25), corrected), derived as rows of (dx/dq) G and checked; its inverse."""
+        r, trace1 = self._r, 1 + self.rotation.trace()
         # inputs: u = (x1', x2', x4', x6') = rows of (dx/dq) G(q) v
         JG = self.jacobian * self.system.G
         self.beta_derived = JG.extract([0, 1, 3, 5], list(range(4)))
@@ -175,19 +193,15 @@ class AUVChainedTransform:
                 raise AssertionError(f"input map entry {a} != {b}")
         self.beta_inverse = self._invert_beta()
 
-        # closed-form inverse of the coordinate map
+    def _inverse(self) -> None:
+        """The closed-form inverse of the coordinate map: psi, theta, then phi = alpha + 2 atan(x6)."""
+        _, _, _, _, theta, psi = self.states
         X = self.chained_states
         self.alpha = 2 * sp.atan(sp.tan(theta / 2) * sp.tan(psi / 2))
         psi_x = sp.atan(X[1])
         theta_x = -sp.atan(X[3] * sp.cos(psi_x))
         phi_x = 2 * sp.atan(X[5]) + self.alpha.xreplace({theta: theta_x, psi: psi_x})
         self.inverse_map = sp.Matrix([X[0], X[2], X[4], phi_x, theta_x, psi_x])
-
-        self._guards = compile_matrix(sp.Matrix([sp.cos(psi), sp.cos(theta), trace1]), q)
-        self._map = compile_matrix(self.map, q)
-        self._jacobian = compile_matrix(self.jacobian, q)
-        self._beta = compile_matrix(self.beta, q)
-        self._beta_inverse = compile_matrix(self.beta_inverse, q)
 
     def _invert_beta(self) -> sp.Matrix:
         """Solve ``u = beta v`` for v by its block structure (u1 | u2, u3 | u4)."""
@@ -226,17 +240,14 @@ class AUVChainedTransform:
         return finish(self._guards(rows)[..., 0], single)
 
     def _checked(self, q, name: str, what: str = "q") -> tuple[np.ndarray, bool]:
+        """q as rows, refused outside the domain."""
         rows, single = as_rows(q, 6, name=name, what=what)
-        values = self._guards(rows)[..., 0]
-        refuse(
-            name,
-            values,
-            _CONDITIONS,
-            single,
-            domain=_DOMAIN,
-            tolerance=self.tolerance,
-        )
+        self._refuse_outside(rows, single, name, _DOMAIN)
         return rows, single
+
+    def _refuse_outside(self, rows: np.ndarray, single: bool, name: str, domain: str) -> None:
+        """Raise SingularConfigurationError for the first row within the tolerance of the boundary."""
+        refuse(name, self._guards(rows)[..., 0], _CONDITIONS, single, domain=domain, tolerance=self.tolerance)
 
     def check_domain(self, q) -> np.ndarray:
         """Return q as an array, or raise :class:`~nonholonomic.SingularConfigurationError` outside D.
@@ -338,15 +349,7 @@ class AUVChainedTransform:
             phi = np.where(phi > np.pi, phi - 2 * np.pi, phi)
             phi = np.where(phi <= -np.pi, phi + 2 * np.pi, phi)
         q = np.column_stack([rows[:, 0], rows[:, 2], rows[:, 4], phi, theta, psi])
-        values = self._guards(q)[..., 0]
-        refuse(
-            name,
-            values,
-            _CONDITIONS,
-            single,
-            domain="x is too large: its preimage is at the boundary of the domain",
-            tolerance=self.tolerance,
-        )
+        self._refuse_outside(q, single, name, "x is too large: its preimage is at the boundary of the domain")
         return finish(q, single)
 
     def jacobian_at(self, q) -> np.ndarray:
