@@ -196,7 +196,16 @@ def from_constraints(
     kwargs = check_keywords(kwargs, DriftlessSystem, where=where, exclude=given)
     C = check_matrix(C, "C", where=where)
     states = _states(states, where)
-    n = len(states)
+    params = _checked_constraints(C, states, parameters, where)
+    columns = null_space_basis(C, states) if basis is None else _given_basis(basis, C, states, params, where)
+    return DriftlessSystem(
+        states, columns, inputs=inputs, constraints=C, parameters=params, name=name, **kwargs
+    )
+
+
+def _checked_constraints(C: sp.Matrix, states: tuple, parameters, where: str) -> dict:
+    """The checked parameters, once C has one column per state, entries in them and independent rows."""
+    n, k = len(states), C.shape[0]
     if C.shape[1] != n:
         raise ArgumentError(
             where,
@@ -204,7 +213,6 @@ def from_constraints(
             f"a matrix with one column per state ({n})",
             received_text=f"shape {C.shape}: C has {C.shape[1]} columns but there are {n} states",
         )
-    k = C.shape[0]
     params = _parameters(parameters, where)
     stray = C.free_symbols - set(states) - set(params)
     if stray:
@@ -223,30 +231,31 @@ def from_constraints(
             received_text=f"{k} constraints of generic rank {rank}",
             detail="the constraints are dependent; remove the redundant rows",
         )
-    if basis is None:
-        columns = null_space_basis(C, states)
-    else:
-        if isinstance(basis, (str, bytes, sp.MatrixBase)) or not isinstance(basis, Sequence):
-            raise ArgumentTypeError(where, "basis", "a sequence of columns", basis)
-        columns = [check_matrix(b, f"basis[{i}]", where=where, shape=(n, 1)) for i, b in enumerate(basis)]
-        if len(columns) != n - k:
-            raise ArgumentError(
-                where,
-                "basis",
-                f"{n - k} columns ({k} independent constraints on {n} states leave "
-                f"{n - k} admissible directions)",
-                received_text=f"{len(columns)} columns, so [C; basis^T] is not square",
-            )
-        if columns and _generic_rank(sp.Matrix.hstack(*columns), (*states, *params), params) < n - k:
-            raise ArgumentError(
-                where,
-                "basis",
-                "independent columns",
-                received_text="a rank-deficient basis (dependent columns)",
-            )
-    return DriftlessSystem(
-        states, columns, inputs=inputs, constraints=C, parameters=params, name=name, **kwargs
-    )
+    return params
+
+
+def _given_basis(basis, C: sp.Matrix, states: tuple, params: dict, where: str) -> list[sp.Matrix]:
+    """The user's basis as columns: n - k of them, independent (admissibility is checked by the system)."""
+    n, k = len(states), C.shape[0]
+    if isinstance(basis, (str, bytes, sp.MatrixBase)) or not isinstance(basis, Sequence):
+        raise ArgumentTypeError(where, "basis", "a sequence of columns", basis)
+    columns = [check_matrix(b, f"basis[{i}]", where=where, shape=(n, 1)) for i, b in enumerate(basis)]
+    if len(columns) != n - k:
+        raise ArgumentError(
+            where,
+            "basis",
+            f"{n - k} columns ({k} independent constraints on {n} states leave "
+            f"{n - k} admissible directions)",
+            received_text=f"{len(columns)} columns, so [C; basis^T] is not square",
+        )
+    if columns and _generic_rank(sp.Matrix.hstack(*columns), (*states, *params), params) < n - k:
+        raise ArgumentError(
+            where,
+            "basis",
+            "independent columns",
+            received_text="a rank-deficient basis (dependent columns)",
+        )
+    return columns
 
 
 def input_change(G_from: sp.Matrix, G_to: sp.Matrix) -> sp.Matrix:
