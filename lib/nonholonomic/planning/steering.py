@@ -703,7 +703,7 @@ class Plan:
         >>> bool(np.abs(run.states[-1] - [0, 1, 0, 0]).max() < 1e-8), float(run.time[-1])
         (True, 12.0)
         """
-        from ..sim.simulation import SimulationResult, simulate
+        from ..sim.simulation import simulate
 
         where = "Plan.simulate"
         rtol = check_scalar(rtol, "rtol", where=where, positive=True)
@@ -711,9 +711,8 @@ class Plan:
         points = check_integer(points_per_segment, "points_per_segment", where=where, minimum=2)
         inverse = _compiled_beta_inverse(self.transform)
         pieces = list(self.segments) or [None]
-        times, states, inputs = [], [], []
         q = np.asarray(self.q0, dtype=float)
-        run = None
+        runs, starts = [], []
         for segment in pieces:
             start = 0.0 if segment is None else segment.start
             duration = self.duration if segment is None else segment.duration
@@ -722,28 +721,34 @@ class Plan:
             run = simulate(
                 self.system, q, duration, law, timepts=samples, rtol=rtol, atol=atol, solver="scipy"
             )
-            skip = 0 if not times else 1
-            times.append(start + run.time[skip:])
-            states.append(run.states[skip:])
-            inputs.append(run.inputs[skip:])
+            runs.append(run)
+            starts.append(start)
             if not run.completed:
                 break
             q = run.states[-1]
+        return self._joined(runs, starts, len(pieces))
+
+    def _joined(self, runs: list, starts: list[float], count: int):
+        """One SimulationResult of the segments' runs (each join once; a run that stopped ends it)."""
+        from ..sim.simulation import SimulationResult
+
+        run, start = runs[-1], starts[-1]
+        skips = [0] + [1] * (len(runs) - 1)
         message = (
             run.message
             if not run.completed
             else (
                 f"completed: the {self.method} plan integrated over {self.duration:g} s, "
-                f"{len(pieces)} segment{'s' if len(pieces) > 1 else ''} one at a time"
+                f"{count} segment{'s' if count > 1 else ''} one at a time"
             )
         )
         event = None
         if not run.completed:
             event = start + (run.event_time if run.event_time is not None else run.time[-1])
         return SimulationResult(
-            time=np.concatenate(times),
-            states=np.concatenate(states),
-            inputs=np.concatenate(inputs),
+            time=np.concatenate([t0 + r.time[k:] for r, t0, k in zip(runs, starts, skips)]),
+            states=np.concatenate([r.states[k:] for r, k in zip(runs, skips)]),
+            inputs=np.concatenate([r.inputs[k:] for r, k in zip(runs, skips)]),
             status=run.status,
             message=message,
             event_time=event,
