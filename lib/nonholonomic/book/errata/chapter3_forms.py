@@ -240,13 +240,6 @@ def _printed_chained(fields, name: str):
     return DriftlessSystem(chained.states, fields, inputs=chained.inputs[: len(fields)], name=name)
 
 
-_check_319_gamma = rank(
-    lambda: _printed_chained(auv_chained().chained.fields[:3], "seed (3.19)"),
-    lambda: auv_chained().chained,
-    "the seed's five equations (3.19) and the chained form (2,2,1)",
-)
-
-
 _ROW_319_GAMMA = dict(
     key="3.19-gamma",
     equation="(3.19)",
@@ -256,18 +249,13 @@ _ROW_319_GAMMA = dict(
     severity="incomplete",
     explanation="The display omits the one-state chain gamma_0 = x6 (x6' = u4 in (3.24)); without it "
     "the form has five states and three inputs for a six-state, four-input vehicle.",
-    check=_check_319_gamma,
+    check=rank(
+        lambda: _printed_chained(auv_chained().chained.fields[:3], "seed (3.19)"),
+        lambda: auv_chained().chained,
+        "the seed's five equations (3.19) and the chained form (2,2,1)",
+    ),
     how_checked="Accessibility rank of the printed equations (on the six chained coordinates) versus "
     "the chained form (2,2,1).",
-)
-
-
-_check_434 = rank(
-    lambda: _printed_chained(
-        [sp.Matrix([1 if i == k else 0 for i in range(6)]) for k in (0, 1, 3, 5)], "seed (4.34)"
-    ),
-    lambda: auv_chained().chained,
-    "(4.34) as printed (x3, x5 never move) and the chained form (3.24)",
 )
 
 
@@ -281,7 +269,13 @@ _ROW_434_CHAINS = dict(
     severity="incomplete",
     explanation="The display equates states with their rates and drops the two chain equations, "
     "which carry all of the nonholonomy; what is printed is an integrator chain of rank 4.",
-    check=_check_434,
+    check=rank(
+        lambda: _printed_chained(
+            [sp.Matrix([1 if i == k else 0 for i in range(6)]) for k in (0, 1, 3, 5)], "seed (4.34)"
+        ),
+        lambda: auv_chained().chained,
+        "(4.34) as printed (x3, x5 never move) and the chained form (3.24)",
+    ),
     how_checked="Accessibility rank of the printed equations versus the chained form (3.24).",
 )
 
@@ -476,13 +470,6 @@ def _power_coordinates(printed: bool) -> sp.Matrix:
     return seed.jacobian(P.chained.states)
 
 
-_check_437 = rank(
-    lambda: _power_coordinates(True),
-    lambda: _power_coordinates(False),
-    "the Jacobian of the power coordinates (4.37) (seven functions of six states) and of the library's six",
-)
-
-
 _ROW_437_Z3 = dict(
     key="4.37-z3",
     equation="(4.37)-(4.38)",
@@ -493,7 +480,12 @@ _ROW_437_Z3 = dict(
     explanation="z3 duplicates y4 (k = 0 is outside 1 <= k <= n_j in (4.35)), so (4.37) is not a "
     "coordinate system and (4.38) repeats y4' = u4. The library uses the six coordinates with chain "
     "lengths (2, 2, 1); rho(z) of (4.39) then reads z1^2 + z2^2 + y4^2.",
-    check=_check_437,
+    check=rank(
+        lambda: _power_coordinates(True),
+        lambda: _power_coordinates(False),
+        "the Jacobian of the power coordinates (4.37) (seven functions of six states) and of the library's "
+        "six",
+    ),
     how_checked="Rank of the Jacobian of the seed's seven functions versus the determinant of the "
     "library's six.",
 )

@@ -73,13 +73,6 @@ def _z3_second_derivative(printed: bool) -> sp.Expr:
     return sp.expand(u3 * (u1 if printed else state[6]) + CHAINED_STATES[3] * r1)
 
 
-_check_426 = rank(
-    lambda: _decoupling_matrix(True),
-    lambda: _decoupling_matrix(False),
-    "the decoupling matrix: of z' with zeta1 = r1 (no integrator), of z'' with zeta1' = r1 (det zeta1^2)",
-)
-
-
 _ROW_426_ZETA_DOT = dict(
     key="4.26-zeta-dot",
     equation="(4.26), (4.29)",
@@ -89,17 +82,13 @@ _ROW_426_ZETA_DOT = dict(
     explanation="The dots are missing: the compensator states are the outputs of integrators whose "
     "inputs are the new inputs. Read literally, zeta1 = r1 adds no state, u1 = r1 is a static input "
     "and the decoupling matrix stays the singular (4.23).",
-    check=_check_426,
+    check=rank(
+        lambda: _decoupling_matrix(True),
+        lambda: _decoupling_matrix(False),
+        "the decoupling matrix: of z' with zeta1 = r1 (no integrator), of z'' with zeta1' = r1 (det zeta1^2)",
+    ),
     how_checked="Decoupling matrix of the outputs with the printed (algebraic) reading versus that "
     "of z'' along the extended system, derived by symbolic differentiation.",
-)
-
-
-_check_427 = identity(
-    lambda: _z3_second_derivative(True),
-    lambda: _z3_second_derivative(False),
-    lambda: output_derivatives()[2][2],
-    "z3'' along the extended system",
 )
 
 
@@ -112,7 +101,12 @@ _ROW_427_ZETA1 = dict(
     explanation="After the extension u1 is not an input any more but the state zeta1; the second row "
     "already has zeta1, the third keeps u1. Only after substituting (4.26) again does the row agree "
     "with the decoupling matrix printed next to it.",
-    check=_check_427,
+    check=identity(
+        lambda: _z3_second_derivative(True),
+        lambda: _z3_second_derivative(False),
+        lambda: output_derivatives()[2][2],
+        "z3'' along the extended system",
+    ),
     how_checked="x5'' computed by differentiating twice along the extended field and compared with "
     "the printed row (u1 a free symbol) and the corrected one.",
 )
@@ -238,15 +232,6 @@ def _tracking_run(printed: bool):
     )
 
 
-_check_432_x2 = simulation(
-    lambda: _tracking_run(True),
-    lambda: _tracking_run(False),
-    lambda run: residual(run.chained_error, 0.0),
-    "DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| (x2(0) = y_d(0)/x_d'(0) "
-    "printed, y_d'(0)/x_d'(0) corrected)",
-)
-
-
 _ROW_432_X2 = dict(
     key="4.32-x2",
     equation="(4.32)",
@@ -259,7 +244,13 @@ _ROW_432_X2 = dict(
     "middle expression says), not y_d. For the sinusoid y_d(0) = 0 while y_d'(0) = a omega, so the "
     "printed value starts the plant off the reference and the claimed exact reproduction fails. The "
     "last rows name the reference x_d5, x_d6 where the plant's x5, x6 are meant.",
-    check=_check_432_x2,
+    check=simulation(
+        lambda: _tracking_run(True),
+        lambda: _tracking_run(False),
+        lambda run: residual(run.chained_error, 0.0),
+        "DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| (x2(0) = y_d(0)/x_d'(0) "
+        "printed, y_d'(0)/x_d'(0) corrected)",
+    ),
     how_checked="The dynamic extension simulated from the printed and from the corrected "
     "initialization; the error must stay at integration accuracy.",
 )
