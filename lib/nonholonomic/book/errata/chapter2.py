@@ -310,7 +310,7 @@ _ROW_215_COMPENSATOR = dict(
 
 
 # ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of chapters 1 and 2, built on demand (nothing is registered on import).
+#: The errata of chapters 1 and 2, in the seed's order (:func:`~nonholonomic.book.errata.table` builds them).
 TABLE = (
     _ROW_11_LINEAR,
     _ROW_22_NULLSPACE_DIM,

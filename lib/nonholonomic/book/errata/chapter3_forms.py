@@ -492,7 +492,7 @@ _ROW_437_Z3 = dict(
 
 
 # ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of (3.19)-(3.25) and (4.34)-(4.38), built on demand (nothing is registered on import).
+#: The errata of (3.19)-(3.25) and (4.34)-(4.38), in the seed's order (built by ``errata.table``).
 TABLE = (
     _ROW_319_LEVELS,
     _ROW_319_GAMMA,

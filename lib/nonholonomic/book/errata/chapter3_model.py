@@ -417,7 +417,7 @@ _ROW_318_FROZEN_TIME = dict(
 
 
 # ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the AUV model and its controllability, (3.1)-(3.18), built on demand.
+#: The errata of the AUV model and its controllability, (3.1)-(3.18), in the seed's order.
 TABLE = (
     _ROW_32_R13,
     _ROW_39_A_ROW,

@@ -29,6 +29,8 @@ Examples
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import sympy as sp
 
@@ -112,47 +114,64 @@ _ROW_427_ZETA1 = dict(
 )
 
 
-def _check_443_poles() -> CheckResult:
+@cache
+def _closed_loop_outputs():
+    """(z, z', z'', state) along the extended field (4.26) closed by the law's (u2, u3) and (r1, r4) = xi'."""
     from ...control.controllers import CHAINED_STATES, DynamicExtension
-    from ...control.controllers.base import SIGNALS
 
     state, inputs, field = extended_system()
     controller = DynamicExtension()
     u, xi_dot = controller.law()
     zeta1, zeta2 = controller.compensator_symbols
-    # the closed loop: the extended field with the law's (u2, u3) and (r1, r4) = xi_dot
     law = dict(zip(inputs, (xi_dot[0], u[1], u[2], xi_dot[1])))
-    rename = {state[6]: zeta1, state[7]: zeta2}
-    closed = field.xreplace(law).xreplace(rename)
+    closed = field.xreplace(law).xreplace({state[6]: zeta1, state[7]: zeta2})
     z = DynamicExtension.outputs()
     full_state = [*CHAINED_STATES, zeta1, zeta2]
     zddot = (z.jacobian(full_state) * closed).jacobian(full_state) * closed
-    zd = [SIGNALS[f"zd{i}"] for i in range(1, 5)]
-    zd_dot = [SIGNALS[f"zd{i}_dot"] for i in range(1, 5)]
-    zd_ddot = [SIGNALS[f"zd{i}_ddot"] for i in range(1, 5)]
-    zdot = z.jacobian(full_state) * closed
-    kp, kv = sp.symbols("kp1:5", real=True), sp.symbols("kv1:5", real=True)
-    # e = z - z_d must obey e'' + kv e' + kp e = 0 identically (the exact linear closed loop)
+    return z, z.jacobian(full_state) * closed, zddot, full_state
+
+
+def _error_law_is_exact(kp, kv) -> bool:
+    """e = z - z_d obeys e'' + kv e' + kp e = 0 identically along the closed loop (the exact linear loop)."""
+    from ...control.controllers.base import SIGNALS
+
+    z, zdot, zddot, _ = _closed_loop_outputs()
+    zd, zd_dot, zd_ddot = ([SIGNALS[f"zd{i}{d}"] for i in range(1, 5)] for d in ("", "_dot", "_ddot"))
     residual = [
         sp.simplify(zddot[i] - zd_ddot[i] + kv[i] * (zdot[i] - zd_dot[i]) + kp[i] * (z[i] - zd[i]))
         for i in range(4)
     ]
+    return all(r == 0 for r in residual)
+
+
+def _closed_loop_polynomial(kp, kv) -> tuple[sp.Expr, list]:
+    """prod (s^2 + kv_i s + kp_i) at the library's gains, and its roots with multiplicity."""
+    from ...control.controllers import DynamicExtension
+
     s = sp.Symbol("s")
-    values = {k: sp.nsimplify(v) for k, v in controller.gain_values().items()}
+    values = {k: sp.nsimplify(v) for k, v in DynamicExtension().gain_values().items()}
     polynomial = sp.expand(sp.prod([s**2 + values[kv[i]] * s + values[kp[i]] for i in range(4)]))
     roots = sp.roots(sp.Poly(polynomial, s))
-    poles = [root for root, multiplicity in roots.items() for _ in range(multiplicity)]
+    return polynomial, [root for root, multiplicity in roots.items() for _ in range(multiplicity)]
+
+
+def _check_443_poles() -> CheckResult:
+    from ...control.controllers import DynamicExtension
+
+    kp, kv = sp.symbols("kp1:5", real=True), sp.symbols("kv1:5", real=True)
+    exact = _error_law_is_exact(kp, kv)
+    polynomial, poles = _closed_loop_polynomial(kp, kv)
+    states = len(_closed_loop_outputs()[3])
     try:
         DynamicExtension(poles=[-2.0] * 6)
         six_accepted = True
     except ValueError:
         six_accepted = False
-    exact = all(r == 0 for r in residual)
     return CheckResult(
         exact and len(poles) == 6 and six_accepted,
-        exact and len(poles) == len(full_state) == 8 and set(poles) == {-2},
+        exact and len(poles) == states == 8 and set(poles) == {-2},
         f"e'' + kv e' + kp e = 0 holds identically: {exact}; closed-loop polynomial {sp.factor(polynomial)} "
-        f"of degree {len(poles)} on {len(full_state)} states; six poles accepted by the law: {six_accepted}",
+        f"of degree {len(poles)} on {states} states; six poles accepted by the law: {six_accepted}",
     )
 
 
@@ -524,7 +543,7 @@ _ROW_441_Z = dict(
 
 
 # ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the exact linearization and point stabilization (§4.4-4.5), built on demand.
+#: The errata of the exact linearization and point stabilization (§4.4-4.5), in the seed's order.
 TABLE = (
     _ROW_426_ZETA_DOT,
     _ROW_427_ZETA1,

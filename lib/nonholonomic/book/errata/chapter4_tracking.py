@@ -440,7 +440,7 @@ _ROW_431_INITIAL = dict(
 
 
 # ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the reference trajectories and the approximate-linearization tracker, built on demand.
+#: The errata of the reference trajectories and the approximate-linearization tracker, in the seed's order.
 TABLE = (
     _ROW_41_SOURCE,
     _ROW_44_PHI_COT,
