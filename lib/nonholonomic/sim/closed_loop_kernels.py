@@ -123,11 +123,13 @@ class CompiledClosedLoop:
     Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
 
     >>> import numpy as np
-    >>> controller, reference, loop, p, s0 = _example_loop()  # as built in :func:`compiled_closed_loop`
+    >>> import nonholonomic as nh
+    >>> a = nh.scenarios.scenario_a()
+    >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
     >>> loop.n, loop.n_plant, loop.event_descriptions  # the chained form is defined everywhere
     (6, 6, ())
-    >>> out = np.zeros(loop.n)
-    >>> loop.rhs(0.0, s0, p, out)  # scenario A's start
+    >>> p, out = loop.parameter_vector(a.controller, a.reference, None), np.zeros(loop.n)
+    >>> loop.rhs(0.0, np.array(a.initial_state), p, out)  # scenario A's start
     >>> out.round(4) + 0.0
     array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
     >>> loop.batch_outputs is not None  # the batch kernels, compiled when first asked for
@@ -195,10 +197,12 @@ class CompiledClosedLoop:
 
         Examples
         --------
-        >>> controller, reference, loop, p, s0 = _example_loop()  # as built in :func:`compiled_closed_loop`
-        >>> loop.parameter_vector(controller, reference, {"a": 2.0}).round(4)  # k1..k6, a, omega
+        >>> import nonholonomic as nh
+        >>> a = nh.scenarios.scenario_a()  # the approximate linearization along sinusoid(1, pi)
+        >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
+        >>> loop.parameter_vector(a.controller, a.reference, {"a": 2.0}).round(4)  # k1..k6, a, omega
         array([2.    , 4.    , 4.    , 4.    , 4.    , 2.    , 2.    , 3.1416])
-        >>> loop.parameter_vector(controller, reference, {"b": 2.0})
+        >>> loop.parameter_vector(a.controller, a.reference, {"b": 2.0})
         Traceback (most recent call last):
         ...
         nonholonomic.core.errors.ArgumentError: simulate_closed_loop: reference_parameters must be ...
@@ -445,19 +449,3 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
         StructureHolder(_reference_key(reference), reference),
     )
 
-
-def _example_loop():
-    """The setup of the examples here and in :mod:`~nonholonomic.sim.closed_loop_run`, said once.
-
-    The approximate linearization on the chained plant tracking ``sinusoid(a=1.0, omega=np.pi)``, as
-    built in the example of :func:`compiled_closed_loop`: ``(controller, reference, loop, p, s0)`` with
-    ``p`` the default parameter vector and ``s0`` scenario A's start.
-    """
-    from ..control.controllers import ApproximateLinearization
-    from ..control.trajectories import sinusoid
-    from .plants import CHAINED
-
-    controller, reference = ApproximateLinearization(), sinusoid(a=1.0, omega=np.pi)
-    loop = compiled_closed_loop(controller, CHAINED, reference)
-    p = loop.parameter_vector(controller, reference, None)
-    return controller, reference, loop, p, np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])

@@ -110,13 +110,16 @@ def status_and_message(
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
-    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
+    >>> import nonholonomic as nh
     >>> from nonholonomic.sim import dop853
-    >>> status_and_message(dop853.COMPLETED, 1.0, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=s0)
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> loop = compiled_closed_loop(nh.controllers.DynamicExtension(), nh.sim.ORIGINAL, None)
+    >>> y = [1.0, 2.0, 3.0, 0.0, 0.0, 0.5, 1.0, 0.0]  # q, then the compensator (zeta1, zeta2)
+    >>> status_and_message(dop853.COMPLETED, 1.0, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=y)
     (<Status.COMPLETED: 'completed'>, 'completed the horizon of 1 s')
-    >>> status_and_message(dop853.DIVERGED, 0.25, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=s0)
+    >>> status_and_message(dop853.EVENT, 0.25, 3, loop, 1.0, bound=1e6, max_steps=10, y_stop=y)[1]
+    'stopped at t = 0.25 s: zeta1 = 0 (the decoupling matrix is singular)'
+    >>> status_and_message(dop853.DIVERGED, 0.25, -1, loop, 1.0, bound=1e6, max_steps=10, y_stop=y)
     (<Status.DIVERGED: 'diverged'>, 'diverged: |state| reached 1e+06 at t = 0.25 s')
     """
     from . import dop853
@@ -248,13 +251,17 @@ def run_one(
 
     Examples
     --------
+    Scenario A on the chained plant, as :func:`~nonholonomic.sim.closed_loop.simulate_closed_loop` runs it:
+
     >>> import numpy as np
-    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
-    >>> from nonholonomic.sim.plants import CHAINED
-    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
+    >>> import nonholonomic as nh
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> a = nh.scenarios.scenario_a()
+    >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
+    >>> p = loop.parameter_vector(a.controller, a.reference, a.reference_parameters)
     >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=1e6, max_steps=DEFAULT_MAX_STEPS)
-    >>> run = run_one(loop, controller, CHAINED, s0, p, 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
-    ...               control=control)
+    >>> run = run_one(loop, a.controller, nh.sim.CHAINED, np.array(a.initial_state), p, 1.0,
+    ...               np.array([0.0, 0.5, 1.0]), has_reference=True, control=control)
     >>> run.message, np.linalg.norm(run.chained_error, axis=1).round(3)
     ('completed the horizon of 1 s', array([3.   , 2.93 , 2.624]))
     """
@@ -468,12 +475,14 @@ def run_batch(
     reference, completes:
 
     >>> import numpy as np
-    >>> from nonholonomic.sim.closed_loop_kernels import _example_loop  # the setup of compiled_closed_loop
-    >>> controller, reference, loop, p, s0 = _example_loop()  # s0: scenario A's start
-    >>> S0 = np.stack([s0, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]])
+    >>> import nonholonomic as nh
+    >>> from nonholonomic.sim.closed_loop_kernels import compiled_closed_loop
+    >>> a = nh.scenarios.scenario_a()
+    >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
+    >>> P = np.tile(loop.parameter_vector(a.controller, a.reference, None), (2, 1))  # one row per run
+    >>> S0 = np.array([a.initial_state, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]])
     >>> control = StepControl(rtol=1e-8, atol=1e-10, margin=1e-6, bound=3.5, max_steps=DEFAULT_MAX_STEPS)
-    >>> batch = run_batch(loop, S0, np.stack([p, p]), 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True,
-    ...                   control=control)
+    >>> batch = run_batch(loop, S0, P, 1.0, np.array([0.0, 0.5, 1.0]), has_reference=True, control=control)
     >>> [str(s) for s in batch.status], batch.stop_reason[0]
     (['diverged', 'completed'], '|state| reached 3.5 at t = 0.84769 s')
     """

@@ -90,10 +90,12 @@ class Result:
 
         Examples
         --------
-        >>> run = _demo_result()  # the run built by hand in the example of :class:`Result`
-        >>> response = run.to_response()
-        >>> response.outputs.shape, response.output_labels, response.title
-        ((2, 3), ['x', 'y'], 'reached t = 1 s')
+        >>> import numpy as np
+        >>> t = np.linspace(0.0, 2.0, 5)
+        >>> response = Result(t, np.column_stack([np.cos(t), np.sin(t)]), np.ones((5, 1)), Status.COMPLETED,
+        ...                   "a circle", state_names=("x", "y"), input_names=("omega",)).to_response()
+        >>> response.outputs.shape, response.output_labels, response.input_labels, response.title
+        ((2, 5), ['x', 'y'], ['omega'], 'a circle')
         """
         import control
 
@@ -186,10 +188,17 @@ class BatchResult:
 
         Examples
         --------
-        >>> batch = _demo_batch()  # the batch built by hand in the example of :class:`BatchResult`
-        >>> stopped = batch.row(1)
-        >>> stopped.time, stopped.status, stopped.event_time, stopped.message
-        (array([0. , 0.5]), <Status.SINGULAR: 'singular'>, 0.5, 'singular at t = 0.5 s')
+        Two runs of scenario A, the first stopped by a divergence bound of 3.5:
+
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> a = nh.scenarios.scenario_a(t_final=1.0)
+        >>> batch = nh.closed_loop.simulate_batch(
+        ...     a.controller, "chained", [a.initial_state, [0.0, np.pi, 0.0, 0.0, 1.0, 0.0]], 1.0,
+        ...     reference=a.reference, timepts=[0.0, 0.5, 1.0], divergence_bound=3.5)
+        >>> stopped = batch.row(0)  # the output times up to its stop
+        >>> stopped.time, stopped.status, round(stopped.event_time, 4)
+        (array([0. , 0.5]), <Status.DIVERGED: 'diverged'>, 0.8477)
         """
         i = int(i)
         if not -len(self) <= i < len(self):
@@ -215,12 +224,17 @@ class BatchResult:
 
         Examples
         --------
-        >>> batch = _demo_batch()  # the batch built by hand in the example of :class:`BatchResult`
+        >>> import numpy as np
+        >>> import nonholonomic as nh
+        >>> a = nh.scenarios.scenario_a(t_final=1.0)
+        >>> starts = a.initial_state + 0.1 * np.random.default_rng(0).normal(size=(3, 6))
+        >>> batch = nh.closed_loop.simulate_batch(a.controller, "chained", starts, 1.0, reference=a.reference,
+        ...                                       timepts=[0.0, 0.5, 1.0])
         >>> response = batch.to_response()
-        >>> response.states.shape, response.ntraces  # (states, traces, times)
-        ((2, 2, 3), 2)
+        >>> response.states.shape, response.ntraces, response.ninputs  # (states, traces, times)
+        ((6, 3, 3), 3, 4)
         >>> from dataclasses import replace
-        >>> replace(batch, inputs=None).to_response().ninputs  # a batch without inputs (outputs=False)
+        >>> replace(batch, inputs=None, chained_inputs=None).to_response().ninputs  # a batch without inputs
         0
         """
         import control
@@ -323,13 +337,14 @@ class ClosedLoopResult(Result):
 
         Examples
         --------
-        >>> run = _demo_run()  # the run built by hand in the example of :class:`ClosedLoopResult`
-        >>> run.norm_at("chained_error", [0.0, 0.25, 1.0])  # 5 at t = 0, 1 at t = 0.5
-        [5.0, 3.0, 0.0]
-        >>> run.norm_at("original_error", [0.0])
+        >>> import nonholonomic as nh
+        >>> run = nh.scenarios.scenario_a(t_final=1.0).run("chained")
+        >>> run.norm_at("chained_error", [0.0])  # x(0) - x_d(0) = (1, 0, 2, 0, 2, 0)
+        [3.0]
+        >>> run.norm_at("output_error", [0.0])  # the chained plant has no output map
         Traceback (most recent call last):
         ...
-        ValueError: this run has no original_error
+        ValueError: this run has no output_error
         """
         values = getattr(self, which)
         if values is None:
@@ -348,10 +363,10 @@ class ClosedLoopResult(Result):
 
         Examples
         --------
-        >>> run = _demo_run()  # the run built by hand in the example of :class:`ClosedLoopResult`
-        >>> response = run.to_response()
+        >>> import nonholonomic as nh
+        >>> response = nh.scenarios.scenario_a(t_final=1.0).run("chained").to_response()
         >>> response.output_labels[:2], response.title
-        (['e_x1', 'e_x2'], 'demo on the chained plant: reached t = 1 s')
+        (['e_x1', 'e_x2'], 'approximate linearization on the chained plant: completed the horizon of 1 s')
         """
         import control
 
@@ -365,45 +380,6 @@ class ClosedLoopResult(Result):
             input_labels=[f"u{i}" for i in range(1, 5)],
             title=f"{self.controller.name} on the {self.plant} plant: {self.message}",
         )
-
-
-def _demo_result() -> Result:
-    """The run of the example of :class:`Result`, for the example of its method: x = t, y = 2 t, u = 1."""
-    t = np.linspace(0.0, 1.0, 3)
-    return Result(t, np.column_stack([t, 2 * t]), np.ones((3, 1)), Status.COMPLETED, "reached t = 1 s",
-                  state_names=("x", "y"), input_names=("u",))
-
-
-def _demo_batch() -> BatchResult:
-    """The batch of the example of :class:`BatchResult`, for the examples of its methods.
-
-    Two rows on three output times in [0, 1] s: the first completed, the second singular at t = 0.5 s.
-    """
-    t = np.linspace(0.0, 1.0, 3)
-    return BatchResult(
-        time=t, states=np.stack([np.column_stack([t, t]), np.column_stack([t, [0.0, 0.5, 0.5]])]),
-        status=np.array([Status.COMPLETED, Status.SINGULAR], dtype=object),
-        stop_time=np.array([np.nan, 0.5]), chained_error=None, state_names=("x", "y"),
-        message=np.array(["", "singular at t = 0.5 s"], dtype=object),
-        inputs=np.ones((2, 3, 1)), input_names=("u",))
-
-
-def _demo_run() -> ClosedLoopResult:
-    """The run of the example of :class:`ClosedLoopResult`, for the examples of its methods.
-
-    Three output times on [0, 1] s, zeros everywhere but the chained error, whose norm is 5, 1, 0.
-    """
-    from types import SimpleNamespace
-
-    zeros = lambda *shape: np.zeros(shape)  # noqa: E731
-    return ClosedLoopResult(
-        time=np.linspace(0.0, 1.0, 3), states=zeros(3, 6), inputs=zeros(3, 4), status=Status.COMPLETED,
-        message="reached t = 1 s",
-        controller=SimpleNamespace(name="demo"), plant="chained", chained_states=zeros(3, 6),
-        chained_inputs=zeros(3, 4), original_states=None, original_inputs=None,
-        reference_chained_states=None, reference_chained_inputs=None, reference_original_states=None,
-        reference_original_inputs=None, original_error=None, output_error=None,
-        chained_error=np.array([[3.0, 4.0, 0, 0, 0, 0], [0.6, 0.8, 0, 0, 0, 0], [0.0] * 6]))
 
 
 def solution_arrays(sol, n: int) -> tuple[np.ndarray, np.ndarray]:
