@@ -493,6 +493,7 @@ def _simulate_scipy(
     controller, plant, initial_state, t_final, reference, reference_parameters, initial_compensator,
     timepts, rtol, atol, method, event_margin, divergence_bound,
 ) -> ClosedLoopResult:  # fmt: skip
+    """The reference path of :func:`simulate_closed_loop`: the numpy closed loop on :func:`solve_ivp`."""
     loop = closed_loop(controller, plant)
     signals = _reference_signals(reference, reference_parameters)
     s0 = _plant_state(initial_state, loop.n_plant, loop.plant, loop.plant_states)
@@ -503,6 +504,20 @@ def _simulate_scipy(
     def rhs(t, s):
         return loop.derivative(loop.arguments(t, s, signals(t), gains))
 
+    events = _scipy_events(loop, signals, gains, sides, event_margin, divergence_bound)
+    with np.errstate(over="ignore", invalid="ignore"):
+        sol = solve_ivp(
+            rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events
+        )
+    time, states, status, message, event_time = _scipy_outcome(sol, loop, s0, t_final, divergence_bound)
+    return _post_process(
+        loop, controller, reference, reference_parameters, time, states, gains, status, message, event_time
+    )
+
+
+def _scipy_events(loop, signals, gains, sides, margin: float, bound: float) -> list:
+    """Terminal events for :func:`solve_ivp`: each singular quantity reaching the margin on its side of the
+    start (sharing one evaluation per state), then the divergence bound."""
     events = []
     if sides is not None:
         cache_: dict = {}
@@ -517,22 +532,24 @@ def _simulate_scipy(
         for k, side in enumerate(sides[0]):
 
             def event(t, s, k=k, side=side):
-                return values(t, s)[k] - side * event_margin
+                return values(t, s)[k] - side * margin
 
             event.terminal = True
             event.direction = -side  # only approaching the singular set stops the run
             events.append(event)
 
     def diverging(t, s):
-        return divergence_bound - np.max(np.abs(s))
+        return bound - np.max(np.abs(s))
 
     diverging.terminal = True
     diverging.direction = -1
     events.append(diverging)
-    with np.errstate(over="ignore", invalid="ignore"):
-        sol = solve_ivp(
-            rhs, (0.0, t_final), s0, method=method, t_eval=timepts, rtol=rtol, atol=atol, events=events
-        )
+    return events
+
+
+def _scipy_outcome(sol, loop, s0, t_final: float, bound: float) -> tuple:
+    """``(time, states, status, message, event_time)`` of a :func:`solve_ivp` run with :func:`_scipy_events`
+    (a stop ends the outputs with the stop's time and state)."""
     time, states = solution_arrays(sol, loop.n)
     status, message, event_time = Status.COMPLETED, f"completed the horizon of {t_final:g} s", None
     if not sol.success:  # the integrator gave up: finite-time escape or extreme stiffness
@@ -545,9 +562,9 @@ def _simulate_scipy(
         k = next(i for i, te in enumerate(sol.t_events) if len(te))
         t_stop = float(sol.t_events[k][0])
         event_time = t_stop
-        if k == len(events) - 1:
+        if k == len(sol.t_events) - 1:
             status = Status.DIVERGED
-            message = f"diverged: |state| reached {divergence_bound:g} at t = {t_stop:.5g} s"
+            message = f"diverged: |state| reached {bound:g} at t = {t_stop:.5g} s"
         else:
             description = loop.events[k].description
             status = Status.REFERENCE_STOPPED if description.startswith("u_d1 = 0") else Status.SINGULAR
@@ -555,9 +572,7 @@ def _simulate_scipy(
         keep = time < t_stop
         time = np.append(time[keep], t_stop)
         states = np.vstack([states[keep], sol.y_events[k][0]])
-    return _post_process(
-        loop, controller, reference, reference_parameters, time, states, gains, status, message, event_time
-    )
+    return time, states, status, message, event_time
 
 
 #: References already checked on a horizon, by (structure, parameter values, horizon); bounded.
@@ -575,6 +590,50 @@ def _check_horizon_once(loop, reference, parameters, p: np.ndarray, t_final: flo
     if len(_HORIZONS_CHECKED) > 4096:
         _HORIZONS_CHECKED.clear()
     _HORIZONS_CHECKED[key] = True
+
+
+def _batch_scipy_outcome(sol, S0: np.ndarray, t_final: float, bound: float) -> tuple:
+    """``(time, states (N, T, n), status, reason, message, stop_time)`` of the rows of a vectorized
+    :func:`solve_ivp` run: completed, diverged where a row's state reached ``bound`` at an output time, or
+    every row diverged if the integrator gave up."""
+    N, n = S0.shape
+    time, flat = solution_arrays(sol, N * n)
+    status = np.full(N, Status.COMPLETED, dtype=object)
+    reason = np.full(N, "", dtype=object)
+    message = np.full(N, f"completed the horizon of {t_final:g} s", dtype=object)
+    stop_time = np.full(N, np.nan)
+    if not sol.success:  # the integrator gave up for the whole batch: every row is reported so
+        last = float(time[-1]) if len(time) else 0.0
+        if not len(time):
+            time, flat = np.zeros(1), S0.reshape(1, N * n)
+        status[:] = Status.DIVERGED
+        reason[:] = "the integrator gave up"
+        message[:] = f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})"
+        stop_time[:] = last
+    states = flat.reshape(len(time), N, n).transpose(1, 0, 2)
+    big = np.max(np.abs(states), axis=-1) >= bound  # (N, T)
+    for row in np.nonzero(big.any(axis=1) & (status == Status.COMPLETED))[0]:
+        first = int(np.argmax(big[row]))
+        status[row], stop_time[row] = Status.DIVERGED, time[first]
+        reason[row] = f"|state| reached {bound:g}"
+        message[row] = f"diverged: |state| reached {bound:g} at t = {time[first]:.5g} s"
+    return time, states, status, reason, message, stop_time
+
+
+def _mark_singular_rows(loop, time, states, sig, gains, sides, margin, status, reason, message, stop_time):
+    """Rows whose singular quantities reach the margin at an output time (before they diverged) stop there
+    as singular (``status`` and the others are updated in place)."""
+    values = loop.event_values(loop.arguments(time[None, :], states, sig[None], gains))
+    each = values * sides[:, None, :] <= margin * (1 + 1e-6)  # (N, T, events)
+    crossed = np.any(each, axis=-1)
+    for row in np.nonzero(crossed.any(axis=1))[0]:
+        first = int(np.argmax(crossed[row]))
+        if status[row] != Status.COMPLETED and not time[first] < stop_time[row]:
+            continue  # it diverged first
+        status[row] = Status.SINGULAR
+        stop_time[row] = time[first]
+        reason[row] = loop.events[int(np.argmax(each[row, first]))].description
+        message[row] = f"stopped at t = {time[first]:.5g} s: {reason[row]}"
 
 
 # ------------------------------------------------------------------------------------------ public API
@@ -807,22 +866,13 @@ def simulate_batch(
 
         lanes = check_integer(lanes, "lanes", where=where, minimum=1)
     plant = _checked_plant(plant, where)
-    controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
-    if not controllers:
-        from ..core.errors import ArgumentError
-
-        raise ArgumentError(where, "controller", "a Controller or a non-empty sequence of them", controller)
+    controllers = _batch_controllers(controller, where)
     max_steps = _max_steps(max_steps, where)
     for c in controllers:
         _check_run(where, c, t_final, reference, None, event_margin, rtol, atol, divergence_bound)
     t_final = float(t_final)
     compiled = _use_compiled(solver, method, reference, where)
-    if reference_parameters is not None and not isinstance(reference_parameters, Mapping):
-        from ..core.errors import ArgumentTypeError
-
-        expected = "a mapping of names to numbers"
-        raise ArgumentTypeError(where, "reference_parameters", expected, reference_parameters)
-    scalar_parameters = {k: v for k, v in (reference_parameters or {}).items() if np.ndim(v) == 0}
+    _check_row_parameters(reference_parameters, where)
     times = _output_times(timepts, t_final, where)
     from ..core.validation import check_array
 
@@ -830,7 +880,8 @@ def simulate_batch(
     if S.shape[-1] == 6:
         check_in_chained_domain(S, plant.key, where=where, argument="initial_states")
     if not compiled:
-        if len(controllers) > 1 or len(scalar_parameters) != len(reference_parameters or {}):
+        scalar = all(np.ndim(v) == 0 for v in (reference_parameters or {}).values())
+        if len(controllers) > 1 or not scalar:
             from ..core.errors import ArgumentError
 
             raise ArgumentError(where, "solver", "'auto' or 'compiled' (with DOP853) for per-row gains or "
@@ -839,24 +890,46 @@ def simulate_batch(
             controllers[0], plant, S, t_final, reference, reference_parameters, initial_compensator, times,
             rtol, atol, method, event_margin, divergence_bound,
         )  # fmt: skip
+    from .closed_loop_run import StepControl
+
+    control = StepControl(float(rtol), float(atol), float(event_margin), float(divergence_bound), max_steps)
+    return _batch_compiled(
+        controllers, plant, S, t_final, reference, reference_parameters, initial_compensator, times, control,
+        outputs=outputs, lanes=lanes, where=where, initial_states=initial_states,
+    )  # fmt: skip
+
+
+def _batch_controllers(controller, where: str) -> list:
+    """One controller, or a non-empty sequence of them (one per row), as a list."""
+    controllers = list(controller) if isinstance(controller, (list, tuple)) else [controller]
+    if not controllers:
+        from ..core.errors import ArgumentError
+
+        raise ArgumentError(where, "controller", "a Controller or a non-empty sequence of them", controller)
+    return controllers
+
+
+def _check_row_parameters(reference_parameters, where: str) -> None:
+    """A batch's reference parameters are a mapping (of numbers, or of one number per row) or None."""
+    if reference_parameters is not None and not isinstance(reference_parameters, Mapping):
+        from ..core.errors import ArgumentTypeError
+
+        expected = "a mapping of names to numbers"
+        raise ArgumentTypeError(where, "reference_parameters", expected, reference_parameters)
+
+
+def _batch_compiled(
+    controllers, plant, S, t_final, reference, reference_parameters, initial_compensator, times, control, *,
+    outputs, lanes, where, initial_states,
+) -> BatchResult:  # fmt: skip
+    """The default path of :func:`simulate_batch`: the rows' parameters and compensators, then
+    :func:`~nonholonomic.sim.closed_loop_run.run_batch`."""
     from .closed_loop_kernels import compiled_closed_loop
-    from .closed_loop_run import StepControl, initial_signals, parameter_rows, run_batch
+    from .closed_loop_run import initial_signals, parameter_rows, run_batch
 
     loop = compiled_closed_loop(controllers[0], plant, reference)
     N = max(S.shape[0], len(controllers), *(np.size(v) for v in (reference_parameters or {}).values()))
-    if S.shape[1] != loop.n_plant:
-        from ..core.errors import ArgumentError
-
-        names = ", ".join(loop.state_names[: loop.n_plant])
-        expected = f"states of the {plant.key} plant: rows of {loop.n_plant} ({names})"
-        shape = np.shape(initial_states)
-        raise ArgumentError(where, "initial_states", expected, received_text=f"shape {shape}")
-    if S.shape[0] not in (1, N):
-        from ..core.errors import ArgumentError
-
-        raise ArgumentError(where, "initial_states", f"1 or {N} rows (as many as the other arguments)",
-                            received_text=f"{S.shape[0]} rows")  # fmt: skip
-    S = np.array(np.broadcast_to(S, (N, loop.n_plant)))
+    S = _broadcast_rows(S, loop, plant, N, where, shape=np.shape(initial_states))
     P = parameter_rows(loop, controllers, reference, reference_parameters, N)
     if reference is not None:
         rows = [r for r in (0, N - 1) if np.all(np.isfinite(P[r]))]  # a non-finite row fails on its own
@@ -872,9 +945,22 @@ def simulate_batch(
             for r in range(N)
         ])  # fmt: skip
         S = np.concatenate([S, xi], axis=1)
-    control = StepControl(float(rtol), float(atol), float(event_margin), float(divergence_bound), max_steps)
     return run_batch(loop, np.ascontiguousarray(S), P, t_final, times, has_reference=reference is not None,
                      control=control, outputs=outputs, lanes=lanes)  # fmt: skip
+
+
+def _broadcast_rows(S: np.ndarray, loop, plant, N: int, where: str, shape: tuple) -> np.ndarray:
+    """The plant states ``S`` (1 or N rows of the plant's width; given with ``shape``) as N rows."""
+    from ..core.errors import ArgumentError
+
+    if S.shape[1] != loop.n_plant:
+        names = ", ".join(loop.state_names[: loop.n_plant])
+        expected = f"states of the {plant.key} plant: rows of {loop.n_plant} ({names})"
+        raise ArgumentError(where, "initial_states", expected, received_text=f"shape {shape}")
+    if S.shape[0] not in (1, N):
+        raise ArgumentError(where, "initial_states", f"1 or {N} rows (as many as the other arguments)",
+                            received_text=f"{S.shape[0]} rows")  # fmt: skip
+    return np.array(np.broadcast_to(S, (N, loop.n_plant)))
 
 
 def _batch_scipy(
@@ -907,46 +993,17 @@ def _batch_scipy(
 
     with np.errstate(all="ignore"):
         sol = solve_ivp(rhs, (0.0, t_final), S0.ravel(), method=method, t_eval=timepts, rtol=rtol, atol=atol)
-    time, flat = solution_arrays(sol, N * n)
-    status = np.full(N, Status.COMPLETED, dtype=object)
-    reason = np.full(N, "", dtype=object)
-    message = np.full(N, f"completed the horizon of {t_final:g} s", dtype=object)
-    stop_time = np.full(N, np.nan)
-    if not sol.success:  # the integrator gave up for the whole batch: every row is reported so
-        last = float(time[-1]) if len(time) else 0.0
-        if not len(time):
-            time, flat = np.zeros(1), S0.reshape(1, N * n)
-        status[:] = Status.DIVERGED
-        reason[:] = "the integrator gave up"
-        message[:] = f"diverged: the integrator gave up after t = {last:.5g} s ({sol.message})"
-        stop_time[:] = last
-    states = flat.reshape(len(time), N, n).transpose(1, 0, 2)
-    sol.t = time
-    big = np.max(np.abs(states), axis=-1) >= divergence_bound  # (N, T)
-    for row in np.nonzero(big.any(axis=1) & (status == Status.COMPLETED))[0]:
-        first = int(np.argmax(big[row]))
-        status[row], stop_time[row] = Status.DIVERGED, sol.t[first]
-        reason[row] = f"|state| reached {divergence_bound:g}"
-        message[row] = f"diverged: |state| reached {divergence_bound:g} at t = {sol.t[first]:.5g} s"
-    sig = signals(sol.t)
+    outcome = _batch_scipy_outcome(sol, S0, t_final, divergence_bound)
+    time, states, status, reason, message, stop_time = outcome
+    sig = signals(time)
     if sides is not None:
-        values = loop.event_values(loop.arguments(sol.t[None, :], states, sig[None], gains))
-        each = values * sides[:, None, :] <= event_margin * (1 + 1e-6)  # (N, T, events)
-        crossed = np.any(each, axis=-1)
-        for row in np.nonzero(crossed.any(axis=1))[0]:
-            first = int(np.argmax(crossed[row]))
-            if status[row] != Status.COMPLETED and not sol.t[first] < stop_time[row]:
-                continue  # it diverged first
-            status[row] = Status.SINGULAR
-            stop_time[row] = sol.t[first]
-            reason[row] = loop.events[int(np.argmax(each[row, first]))].description
-            message[row] = f"stopped at t = {sol.t[first]:.5g} s: {reason[row]}"
-    args = loop.arguments(sol.t[None, :], states, sig[None], gains)
+        _mark_singular_rows(loop, time, states, sig, gains, sides, event_margin, *outcome[2:])
+    args = loop.arguments(time[None, :], states, sig[None], gains)
     x = loop.chained(args)
     xd = signal_block(sig[None], "xd") if reference is not None else 0.0
     u = loop.inputs(args)
     return BatchResult(
-        time=sol.t, states=states, status=status, stop_time=stop_time, chained_error=x - xd,
+        time=time, states=states, status=status, stop_time=stop_time, chained_error=x - xd,
         state_names=loop.state_names, chained_inputs=u, stop_reason=reason, message=message, inputs=u,
         input_names=("u1", "u2", "u3", "u4"),
     )  # fmt: skip
