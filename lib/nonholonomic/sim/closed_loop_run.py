@@ -486,85 +486,25 @@ def run_batch(
     >>> [str(s) for s in batch.status], batch.stop_reason[0]
     (['diverged', 'completed'], '|state| reached 3.5 at t = 0.84769 s')
     """
-    from . import dop853, dop853_batch, dop853_lanes
+    from . import dop853_lanes
 
     lanes = dop853_lanes.DEFAULT_LANES if lanes is None else int(lanes)
-
-    N, n = S0.shape
     S0 = np.ascontiguousarray(S0, dtype=float)
     P = np.ascontiguousarray(P, dtype=float)
-    c = control
-    sides = _sides(loop, S0, P, c.margin)
-    T = len(timepts)
-    Y = np.empty((N, T, n))
-    Y_stop = np.empty((N, n))
-    code = np.empty(N, dtype=np.int64)
-    n_out = np.empty(N, dtype=np.int64)
-    t_stop = np.empty(N)
-    event = np.empty(N, dtype=np.int64)
-    steps = np.empty(N, dtype=np.int64)
-    rows = np.arange(N)
-    if lanes > 1 and N > 1:
-        redo = np.zeros(N, dtype=np.bool_)
-        shared = bool(np.all(P == P[0]))
-        dop853_lanes.integrate_lanes(
-            loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, lanes, 0.0,
-            float(t_final), timepts, c.rtol, c.atol, c.max_step, 0.0, sides, c.margin, c.bound, c.max_steps,
-            Y, Y_stop, code, n_out, t_stop, event, steps, redo,
-        )  # fmt: skip
-        rows = np.flatnonzero(redo)
+    sides = _sides(loop, S0, P, control.margin)
+    out = _RowOutputs.empty(*S0.shape, len(timepts))
+    rows = np.arange(S0.shape[0])
+    if lanes > 1 and rows.size > 1:
+        rows = _integrate_lanes(loop, S0, P, sides, float(t_final), timepts, control, lanes, out)
     if rows.size:
-        k = rows.size
-        Y_r, Y_stop_r = np.empty((k, T, n)), np.empty((k, n))
-        code_r, n_out_r, event_r, steps_r = (np.empty(k, dtype=np.int64) for _ in range(4))
-        t_stop_r = np.empty(k)
-        S0_r, P_r, sides_r = (np.ascontiguousarray(a[rows]) for a in (S0, P, sides))
-        dop853_batch.integrate_batch(
-            loop.rhs, loop.events, loop.n_events, S0_r, P_r, 0.0, float(t_final), timepts, c.rtol, c.atol,
-            c.max_step, 0.0, sides_r, c.margin, c.bound, c.max_steps, Y_r, Y_stop_r, code_r, n_out_r,
-            t_stop_r, event_r, steps_r,
-        )  # fmt: skip
-        Y[rows], Y_stop[rows], code[rows], n_out[rows] = Y_r, Y_stop_r, code_r, n_out_r
-        t_stop[rows], event[rows], steps[rows] = t_stop_r, event_r, steps_r
-    status = np.empty(N, dtype=object)
-    message = np.empty(N, dtype=object)
-    reason = np.empty(N, dtype=object)
-    stop_time = np.full(N, np.nan)
-    completed = code == dop853.COMPLETED
-    if completed.any():  # one status and message for all completed rows
-        first = int(np.flatnonzero(completed)[0])
-        done = status_and_message(
-            dop853.COMPLETED, float(t_stop[first]), -1, loop, t_final,
-            bound=c.bound, max_steps=c.max_steps, y_stop=Y_stop[first],
-        )  # fmt: skip
-        for row in np.flatnonzero(completed):
-            status[row], message[row], reason[row] = done[0], done[1], ""
-    for row in np.flatnonzero(~completed):
-        if n_out[row] < T:  # frozen at the state where the run ended
-            Y[row, n_out[row] :] = Y_stop[row]
-        status[row], message[row] = status_and_message(
-            int(code[row]), float(t_stop[row]), int(event[row]), loop, t_final,
-            bound=c.bound, max_steps=c.max_steps, y_stop=Y_stop[row],
-        )  # fmt: skip
-        stop_time[row] = t_stop[row]  # only rows that stopped early come here
-        reason[row] = (
-            loop.event_descriptions[event[row]]
-            if code[row] == dop853.EVENT
-            else message[row].split(": ", 1)[-1]
-        )
+        _integrate_alone(loop, S0, P, sides, float(t_final), timepts, control, rows, out)
+    status, message, reason, stop_time = _row_statuses(loop, out, t_final, control)
     error = inputs = None
     if outputs:
-        columns = np.arange(16, dtype=np.int64)  # batch_outputs: chained state, chained input, x_d
-        values = np.empty((N, T, len(columns)))
-        finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
-        Yf = Y if finite_rows.all() else np.ascontiguousarray(np.where(finite_rows[:, None, None], Y, 0.0))
-        dop853_batch.observe_rows(loop.batch_outputs, len(columns), timepts, Yf, P, columns, values)
-        values[~finite_rows] = np.nan
-        x, inputs, xd = values[..., 0:6], values[..., 6:10], values[..., 10:16]
-        error = x - xd if has_reference else x
+        error, inputs = _batch_observations(loop, out.Y, P, timepts, has_reference)
     return BatchResult(
         time=timepts,
-        states=Y,
+        states=out.Y,
         status=status,
         stop_time=stop_time,
         chained_error=error,
@@ -574,8 +514,104 @@ def run_batch(
         message=message,
         inputs=inputs,
         input_names=("u1", "u2", "u3", "u4"),
-        extras={"steps": steps},
+        extras={"steps": out.steps},
     )
+
+
+@dataclass
+class _RowOutputs:
+    """What the batch integrators write per row, in their argument order."""
+
+    Y: np.ndarray  # (N, T, n) states at the output times
+    Y_stop: np.ndarray  # (N, n) the state where the row ended
+    code: np.ndarray  # (N,) status codes of dop853
+    n_out: np.ndarray  # (N,) output times reached
+    t_stop: np.ndarray  # (N,) when the row ended
+    event: np.ndarray  # (N,) the event that stopped it (-1: none)
+    steps: np.ndarray  # (N,) attempted steps
+
+    @classmethod
+    def empty(cls, N: int, n: int, T: int) -> _RowOutputs:
+        """Unset arrays for N rows of n states and T output times."""
+        integers = (np.empty(N, dtype=np.int64) for _ in range(4))
+        code, n_out, event, steps = integers
+        return cls(np.empty((N, T, n)), np.empty((N, n)), code, n_out, np.empty(N), event, steps)
+
+    def arrays(self) -> tuple:
+        """The arrays, in the integrators' order."""
+        return self.Y, self.Y_stop, self.code, self.n_out, self.t_stop, self.event, self.steps
+
+
+def _integrate_lanes(loop, S0, P, sides, t_final, timepts, c: StepControl, lanes: int, out) -> np.ndarray:
+    """All rows in lockstep groups of ``lanes``; returns the rows left to the one-row integrator."""
+    from . import dop853_lanes
+
+    redo = np.zeros(S0.shape[0], dtype=np.bool_)
+    shared = bool(np.all(P == P[0]))
+    dop853_lanes.integrate_lanes(
+        loop.rhs_lanes, loop.rhs, loop.events, loop.n_events, S0, P, shared, lanes, 0.0, t_final, timepts,
+        c.rtol, c.atol, c.max_step, 0.0, sides, c.margin, c.bound, c.max_steps, *out.arrays(), redo,
+    )  # fmt: skip
+    return np.flatnonzero(redo)
+
+
+def _integrate_alone(loop, S0, P, sides, t_final, timepts, c: StepControl, rows, out: _RowOutputs) -> None:
+    """``rows`` integrated each on its own (:func:`~nonholonomic.sim.dop853_batch.integrate_batch`)."""
+    from . import dop853_batch
+
+    part = _RowOutputs.empty(rows.size, S0.shape[1], len(timepts))
+    S0_r, P_r, sides_r = (np.ascontiguousarray(a[rows]) for a in (S0, P, sides))
+    dop853_batch.integrate_batch(
+        loop.rhs, loop.events, loop.n_events, S0_r, P_r, 0.0, t_final, timepts, c.rtol, c.atol, c.max_step,
+        0.0, sides_r, c.margin, c.bound, c.max_steps, *part.arrays(),
+    )  # fmt: skip
+    for whole, piece in zip(out.arrays(), part.arrays()):
+        whole[rows] = piece
+
+
+def _row_statuses(loop, out: _RowOutputs, t_final: float, c: StepControl) -> tuple:
+    """``(status, message, reason, stop_time)`` per row; a row that stopped early keeps its last state at
+    the output times after its stop."""
+    from . import dop853
+
+    N, T = out.Y.shape[:2]
+    status, message, reason = (np.empty(N, dtype=object) for _ in range(3))
+    stop_time = np.full(N, np.nan)
+    completed = out.code == dop853.COMPLETED
+    if completed.any():  # one status and message for all completed rows
+        first = int(np.flatnonzero(completed)[0])
+        done = status_and_message(
+            dop853.COMPLETED, float(out.t_stop[first]), -1, loop, t_final,
+            bound=c.bound, max_steps=c.max_steps, y_stop=out.Y_stop[first],
+        )  # fmt: skip
+        for row in np.flatnonzero(completed):
+            status[row], message[row], reason[row] = done[0], done[1], ""
+    for row in np.flatnonzero(~completed):
+        if out.n_out[row] < T:  # frozen at the state where the run ended
+            out.Y[row, out.n_out[row] :] = out.Y_stop[row]
+        status[row], message[row] = status_and_message(
+            int(out.code[row]), float(out.t_stop[row]), int(out.event[row]), loop, t_final,
+            bound=c.bound, max_steps=c.max_steps, y_stop=out.Y_stop[row],
+        )  # fmt: skip
+        stop_time[row] = out.t_stop[row]  # only rows that stopped early come here
+        is_event = out.code[row] == dop853.EVENT
+        reason[row] = loop.event_descriptions[out.event[row]] if is_event else message[row].split(": ", 1)[-1]
+    return status, message, reason, stop_time
+
+
+def _batch_observations(loop, Y, P, timepts, has_reference: bool) -> tuple:
+    """``(chained_error, chained_inputs)`` of every row at the output times (NaN for a non-finite row)."""
+    from . import dop853_batch
+
+    N, T = Y.shape[:2]
+    columns = np.arange(16, dtype=np.int64)  # batch_outputs: chained state, chained input, x_d
+    values = np.empty((N, T, len(columns)))
+    finite_rows = np.all(np.isfinite(Y.reshape(N, -1)), axis=1)
+    Yf = Y if finite_rows.all() else np.ascontiguousarray(np.where(finite_rows[:, None, None], Y, 0.0))
+    dop853_batch.observe_rows(loop.batch_outputs, len(columns), timepts, Yf, P, columns, values)
+    values[~finite_rows] = np.nan
+    x, inputs, xd = values[..., 0:6], values[..., 6:10], values[..., 10:16]
+    return (x - xd if has_reference else x), inputs
 
 
 def parameter_rows(
