@@ -143,6 +143,21 @@ def test_hypothesis_chained_forms_land_exactly(x0, xf, method):
     assert np.all(np.isfinite(u)), "finite inputs"
 
 
+@pytest.mark.parametrize("method", ["piecewise", "polynomial"])
+def test_a_tiny_change_of_x1_gets_the_default_excursion(method):
+    """x1 moving by 3.4e-8 while a chain must move by 1 (found by hypothesis): without an excursion the
+    generator input is too small to steer the chains, so the default excursion takes x1 out and back."""
+    chained = nh.forms.chained_form((2, 2, 1))
+    xf = np.array([3.398270687816864e-08, 0.0, 0.0, 0.0, 1.0, 0.0])
+    plan = steer(chained, np.zeros(6), xf, 4.0, method=method)
+    error = np.max(np.abs(plan.chained_states([4.0])[0] - xf))
+    assert error < 1e-8, f"{method}: misses xf by {error:.3g}"
+    peak = np.max(np.abs(plan.chained_inputs(np.linspace(0, 4.0, 200))))
+    assert peak < 10.0, f"{method}: the excursion keeps the inputs moderate; peak {peak:.3g}"
+    with pytest.raises(nh.errors.ArgumentError, match="try another excursion"):
+        steer(chained, np.zeros(6), xf, 4.0, method="piecewise", excursion=0.0)  # an explicit 0 is kept
+
+
 def test_the_plan_reports_its_cost():
     plan = steer(nh.models.kinematic_car(1.0), np.zeros(4), [0, 1.0, 0, 0], 12.0, method="sinusoids")
     summary = plan.summary()

@@ -44,7 +44,7 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -962,7 +962,8 @@ def steer(
         See :data:`METHODS` and the module docstring.
     excursion : float, optional
         For ``"piecewise"`` and ``"polynomial"``: how far x1 goes out (and back) when it must return to its
-        start (default 1.0 in the units of x1 when x1 does not change, else 0).
+        start (default 1.0 in the units of x1 when x1 does not change, else 0; also 1.0 when x1 changes too
+        little for the generator to steer the chains).
     segments : int, optional
         Number of pieces of ``"piecewise"`` (default: the longest chain, twice that with an excursion).
     transform : optional
@@ -1006,12 +1007,27 @@ def steer(
     if method == "sinusoids":
         pieces = _sinusoids(structure, x0, xf, T)
     elif method == "polynomial":
-        pieces = _polynomial(structure, x0, xf, T, excursion)
+        pieces = _default_excursion(lambda e: _polynomial(structure, x0, xf, T, e), excursion)
     else:
-        pieces = _piecewise(structure, x0, xf, T, excursion, segments)
+        pieces = _default_excursion(lambda e: _piecewise(structure, x0, xf, T, e, segments), excursion)
     plan = Plan(system=system, transform=transform, method=method, q0=q0, qf=qf, duration=T, segments=pieces)
     _check_path(plan)
     return plan
+
+
+def _default_excursion(make: Callable[[float | None], list], excursion: float | None) -> list:
+    """``make(excursion)``; by default, with an excursion of 1 when x1 moves too little to steer the chains.
+
+    The default excursion is 0 when x1 changes, but a change of x1 far smaller than the chains' targets
+    (1e-8 against 1) leaves the generator input too small to reach them: the plan is then made again with
+    x1 going out and back.
+    """
+    try:
+        return make(excursion)
+    except ArgumentError:
+        if excursion is not None:
+            raise
+        return make(1.0)
 
 
 def _check_path(plan: Plan, samples: int = 801) -> None:
