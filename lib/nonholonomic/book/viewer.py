@@ -362,48 +362,11 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
         time, states = np.asarray(run[0], dtype=float), _states(run[1], "states")
         traj = Trajectory(time, states)
     elif hasattr(run, "stop_time") and hasattr(run, "state_names"):  # BatchResult
-        if row is None:
-            expected = f"the row to draw (the batch holds {run.states.shape[0]} runs)"
-            raise ArgumentError("viewer.trajectory", "row", expected, received_text="None")
-        states = _from_plant(np.asarray(run.states[row], dtype=float), run.state_names)
-        status = run.status[row]
-        message = status if status == "completed" else f"{status} at t = {run.stop_time[row]:.4g} s"
-        if run.stop_reason is not None and run.stop_reason[row]:
-            message += f": {run.stop_reason[row]}"
-        traj = Trajectory(
-            np.asarray(run.time, dtype=float), states, label=f"batch row {row}", message=message
-        )
+        traj = _batch_row(run, row)
     elif hasattr(run, "original_states") and hasattr(run, "controller"):  # ClosedLoopResult
-        if run.original_states is None:
-            raise ArgumentError(
-                "viewer.trajectory", "run", "a closed-loop run with vehicle states",
-                received_text=f"a run that left the domain of the chained map ({run.message})",
-            )  # fmt: skip
-        ref = run.reference_original_states
-        ref_label = "reference"
-        if ref is None and not getattr(run.controller, "needs_reference", True):
-            ref, ref_label = np.zeros_like(run.original_states), "target q = 0"
-        traj = Trajectory(
-            np.asarray(run.time, dtype=float),
-            _states(run.original_states, "the run's original_states"),
-            ref,
-            label=f"{run.controller.name} on the {run.plant} plant",
-            reference_label=ref_label,
-            message=run.message,
-        )
+        traj = _closed_loop_run(run)
     elif hasattr(run, "system") and hasattr(run, "states"):  # SimulationResult
-        names = tuple(run.system.state_names)
-        if names != _STATE_NAMES:
-            raise ArgumentError(
-                "viewer.trajectory", "run", "a run of the AUV",
-                received_text=f"{run.system.name}, states {names}",
-            )  # fmt: skip
-        traj = Trajectory(
-            np.asarray(run.time, dtype=float),
-            _states(run.states, "states"),
-            label=run.system.name,
-            message=run.message,
-        )
+        traj = _open_loop_run(run)
     else:
         from ..core.errors import ArgumentTypeError
 
@@ -420,6 +383,56 @@ def trajectory(run, *, reference=None, reference_parameters=None, row: int | Non
         received = f"shape {traj.reference.shape}"
         raise ArgumentError("viewer.trajectory", "reference", expected, received_text=received)
     return traj
+
+
+def _batch_row(run, row: int | None) -> Trajectory:
+    """Row ``row`` of a BatchResult, mapped back to the vehicle's states, with its status as the message."""
+    if row is None:
+        expected = f"the row to draw (the batch holds {run.states.shape[0]} runs)"
+        raise ArgumentError("viewer.trajectory", "row", expected, received_text="None")
+    states = _from_plant(np.asarray(run.states[row], dtype=float), run.state_names)
+    status = run.status[row]
+    message = status if status == "completed" else f"{status} at t = {run.stop_time[row]:.4g} s"
+    if run.stop_reason is not None and run.stop_reason[row]:
+        message += f": {run.stop_reason[row]}"
+    return Trajectory(np.asarray(run.time, dtype=float), states, label=f"batch row {row}", message=message)
+
+
+def _closed_loop_run(run) -> Trajectory:
+    """A ClosedLoopResult's vehicle states, with its reference (the target q = 0 for a point stabilizer)."""
+    if run.original_states is None:
+        raise ArgumentError(
+            "viewer.trajectory", "run", "a closed-loop run with vehicle states",
+            received_text=f"a run that left the domain of the chained map ({run.message})",
+        )  # fmt: skip
+    ref = run.reference_original_states
+    ref_label = "reference"
+    if ref is None and not getattr(run.controller, "needs_reference", True):
+        ref, ref_label = np.zeros_like(run.original_states), "target q = 0"
+    return Trajectory(
+        np.asarray(run.time, dtype=float),
+        _states(run.original_states, "the run's original_states"),
+        ref,
+        label=f"{run.controller.name} on the {run.plant} plant",
+        reference_label=ref_label,
+        message=run.message,
+    )
+
+
+def _open_loop_run(run) -> Trajectory:
+    """A SimulationResult of the AUV (any other system is refused)."""
+    names = tuple(run.system.state_names)
+    if names != _STATE_NAMES:
+        raise ArgumentError(
+            "viewer.trajectory", "run", "a run of the AUV",
+            received_text=f"{run.system.name}, states {names}",
+        )  # fmt: skip
+    return Trajectory(
+        np.asarray(run.time, dtype=float),
+        _states(run.states, "states"),
+        label=run.system.name,
+        message=run.message,
+    )
 
 
 # ------------------------------------------------------------------------------------ the scene
@@ -454,16 +467,7 @@ class _Scene:
         self.traj = traj
         self.trail = trail
         self.animated = animated
-        positions = (
-            traj.states[:, :3]
-            if traj.reference is None
-            else np.vstack([traj.states[:, :3], traj.reference[:, :3]])
-        )
-        low, high = positions.min(axis=0), positions.max(axis=0)
-        extent = float(np.max(high - low))
-        self.length = float(length) if length is not None else float(np.clip(0.12 * extent, 0.3, None))
-        pad = 0.6 * self.length
-        low, high = _thick_box(low - pad, high + pad)
+        low, high = self._box(length)
         title = title or traj.label
         if traj.message:
             title += f"\n{traj.message}"
@@ -474,88 +478,16 @@ class _Scene:
         self._base = np.where(self._two_sided[:, None], _SAIL_COLOR, _HULL_COLOR)
         self.closeup = ax is None
         with plt.rc_context({**book_style(), "figure.constrained_layout.use": False}):
-            if ax is None:
-                if animated:  # a figure of the viewer's own, outside pyplot (never shown twice)
-                    from matplotlib.backends.backend_agg import FigureCanvasAgg
-                    from matplotlib.figure import Figure
-
-                    self.figure = Figure(figsize=figsize, dpi=dpi)
-                    FigureCanvasAgg(self.figure)
-                else:
-                    self.figure = plt.figure(figsize=figsize, dpi=dpi)
-                grid = self.figure.add_gridspec(
-                    1, 2, width_ratios=(1.75, 1.0), left=0.0, right=0.99, bottom=0.13, top=0.9, wspace=0.02
-                )
-                ax = self.figure.add_subplot(grid[0], projection="3d")
-                self.ax_close = self.figure.add_subplot(grid[1], projection="3d")
-            else:
-                self.figure = ax.figure
-                self.ax_close = None
-            self.ax = ax
+            self.ax = ax = self._panels(ax, figsize, dpi, animated)
             self._setup_axes(ax, low, high, elev, azim)
             ax.set_xlabel("x [m]", fontsize=8, labelpad=-2)
             ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
             ax.set_zlabel("z [m] (depth)", fontsize=8, labelpad=-2)
             ax.set_title(title, fontsize=9)
-            moving = []
-            handles = [ax.plot(*traj.states[:1, :3].T, "o", color=BOOK_COLORS[0], ms=4, label="start")[0]]
-            self.ghost = self.ghost_close = None
-            if traj.reference is not None:
-                r = traj.reference[:, :3]
-                if np.ptp(r, axis=0).max() > 1e-9:
-                    handles += ax.plot(
-                        *r.T, "--", color=_GHOST_COLOR, lw=1.2, label=f"{traj.reference_label} path"
-                    )
-                self.ghost = self._collection(ax, ghost=True)
-                moving.append(self.ghost)
-                handles += ax.plot(
-                    [],
-                    [],
-                    "s",
-                    color=_GHOST_COLOR,
-                    alpha=0.5,
-                    ms=8,
-                    label=f"{traj.reference_label}: ghost vehicle",
-                )
-            (self.trail_line,) = ax.plot([], [], [], "-", color=BOOK_COLORS[0], lw=1.6, label="trail")
-            handles.append(self.trail_line)
-            self.body = self._collection(ax)
-            moving += [self.trail_line, self.body]
+            handles, moving = self._scene_artists(ax)
             self.axis_lines, self.axis_labels = {}, {}
-            if self.ax_close is not None:
-                box = 0.6 * np.ones(3)
-                self._setup_axes(self.ax_close, -box, box, elev, azim)
-                self.ax_close.set_xticklabels([])
-                self.ax_close.set_yticklabels([])
-                self.ax_close.set_zticklabels([])
-                self.ax_close.set_xlabel("x", fontsize=8, labelpad=-10)
-                self.ax_close.set_ylabel("y", fontsize=8, labelpad=-10)
-                self.ax_close.set_zlabel("z (down)", fontsize=8, labelpad=-10)
-                self.ax_close.set_title("close-up: attitude and body axes", fontsize=9)
-                if traj.reference is not None:
-                    self.ghost_close = self._collection(self.ax_close, ghost=True)
-                    moving.append(self.ghost_close)
-                self.body_close = self._collection(self.ax_close)
-                moving.append(self.body_close)
-                axes_ax = self.ax_close
-            else:
-                self.body_close = None
-                axes_ax = ax
-            self.velocity_line = None
-            if self.ax_close is not None:  # the direction of motion: along n unless the vehicle slips
-                (self.velocity_line,) = self.ax_close.plot(
-                    [], [], [], ":", color=_VELOCITY_COLOR, lw=2.2, label="direction of motion"
-                )
-                moving.append(self.velocity_line)
-                handles.append(self.velocity_line)
-            for name, color in AXIS_COLORS.items():
-                (line,) = axes_ax.plot([], [], [], "-", color=color, lw=2.4, label=f"body axis {name}")
-                self.axis_lines[name] = line
-                self.axis_labels[name] = axes_ax.text(
-                    0, 0, 0, name, color=color, fontsize=11, fontweight="bold"
-                )
-                moving += [line, self.axis_labels[name]]
-                handles.append(line)
+            moving += self._closeup_artists(elev, azim)
+            moving += self._axis_artists(handles)
             legend_owner = self.figure if self.ax_close is not None else ax
             self.legend = legend_owner.legend(
                 handles=handles,
@@ -571,6 +503,112 @@ class _Scene:
             for artist in moving:
                 artist.set_animated(True)
         self.index = -1
+
+    def _box(self, length: float | None) -> tuple[np.ndarray, np.ndarray]:
+        """Set the hull's length (default 0.12 of the scene) and return the scene's box around both paths."""
+        traj = self.traj
+        positions = (
+            traj.states[:, :3]
+            if traj.reference is None
+            else np.vstack([traj.states[:, :3], traj.reference[:, :3]])
+        )
+        low, high = positions.min(axis=0), positions.max(axis=0)
+        extent = float(np.max(high - low))
+        self.length = float(length) if length is not None else float(np.clip(0.12 * extent, 0.3, None))
+        pad = 0.6 * self.length
+        return _thick_box(low - pad, high + pad)
+
+    def _panels(self, ax, figsize, dpi, animated: bool):
+        """The figure with the scene and close-up panels (or only ``ax``, when given); the scene's Axes."""
+        if ax is not None:
+            self.figure = ax.figure
+            self.ax_close = None
+            return ax
+        if animated:  # a figure of the viewer's own, outside pyplot (never shown twice)
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            self.figure = Figure(figsize=figsize, dpi=dpi)
+            FigureCanvasAgg(self.figure)
+        else:
+            self.figure = plt.figure(figsize=figsize, dpi=dpi)
+        grid = self.figure.add_gridspec(
+            1, 2, width_ratios=(1.75, 1.0), left=0.0, right=0.99, bottom=0.13, top=0.9, wspace=0.02
+        )
+        ax = self.figure.add_subplot(grid[0], projection="3d")
+        self.ax_close = self.figure.add_subplot(grid[1], projection="3d")
+        return ax
+
+    def _scene_artists(self, ax) -> tuple[list, list]:
+        """The start, the reference path and its ghost, the trail and the body: legend handles, moving."""
+        traj = self.traj
+        moving = []
+        handles = [ax.plot(*traj.states[:1, :3].T, "o", color=BOOK_COLORS[0], ms=4, label="start")[0]]
+        self.ghost = self.ghost_close = None
+        if traj.reference is not None:
+            r = traj.reference[:, :3]
+            if np.ptp(r, axis=0).max() > 1e-9:
+                handles += ax.plot(
+                    *r.T, "--", color=_GHOST_COLOR, lw=1.2, label=f"{traj.reference_label} path"
+                )
+            self.ghost = self._collection(ax, ghost=True)
+            moving.append(self.ghost)
+            handles += ax.plot(
+                [],
+                [],
+                "s",
+                color=_GHOST_COLOR,
+                alpha=0.5,
+                ms=8,
+                label=f"{traj.reference_label}: ghost vehicle",
+            )
+        (self.trail_line,) = ax.plot([], [], [], "-", color=BOOK_COLORS[0], lw=1.6, label="trail")
+        handles.append(self.trail_line)
+        self.body = self._collection(ax)
+        moving += [self.trail_line, self.body]
+        return handles, moving
+
+    def _closeup_artists(self, elev: float, azim: float) -> list:
+        """The close-up panel: its box, labels, the reference's ghost and the body (moving artists)."""
+        self.body_close = None
+        close = self.ax_close
+        if close is None:
+            return []
+        moving = []
+        box = 0.6 * np.ones(3)
+        self._setup_axes(close, -box, box, elev, azim)
+        close.set_xticklabels([])
+        close.set_yticklabels([])
+        close.set_zticklabels([])
+        close.set_xlabel("x", fontsize=8, labelpad=-10)
+        close.set_ylabel("y", fontsize=8, labelpad=-10)
+        close.set_zlabel("z (down)", fontsize=8, labelpad=-10)
+        close.set_title("close-up: attitude and body axes", fontsize=9)
+        if self.traj.reference is not None:
+            self.ghost_close = self._collection(close, ghost=True)
+            moving.append(self.ghost_close)
+        self.body_close = self._collection(close)
+        moving.append(self.body_close)
+        return moving
+
+    def _axis_artists(self, handles: list) -> list:
+        """The direction of motion (close-up only) and the body axes n, s, a with their labels (moving)."""
+        moving = []
+        self.velocity_line = None
+        axes_ax = self.ax_close if self.ax_close is not None else self.ax
+        if self.ax_close is not None:  # the direction of motion: along n unless the vehicle slips
+            (self.velocity_line,) = self.ax_close.plot(
+                [], [], [], ":", color=_VELOCITY_COLOR, lw=2.2, label="direction of motion"
+            )
+            moving.append(self.velocity_line)
+            handles.append(self.velocity_line)
+        for name, color in AXIS_COLORS.items():
+            (line,) = axes_ax.plot([], [], [], "-", color=color, lw=2.4, label=f"body axis {name}")
+            self.axis_lines[name] = line
+            self.axis_labels[name] = axes_ax.text(0, 0, 0, name, color=color, fontsize=11, fontweight="bold")
+            moving += [line, self.axis_labels[name]]
+            handles.append(line)
+        return moving
 
     @staticmethod
     def _setup_axes(ax, low, high, elev, azim) -> None:
