@@ -265,110 +265,140 @@ def reproduce(out: str | Path = "reproduce-output", *, quiet: bool = False) -> d
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .figures import FIGURES, figure_file_name, make_arrival_figure, make_figure
 
     out = prepare_output(out)
-
-    def say(text: str) -> None:
-        if not quiet:
-            print(text, flush=True)
-
-    summary: dict = {"scenarios": {}}
-    originals: dict[str, ClosedLoopResult] = {}
-    for key, scenario in (("A", scenario_a()), ("B", scenario_b())):
-        start = _time.perf_counter()
-        chained = scenario.run("chained")
-        original = scenario.run("original")
-        originals[key] = original
-        summary["scenarios"][key] = _tracking_summary(scenario, chained, original)
-        final = summary["scenarios"][key]["chained_error"][-1]
-        say(
-            f"[{key}] {scenario.title}: {chained.message}; final chained error {final:.2e} "
-            f"({_time.perf_counter() - start:.1f} s)"
-        )
-    start = _time.perf_counter()
-    book = scenario_c()
-    power = book.run("power")
-    original = book.run("original")
-    originals["C"] = original
-    seeds = _seed_runs(book.summary_times)
-    summary["scenarios"]["C"] = c_summary = _point_summary(book, power, original)
-    c_summary["local_decay_fit"] = _local_decay()
-    c_summary["seed_as_printed_converged"] = (
-        False if not seeds else all(s["converged"] for s in seeds.values())
-    )
-    c_summary["seed_as_printed"] = seeds
-    faster = scenario_c(saturation=FASTER_SATURATION)
-    faster_original = faster.run("original")
-    summary["scenarios"]["C_faster_saturation"] = fast_summary = _point_summary(
-        faster, faster.run("power"), faster_original
-    )
-    seed_status = ", ".join(f"{k}: {v['status']}" for k, v in seeds.items())
-    for label, entry in (("C", c_summary), ("C, faster saturation", fast_summary)):
-        norm = entry["power_state_norm"]
-        arrival = "never" if entry["arrival_time"] is None else f"{entry['arrival_time']:.0f} s"
-        say(
-            f"[{label}] {book.t_final:g} s: |power state| {norm[0]:.3g} -> {norm[-1]:.3g} "
-            f"({'parked' if entry['parked'] else 'NOT parked'}); within 5 cm from {arrival}"
-        )
-    say(f"[C] seed as printed: {seed_status} ({_time.perf_counter() - start:.1f} s)")
-    start = _time.perf_counter()
-    exponential = scenario_d()
-    d_power = exponential.run("power")
-    d_original = exponential.run("original")
-    summary["scenarios"]["D"] = d_summary = _exponential_summary(exponential, d_power, d_original, power)
-    race = d_summary["time_to_0.1_percent"]
-    say(
-        f"[D] {exponential.t_final:g} s: rho {d_summary['homogeneous_norm'][0]:.3g} -> "
-        f"{d_summary['homogeneous_norm'][-1]:.3g}, "
-        f"rate {d_summary['decay_fit']['exponential_rate']:.3f} 1/s; "
-        f"||power state|| below 0.1 % from {race['D']:.1f} s (C: "
-        f"{'never' if race['C'] is None else format(race['C'], '.0f') + ' s'} in {race['C_horizon']:g} s) "
-        f"({_time.perf_counter() - start:.1f} s)"
-    )
-    start = _time.perf_counter()
-    robustness_sweeps = _robustness_sweeps()
-    summary["robustness"] = robustness_section(robustness_sweeps)
-    say(f"[robustness] {len(robustness_sweeps)} controllers under noise and saturation "
-        f"({_time.perf_counter() - start:.1f} s)")  # fmt: skip
+    job = _Reproduction(out, quiet)
+    job.tracking()
+    job.point_stabilization()
+    job.exponential()
+    job.robustness()
     # the summary first: a figure that fails to write never costs the numbers
     summary_path = out / "summary.json"
-    summary_path.write_text(json.dumps(summary, indent=2), encoding="utf-8")
-    start = _time.perf_counter()
-    failed: list[str] = []
-    for number, spec in FIGURES.items():
-        fig = make_figure(number, originals[spec.scenario])
-        save_figure(fig, out / figure_file_name(number), failed)
-        plt.close(fig)
-    fig = make_arrival_figure(
-        {
-            f"seed's levels {_levels(book)}": original,
-            f"faster levels {_levels(faster)}": faster_original,
-        }
-    )
-    fig.suptitle(
-        f"Scenario C on the AUV over {book.t_final:g} s, saturation bounds (delta_rho, delta_z1, delta_z2) "
-        "as given: the arrival and the decay law"
-    )
-    save_figure(fig, out / "fig4_C_arrival.png", failed)
-    plt.close(fig)
-    save_figure(fig := _decay_figure(power, d_power), out / "fig_D_decay.png", failed)
-    plt.close(fig)
-    from ..robustness.plots import plot_robustness
-
-    fig = plot_robustness(robustness_sweeps)
-    save_figure(fig, out / "fig_robustness.png", failed)
-    plt.close(fig)
-    written = len(FIGURES) + 3 - len(failed)
-    say(f"[figures] wrote {written} figures to {out}/ ({_time.perf_counter() - start:.1f} s)")
-    say(f"[summary] {summary_path}")
+    summary_path.write_text(json.dumps(job.summary, indent=2), encoding="utf-8")
+    failed = job.figures()
+    job.say(f"[summary] {summary_path}")
     if failed:
         raise OSError(
             f"{len(failed)} figure(s) could not be written ({'; '.join(failed)}); {summary_path} was written"
         )
-    return summary
+    return job.summary
+
+
+class _Reproduction:
+    """The steps of :func:`reproduce`: each runs one part, adds it to ``summary`` and says a line."""
+
+    def __init__(self, out: Path, quiet: bool):
+        self.out, self.quiet = out, quiet
+        self.summary: dict = {"scenarios": {}}
+        self.originals: dict[str, ClosedLoopResult] = {}  # the run on the AUV of each figure's scenario
+
+    def say(self, text: str) -> None:
+        """Print a line (unless quiet)."""
+        if not self.quiet:
+            print(text, flush=True)
+
+    def tracking(self) -> None:
+        """Scenarios A and B on the chained and the original plant."""
+        for key, scenario in (("A", scenario_a()), ("B", scenario_b())):
+            start = _time.perf_counter()
+            chained = scenario.run("chained")
+            original = scenario.run("original")
+            self.originals[key] = original
+            self.summary["scenarios"][key] = _tracking_summary(scenario, chained, original)
+            final = self.summary["scenarios"][key]["chained_error"][-1]
+            self.say(
+                f"[{key}] {scenario.title}: {chained.message}; final chained error {final:.2e} "
+                f"({_time.perf_counter() - start:.1f} s)"
+            )
+
+    def point_stabilization(self) -> None:
+        """Scenario C (the book's levels and the faster ones) and the seed's laws as printed."""
+        start = _time.perf_counter()
+        self.book = book = scenario_c()
+        self.power = book.run("power")
+        self.originals["C"] = book.run("original")
+        seeds = _seed_runs(book.summary_times)
+        self.summary["scenarios"]["C"] = c_summary = _point_summary(book, self.power, self.originals["C"])
+        c_summary["local_decay_fit"] = _local_decay()
+        c_summary["seed_as_printed_converged"] = (
+            False if not seeds else all(s["converged"] for s in seeds.values())
+        )
+        c_summary["seed_as_printed"] = seeds
+        self.faster = faster = scenario_c(saturation=FASTER_SATURATION)
+        self.faster_original = faster.run("original")
+        self.summary["scenarios"]["C_faster_saturation"] = fast_summary = _point_summary(
+            faster, faster.run("power"), self.faster_original
+        )
+        seed_status = ", ".join(f"{k}: {v['status']}" for k, v in seeds.items())
+        for label, entry in (("C", c_summary), ("C, faster saturation", fast_summary)):
+            norm = entry["power_state_norm"]
+            arrival = "never" if entry["arrival_time"] is None else f"{entry['arrival_time']:.0f} s"
+            self.say(
+                f"[{label}] {book.t_final:g} s: |power state| {norm[0]:.3g} -> {norm[-1]:.3g} "
+                f"({'parked' if entry['parked'] else 'NOT parked'}); within 5 cm from {arrival}"
+            )
+        self.say(f"[C] seed as printed: {seed_status} ({_time.perf_counter() - start:.1f} s)")
+
+    def exponential(self) -> None:
+        """Scenario D (the homogeneous law) from C's start, against C."""
+        start = _time.perf_counter()
+        exponential = scenario_d()
+        self.d_power = exponential.run("power")
+        d_original = exponential.run("original")
+        self.summary["scenarios"]["D"] = d = _exponential_summary(
+            exponential, self.d_power, d_original, self.power
+        )
+        race = d["time_to_0.1_percent"]
+        self.say(
+            f"[D] {exponential.t_final:g} s: rho {d['homogeneous_norm'][0]:.3g} -> "
+            f"{d['homogeneous_norm'][-1]:.3g}, "
+            f"rate {d['decay_fit']['exponential_rate']:.3f} 1/s; "
+            f"||power state|| below 0.1 % from {race['D']:.1f} s (C: "
+            f"{'never' if race['C'] is None else format(race['C'], '.0f') + ' s'} "
+            f"in {race['C_horizon']:g} s) ({_time.perf_counter() - start:.1f} s)"
+        )
+
+    def robustness(self) -> None:
+        """Every controller of the book under noise and saturation."""
+        start = _time.perf_counter()
+        self.sweeps = _robustness_sweeps()
+        self.summary["robustness"] = robustness_section(self.sweeps)
+        self.say(f"[robustness] {len(self.sweeps)} controllers under noise and saturation "
+                 f"({_time.perf_counter() - start:.1f} s)")  # fmt: skip
+
+    def figures(self) -> list[str]:
+        """Write figures 4.1-4.34, C's arrival, D's decay and the robustness figure; those that failed."""
+        import matplotlib.pyplot as plt
+
+        from ..robustness.plots import plot_robustness
+        from .figures import FIGURES, figure_file_name, make_arrival_figure, make_figure
+
+        start = _time.perf_counter()
+        failed: list[str] = []
+        for number, spec in FIGURES.items():
+            fig = make_figure(number, self.originals[spec.scenario])
+            save_figure(fig, self.out / figure_file_name(number), failed)
+            plt.close(fig)
+        fig = make_arrival_figure(
+            {
+                f"seed's levels {_levels(self.book)}": self.originals["C"],
+                f"faster levels {_levels(self.faster)}": self.faster_original,
+            }
+        )
+        fig.suptitle(
+            f"Scenario C on the AUV over {self.book.t_final:g} s, saturation bounds (delta_rho, delta_z1, "
+            "delta_z2) as given: the arrival and the decay law"
+        )
+        save_figure(fig, self.out / "fig4_C_arrival.png", failed)
+        plt.close(fig)
+        save_figure(fig := _decay_figure(self.power, self.d_power), self.out / "fig_D_decay.png", failed)
+        plt.close(fig)
+        fig = plot_robustness(self.sweeps)
+        save_figure(fig, self.out / "fig_robustness.png", failed)
+        plt.close(fig)
+        written = len(FIGURES) + 3 - len(failed)
+        self.say(f"[figures] wrote {written} figures to {self.out}/ ({_time.perf_counter() - start:.1f} s)")
+        return failed
 
 
 def _decay_figure(c_power: ClosedLoopResult, d_power: ClosedLoopResult):
