@@ -107,6 +107,35 @@ def _relative(value: float, truth: float) -> str:
     return f"{value:.6g} instead of {truth:.6g}"
 
 
+def _near(target: float, **tolerances):
+    """A target of :func:`_verdict` matched with tolerances of its own (``rtol``, ``atol`` of :func:`close`)."""
+    return lambda value: close(value, target, **tolerances)
+
+
+def _tiny(limit: float):
+    """A target of :func:`_verdict` met by every value of magnitude below ``limit`` (a zero answer)."""
+    return lambda value: abs(value) < limit
+
+
+def _verdict(value: float, right, *wrong, otherwise: str, rtol: float = 1e-6, atol: float = 1e-9) -> Feedback:
+    """The feedback on a number: ``ok`` if it matches ``right``, else that of the first ``wrong`` it matches.
+
+    ``right`` and each of ``wrong`` are ``(target, message)``: a target is a number (matched by :func:`close`
+    with ``rtol`` and ``atol``) or a predicate of the value.  A value that matches none gets
+    ``fail(otherwise)``.
+    """
+
+    def matches(target) -> bool:
+        return bool(target(value)) if callable(target) else close(value, target, rtol=rtol, atol=atol)
+
+    if matches(right[0]):
+        return ok(right[1])
+    for target, message in wrong:
+        if matches(target):
+            return fail(message)
+    return fail(otherwise)
+
+
 # ================================================================================ 01.00
 @exercise(
     "01.00-1",
@@ -216,19 +245,22 @@ answer = np.linalg.norm(np.einsum("kij,kj->ki", G, v) - w, axis=1).min()""",
 def _brockett(answer) -> Feedback:
     value = as_number(answer, "a number")
     truth = np.cos(1.4)
-    if close(value, truth, rtol=1e-3):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"min r/delta = cos(1.4) = {truth:.4f}: still positive, so near q_e = 0 no available velocity "
-            "points sideways; the bound only vanishes at theta = +-pi/2, far from the equilibrium."
-        )
-    if close(value, np.cos(1.0), rtol=1e-3):
-        return fail("that is cos(1), the bound for theta_max = 1; the exercise asks for theta_max = 1.4.")
-    if abs(value) < 1e-6:
-        return fail(
+            "points sideways; the bound only vanishes at theta = +-pi/2, far from the equilibrium.",
+        ),
+        (np.cos(1.0), "that is cos(1), the bound for theta_max = 1; the exercise asks for theta_max = 1.4."),
+        (
+            _tiny(1e-6),
             "r/delta = |cos theta| never reaches 0 for |theta| <= 1.4 < pi/2: the sideways velocity is only "
-            "available at theta = +-pi/2."
-        )
-    return fail(f"{_relative(value, truth)}; r/delta = |cos theta|, minimized over |theta| <= 1.4.")
+            "available at theta = +-pi/2.",
+        ),
+        otherwise=f"{_relative(value, truth)}; r/delta = |cos theta|, minimized over |theta| <= 1.4.",
+        rtol=1e-3,
+    )
 
 
 # ================================================================================ 02.01
@@ -250,21 +282,25 @@ def _car_stop(answer) -> Feedback:
 
     value = as_number(answer, "a time in seconds")
     truth = np.arccos(DEFAULT_EVENT_MARGIN) / 0.8
-    if close(value, truth, rtol=1e-5):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"t = arccos(1e-3)/0.8 = {truth:.5f} s: the simulation stops at the event |cos(phi)| = 1e-3, "
-            "just before the front wheel is perpendicular to the body."
-        )
-    if close(value, np.pi / 2 / 0.8, rtol=1e-5):
-        return fail(
+            "just before the front wheel is perpendicular to the body.",
+        ),
+        (
+            np.pi / 2 / 0.8,
             f"pi/2/0.8 = {np.pi / 1.6:.5f} s is when phi would reach pi/2; the run stops earlier, at the event "
-            "margin |cos(phi)| = 1e-3 (arccos(1e-3) = pi/2 - asin(1e-3))."
-        )
-    if close(value, np.pi / 2, rtol=1e-4):
-        return fail(
-            "pi/2 is the angle, not the time: divide by the steering rate 0.8 rad/s (and mind the margin)."
-        )
-    return fail(f"{_relative(value, truth)} s; phi(t) = 0.8 t and the run stops where |cos(phi)| = 1e-3.")
+            "margin |cos(phi)| = 1e-3 (arccos(1e-3) = pi/2 - asin(1e-3)).",
+        ),
+        (
+            _near(np.pi / 2, rtol=1e-4),
+            "pi/2 is the angle, not the time: divide by the steering rate 0.8 rad/s (and mind the margin).",
+        ),
+        otherwise=f"{_relative(value, truth)} s; phi(t) = 0.8 t and the run stops where |cos(phi)| = 1e-3.",
+        rtol=1e-5,
+    )
 
 
 @exercise(
@@ -293,21 +329,25 @@ def _loop_order(answer) -> Feedback:
     d = bracket_motion(unicycle(), 1, 0, 0.1, q0)
     truth = float(d[:2] @ np.array([-np.sin(0.3), np.cos(0.3)]))
     value = as_number(answer, "a number in metres")
-    if close(value, truth, rtol=1e-6, atol=1e-12):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"sideways {truth:+.6f} m = +eps sin(eps): the opposite of the drive-first loop, as "
-            "[g2, g1] = -[g1, g2] predicts."
-        )
-    if close(value, -truth, rtol=1e-6, atol=1e-12):
-        return fail(
-            "the sign is that of the drive-first loop; turning first reverses it: [g2, g1] = -[g1, g2]."
-        )
-    if close(value, 0.01, rtol=1e-3):
-        return fail(
+            "[g2, g1] = -[g1, g2] predicts.",
+        ),
+        (
+            -truth,
+            "the sign is that of the drive-first loop; turning first reverses it: [g2, g1] = -[g1, g2].",
+        ),
+        (
+            _near(0.01, rtol=1e-3),
             "eps^2 = 0.01 is the leading term only; the sideways displacement is exactly eps sin(eps) for "
-            "this loop (simulate it)."
-        )
-    return fail(f"{_relative(value, truth)} m; project the net (x, y) displacement on (-sin 0.3, cos 0.3).")
+            "this loop (simulate it).",
+        ),
+        otherwise=f"{_relative(value, truth)} m; project the net (x, y) displacement on (-sin 0.3, cos 0.3).",
+        atol=1e-12,
+    )
 
 
 @exercise(
@@ -572,17 +612,21 @@ def _pitch_stop(answer) -> Feedback:
 
     value = as_number(answer, "a time in seconds")
     truth = (np.pi / 2 - np.arcsin(DEFAULT_EVENT_MARGIN)) / 0.3
-    if close(value, truth, rtol=1e-5):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"t = {truth:.5f} s: the run stops where |cos theta| = 1e-3, a chart singularity (the vehicle "
-            "itself could go on pitching)."
-        )
-    if close(value, np.pi / 2 / 0.3, rtol=1e-5):
-        return fail(
+            "itself could go on pitching).",
+        ),
+        (
+            np.pi / 2 / 0.3,
             "that is when theta would reach pi/2; the simulation stops earlier, at the event margin "
-            "|cos theta| = 1e-3."
-        )
-    return fail(f"{_relative(value, truth)} s; theta = 0.3 t and the run stops at theta = pi/2 - asin(1e-3).")
+            "|cos theta| = 1e-3.",
+        ),
+        otherwise=f"{_relative(value, truth)} s; theta = 0.3 t and the run stops at theta = pi/2 - asin(1e-3).",
+        rtol=1e-5,
+    )
 
 
 @exercise(
@@ -640,18 +684,20 @@ def _rolled_yaw(answer) -> Feedback:
 
     truth = float(auv().rhs(np.array([0, 0, 0, np.pi / 2, 0, 0]), np.array([0.0, 0.0, 0.0, 1.0]))[4])
     value = as_number(answer, "a number")
-    if close(value, truth, atol=1e-9):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             "theta' = -omega_z: rolled by 90 degrees, the body z axis lies horizontal, and turning about it "
-            "moves the nose up or down; the Euler angles call that pitch."
-        )
-    if close(value, -truth, atol=1e-9):
-        return fail("the magnitude is right, the sign is not: theta' = -sin(phi) omega_z.")
-    if abs(value) < 1e-9:
-        return fail(
-            "at phi = 0 a yaw rate would not change theta; the vehicle is rolled by pi/2 here, so it does."
-        )
-    return fail(f"{_relative(value, truth)}; read the theta row of J2 at phi = pi/2, theta = 0.")
+            "moves the nose up or down; the Euler angles call that pitch.",
+        ),
+        (-truth, "the magnitude is right, the sign is not: theta' = -sin(phi) omega_z."),
+        (
+            _tiny(1e-9),
+            "at phi = 0 a yaw rate would not change theta; the vehicle is rolled by pi/2 here, so it does.",
+        ),
+        otherwise=f"{_relative(value, truth)}; read the theta row of J2 at phi = pi/2, theta = 0.",
+    )
 
 
 # ================================================================================ 03.02
@@ -878,18 +924,20 @@ answer = min(s for s in sp.solve(sp.diff(t**3 - 3 * t, t), t) if s > 0)""",
 )
 def _horizon(answer) -> Feedback:
     value = as_number(answer, "a time in seconds")
-    if close(value, 1.0, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            1.0,
             "t = 1 s: there x_d1' = 3t^2 - 3 = 0, the slopes x_d2 = x_d3'/x_d1' blow up (the vehicle would "
-            "point perpendicular to x, cos psi = 0), and check_horizon refuses any horizon beyond it."
-        )
-    if close(value, np.sqrt(3), rtol=1e-6):
-        return fail("sqrt(3) is where x_d1 itself is zero; the trouble is where its *rate* x_d1' vanishes.")
-    if abs(value) < 1e-9:
-        return fail(
-            "at t = 0 the rate is -3: the reference moves (backwards); look for t > 0 where x_d1' = 0."
-        )
-    return fail(f"{value:g} s is not where x_d1' = 3t^2 - 3 vanishes.")
+            "point perpendicular to x, cos psi = 0), and check_horizon refuses any horizon beyond it.",
+        ),
+        (np.sqrt(3), "sqrt(3) is where x_d1 itself is zero; the trouble is where its *rate* x_d1' vanishes."),
+        (
+            _tiny(1e-9),
+            "at t = 0 the rate is -3: the reference moves (backwards); look for t > 0 where x_d1' = 0.",
+        ),
+        otherwise=f"{value:g} s is not where x_d1' = 3t^2 - 3 vanishes.",
+    )
 
 
 @exercise(
@@ -913,20 +961,23 @@ answer = ramp.original_states(0.0)[0, 4]""",
 def _ramp_pitch(answer) -> Feedback:
     value = as_number(answer, "an angle in radians")
     truth = -np.arctan(0.2 * np.cos(np.arctan(np.pi)))
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"theta_d(0) = {truth:.5f} rad: nose down (z grows downwards), less than atan(0.2) because the "
-            "vehicle is yawed by atan(pi) and the descent is seen along x only."
-        )
-    if close(value, -truth, rtol=1e-6):
-        return fail(
-            "the sign: z is the depth, a descent has z' > 0, and with z' = -v sin(theta) that is theta < 0."
-        )
-    if close(value, -np.arctan(0.2), rtol=1e-6):
-        return fail(
-            "-atan(0.2) forgets the yaw: theta_d = -atan(x_d4 cos(psi_d)) with psi_d = atan(a omega) at t = 0."
-        )
-    return fail(f"{_relative(value, truth)} rad; theta_d = -atan(x_d4 cos psi_d).")
+            "vehicle is yawed by atan(pi) and the descent is seen along x only.",
+        ),
+        (
+            -truth,
+            "the sign: z is the depth, a descent has z' > 0, and with z' = -v sin(theta) that is theta < 0.",
+        ),
+        (
+            -np.arctan(0.2),
+            "-atan(0.2) forgets the yaw: theta_d = -atan(x_d4 cos(psi_d)) with psi_d = atan(a omega) at t = 0.",
+        ),
+        otherwise=f"{_relative(value, truth)} rad; theta_d = -atan(x_d4 cos psi_d).",
+    )
 
 
 @exercise(
@@ -953,17 +1004,20 @@ def _backward(answer) -> Feedback:
     ref = FlatReference(-t, sp.sin(t) / 2, sp.Rational(3, 10) * sp.sin(sp.Rational(7, 10) * t), sp.Integer(0))
     truth = float(ref.original_inputs(0.0)[0, 0])
     value = as_number(answer, "a speed in m/s")
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"v_d1(0) = {truth:.5f} m/s < 0: on the chart the nose points towards +x, so a reference moving "
-            "towards -x is followed in reverse."
-        )
-    if close(value, -truth, rtol=1e-6):
-        return fail(
+            "towards -x is followed in reverse.",
+        ),
+        (
+            -truth,
             "that is the speed's magnitude (the seed's square root); the surge is negative here: "
-            "v_d1 = u_d1/r11 with u_d1 = -1."
-        )
-    return fail(f"{_relative(value, truth)} m/s; v_d1 = u_d1 sqrt(1 + x_d2^2 + x_d4^2).")
+            "v_d1 = u_d1/r11 with u_d1 = -1.",
+        ),
+        otherwise=f"{_relative(value, truth)} m/s; v_d1 = u_d1 sqrt(1 + x_d2^2 + x_d4^2).",
+    )
 
 
 # ================================================================================ 04.02
@@ -1037,17 +1091,19 @@ def _seed_419(answer) -> Feedback:
     M = np.array(seed_closed_loop_matrix().xreplace(values), dtype=float)
     truth = float(np.max(np.linalg.eigvals(M).real))
     value = as_number(answer, "a number")
-    if close(value, truth, rtol=1e-6, atol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"max Re = {truth:+.3g}: the printed matrix has eigenvalues +k1 and +k6 (its signs of k1, x_d2 k1, "
-            "x_d4 k1 and k6 are flipped), so it is unstable, against the seed's own sentence (erratum 4.19-signs)."
-        )
-    if close(value, -2.0, atol=1e-6):
-        return fail(
-            "-2 is what the corrected A - BK gives; the exercise asks for the matrix as printed in the seed."
-        )
-    return fail(
-        f"{_relative(value, truth)}; substitute the gains and the reference values, then take eigvals."
+            "x_d4 k1 and k6 are flipped), so it is unstable, against the seed's own sentence (erratum 4.19-signs).",
+        ),
+        (
+            -2.0,
+            "-2 is what the corrected A - BK gives; the exercise asks for the matrix as printed in the seed.",
+        ),
+        otherwise=f"{_relative(value, truth)}; substitute the gains and the reference values, then take eigvals.",
+        atol=1e-6,
     )
 
 
@@ -1067,14 +1123,16 @@ answer = 1.0 / k1""",
 )
 def _reverse_threshold(answer) -> Feedback:
     value = as_number(answer, "a distance in m")
-    if close(value, 1.0, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            1.0,
             "x_e1(0) = u_d1/k1 = 1 m: beyond it u1 < 0 for a while, the vehicle backs up, and the lateral "
-            "coupling x_e3' = u1 x_e2 has the wrong sign during that time."
-        )
-    if close(value, 0.5, rtol=1e-6):
-        return fail("0.5 m is u_d1/k1 for the seed's poles at -2 (k1 = 2); with poles at -1, k1 = 1.")
-    return fail(f"{value:g} m is not u_d1/k1 with k1 = 1 (the pole of the first chain).")
+            "coupling x_e3' = u1 x_e2 has the wrong sign during that time.",
+        ),
+        (0.5, "0.5 m is u_d1/k1 for the seed's poles at -2 (k1 = 2); with poles at -1, k1 = 1."),
+        otherwise=f"{value:g} m is not u_d1/k1 with k1 = 1 (the pole of the first chain).",
+    )
 
 
 # ================================================================================ 04.03
@@ -1098,17 +1156,17 @@ answer = float(sp.solve(sp.Eq(zeta1_min, 0), d)[0].subs(p, 3))""",
 def _safe_offset(answer) -> Feedback:
     value = as_number(answer, "a distance in m")
     truth = np.e / 3
-    if close(value, truth, rtol=1e-4):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"d* = e u_d1 / p = e/3 = {truth:.4f} m: faster poles brake harder, and the region ahead of the "
-            "reference that the dynamic extension survives shrinks."
-        )
-    if close(value, np.e / 2, rtol=1e-4):
-        return fail("e/2 is the threshold for the seed's poles at -2; with poles at -3 it is e/3.")
-    if close(value, 1 / 3, rtol=1e-4):
-        return fail("1/p is when zeta1 is smallest; the threshold on d is e/p (zeta1_min = 1 - p d / e).")
-    return fail(
-        f"{_relative(value, truth)} m; zeta1 = 1 - p^2 d t exp(-p t) has its minimum 1 - p d/e at t = 1/p."
+            "reference that the dynamic extension survives shrinks.",
+        ),
+        (np.e / 2, "e/2 is the threshold for the seed's poles at -2; with poles at -3 it is e/3."),
+        (1 / 3, "1/p is when zeta1 is smallest; the threshold on d is e/p (zeta1_min = 1 - p d / e)."),
+        otherwise=f"{_relative(value, truth)} m; zeta1 = 1 - p^2 d t exp(-p t) has its minimum 1 - p d/e at t = 1/p.",
+        rtol=1e-4,
     )
 
 
@@ -1117,9 +1175,7 @@ def _safe_offset(answer) -> Feedback:
     "how low zeta1 dips",
     r"""Poles at $-2$ (the seed's $k_v = k_p = 4$), $\zeta_1(0) = 1$ and an offset $e_1(0) = 1$ m: give
 $\min_t \zeta_1(t)$ (m/s).""",
-    [
-        "$\\zeta_1 = 1 - 4dt\\,e^{-2t}$ (notebook §4), or `nh.controllers.extension.predicted_zeta1`."
-    ],
+    ["$\\zeta_1 = 1 - 4dt\\,e^{-2t}$ (notebook §4), or `nh.controllers.extension.predicted_zeta1`."],
     kind="a speed in m/s",
     solution="""t = np.linspace(0, 5, 50001)
 from nonholonomic.control.controllers import extension
@@ -1130,18 +1186,24 @@ answer = extension.predicted_zeta1(t, 1.0, 0.0, 4.0, 4.0).min()""",
 def _zeta_dip(answer) -> Feedback:
     value = as_number(answer, "a speed in m/s")
     truth = 1 - 2 / np.e
-    if close(value, truth, rtol=1e-4):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"min zeta1 = 1 - 2/e = {truth:.4f} m/s at t = 0.5 s: the plant slows to a quarter of the "
-            "reference's speed while the reference catches up, and the slopes x2 = z2'/zeta1 peak then."
-        )
-    if close(value, 1 - 1 / np.e, rtol=1e-4):
-        return fail(
-            "a factor 2 is missing: zeta1 = 1 - 4 d t exp(-2t) is smallest at t = 1/2, where it is 1 - 2d/e."
-        )
-    if abs(value) < 1e-6:
-        return fail("zeta1 reaches 0 only for d >= e/2 = 1.36 m; with d = 1 m it stays positive.")
-    return fail(f"{_relative(value, truth)} m/s; minimize 1 - 4 t exp(-2t).")
+            "reference's speed while the reference catches up, and the slopes x2 = z2'/zeta1 peak then.",
+        ),
+        (
+            1 - 1 / np.e,
+            "a factor 2 is missing: zeta1 = 1 - 4 d t exp(-2t) is smallest at t = 1/2, where it is 1 - 2d/e.",
+        ),
+        (
+            _tiny(1e-6),
+            "zeta1 reaches 0 only for d >= e/2 = 1.36 m; with d = 1 m it stays positive.",
+        ),
+        otherwise=f"{_relative(value, truth)} m/s; minimize 1 - 4 t exp(-2t).",
+        rtol=1e-4,
+    )
 
 
 @exercise(
@@ -1196,18 +1258,20 @@ rate (m/s) for $c_2 = 2$, $\delta_\rho = 0.26$ and the bound raised to $\delta_{
 def _drift_rate(answer) -> Feedback:
     value = abs(as_number(answer, "a rate in m/s"))
     truth = 2 * 0.26 * 1.0 / 4
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             "0.13 m/s, ten times the seed's 0.013 m/s: z2 returns ten times faster while saturated (the "
-            "oscillation it drives grows accordingly)."
-        )
-    if close(value, 0.013, rtol=1e-6):
-        return fail("0.013 m/s is the rate with the seed's bound 0.1; raise delta_z2 to 1.")
-    if close(value, 4 * truth, rtol=1e-6):
-        return fail(
-            "the factor 1/4 of the averaging is missing (1/2 from y2's phase, 1/2 from the mean of cos^2)."
-        )
-    return fail(f"{_relative(value, truth)} m/s; c2 delta_rho delta_z2 / 4.")
+            "oscillation it drives grows accordingly).",
+        ),
+        (0.013, "0.013 m/s is the rate with the seed's bound 0.1; raise delta_z2 to 1."),
+        (
+            4 * truth,
+            "the factor 1/4 of the averaging is missing (1/2 from y2's phase, 1/2 from the mean of cos^2).",
+        ),
+        otherwise=f"{_relative(value, truth)} m/s; c2 delta_rho delta_z2 / 4.",
+    )
 
 
 @exercise(
@@ -1225,14 +1289,18 @@ def _escape(answer) -> Feedback:
         return fail("the escape is in finite time: 1/|z|^2 reaches 0 at t* = 2/(c |z0|^2).")
     value = as_number(answer, "a time in seconds")
     truth = 2 / (2 * 0.2**2)
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    factor_two = "off by a factor 2: d|z|^2/dt = 2 z.z' = (c/2)|z|^4 with c = 2."
+    return _verdict(
+        value,
+        (
+            truth,
             "t* = 2/(c |z0|^2) = 25 s: every z0 != 0, however small, escapes under the printed phase "
-            "(erratum 4.39-phase), only later."
-        )
-    if close(value, truth / 2, rtol=1e-6) or close(value, truth * 2, rtol=1e-6):
-        return fail("off by a factor 2: d|z|^2/dt = 2 z.z' = (c/2)|z|^4 with c = 2.")
-    return fail(f"{_relative(value, truth)} s; solve 1/|z|^2 = 1/|z0|^2 - (c/2) t = 0.")
+            "(erratum 4.39-phase), only later.",
+        ),
+        (truth / 2, factor_two),
+        (truth * 2, factor_two),
+        otherwise=f"{_relative(value, truth)} s; solve 1/|z|^2 = 1/|z0|^2 - (c/2) t = 0.",
+    )
 
 
 @exercise(
@@ -1260,17 +1328,22 @@ def _phase_u2(answer) -> Feedback:
     y2 = c1 * z1 * (sp.sin(t) - sp.cos(t)) / 2  # of y2' = -y2 + c1 z1 sin t
     truth = float(sp.integrate(y1 * sp.diff(y2, t), (t, 0, 2 * sp.pi)) / (2 * sp.pi) / (c1 * rho * z1))
     value = as_number(answer, "a number")
-    if close(value, truth, rtol=1e-9, atol=1e-12):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"k = {truth:+g}: still positive, the origin still repels on average; the sign that matters is "
-            "that of the sin t term in u1 (the library's corrected variant flips it)."
-        )
-    if close(value, -truth, rtol=1e-9):
-        return fail(
+            "that of the sin t term in u1 (the library's corrected variant flips it).",
+        ),
+        (
+            _near(-truth, rtol=1e-9),
             "the sign: with y1 = rho cos t and u2 = y2' = c1 z1 (cos t + sin t)/2, the mean of y1 u2 is "
-            "+c1 rho z1 / 4."
-        )
-    return fail(f"{_relative(value, truth)}; average y1 * y2' over one period with the periodic solutions.")
+            "+c1 rho z1 / 4.",
+        ),
+        otherwise=f"{_relative(value, truth)}; average y1 * y2' over one period with the periodic solutions.",
+        rtol=1e-9,
+        atol=1e-12,
+    )
 
 
 # ================================================================================ 05.01
@@ -1287,16 +1360,17 @@ double pole magnitude $p^*$ (1/s) above which $\zeta_1$ reaches zero.""",
 def _critical_pole(answer) -> Feedback:
     value = as_number(answer, "a rate in 1/s")
     truth = np.e / 1.2
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"p* = e u_d1 / e1(0) = {truth:.4f} 1/s: faster poles than that make the plant brake through "
-            "zeta1 = 0; slower ones keep it moving forward."
-        )
-    if close(value, -truth, rtol=1e-6):
-        return fail("give the magnitude p (the poles are at -p).")
-    if close(value, 1 / truth, rtol=1e-6):
-        return fail("inverted: the condition is e1(0) < e u_d1 / p, so p* = e u_d1 / e1(0).")
-    return fail(f"{_relative(value, truth)} 1/s; solve e1(0) = e u_d1 / p for p.")
+            "zeta1 = 0; slower ones keep it moving forward.",
+        ),
+        (-truth, "give the magnitude p (the poles are at -p)."),
+        (1 / truth, "inverted: the condition is e1(0) < e u_d1 / p, so p* = e u_d1 / e1(0)."),
+        otherwise=f"{_relative(value, truth)} 1/s; solve e1(0) = e u_d1 / p for p.",
+    )
 
 
 @exercise(
@@ -1311,16 +1385,17 @@ $c_1 = c_2 = 4$, what is the slope (1/(m² s)) of $1/|z|^2$ against $t$?""",
 )
 def _algebraic_rate(answer) -> Feedback:
     value = as_number(answer, "a slope")
-    if close(value, 2.0, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            2.0,
             "slope c/2 = 2: doubling the gains doubles the slope of 1/|z|^2, but |z| still decays only like "
-            "t^(-1/2): no smooth time-varying law makes it exponential."
-        )
-    if close(value, 1.0, rtol=1e-6):
-        return fail("1 is the slope for the seed's c = 2; with c = 4 it doubles.")
-    if close(value, 4.0, rtol=1e-6):
-        return fail("the slope is c/2, not c: d|z|^2/dt = -(c/2)|z|^4.")
-    return fail(f"{value:g} is not c/2 for c = 4.")
+            "t^(-1/2): no smooth time-varying law makes it exponential.",
+        ),
+        (1.0, "1 is the slope for the seed's c = 2; with c = 4 it doubles."),
+        (4.0, "the slope is c/2, not c: d|z|^2/dt = -(c/2)|z|^4."),
+        otherwise=f"{value:g} is not c/2 for c = 4.",
+    )
 
 
 # ------------------------------------------------------------------------------------------- 05.02
@@ -1350,18 +1425,23 @@ def _parking_amplitude(answer) -> Feedback:
     value = as_number(answer, "an amplitude")
     omega = 2 * np.pi / 12.0
     truth = (1.0 / sinusoid_gain(2, 1.0, omega)) ** (1 / 3)
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"a = b = {truth:.4f}: the chained inputs peak at {truth:.2f}, the car's steering rate in the table of "
-            "section 2 (0.57 rad/s)."
-        )
-    if close(value, (1.0 / ((1 / omega) ** 2 * 12.0 / 2)) ** (1 / 3), rtol=1e-6):
-        return fail("the factor is (a / 2 omega)^2: the product of two sines halves the frequency scale.")
-    if close(value, (1.0 / ((1 / (2 * omega)) ** 2 * 12.0)) ** (1 / 3), rtol=1e-6):
-        return fail(
-            "divide by 2! = 2 for the second level: the factor is (a / 2 omega)^k (2 pi / omega) / k!."
-        )
-    return fail(f"{_relative(value, truth)}; solve a^3 (1/(2 omega))^2 (2 pi/omega) / 2 = 1.")
+            "section 2 (0.57 rad/s).",
+        ),
+        (
+            (1.0 / ((1 / omega) ** 2 * 12.0 / 2)) ** (1 / 3),
+            "the factor is (a / 2 omega)^2: the product of two sines halves the frequency scale.",
+        ),
+        (
+            (1.0 / ((1 / (2 * omega)) ** 2 * 12.0)) ** (1 / 3),
+            "divide by 2! = 2 for the second level: the factor is (a / 2 omega)^k (2 pi / omega) / k!.",
+        ),
+        otherwise=f"{_relative(value, truth)}; solve a^3 (1/(2 omega))^2 (2 pi/omega) / 2 = 1.",
+    )
 
 
 @exercise(
@@ -1380,13 +1460,14 @@ def _unicycle_chained(answer) -> Feedback:
 
     value = as_number(answer, "a number")
     x = chained_transform(unicycle()).to_chained([1.0, 2.0, 0.3])
-    if close(value, x[1], rtol=1e-9):
-        return ok(f"x2 = {x[1]:.4f}: the distance travelled along the heading, driven by u2 = v + x3 omega.")
-    if close(value, x[2], rtol=1e-9):
-        return fail("that is x3 = x sin(theta) - y cos(theta), the sideways coordinate; x2 uses cos and sin.")
-    if close(value, x[0], rtol=1e-9):
-        return fail("that is x1 = theta, the generator.")
-    return fail(f"{_relative(value, x[1])}; x2 = x cos(theta) + y sin(theta).")
+    return _verdict(
+        value,
+        (x[1], f"x2 = {x[1]:.4f}: the distance travelled along the heading, driven by u2 = v + x3 omega."),
+        (x[2], "that is x3 = x sin(theta) - y cos(theta), the sideways coordinate; x2 uses cos and sin."),
+        (x[0], "that is x1 = theta, the generator."),
+        otherwise=f"{_relative(value, x[1])}; x2 = x cos(theta) + y sin(theta).",
+        rtol=1e-9,
+    )
 
 
 # ------------------------------------------------------------------------------------------- 05.03
@@ -1410,20 +1491,24 @@ def _homogeneous_rate(answer) -> Feedback:
 
     value = as_number(answer, "a rate in 1/s")
     truth = HomogeneousStabilizer(k=1.0, a=1.0, c1=2.0, c2=2.0, omega=2.0).averaged_rate()
-    if close(value, truth, rtol=1e-6):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"lambda = {truth:g} 1/s for z, so rho (of degree 1 where z has degree 2) decays at {truth / 2:g} 1/s: "
-            "the same at every scale, which is what homogeneity buys."
-        )
-    if close(value, HomogeneousStabilizer().averaged_rate(), rtol=1e-6):
-        return fail("0.5 1/s is the rate for omega = 1 (the default); here omega = 2.")
-    if close(value, truth / 2, rtol=1e-6):
-        return fail("that is rho's rate, half of z's (z has weight 2); the question asks for z's rate.")
-    if close(value, 2 * truth, rtol=1e-6):
-        return fail(
-            "the average of sin x cos x products brings a 1/2: lambda = a c omega / (2 (k^2 + omega^2))."
-        )
-    return fail(f"{_relative(value, truth)}; lambda = a c omega / (2 (k^2 + omega^2)).")
+            "the same at every scale, which is what homogeneity buys.",
+        ),
+        (
+            HomogeneousStabilizer().averaged_rate(),
+            "0.5 1/s is the rate for omega = 1 (the default); here omega = 2.",
+        ),
+        (truth / 2, "that is rho's rate, half of z's (z has weight 2); the question asks for z's rate."),
+        (
+            2 * truth,
+            "the average of sin x cos x products brings a 1/2: lambda = a c omega / (2 (k^2 + omega^2)).",
+        ),
+        otherwise=f"{_relative(value, truth)}; lambda = a c omega / (2 (k^2 + omega^2)).",
+    )
 
 
 @exercise(
@@ -1446,18 +1531,19 @@ def _sigma_gain(answer) -> Feedback:
 
     value = as_number(answer, "a gain")
     g1, g2 = sigma_gains(2.0, (-1.0, -2.0))
-    if close(value, g1, rtol=1e-9):
-        return ok(
+    return _verdict(
+        value,
+        (
+            g1,
             f"g1 = {g1:g} (and g2 = {g2:g}): the open loop's unstable k xi3 term must be beaten as well as the "
-            "poles placed, so g1 exceeds the poles' sum by k."
-        )
-    if close(value, 3.0, rtol=1e-9):
-        return fail("3 = -(p1 + p2) ignores the +k on the diagonal: the trace is k - g1 = p1 + p2.")
-    if close(value, 1.0, rtol=1e-9):
-        return fail("the trace of [[-g1, -g2], [-k, k]] is k - g1; set it to p1 + p2 = -3.")
-    if close(value, -g1, rtol=1e-9):
-        return fail("a sign: u2 = -g1 x2 - g2 xi3, so a positive g1 damps x2.")
-    return fail(f"{_relative(value, g1)}; match the trace k - g1 to the poles' sum.")
+            "poles placed, so g1 exceeds the poles' sum by k.",
+        ),
+        (3.0, "3 = -(p1 + p2) ignores the +k on the diagonal: the trace is k - g1 = p1 + p2."),
+        (1.0, "the trace of [[-g1, -g2], [-k, k]] is k - g1; set it to p1 + p2 = -3."),
+        (-g1, "a sign: u2 = -g1 x2 - g2 xi3, so a positive g1 damps x2."),
+        otherwise=f"{_relative(value, g1)}; match the trace k - g1 to the poles' sum.",
+        rtol=1e-9,
+    )
 
 
 @exercise(
@@ -1481,23 +1567,29 @@ def _held_input_age(answer) -> Feedback:
     value = as_number(answer, "a time in s")
     p = Perturbation(period=0.01, delay=3)
     truth = (p.delay + 1) * p.period
-    if close(value, truth, rtol=1e-9):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"{truth:g} s: d h for the delay plus one whole period for the hold; with d = 0 the worst age is h, "
-            "which is why the hold alone gives a bound proportional to h."
-        )
-    if close(value, p.delay * p.period, rtol=1e-9):
-        return fail("d h counts the delay only: the hold adds up to one more period before the next sample.")
-    if close(value, (p.delay + 0.5) * p.period, rtol=1e-9):
-        return fail(
+            "which is why the hold alone gives a bound proportional to h.",
+        ),
+        (
+            p.delay * p.period,
+            "d h counts the delay only: the hold adds up to one more period before the next sample.",
+        ),
+        (
+            (p.delay + 0.5) * p.period,
             "(d + 1/2) h is the average age over the interval; the question asks for the worst, just before "
-            "the next sample."
-        )
-    if close(value, p.period, rtol=1e-9):
-        return fail(
-            "h is the hold alone: add the delay, the measurement is d = 3 samples old when the input is computed."
-        )
-    return fail(f"{_relative(value, truth)}; add the delay d h and the hold h.")
+            "the next sample.",
+        ),
+        (
+            p.period,
+            "h is the hold alone: add the delay, the measurement is d = 3 samples old when the input is computed.",
+        ),
+        otherwise=f"{_relative(value, truth)}; add the delay d h and the hold h.",
+        rtol=1e-9,
+    )
 
 
 @exercise(
@@ -1556,16 +1648,18 @@ current). What is its sideslip angle $\beta$, in degrees?""",
 def _torpedo_sideslip(answer) -> Feedback:
     value = as_number(answer, "an angle in degrees")
     truth = float(np.degrees(np.arctan2(-0.18512, 2.5405)))
-    if close(value, truth, rtol=1e-3):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"beta = {truth:.2f} deg: the vehicle moves 4 deg off its nose, which the kinematic model's constraint "
-            "s^T p' = 0 forbids."
-        )
-    if close(value, np.radians(truth), rtol=1e-3):
-        return fail("that is the angle in radians; the question asks for degrees.")
-    if close(value, -truth, rtol=1e-3):
-        return fail("the sign: v < 0 means the vehicle slips towards port, so beta is negative.")
-    return fail(f"{_relative(value, truth)}; beta = atan2(v, u).")
+            "s^T p' = 0 forbids.",
+        ),
+        (np.radians(truth), "that is the angle in radians; the question asks for degrees."),
+        (-truth, "the sign: v < 0 means the vehicle slips towards port, so beta is negative."),
+        otherwise=f"{_relative(value, truth)}; beta = atan2(v, u).",
+        rtol=1e-3,
+    )
 
 
 def _top_speed(thrust_deduction: bool = True) -> float:
@@ -1608,14 +1702,22 @@ def _top_speed(thrust_deduction: bool = True) -> float:
 def _torpedo_top_speed(answer) -> Feedback:
     value = as_number(answer, "a speed in m/s")
     truth = _top_speed()
-    if close(value, truth, rtol=1e-4):
-        return ok(
+    return _verdict(
+        value,
+        (
+            truth,
             f"u = {truth:.4f} m/s: the speed the reference scenario settles at, and the limit that breaks tracking "
-            "of a reference running faster."
-        )
-    if close(value, 2.5, rtol=1e-3):
-        return fail("2.5 m/s is the nominal figure of the vehicle's description; solve the force balance instead.")
-    if abs(value - _top_speed(thrust_deduction=False)) < 0.02:
-        return fail("that ignores the thrust deduction: the body feels (1 - t) X with t = 0.1, which the propeller "
-                    "forces already include; do not divide it out.")
-    return fail(f"{_relative(value, truth)}; find the zero of the surge force at 1525 rpm.")
+            "of a reference running faster.",
+        ),
+        (
+            _near(2.5, rtol=1e-3),
+            "2.5 m/s is the nominal figure of the vehicle's description; solve the force balance instead.",
+        ),
+        (
+            lambda value: abs(value - _top_speed(thrust_deduction=False)) < 0.02,
+            "that ignores the thrust deduction: the body feels (1 - t) X with t = 0.1, which the propeller "
+            "forces already include; do not divide it out.",
+        ),
+        otherwise=f"{_relative(value, truth)}; find the zero of the surge force at 1525 rpm.",
+        rtol=1e-4,
+    )
