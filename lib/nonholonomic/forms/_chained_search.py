@@ -59,6 +59,7 @@ def simplify_matrix(M: sp.Matrix) -> sp.Matrix:
 
 
 def _bracket(f: sp.Matrix, g: sp.Matrix, q) -> sp.Matrix:
+    """[f, g] (seed convention (2.10)), simplified."""
     return simplify_matrix(g.jacobian(q) * f - f.jacobian(q) * g)
 
 
@@ -68,10 +69,12 @@ def _raw_bracket(f: sp.Matrix, g: sp.Matrix, q) -> sp.Matrix:
 
 
 def _lie(h, f, q) -> sp.Expr:
+    """``L_f h``, simplified."""
     return simplify((sp.Matrix([h]).jacobian(q) * f)[0, 0])
 
 
 def _lie_raw(h, f, q) -> sp.Expr:
+    """``L_f h`` as the chain rule gives it (large expressions)."""
     return (sp.Matrix([h]).jacobian(q) * f)[0, 0]
 
 
@@ -96,9 +99,11 @@ class Context:
     reference: np.ndarray
 
     def numeric(self, M: sp.Matrix):
+        """M compiled in the states, with the parameter values substituted."""
         return compile_matrix(sp.Matrix(M).xreplace(self.values), self.states)
 
     def generic_rank(self, columns: Sequence[sp.Matrix], extra: Sequence[sp.Matrix] = ()) -> int:
+        """The largest numeric rank of the columns at the sample states (-1: nowhere finite)."""
         if not columns and not extra:
             return 0
         M = sp.Matrix.hstack(*columns, *extra)
@@ -125,11 +130,13 @@ class Candidate:
 
     @property
     def score(self) -> tuple:
+        """Reference inside first, then fewer singular factors, then a shorter map."""
         return (0 if self.reference_inside else 1, len(self.factors), sp.count_ops(self.map))
 
 
 # ------------------------------------------------------------------------------- the candidate search
 def _fields_for_h1(ctx: Context, h1: sp.Expr) -> tuple[sp.Matrix, sp.Matrix, str]:
+    """The generator f1 (``L_f1 h1 = 1``) and the chain field f2 (``L_f2 h1 = 0``) in span{g1, g2}; how."""
     q = ctx.states
     g1, g2 = ctx.system.fields
     a1, a2 = _lie(h1, g1, q), _lie(h1, g2, q)
@@ -154,6 +161,7 @@ def _fields_for_h1(ctx: Context, h1: sp.Expr) -> tuple[sp.Matrix, sp.Matrix, str
 
 
 def _involutive(ctx: Context, columns: Sequence[sp.Matrix], rank: int) -> bool:
+    """Whether the brackets of the columns stay in their span (generic rank unchanged)."""
     if len(columns) <= 1:
         return True
     brackets = [_raw_bracket(a, b, ctx.states) for a, b in itertools.combinations(columns, 2)]
@@ -226,6 +234,7 @@ def _numerically_annihilates(ctx: Context, h: sp.Expr, columns: Sequence[sp.Matr
 
 
 def _annihilates(h: sp.Expr, columns: Sequence[sp.Matrix], q) -> bool:
+    """``dh . X = 0`` symbolically for every column X."""
     return all(is_zero(_lie(h, X, q)) for X in columns)
 
 
@@ -259,6 +268,7 @@ def _potentials(covector: Sequence[sp.Expr], variables: Sequence[sp.Symbol], ctx
 
 
 def _real_at_samples(expr: sp.Expr, ctx: Context) -> bool:
+    """Finite at the reference and at a quarter of the sample states at least."""
     try:
         f = ctx.numeric(sp.Matrix([expr]))
         with np.errstate(all="ignore"):
@@ -291,6 +301,7 @@ def _real_logs(expr: sp.Expr, ctx: Context) -> sp.Expr:
 def _integrate_gradient(
     nu: Sequence[sp.Expr], variables: Sequence[sp.Symbol], ctx: Context
 ) -> sp.Expr | None:
+    """F with ``dF = nu``, integrating one variable at a time (None when sympy cannot, or F is not real)."""
     F = sp.Integer(0)
     for k, (component, var) in enumerate(zip(nu, variables)):
         remainder = simplify(component - sp.diff(F, var))
@@ -332,6 +343,7 @@ def _h1_from_delta1(ctx: Context, order: tuple[int, int]) -> list[tuple[sp.Expr,
 
 
 def _h2_candidates(ctx: Context, h1: sp.Expr, delta2: Sequence[sp.Matrix]) -> list[sp.Expr]:
+    """States, then integrated potentials, whose differential annihilates Delta2 (independent of h1)."""
     q = ctx.states
     dh1 = sp.Matrix([h1]).jacobian(q)
     found = []
@@ -353,6 +365,7 @@ def _h2_candidates(ctx: Context, h1: sp.Expr, delta2: Sequence[sp.Matrix]) -> li
 def _complete(
     ctx: Context, h1: sp.Expr, h2: sp.Expr, f1: sp.Matrix, f2: sp.Matrix, choice: str, conditions
 ) -> Candidate:
+    """The chained coordinates ``x_k = L_f1 x_(k+1)`` from h2, beta and the singular factors (or Failure)."""
     q, n = ctx.states, len(ctx.states)
     chain = [h2]
     for _ in range(n - 2):
@@ -381,6 +394,7 @@ def _complete(
 
 
 def _canonical(factor: sp.Expr) -> sp.Expr:
+    """The factor without its numeric coefficient."""
     factor = sp.factor_terms(sp.sympify(factor))
     _, factor = factor.as_coeff_Mul()
     return factor
@@ -436,6 +450,7 @@ def _recognize(factor: sp.Expr) -> list[sp.Expr]:
 
 
 def _singular_factors(ctx: Context, x: sp.Matrix, beta: sp.Matrix, det: sp.Expr) -> list[sp.Expr]:
+    """The model's singular factors, then the new ones of the denominators of x, beta and of det beta."""
     states = set(ctx.states)
     factors: list[sp.Expr] = [s.expression for s in ctx.system.singularities]
     pieces = denominator_factors(x) + denominator_factors(beta)
@@ -452,6 +467,7 @@ def _singular_factors(ctx: Context, x: sp.Matrix, beta: sp.Matrix, det: sp.Expr)
 
 
 def factor_values(ctx: Context, factors: Sequence[sp.Expr], q: np.ndarray) -> np.ndarray:
+    """The factors at the states q, shape (N, k)."""
     if not factors:
         return np.ones((len(q), 0))
     with np.errstate(all="ignore"):

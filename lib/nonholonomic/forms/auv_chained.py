@@ -415,6 +415,7 @@ class AUVChainedTransform:
         return self._apply(self._beta_inverse, q, u, "auv_chained.inputs_from_chained", "u")
 
     def _apply(self, matrix, q, w, name: str, what: str) -> np.ndarray:
+        """``matrix(q) w`` row by row, q checked against the domain, the result finite."""
         rows, single_q = self._checked(q, name)
         inputs, single_w = as_rows(w, 4, name=name, what=what)
         rows, inputs = pair_rows(rows, inputs, name=name, what=what)

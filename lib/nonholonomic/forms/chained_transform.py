@@ -344,6 +344,7 @@ class ChainedTransform:
         return finish(self._guards(rows)[..., 0] * self._signs, single)
 
     def _checked(self, q, name: str, what: str = "q") -> tuple[np.ndarray, bool]:
+        """q as rows, refused outside the domain."""
         rows, single = as_rows(q, self.system.n, name=name, what=what)
         if self._guards is not None:
             values = self._guards(rows)[..., 0] * self._signs
@@ -494,6 +495,7 @@ class ChainedTransform:
         return finish(rows_q, single)
 
     def _newton(self, x: np.ndarray, guess, name: str) -> np.ndarray:
+        """Newton's method for ``Phi(q) = x`` from the guess (NaN rows where it does not converge)."""
         if guess is None:
             q = np.broadcast_to(self.reference, x.shape).copy()
         else:
@@ -576,6 +578,7 @@ class ChainedTransform:
         return self._apply(self._beta_inverse, q, u, "chained_transform.inputs_from_chained", "u")
 
     def _apply(self, matrix, q, w, name: str, what: str) -> np.ndarray:
+        """``matrix(q) w`` row by row, q checked against the domain."""
         rows, single_q = self._checked(q, name)
         inputs, single_w = as_rows(w, 2, name=name, what=what)
         rows, inputs = pair_rows(rows, inputs, name=name, what=what)
@@ -622,6 +625,7 @@ _CACHE: dict[tuple, ChainedTransform] = {}
 
 
 def _system_key(system: DriftlessSystem) -> tuple:
+    """What makes two systems the same for the cache: name, fields, states and parameter values."""
     return (
         system.name,
         sp.srepr(system.G),
