@@ -294,6 +294,15 @@ class ComposedLaw:
             "reference_parameter_names": [str(s) for s in self.reference_parameters],
         }
 
+    def state_layout(self, model) -> dict:
+        """The loop's states on ``model``'s plant in a layout: ``state_names`` (the plant's, then the
+        compensator's), ``n_plant``, and the :meth:`parameter_layout`."""
+        return {
+            "state_names": [str(s) for s in (*model.states, *self.xi)],
+            "n_plant": len(model.states),
+            **self.parameter_layout(),
+        }
+
 
 def compose_law(controller, model, reference) -> ComposedLaw:
     """``controller``'s law at ``model``'s chained state along ``reference`` (None: the origin)."""
@@ -326,56 +335,57 @@ def compose_law(controller, model, reference) -> ComposedLaw:
     )
 
 
-def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, dict]:
-    """The generated module: the kernels of one run, or (``batch``) the two a batch adds."""
-    from ..control.trajectories import SIGNAL_BLOCKS, TIME
+def _observations(model, u: sp.Matrix, signal_values: sp.Matrix) -> sp.Matrix:
+    """The ``observe`` kernel's expressions, in the layout of :data:`OBSERVATIONS`."""
+    from ..control.trajectories import SIGNAL_BLOCKS
     from ..forms import auv_chained
 
-    model = plant.model()
     T = auv_chained()
-    law = compose_law(controller, model, reference)
-    u, xi, xi_dot, signal_values = law.u, law.xi, law.xi_dot, law.signal_values
-    velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
-    rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
-
-    events = [(e.expression, e.description, "plant") for e in model.events] + law.events
-    event_matrix = sp.Matrix([e[0] for e in events]) if events else sp.zeros(0, 1)
-
     q = model.original_state
     q_of = dict(zip(T.states, q))
-    beta_inverse = T.beta_inverse
-    v = beta_inverse.xreplace(q_of) * u
     guards = sp.Matrix([sp.cos(T.states[5]), sp.cos(T.states[4]), 1 + T.rotation.trace()])
     xd = sp.Matrix(signal_values[SIGNAL_BLOCKS["xd"]])
     ud = sp.Matrix(signal_values[SIGNAL_BLOCKS["ud"]])
     inverse = T.inverse_map.xreplace(dict(zip(T.chained_states, xd)))
     qd_of = dict(zip(T.states, inverse))
-    vd = beta_inverse.xreplace(qd_of) * ud
-    observe = sp.Matrix.vstack(
+    return sp.Matrix.vstack(
         model.chained_state.xreplace({}),
         u,
         sp.Matrix(signal_values),
         q,
-        v,
+        T.beta_inverse.xreplace(q_of) * u,
         guards.xreplace(q_of),
         inverse,
-        vd,
+        T.beta_inverse.xreplace(qd_of) * ud,
         guards.xreplace(qd_of),
     )
-    states = (*model.states, *xi)
-    arguments = {"time": TIME, "states": states, "parameters": law.parameters}
-    kernels = {
-        "rhs": kernel_source("rhs", rhs, **arguments),
-        "events": kernel_source("events", event_matrix, **arguments),
-        "observe": kernel_source("observe", observe, **arguments),
-        "signals": kernel_source("signals", sp.Matrix(signal_values), **arguments),
-    }
+
+
+def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, dict]:
+    """The generated module: the kernels of one run, or (``batch``) the two a batch adds."""
+    from ..control.trajectories import SIGNAL_BLOCKS, TIME
+
+    model = plant.model()
+    law = compose_law(controller, model, reference)
+    u, xi, xi_dot, signal_values = law.u, law.xi, law.xi_dot, law.signal_values
+    velocity = model.velocity.xreplace(dict(zip(model.inputs, u)))
+    rhs = sp.Matrix.vstack(velocity, xi_dot) if xi else velocity
+    events = [(e.expression, e.description, "plant") for e in model.events] + law.events
+    event_matrix = sp.Matrix([e[0] for e in events]) if events else sp.zeros(0, 1)
+    arguments = {"time": TIME, "states": (*model.states, *xi), "parameters": law.parameters}
     if batch:  # compiled on a batch's first use only: a single run never pays for them
+        xd = sp.Matrix(signal_values[SIGNAL_BLOCKS["xd"]])
+        outputs = sp.Matrix.vstack(model.chained_state, u, xd)
         kernels = {
             "rhs_lanes": lane_kernel_source("rhs_lanes", rhs, **arguments),
-            "batch_outputs": kernel_source(
-                "batch_outputs", sp.Matrix.vstack(model.chained_state, u, xd), **arguments
-            ),
+            "batch_outputs": kernel_source("batch_outputs", outputs, **arguments),
+        }
+    else:
+        kernels = {
+            "rhs": kernel_source("rhs", rhs, **arguments),
+            "events": kernel_source("events", event_matrix, **arguments),
+            "observe": kernel_source("observe", _observations(model, u, signal_values), **arguments),
+            "signals": kernel_source("signals", sp.Matrix(signal_values), **arguments),
         }
     source = module_source(
         kernels,
@@ -383,9 +393,7 @@ def _generate(controller, plant, reference, batch: bool = False) -> tuple[str, d
         f"({law.reference_name}). Do not edit.",
     )
     layout = {
-        "state_names": [str(s) for s in states],
-        "n_plant": len(model.states),
-        **law.parameter_layout(),
+        **law.state_layout(model),
         "event_descriptions": [e[1] for e in events],
         "event_kinds": [e[2] for e in events],
     }

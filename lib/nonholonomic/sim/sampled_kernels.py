@@ -86,41 +86,37 @@ class CompiledSampledLoop:
         return self.n_plant + self.n_compensator
 
 
-def _generate(controller, plant, reference) -> tuple[str, dict]:
-    from ..control.trajectories import TIME
+def _plant_side(plant, model, u: sp.Matrix, w: sp.Matrix, current: sp.Matrix) -> tuple:
+    """``(physical, velocity, input_names)``: the law's chained input ``u`` as the plant's physical input,
+    the plant's velocity under the held input ``w`` and the current, and the physical inputs' names."""
+    if plant.key != "original":
+        return u, model.velocity.xreplace(dict(zip(model.inputs, w))), ("u1", "u2", "u3", "u4")
     from ..forms import auv_chained
+
+    T = auv_chained()  # the original plant's states are T.states
+    velocity = T.system.G * w + sp.Matrix.vstack(current, sp.zeros(3, 1))
+    return T.beta_inverse * u, velocity, ("v", "wx", "wy", "wz")
+
+
+def _generate(controller, plant, reference) -> tuple[str, dict]:
+    """The generated module of the four kernels of the module docstring, and its layout."""
+    from ..control.trajectories import TIME
 
     model = plant.model()
     law = compose_law(controller, model, reference)
-    u, xi, xi_dot, law_events = law.u, law.xi, law.xi_dot, law.events
     w = sp.Matrix(sp.symbols("w1:5", real=True))
     current = sp.Matrix(sp.symbols("c_x c_y c_z", real=True))
-    if plant.key == "original":
-        T = auv_chained()
-        physical = T.beta_inverse * u  # the plant's states are T.states
-        velocity = T.system.G * w + sp.Matrix.vstack(current, sp.zeros(3, 1))
-        input_names = ("v", "wx", "wy", "wz")
-    else:
-        physical = u
-        velocity = model.velocity.xreplace(dict(zip(model.inputs, w)))
-        input_names = ("u1", "u2", "u3", "u4")
-    law_out = sp.Matrix.vstack(physical, xi_dot) if xi else physical
-    parameters = law.parameters
-    states = (*model.states, *xi)
-    plant_parameters = (*w, *current)
-    law_event_matrix = sp.Matrix([e[0] for e in law_events]) if law_events else sp.zeros(0, 1)
-    plant_event_matrix = sp.Matrix([e.expression for e in model.events]) if model.events else sp.zeros(0, 1)
+    physical, velocity, input_names = _plant_side(plant, model, law.u, w, current)
+    law_out = sp.Matrix.vstack(physical, law.xi_dot) if law.xi else physical
+    law_events = sp.Matrix([e[0] for e in law.events]) if law.events else sp.zeros(0, 1)
+    plant_events = sp.Matrix([e.expression for e in model.events]) if model.events else sp.zeros(0, 1)
+    at_law = {"time": TIME, "states": (*model.states, *law.xi), "parameters": law.parameters}
+    at_plant = {"time": None, "states": model.states, "parameters": (*w, *current)}
     kernels = {
-        "law": kernel_source("law", law_out, time=TIME, states=states, parameters=parameters),
-        "law_events": kernel_source(
-            "law_events", law_event_matrix, time=TIME, states=states, parameters=parameters
-        ),
-        "plant": kernel_source(
-            "plant", velocity, time=None, states=model.states, parameters=plant_parameters
-        ),
-        "plant_events": kernel_source(
-            "plant_events", plant_event_matrix, time=None, states=model.states, parameters=plant_parameters
-        ),
+        "law": kernel_source("law", law_out, **at_law),
+        "law_events": kernel_source("law_events", law_events, **at_law),
+        "plant": kernel_source("plant", velocity, **at_plant),
+        "plant_events": kernel_source("plant_events", plant_events, **at_plant),
     }
     source = module_source(
         kernels,
@@ -128,13 +124,11 @@ def _generate(controller, plant, reference) -> tuple[str, dict]:
         f"({law.reference_name}). Do not edit.",
     )
     layout = {
-        "state_names": [str(s) for s in states],
-        "n_plant": len(model.states),
-        "n_compensator": len(xi),
+        **law.state_layout(model),
+        "n_compensator": len(law.xi),
         "input_names": list(input_names),
-        **law.parameter_layout(),
-        "law_event_descriptions": [e[1] for e in law_events],
-        "law_event_kinds": [e[2] for e in law_events],
+        "law_event_descriptions": [e[1] for e in law.events],
+        "law_event_kinds": [e[2] for e in law.events],
         "plant_event_descriptions": [e.description for e in model.events],
     }
     return source, layout
