@@ -283,28 +283,8 @@ def batch_on_executor(
             reference_parameters=reference_parameters,
             **options,
         )
-    rows: dict[str, object] = {}
     shared: dict[str, object] = {"plant": plant, "t_final": t_final, **options}
-    shared_parameters = {k: v for k, v in (reference_parameters or {}).items() if k not in per_row}
-
-    # an argument with a wrong count of rows is passed whole: every chunk refuses it as simulate_batch does
-    if S.ndim == 2 and S_rows == N:
-        rows["initial_states"] = S
-    else:
-        shared["initial_states"] = initial_states
-    if len(controllers) == N and N > 1:
-        rows["controller"] = controllers
-    else:
-        shared["controller"] = controller
-    if any(np.size(v) != N for v in per_row.values()):
-        shared["reference_parameters"] = reference_parameters
-    elif per_row:
-        names = list(per_row)
-        rows["_parameters"] = np.column_stack([np.asarray(per_row[k], dtype=float) for k in names])
-        shared["_names"] = names
-        shared["_scalars"] = shared_parameters
-    else:
-        shared["reference_parameters"] = reference_parameters
+    rows = _row_arguments(N, controller, initial_states, reference_parameters, shared)
     from .dop853_lanes import DEFAULT_LANES
 
     lanes = options.get("lanes")
@@ -313,6 +293,34 @@ def batch_on_executor(
         _batch_rows, N, rows=rows, shared=shared, executor=executor, chunks=chunks, where=where, align=align
     )
     return concatenate_batches(parts)
+
+
+def _row_arguments(N: int, controller, initial_states, reference_parameters, shared: dict) -> dict:
+    """The arguments of a batch of N rows that are split with the rows (returned) or passed whole to every
+    chunk (added to ``shared``).
+
+    An argument with a wrong count of rows is passed whole: every chunk refuses it as simulate_batch does.
+    Per-row reference parameters travel as one ``_parameters`` array (names and the scalar ones shared).
+    """
+    rows: dict[str, object] = {}
+    S = np.asarray(initial_states)
+    if S.ndim == 2 and S.shape[0] == N:
+        rows["initial_states"] = S
+    else:
+        shared["initial_states"] = initial_states
+    if isinstance(controller, (list, tuple)) and len(controller) == N:
+        rows["controller"] = list(controller)
+    else:
+        shared["controller"] = controller
+    per_row = {k: v for k, v in (reference_parameters or {}).items() if np.ndim(v) == 1}
+    if per_row and all(np.size(v) == N for v in per_row.values()):
+        names = list(per_row)
+        rows["_parameters"] = np.column_stack([np.asarray(per_row[k], dtype=float) for k in names])
+        shared["_names"] = names
+        shared["_scalars"] = {k: v for k, v in reference_parameters.items() if k not in per_row}
+    else:
+        shared["reference_parameters"] = reference_parameters
+    return rows
 
 
 def _batch_rows(_parameters=None, _names=(), _scalars=None, controller=None, **kwargs):
