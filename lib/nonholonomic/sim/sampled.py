@@ -71,6 +71,58 @@ _SIGNATURE = types.void(
 )
 
 
+_STEP = {**_OPTIONS, "inline": "always"}
+
+
+@numba.njit(**_STEP)
+def _measure(Y, noise, row, k, delay, n_measured, n_plant, z):
+    """``z``: the plant state measured ``delay`` samples ago (with its noise), then the compensator now."""
+    j = k - delay if k >= delay else 0
+    for i in range(n_measured):
+        z[i] = Y[row, j, i] + noise[row, j, i]
+    for i in range(z.size - n_measured):
+        z[n_measured + i] = Y[row, k, n_plant + i]
+
+
+@numba.njit(**_STEP)
+def _law_stop(law_events, n_law_events, t, z, p, margin, g, out):
+    """``(code, event)`` of a law that cannot be applied at the sample: a singular quantity within the
+    margin (``LAW_EVENT``) or a non-finite output (``LAW_NONFINITE``); ``(COMPLETED, -1)`` otherwise."""
+    if n_law_events > 0:
+        law_events(t, z, p, g)
+        for e in range(n_law_events):
+            if not (abs(g[e]) > margin):
+                return LAW_EVENT, e
+    for i in range(out.size):
+        if not math.isfinite(out[i]):
+            return LAW_NONFINITE, -1
+    return COMPLETED, -1
+
+
+@numba.njit(**_STEP)
+def _hold(out, gain, level, input_offset, pp, w_row):
+    """The applied input (the law's, times the actuator gain, clipped at the level) into the plant's
+    parameters ``pp`` and the record ``w_row``."""
+    for i in range(4):
+        w = gain[i] * out[i]
+        if w > level[i]:
+            w = level[i]
+        elif w < -level[i]:
+            w = -level[i]
+        pp[input_offset + i] = w
+        w_row[i] = w
+
+
+@numba.njit(**_STEP)
+def _freeze(Y, W, row, done):
+    """After a stop at sample ``done``: the state stays, the applied input is zero."""
+    for k in range(done, W.shape[1]):
+        for i in range(Y.shape[2]):
+            Y[row, k + 1, i] = Y[row, done, i]
+        for i in range(4):
+            W[row, k, i] = 0.0
+
+
 @numba.njit(_SIGNATURE, parallel=True, **_OPTIONS)
 def sampled_batch(
     law, law_events, n_law_events, plant, plant_events, n_plant_events, n_plant, n_measured, S0, P_law,
@@ -81,10 +133,9 @@ def sampled_batch(
     N, n = S0.shape
     K = W.shape[1]
     n_compensator = n - n_plant
-    n_out = n_compensator + 4
     for row in numba.prange(N):
         z = np.empty(n_measured + n_compensator)
-        out = np.empty(n_out)
+        out = np.empty(n_compensator + 4)
         g = np.empty(max(n_law_events, 1))
         pp = plant_parameters[row].copy()
         y = np.empty(n_plant)
@@ -93,43 +144,16 @@ def sampled_batch(
         t_eval = np.empty(1)
         for i in range(n):
             Y[row, 0, i] = S0[row, i]
-        code[row] = COMPLETED
-        done[row] = K
-        t_stop[row] = K * h
-        event[row] = -1
+        code[row], done[row], t_stop[row], event[row] = COMPLETED, K, K * h, -1
         for k in range(K):
             t = k * h
-            j = k - delay if k >= delay else 0
-            for i in range(n_measured):
-                z[i] = Y[row, j, i] + noise[row, j, i]
-            for i in range(n_compensator):
-                z[n_measured + i] = Y[row, k, n_plant + i]
+            _measure(Y, noise, row, k, delay, n_measured, n_plant, z)
             law(t, z, P_law[row], out)
-            stop = -1
-            if n_law_events > 0:
-                law_events(t, z, P_law[row], g)
-                for e in range(n_law_events):
-                    if not (abs(g[e]) > margin):
-                        stop = e
-                        break
-            if stop >= 0:
-                code[row], event[row] = LAW_EVENT, stop
-            else:
-                for i in range(n_out):
-                    if not math.isfinite(out[i]):
-                        code[row] = LAW_NONFINITE
-                        break
-            if code[row] != COMPLETED:
-                done[row], t_stop[row] = k, t
+            stop, which = _law_stop(law_events, n_law_events, t, z, P_law[row], margin, g, out)
+            if stop != COMPLETED:
+                code[row], event[row], done[row], t_stop[row] = stop, which, k, t
                 break
-            for i in range(4):
-                w = gain[row, i] * out[i]
-                if w > level[row, i]:
-                    w = level[row, i]
-                elif w < -level[row, i]:
-                    w = -level[row, i]
-                pp[input_offset + i] = w
-                W[row, k, i] = w
+            _hold(out, gain[row], level[row], input_offset, pp, W[row, k])
             for i in range(n_plant):
                 y[i] = Y[row, k, i]
             t_eval[0] = t + h
@@ -144,8 +168,4 @@ def sampled_batch(
                 Y[row, k + 1, i] = y_stop[i]
             for i in range(n_plant, n):
                 Y[row, k + 1, i] = Y[row, k, i] + h * out[4 + i - n_plant]
-        for k in range(done[row], K):
-            for i in range(n):
-                Y[row, k + 1, i] = Y[row, done[row], i]
-            for i in range(4):
-                W[row, k, i] = 0.0
+        _freeze(Y, W, row, done[row])
