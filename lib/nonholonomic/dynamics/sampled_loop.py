@@ -86,25 +86,19 @@ def _run_sampled(loop, p, y0, perturbation, seed, t_final, timepts, *, rtol, ato
     continuous loop's layout (eta, nu, actuators, compensator, integrators) and its observations with the
     *held* command, and the stop code of :mod:`nonholonomic.sim.sampled`.
     """
-    from ..core.errors import ArgumentError
     from ..sim.dop853 import evaluate_along
     from ..sim.sampled import sampled_batch
     from .kinematic_loop import OBSERVATION_NAMES
 
     h = perturbation.period
-    K = int(round(t_final / h))
-    if K < 1 or perturbation.delay >= K:
-        raise ArgumentError(
-            where, "perturbation", "a sample period and a delay shorter than the horizon",
-            received_text=f"period {h:g} s, delay {perturbation.delay} samples, t_final {t_final:g} s",
-        )  # fmt: skip
+    K = perturbation.samples(t_final, where=where)
     index = _sample_indices(timepts, h, K, where)
     nx = loop.n_compensator
     S0 = np.concatenate([y0[:N_STATES], y0[N_STATES + nx :], y0[N_STATES : N_STATES + nx]])[None, :]
     plant_p = np.concatenate([p[:OUTER_OFFSET], np.zeros(4)])
     plant_p[CURRENT : CURRENT + 3] += perturbation.current_vector()
     rng = np.random.default_rng(seed)
-    gains = perturbation.gain_vector() * (1.0 + perturbation.gain_spread * rng.standard_normal((1, 4)))
+    gains = perturbation.random_gains(rng, 1)
     noise = np.zeros((1, K, N_STATES))
     noise[:, :, :6] = rng.standard_normal((1, K, 6)) * perturbation.noise_vector(6)
     level = perturbation.saturation_vector()[None, :]

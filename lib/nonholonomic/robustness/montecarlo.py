@@ -376,14 +376,7 @@ def _samples(perturbation: Perturbation, t_final: float, plant) -> tuple[float, 
     from ..core.errors import ArgumentError
 
     h = perturbation.period
-    K = int(round(t_final / h))
-    if K < 1 or perturbation.delay >= K:
-        raise ArgumentError(
-            _WHERE,
-            "perturbation",
-            "a sample period and a delay shorter than the horizon",
-            received_text=f"period {h:g} s, delay {perturbation.delay} samples, t_final {t_final:g} s",
-        )
+    K = perturbation.samples(t_final, where=_WHERE)
     if np.any(perturbation.current_vector()) and plant.key != "original":
         raise ArgumentError(
             _WHERE,
@@ -398,7 +391,7 @@ def _samples(perturbation: Perturbation, t_final: float, plant) -> tuple[float, 
 def _random_rows(perturbation: Perturbation, seed: int, N: int, K: int, n_plant: int) -> dict:
     """The seeded actuator gains and measurement noise of every row, and its saturation and current."""
     rng = np.random.default_rng(seed)
-    gains = perturbation.gain_vector() * (1.0 + perturbation.gain_spread * rng.standard_normal((N, 4)))
+    gains = perturbation.random_gains(rng, N)
     noise = rng.standard_normal((N, K, n_plant)) * perturbation.noise_vector(n_plant)
     return {
         "current": np.array(np.broadcast_to(perturbation.current_vector(), (N, 3))),

@@ -149,6 +149,56 @@ class Perturbation:
         """
         return np.asarray(self.current, dtype=float)
 
+    def samples(self, t_final: float, *, where: str = _WHERE) -> int:
+        """The number of samples ``K = round(t_final / period)`` of a run (refused if none fit the delay).
+
+        Parameters
+        ----------
+        t_final : float
+            The horizon in seconds.
+        where : str, optional
+            The function named in the error.
+
+        Examples
+        --------
+        >>> Perturbation(period=0.05).samples(10.0)
+        200
+        >>> Perturbation(period=0.05, delay=4).samples(0.2, where="monte_carlo")
+        Traceback (most recent call last):
+        ...
+        nonholonomic.core.errors.ArgumentError: monte_carlo: perturbation must be a sample period ...
+        """
+        K = int(round(t_final / self.period))
+        if K < 1 or self.delay >= K:
+            from ..core.errors import ArgumentError
+
+            raise ArgumentError(
+                where,
+                "perturbation",
+                "a sample period and a delay shorter than the horizon",
+                received_text=f"period {self.period:g} s, delay {self.delay} samples, t_final {t_final:g} s",
+            )
+        return K
+
+    def random_gains(self, rng: np.random.Generator, rows: int) -> np.ndarray:
+        """``(rows, 4)`` actuator gains ``gain_i (1 + gain_spread n_i)`` with ``n_i`` drawn from ``rng``.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the random gain errors (drawn even when ``gain_spread`` is 0, so that the
+            noise drawn after them is the same at every spread).
+        rows : int
+            The number of runs.
+
+        Examples
+        --------
+        >>> Perturbation(gain=0.9).random_gains(np.random.default_rng(0), 2)
+        array([[0.9, 0.9, 0.9, 0.9],
+               [0.9, 0.9, 0.9, 0.9]])
+        """
+        return self.gain_vector() * (1.0 + self.gain_spread * rng.standard_normal((rows, 4)))
+
     # ------------------------------------------------------------------------------------ reports
     @property
     def is_nominal(self) -> bool:
