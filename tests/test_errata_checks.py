@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from types import SimpleNamespace
 
 import numpy as np
@@ -11,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import nonholonomic as nh
+from nonholonomic.book import errata
 from nonholonomic.book.errata import checks
 
 x, y = sp.symbols("x y", real=True)
@@ -112,8 +114,6 @@ def test_no_chapter_writes_its_own_tolerance():
     import inspect
     import re
 
-    from nonholonomic.book import errata
-
     for chapter in errata.CHAPTERS:
         source = inspect.getsource(__import__(f"nonholonomic.book.errata.{chapter}", fromlist=["x"]))
         assert not re.search(r"[<>]=? *1e-\d", source), chapter
@@ -127,25 +127,77 @@ def test_nothing_is_registered_on_import():
 
     code = (
         "import nonholonomic.book.errata as errata, nonholonomic.book.errata.chapter2 as c\n"
-        "assert isinstance(c.TABLE[0], dict) and errata._built.cache_info().currsize == 0\n"
+        "assert callable(c.CHECKS['check_11_linear']) and errata._built.cache_info().currsize == 0\n"
         "assert {e.key for e in errata.table('chapter2')} <= {e.key for e in errata.all_errata()}\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_every_bespoke_check_says_why_and_no_generic_one_does():
-    """A row whose check is not built by the generic checkers carries a one-line reason; others none."""
-    from nonholonomic.book import errata
+def _chapter(name: str):
+    return importlib.import_module(f"nonholonomic.book.errata.{name}")
 
+
+def test_every_bespoke_check_says_why_and_no_generic_one_does():
+    """An entry whose check is not built by the generic checkers carries a one-line reason; others none."""
     bespoke = 0
     for chapter in errata.CHAPTERS:
-        for row in __import__(f"nonholonomic.book.errata.{chapter}", fromlist=["x"]).TABLE:
-            generic = row["check"].__module__ == checks.__name__
-            reason = row.get("bespoke", "")
-            assert generic != bool(reason) and "\n" not in reason, row["key"]
+        checks_of = _chapter(chapter).CHECKS
+        for entry in errata._entries(chapter):
+            generic = checks_of[entry["check"]].__module__ == checks.__name__
+            reason = entry.get("bespoke", "")
+            assert generic != bool(reason) and "\n" not in reason, entry["key"]
             bespoke += not generic
     assert bespoke <= 20, f"expected at most 20 bespoke checks; {bespoke}"
+    linear, gamma = errata._entries("chapter2")[0], errata._entries("chapter3_forms")[1]
     with pytest.raises(ValueError, match="bespoke reason"):
-        errata._erratum({**errata.chapter2.TABLE[0], "bespoke": ""})
+        errata._erratum({**linear, "bespoke": ""}, _chapter("chapter2").CHECKS[linear["check"]])
     with pytest.raises(ValueError, match="no bespoke reason"):
-        errata._erratum({**errata.chapter3_forms.TABLE[1], "bespoke": "why"})
+        errata._erratum({**gamma, "bespoke": "why"}, _chapter("chapter3_forms").CHECKS[gamma["check"]])
+
+
+def test_the_data_and_the_checks_are_joined_by_name_and_every_mismatch_is_refused():
+    """table() joins each entry with the check it names; a name without a check, a check without an entry,
+    and an entry with a missing or an unknown field are errors that say which."""
+    entries, named = errata._entries("chapter2"), dict(_chapter("chapter2").CHECKS)
+    joined = errata._joined("chapter2", entries, named)
+    assert [e.check for e in joined] == [named[entry["check"]] for entry in entries]
+    assert [e.key for e in joined] == [entry["key"] for entry in entries]  # the data file's order
+    renamed = [{**entries[0], "check": "check_nowhere"}, *entries[1:]]
+    with pytest.raises(ValueError, match=r"'1\.1-linear' names 'check_nowhere'"):
+        errata._joined("chapter2", renamed, named)
+    with pytest.raises(ValueError, match=r"no entry of data/chapter2\.json names \['check_11_linear'\]"):
+        errata._joined("chapter2", entries[1:], named)
+    with pytest.raises(ValueError, match="extra_check"):
+        errata._joined("chapter2", entries, {**named, "extra_check": named["check_11_linear"]})
+    for broken in ({k: v for k, v in entries[0].items() if k != "how_checked"}, {**entries[0], "note": "x"}):
+        with pytest.raises(ValueError, match="needs the fields"):
+            errata._joined("chapter2", [broken, *entries[1:]], named)
+
+
+def test_every_data_entry_is_text_with_a_unique_key_and_a_check_of_its_own():
+    """Each data file's entry: every field a non-empty string, a known severity, its key and its check's name
+    used by no other entry."""
+    entries = [entry for chapter in errata.CHAPTERS for entry in errata._entries(chapter)]
+    for entry in entries:
+        assert all(isinstance(v, str) and v for v in entry.values()), entry["key"]
+        assert entry["severity"] in errata.SEVERITIES, entry["key"]
+    for field in ("key", "check"):
+        names = [entry[field] for entry in entries]
+        assert len(names) == len(set(names)), f"a {field} is used twice: {sorted(names)}"
+
+
+def test_generated_latex_in_the_data_is_the_typeset_of_the_checked_expressions():
+    """Where a check evaluates sympy expressions, the data file's LaTeX is typeset from those same
+    expressions: the text shown and the formula checked cannot drift apart."""
+    typeset = 0
+    for chapter in errata.CHAPTERS:
+        shown = {e.key: e for e in errata.table(chapter)}
+        for key, texts in getattr(_chapter(chapter), "TYPESET", {}).items():
+            for field, text in texts.items():
+                expected = text()
+                assert getattr(shown[key], field) == expected, (
+                    f"{chapter} {key}: data/{chapter}.json's {field} is not the typeset expression; "
+                    f"write {expected!r} there"
+                )
+                typeset += 1
+    assert typeset == 20, f"expected the seed and correct LaTeX of 10 entries; {typeset} fields"

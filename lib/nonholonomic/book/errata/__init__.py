@@ -3,10 +3,11 @@
 Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
 equation, what the seed prints, the correct form, a severity and a ``check`` function that
 evaluates both versions and reports whether the seed's fails where the correct one holds.
-The library's entries are tables: each chapter module listed in :data:`CHAPTERS` holds one table,
-``TABLE``, a tuple of rows (a dict of the fields of :class:`Erratum`, plus a one-line ``bespoke`` reason
-where the check is not a generic one), turned into entries on demand (:func:`table`); the checks come from
-the generic checkers of
+The library's entries are data: one JSON file per chapter module listed in :data:`CHAPTERS`
+(``data/<chapter>.json``, installed with the package) holds the text of the chapter's errata in the seed's
+order, each entry with the fields of :class:`Erratum`, the name of its check and, where the check is not a
+generic one, a one-line ``bespoke`` reason.  The chapter module holds only the checks, ``CHECKS`` (name ->
+check); :func:`table` joins the two on demand.  The checks come from the generic checkers of
 :mod:`~nonholonomic.book.errata.checks` (formula residuals at random states with sympy expressions for both
 versions, ranks, simulations; bespoke code only where the property is none of these), under the one
 tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.  Nothing registers itself on import:
@@ -25,9 +26,11 @@ True
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+import json
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache
+from importlib import resources
 
 __all__ = [
     "CHAPTERS",
@@ -40,7 +43,7 @@ __all__ = [
     "table",
 ]
 
-#: The chapter modules whose tables (:func:`table`) make the library's errata, in the seed's order.
+#: The chapters whose data files and checks (:func:`table`) make the library's errata, in the seed's order.
 CHAPTERS = ("chapter2", "chapter3_model", "chapter3_forms", "chapter4_tracking", "chapter4_stabilization")
 
 #: Allowed severities, from mild to serious.
@@ -136,7 +139,10 @@ def _library() -> dict[str, Erratum]:
 
 
 def table(chapter: str) -> tuple[Erratum, ...]:
-    """The errata table of one chapter module, built when first asked for (nothing is built on import).
+    """The errata of one chapter: its data file's entries joined with its module's checks, built on demand.
+
+    Nothing is built on import.  An entry naming a check that the chapter module's ``CHECKS`` lacks, or a
+    check that no entry names, is a ``ValueError`` saying which.
 
     Parameters
     ----------
@@ -158,31 +164,59 @@ def table(chapter: str) -> tuple[Erratum, ...]:
     return _built(chapter)
 
 
+#: The fields of a data file's entry: those of :class:`Erratum` (its ``check`` by name), and ``bespoke``.
+_FIELDS = ("key", "equation", "seed", "correct", "severity", "explanation", "how_checked", "check")
+
+
 @cache
 def _built(chapter: str) -> tuple[Erratum, ...]:
-    """The entries of a chapter module's ``TABLE``, built once (its LaTeX typeset, its checks not yet run)."""
-    return tuple(_erratum(row) for row in importlib.import_module(f"{__name__}.{chapter}").TABLE)
+    """A chapter's data file joined with its module's checks, built once (the checks not yet run)."""
+    checks = importlib.import_module(f"{__name__}.{chapter}").CHECKS
+    return _joined(chapter, _entries(chapter), checks)
 
 
-def _erratum(row: dict) -> Erratum:
-    """One row as an :class:`Erratum`: ``seed``/``correct`` given as ``() -> str`` are typeset now.
+def _entries(chapter: str) -> list[dict]:
+    """The entries of ``data/<chapter>.json`` in the seed's order: the errata's text, their checks' names."""
+    data = resources.files(__name__) / "data" / f"{chapter}.json"
+    return json.loads(data.read_text(encoding="utf-8"))
+
+
+def _joined(chapter: str, entries: list[dict], checks: Mapping[str, Callable[[], CheckResult]]):
+    """Each entry with the check it names: every name must be in ``checks``, every check named by an entry."""
+    named = [entry.get("check") for entry in entries]
+    missing = [f"{e.get('key')!r} names {name!r}" for e, name in zip(entries, named) if name not in checks]
+    if missing:
+        raise ValueError(
+            f"errata data/{chapter}.json: entries name checks that {chapter}.CHECKS does not have: "
+            + "; ".join(missing)
+        )
+    unused = sorted(set(checks) - set(named))
+    if unused:
+        raise ValueError(f"errata {chapter}.CHECKS: no entry of data/{chapter}.json names {unused}")
+    return tuple(_erratum(entry, checks[entry["check"]]) for entry in entries)
+
+
+def _erratum(entry: dict, check: Callable[[], CheckResult]) -> Erratum:
+    """One data entry as an :class:`Erratum` with its ``check``.
 
     A check built outside :mod:`~nonholonomic.book.errata.checks` (a chapter's ``_check_*``) must say in
-    its row, ``bespoke="..."``, which property it tests that the generic checkers cannot; a generic one
+    its entry, ``"bespoke": "..."``, which property it tests that the generic checkers cannot; a generic one
     must not.
     """
     from . import checks
 
-    fields = dict(row)
+    fields = dict(entry)
     reason = fields.pop("bespoke", "")
-    generic = getattr(fields["check"], "__module__", None) == checks.__name__
+    if set(fields) != set(_FIELDS):
+        raise ValueError(
+            f"erratum {fields.get('key')!r}: its entry needs the fields {_FIELDS} (and optionally "
+            f"'bespoke'); got {tuple(entry)}"
+        )
+    generic = getattr(check, "__module__", None) == checks.__name__
     if generic == bool(reason) or "\n" in reason:
         need = "no bespoke reason (its check is generic)" if generic else "a one-line bespoke reason"
-        raise ValueError(f"erratum {fields['key']!r}: its row needs {need}")
-    for name in ("seed", "correct"):
-        if callable(fields[name]):
-            fields[name] = fields[name]()
-    return Erratum(**fields)
+        raise ValueError(f"erratum {fields['key']!r}: its entry needs {need}")
+    return Erratum(**{**fields, "check": check})
 
 
 def register(erratum: Erratum) -> Erratum:

@@ -71,24 +71,6 @@ def _check_11_linear() -> CheckResult:
     )
 
 
-_ROW_11_LINEAR = dict(
-    key="1.1-linear",
-    equation="(1.1)",
-    seed=r"the vector fields $g_i(q)$ are smooth and linear time invariant",
-    correct=r"the $g_i(q)$ are smooth and time invariant but nonlinear in $q$; "
-    r"$\dot q = G(q)\,v$ is linear in the input $v$ (control-affine, driftless)",
-    severity="typo",
-    explanation="cos(theta), tan(phi)/l and the AUV's Euler-angle terms are not linear in q (a "
-    "linear "
-    "field would vanish at q = 0, while g1(0) = (1, 0, 0) for the unicycle). What is linear is the "
-    "dependence on v; the nonlinearity in q is what lets brackets recover the missing directions.",
-    check=_check_11_linear,
-    bespoke="linearity of a map (homogeneity, additivity in q; superposition in v), not a value",
-    how_checked="Homogeneity and additivity of the unicycle's g1 at random states, superposition in "
-    "v of q' = G(q) v for the three models.",
-)
-
-
 # ---------------------------------------------------------------------- (2.3) and §2.2
 def _check_23_shape() -> CheckResult:
     shapes = {name: s.constraints.shape for name, s in _models().items()}
@@ -106,21 +88,6 @@ def _check_23_shape() -> CheckResult:
     return CheckResult(seed_holds, correct_holds, f"C(q) shapes: {listed}; C(q) G(q) = 0 at random states")
 
 
-_ROW_23_SHAPE = dict(
-    key="2.3-shape",
-    equation="(2.3)",
-    seed=r"$C(q) \in \mathbb{R}^{n\times n}$",
-    correct=r"$C(q) \in \mathbb{R}^{k\times n}$, one row $a_i^T(q)$ per constraint, $k < n$",
-    severity="typo",
-    explanation="C stacks the k row vectors a_i^T of (2.2); an invertible n x n matrix would forbid "
-    "every motion.",
-    check=_check_23_shape,
-    bespoke="the shape of a matrix (k x n, not n x n), beside C G = 0",
-    how_checked="Shapes of the constraint matrices of the unicycle (k = 1), car (k = 2) and AUV (k "
-    "= 2), and C(q) G(q) = 0 at random states.",
-)
-
-
 #: The dimension n of the state and the number k of constraints, in the formulas of §2.2.
 N, K = sp.symbols("n k", integer=True, positive=True)
 
@@ -133,20 +100,6 @@ def _nullity_sample() -> tuple[np.ndarray, np.ndarray]:
         points += [(system.n, C.shape[1])] * len(C)
         truth += [system.n - int(np.linalg.matrix_rank(M)) for M in C]
     return np.array(points, dtype=float), np.array(truth, dtype=float)
-
-
-_ROW_22_NULLSPACE_DIM = dict(
-    key="2.2-nullspace-dim",
-    equation="§2.2",
-    seed=r"the instantaneous mobility is restricted to the $(n-1)$-dimensional null space of $C(q)$",
-    correct=r"the null space of $C(q)$ has dimension $n - k = m$ ($= n - 1$ only when $k = 1$)",
-    severity="wrong maths",
-    explanation="k independent constraints remove k directions. The car (n = 4, k = 2) has a "
-    "two-dimensional null space, not three; the AUV (n = 6, k = 2) four, not five. The seed's next "
-    "sentence has the right n - k.",
-    check=deferred(formula, (N, K), N - 1, N - K, _nullity_sample, "dim - (n - rank C(q))"),
-    how_checked="n - rank C(q) at random states of the three models, compared with n - 1 and n - k.",
-)
 
 
 # ---------------------------------------------------------------------- (2.19)
@@ -182,23 +135,6 @@ def _check_219_singular() -> CheckResult:
         f"{sorted(zeros, key=float)}; |theta'| per unit v at pi/2 - 1e-4 over pi/2 - 1e-2: "
         f"{growth.round(1).tolist()} (both ends, unbounded); refuses phi = +-pi/2: {refused == 2}",
     )
-
-
-_ROW_219_SINGULAR = dict(
-    key="2.19-singular",
-    equation="(2.19)",
-    seed=r"the model is not defined at $\phi = \pi/2$, where $g_1$ is discontinuous",
-    correct=r"the model is undefined on $\cos\phi = 0$, i.e. $\phi = \pm\pi/2$, where $g_1$ is "
-    r"unbounded ($\dot\theta = v_1\tan\phi/l$)",
-    severity="incomplete",
-    explanation="tan(phi) has poles at both +pi/2 and -pi/2 (steering fully left or right); g1 is "
-    "not merely discontinuous but unbounded there. It is a singularity of the rear-drive "
-    "parametrization, not of the constraints.",
-    check=_check_219_singular,
-    bespoke="a singular set (the zeros of cos phi) and the growth of a field near it",
-    how_checked="The car's singular set from nh.controllability.accessibility (zeros of cos(phi)), "
-    "the growth of theta' near both poles, and check_configuration refusing both.",
-)
 
 
 # ---------------------------------------------------------------------- §2.5
@@ -245,25 +181,6 @@ def _check_25_chow() -> CheckResult:
     )
 
 
-_ROW_25_CHOW_NECESSITY = dict(
-    key="2.5-chow-necessity",
-    equation="§2.5",
-    seed=r"Chow's theorem provides both a necessary and sufficient condition for controllability",
-    correct=r"$\dim\Delta_c(q_0) = n$ is sufficient; it is necessary when the fields are analytic "
-    r"(e.g. $\dot q_1 = v_1,\ \dot q_2 = e^{-1/q_1^2} v_2$ is controllable, yet $\dim\Delta_c = 1$ "
-    r"on $q_1 = 0$)",
-    severity="incomplete",
-    explanation="For smooth fields the rank can drop on a set the flows cross: every bracket of the "
-    "counterexample is (0, f^(k)(q1)) with f = exp(-1/q1^2), all zero at q1 = 0, yet (0, a) -> (0, "
-    "b) by moving q2 away from the line. The book's models are analytic, so for them (off their "
-    "singular sets) the LARC is also necessary.",
-    check=_check_25_chow,
-    bespoke="a counterexample to a theorem: vanishing brackets (sympy limits), a manoeuvre that succeeds",
-    how_checked="Brackets of the counterexample at q1 = 0 by sympy limits, its rank at q1 = 1, and "
-    "the simulated three-leg manoeuvre from (0, 0) to (0, 1).",
-)
-
-
 # ---------------------------------------------------------------------- (2.15)
 def _check_215_compensator() -> CheckResult:
     from ...control.controllers import DynamicExtension
@@ -291,31 +208,15 @@ def _check_215_compensator() -> CheckResult:
     )
 
 
-_ROW_215_COMPENSATOR = dict(
-    key="2.15-compensator",
-    equation="(2.15)",
-    seed=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
-    r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^\nu$",
-    correct=r"$v = a(q,\zeta) + b(q,\zeta)\,r,\quad \dot\zeta = c(q,\zeta) + d(q,\zeta)\,r,\quad "
-    r"\zeta \in \mathbb{R}^\nu,\ r \in \mathbb{R}^m$",
-    severity="typo",
-    explanation="Without the dot the 'compensator' has no state and is a static feedback, which "
-    "cannot linearize a nonholonomic system; the auxiliary input has one component per linearizing "
-    "output (m), not one per compensator state. For the AUV nu = 2 and m = 4.",
-    check=_check_215_compensator,
-    bespoke="dimension counts of a compensator (nu states, m inputs, relative degrees) beside a rank",
-    how_checked="The AUV's chained-form dynamic extension (seed §4.4): rank of the static decoupling "
-    "matrix, shape and determinant of the dynamic one.",
-)
-
-
-# ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of chapters 1 and 2, in the seed's order (:func:`~nonholonomic.book.errata.table` builds them).
-TABLE = (
-    _ROW_11_LINEAR,
-    _ROW_22_NULLSPACE_DIM,
-    _ROW_23_SHAPE,
-    _ROW_25_CHOW_NECESSITY,
-    _ROW_215_COMPENSATOR,
-    _ROW_219_SINGULAR,
-)
+# ---------------------------------------------------------------------- the checks, by name
+#: The checks that ``data/chapter2.json`` names (:func:`~nonholonomic.book.errata.table` joins them).
+CHECKS = {
+    "check_11_linear": _check_11_linear,
+    "formula_22_nullspace_dim": deferred(
+        formula, (N, K), N - 1, N - K, _nullity_sample, "dim - (n - rank C(q))"
+    ),
+    "check_23_shape": _check_23_shape,
+    "check_25_chow": _check_25_chow,
+    "check_215_compensator": _check_215_compensator,
+    "check_219_singular": _check_219_singular,
+}

@@ -89,20 +89,6 @@ def _formula_32_r13():
     )
 
 
-_ROW_32_R13 = dict(
-    key="3.2-r13",
-    equation="(3.2)",
-    **versions("R", _rotation),
-    severity="incomplete",
-    explanation="The list defining R = Rz(psi) Ry(theta) Rx(phi) skips r13, the x component of the "
-    "body z axis a; it is needed for the constraint a^T p' = 0 of (3.8) and the matrix (3.10). The "
-    "eight printed entries are right.",
-    check=deferred(_formula_32_r13),
-    how_checked="The printed matrix (r13 not printed, taken as 0) and the complete one are compared "
-    "with the product Rz(psi) Ry(theta) Rx(phi) of elementary rotations at random angles.",
-)
-
-
 # ---------------------------------------------------------------------- (3.9): expanded constraints
 def _constraint_row(printed: bool) -> sp.Matrix:
     """The coefficients of (x', y', z') in the expanded second constraint a^T p' = 0 below (3.8)."""
@@ -124,21 +110,6 @@ def _formula_39_a_row():
         lambda: (np.hstack([_states(), _inputs()]), np.zeros(_SAMPLES)),
         "row . p'",
     )
-
-
-_ROW_39_A_ROW = dict(
-    key="3.9-a-row",
-    equation="(3.9)",
-    **versions(r"a^T", _constraint_row),
-    severity="typo",
-    explanation="In the expanded second constraint a^T p' = 0 (the unnumbered display between (3.8) "
-    "and (3.10)) the coefficient of x' is not r13: sin(psi) stands for cos(psi) in its first term "
-    "and the sign of its second term is flipped. The other five coefficients are right; the matrix "
-    "form (3.10) is right.",
-    check=deferred(_formula_39_a_row),
-    how_checked="Both rows are applied to p' = J1 v along the model at random states and inputs: the "
-    "seed's row does not vanish, a^T does.",
-)
 
 
 @cache
@@ -214,26 +185,6 @@ def _check_315_nilpotent() -> CheckResult:
     )
 
 
-_ROW_315_NILPOTENT = dict(
-    key="3.15-nilpotent",
-    equation="(3.15)",
-    seed=r"$L\{g_1,\dots,g_4\}$ is nilpotent of order 2; $[g_1,g_3]$, $[g_1,g_4]$ are the only "
-    "independent brackets; all longer brackets vanish",
-    correct=r"not nilpotent: $[g_2,g_3] = g_4$, $[g_3,g_4] = g_2$, $[g_4,g_2] = g_3$ (so(3)), so "
-    r"$\mathrm{ad}_{g_2}^k g_3 \neq 0$ for every k; the algebra is 6-dimensional (se(3)); "
-    r"$[g_1,g_3], [g_1,g_4]$ suffice for the rank (growth vector (4, 6))",
-    severity="wrong maths",
-    explanation="The angular fields are the body rotations, which do not commute; brackets of every "
-    "length are non-zero. What is true is weaker: the filtration reaches rank 6 at length 2 (degree "
-    "of nonholonomy 2), and every bracket lies in the span of g1..g4, [g1,g3], [g1,g4] with "
-    "constant coefficients.",
-    check=_check_315_nilpotent,
-    bespoke="nilpotency: which brackets of each length vanish, not a rank or a value",
-    how_checked="nh.controllability.nilpotency up to length 4 and symbolic brackets of the angular "
-    "fields; the accessibility filtration for the rank.",
-)
-
-
 def _check_315_singular_set() -> CheckResult:
     from ...analysis.controllability import rank_at
     from ...core.errors import SingularConfigurationError
@@ -260,23 +211,6 @@ def _check_315_singular_set() -> CheckResult:
         f"fields undefined where cos(theta) = 0, theta in {solutions} of (-pi, pi]; rank 6 at "
         f"|theta| = pi/2 - 1e-4: {near}",
     )
-
-
-_ROW_315_SINGULAR_SET = dict(
-    key="3.15-singular-set",
-    equation="(3.15)",
-    seed=r"rank $C_c$ = 6 as long as $\theta \neq \pi/2$ (a rank condition)",
-    correct=r"$\det C_c = 1/\cos\theta$ never vanishes: the rank never drops; $C_c$ is undefined "
-    r"where $\cos\theta = 0$, i.e. $\theta = \pm\pi/2$ (gimbal lock of the Euler angles)",
-    severity="incomplete",
-    explanation="The seed forgets theta = -pi/2 and calls the singularity a rank condition. At "
-    "cos(theta) = 0 the Euler-angle chart fails (J2 is undefined), not the vehicle's "
-    "controllability: the rank is 6 arbitrarily close to it.",
-    check=_check_315_singular_set,
-    bespoke="a singular set (where the fields are undefined) told apart from a rank drop",
-    how_checked="The closed-form singular set of the accessibility distribution, rank_at near and at "
-    "theta = +-pi/2.",
-)
 
 
 # ---------------------------------------------------------------------- (3.18)
@@ -316,19 +250,6 @@ def _formula_318_A2():
     )
 
 
-_ROW_318_A2 = dict(
-    key="3.18-A2",
-    equation="(3.18)",
-    **versions("A(t)", _linearization),
-    severity="incomplete",
-    explanation="The angular block of the linearization is never given. It is needed for the rank "
-    "tests and any LTV design; the library computes the whole Jacobian d(G v)/dq.",
-    check=deferred(_formula_318_A2),
-    how_checked="The printed blocks (A2 taken as the missing zero) and the library's A are compared "
-    "with central differences of G(q) v at random references.",
-)
-
-
 def _check_318_condition() -> CheckResult:
     from ...analysis.controllability import kalman_rank
     from ...analysis.linearization import reference_symbols
@@ -354,24 +275,6 @@ def _check_318_condition() -> CheckResult:
     )
 
 
-_ROW_318_RANK_CONDITION = dict(
-    key="3.18-rank-condition",
-    equation="(3.18)",
-    seed=r"rank$[B, AB, \dots, A^5 B] = 6$ as long as $v_{d1} = v_{d3} = v_{d4} \neq 0$ and "
-    r"$\theta_d \neq \pi/2$",
-    correct=r"rank 6 iff $v_{d1} \neq 0$ (and $\cos\theta_d \neq 0$), $v_{d2}, v_{d3}, v_{d4}$ "
-    r"arbitrary: the minor $[B, AB_{\omega_y}, AB_{\omega_z}]$ has determinant "
-    r"$v_{d1}^2/\cos\theta_d$",
-    severity="wrong maths",
-    explanation="The rates do not have to equal the surge speed: any non-zero surge makes the frozen "
-    "pair controllable, and without surge the rank is 4 whatever the rates (A1 vanishes).",
-    check=_check_318_condition,
-    bespoke="an iff condition: the rank where the seed's condition fails and on the minor's zeros",
-    how_checked="nh.linearization.frozen_kalman_condition: closed-form minor, rank on its zero set; "
-    "Kalman ranks at a reference that violates the seed's condition and at v_d1 = 0.",
-)
-
-
 def _check_318_frozen() -> CheckResult:
     from ...analysis.linearization import reference_symbols
 
@@ -395,35 +298,22 @@ def _check_318_frozen() -> CheckResult:
     )
 
 
-_ROW_318_FROZEN_TIME = dict(
-    key="3.18-frozen-time",
-    equation="(3.18)",
-    seed=r"for constant $v_d$ the controllability condition becomes "
-    r"rank$[B, AB, \dots, A^5 B] = 6$; controllable as long as the trajectory does not collapse to a "
-    "point",
-    correct=r"A(t) varies along $q_d(t)$: the test is the Gramian, or the Silverman-Meadows matrix "
-    r"$[M_0, M_1, \dots]$, $M_{k+1} = A M_k - \dot M_k$. For constant $v_d$: controllable iff "
-    r"$v_{d1} \neq 0$ or $v_{d2}(v_{d3}^2 + v_{d4}^2) \neq 0$",
-    severity="wrong maths",
-    explanation="The frozen-time Kalman rank is neither necessary nor sufficient for an LTV system. "
-    "A reference that stays at one point but rotates about an axis neither along nor across the "
-    "body x axis has frozen rank 4 at every instant, yet its linearization is controllable: the "
-    "surge axis sweeps all of space.",
-    check=_check_318_frozen,
-    bespoke="controllability of an LTV system (Gramian, Silverman-Meadows), which no frozen rank decides",
-    how_checked="A reference at rest rotating with wx = wz = 0.5 rad/s: frozen ranks and the "
-    "Gramian on [0, 3] s; the Silverman-Meadows condition at v_d1 = 0 in closed form.",
-)
+# ---------------------------------------------------------------------- the checks, by name
+#: The checks that ``data/chapter3_model.json`` names (:func:`~nonholonomic.book.errata.table` joins them).
+CHECKS = {
+    "formula_32_r13": deferred(_formula_32_r13),
+    "formula_39_a_row": deferred(_formula_39_a_row),
+    "check_315_nilpotent": _check_315_nilpotent,
+    "check_315_singular_set": _check_315_singular_set,
+    "formula_318_A2": deferred(_formula_318_A2),
+    "check_318_condition": _check_318_condition,
+    "check_318_frozen": _check_318_frozen,
+}
 
-
-# ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the AUV model and its controllability, (3.1)-(3.18), in the seed's order.
-TABLE = (
-    _ROW_32_R13,
-    _ROW_39_A_ROW,
-    _ROW_315_NILPOTENT,
-    _ROW_315_SINGULAR_SET,
-    _ROW_318_A2,
-    _ROW_318_RANK_CONDITION,
-    _ROW_318_FROZEN_TIME,
-)
+#: The entries whose LaTeX (``seed``, ``correct``) is the typeset of the sympy expressions their check
+#: evaluates (the tests keep the data file's text equal to it).
+TYPESET = {
+    "3.2-r13": versions("R", _rotation),
+    "3.9-a-row": versions(r"a^T", _constraint_row),
+    "3.18-A2": versions("A(t)", _linearization),
+}

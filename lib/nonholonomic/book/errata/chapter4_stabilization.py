@@ -75,45 +75,6 @@ def _z3_second_derivative(printed: bool) -> sp.Expr:
     return sp.expand(u3 * (u1 if printed else state[6]) + CHAINED_STATES[3] * r1)
 
 
-_ROW_426_ZETA_DOT = dict(
-    key="4.26-zeta-dot",
-    equation="(4.26), (4.29)",
-    seed=r"$\zeta_1 = u_1',\ \zeta_2 = u_4'$ and $\zeta_1 = u_1' = r_1,\ \zeta_2 = u_4' = r_4$",
-    correct=r"$\dot\zeta_1 = u_1' = r_1,\ \dot\zeta_2 = u_4' = r_4$ (integrators on $u_1, u_4$)",
-    severity="typo",
-    explanation="The dots are missing: the compensator states are the outputs of integrators whose "
-    "inputs are the new inputs. Read literally, zeta1 = r1 adds no state, u1 = r1 is a static input "
-    "and the decoupling matrix stays the singular (4.23).",
-    check=rank(
-        lambda: _decoupling_matrix(True),
-        lambda: _decoupling_matrix(False),
-        "the decoupling matrix: of z' with zeta1 = r1 (no integrator), of z'' with zeta1' = r1 (det zeta1^2)",
-    ),
-    how_checked="Decoupling matrix of the outputs with the printed (algebraic) reading versus that "
-    "of z'' along the extended system, derived by symbolic differentiation.",
-)
-
-
-_ROW_427_ZETA1 = dict(
-    key="4.27-zeta1",
-    equation="(4.27)",
-    seed=r"$\ddot z_3 = \dot x_4 u_1 + x_4 \dot\zeta_1$",
-    correct=r"$\ddot z_3 = \dot x_4 \zeta_1 + x_4 \dot\zeta_1 = \zeta_1 u_3 + x_4 r_1$",
-    severity="typo",
-    explanation="After the extension u1 is not an input any more but the state zeta1; the second row "
-    "already has zeta1, the third keeps u1. Only after substituting (4.26) again does the row agree "
-    "with the decoupling matrix printed next to it.",
-    check=identity(
-        lambda: _z3_second_derivative(True),
-        lambda: _z3_second_derivative(False),
-        lambda: output_derivatives()[2][2],
-        "z3'' along the extended system",
-    ),
-    how_checked="x5'' computed by differentiating twice along the extended field and compared with "
-    "the printed row (u1 a free symbol) and the corrected one.",
-)
-
-
 @cache
 def _closed_loop_outputs():
     """(z, z', z'', state) along the extended field (4.26) closed by the law's (u2, u3) and (r1, r4) = xi'."""
@@ -175,23 +136,6 @@ def _check_443_poles() -> CheckResult:
     )
 
 
-_ROW_443_POLES = dict(
-    key="4.4.3-poles",
-    equation="§4.4.3",
-    seed=r'"the six coincident closed loop poles at $-2$" ($k_{vi} = k_{pi} = 4$)',
-    correct=r"eight poles: $\prod_{i=1}^{4}(s^2 + k_{vi}s + k_{pi}) = (s + 2)^8$ on the $6 + 2$ "
-    r"states",
-    severity="typo",
-    explanation="Carried over from the approximate linearization (§4.3, six states). With the "
-    "compensator the closed loop has eight states, and the four double integrators (4.28) have two "
-    "poles each; the gains k_v = k_p = 4 are right.",
-    check=_check_443_poles,
-    bespoke="a count of poles and states, and the law's refusal of the printed number",
-    how_checked="z'' along the closed loop of the library's law is shown to satisfy e'' + kv e' + "
-    "kp e = 0 identically; the polynomial's degree is counted and the law refuses six poles.",
-)
-
-
 def seed_initialization(reference, parameters: dict | None = None, *, printed: bool) -> np.ndarray:
     """Plant and compensator state at t0 = 0 from seed eq. (4.32).
 
@@ -251,30 +195,6 @@ def _tracking_run(printed: bool):
     )
 
 
-_ROW_432_X2 = dict(
-    key="4.32-x2",
-    equation="(4.32)",
-    seed=r"$x_2(t_0) = \dot z_{d2}(t_0)/\dot z_{d1}(t_0) = y_d(t_0)/\dot x_d(t_0)$; $x_{d5}(t_0) = "
-    r"z_{d3}(t_0)$, $x_{d6}(t_0) = z_{d4}(t_0)$",
-    correct=r"$x_2(t_0) = \dot y_d(t_0)/\dot x_d(t_0)$; $x_5(t_0) = z_{d3}(t_0)$, $x_6(t_0) = "
-    r"z_{d4}(t_0)$",
-    severity="typo",
-    explanation="x2 = x3'/x1' is a ratio of rates: the numerator is the derivative of y_d (as the "
-    "middle expression says), not y_d. For the sinusoid y_d(0) = 0 while y_d'(0) = a omega, so the "
-    "printed value starts the plant off the reference and the claimed exact reproduction fails. The "
-    "last rows name the reference x_d5, x_d6 where the plant's x5, x6 are meant.",
-    check=simulation(
-        lambda: _tracking_run(True),
-        lambda: _tracking_run(False),
-        lambda run: residual(run.chained_error, 0.0),
-        "DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| (x2(0) = y_d(0)/x_d'(0) "
-        "printed, y_d'(0)/x_d'(0) corrected)",
-    ),
-    how_checked="The dynamic extension simulated from the printed and from the corrected "
-    "initialization; the error must stay at integration accuracy.",
-)
-
-
 def _check_432_global() -> CheckResult:
     from ..scenarios import scenario_b
 
@@ -301,26 +221,6 @@ def _check_432_global() -> CheckResult:
     )
 
 
-_ROW_432_GLOBAL = dict(
-    key="4.32-global",
-    equation="(4.32)",
-    seed='"Any other initialization gives tracking error which exponentially goes to zero with time" '
-    '(§4.4: the feedback is used "for the global stabilization of the tracking error")',
-    correct=r"the output error obeys $\ddot e + k_v \dot e + k_p e = 0$ only while $\zeta_1 = \dot "
-    r"x_d + \dot e_1 \neq 0$; with poles at $-2$ and $\zeta_1(0) = \dot x_d(0)$ an $x_1$ offset $d "
-    r"> e/2$ drives $\zeta_1$ through 0 ($\min \zeta_1 = 1 - 2d/e$)",
-    severity="incomplete",
-    explanation="The linearizing feedback divides by zeta1 (det D = zeta1^2). Since zeta1 = x1' "
-    "follows the linear error law, it crosses zero for large enough x1 offsets ahead of the "
-    "reference, and the law is undefined there: the convergence is exponential in the z coordinates "
-    "but not global in x.",
-    check=_check_432_global,
-    bespoke="a global claim: one run stops where a closed form predicts, another converges",
-    how_checked="Scenario B with x1 offsets 2 and 1.3: the first stops at zeta1 = 0 as the "
-    "closed-form error law predicts, the second converges.",
-)
-
-
 # ---------------------------------------------------------------------- §4.5: time-varying stabilization
 def _check_439_phase() -> CheckResult:
     z0 = (0.05, 0.04)
@@ -338,23 +238,6 @@ def _check_439_phase() -> CheckResult:
         shrinks["corrected"] and agree["seed"] and agree["corrected"],
         f"mean rate of z over one period from z = {z0} on the periodic orbit; " + "; ".join(lines),
     )
-
-
-_ROW_439_PHASE = dict(
-    key="4.39-phase",
-    equation="(4.39)",
-    seed=r"$u_1 = -y_1 + \rho(z)(\cos t - \sin t)$",
-    correct=r"$u_1 = -y_1 + \rho(z)(\cos t + \sin t)$",
-    severity="wrong maths",
-    explanation="With the printed phase the fast states follow y1 ~ rho cos t and u2 ~ c1 z1 (cos t "
-    "- sin t)/2, so z1' = y1 u2 averages to +c1 rho z1/4 (and z2' to +c2 rho z2/4): the law pushes "
-    "z away from the origin. Flipping the sign of sin t gives y1 ~ rho sin t and the averaged z' = "
-    "-c rho z/4.",
-    check=_check_439_phase,
-    bespoke="the sign of an averaged drift, simulated and compared with the averaging prediction",
-    how_checked="Mean rate of z over one period from a small state on the fast periodic orbit, "
-    "simulated, against the averaged prediction.",
-)
 
 
 def _escape_time(variant: str, bound: float) -> tuple[str, float]:
@@ -392,26 +275,6 @@ def _check_439_global() -> CheckResult:
     )
 
 
-_ROW_439_GLOBAL = dict(
-    key="4.39-global",
-    equation="(4.39)",
-    seed='"The controls (4.39) asymptotically stabilize the origin of (4.38)" (§4.5.1 asks for a law '
-    'that "makes the origin globally stable")',
-    correct="even with the phase corrected the smooth law is only locally attracting: from the "
-    "initial "
-    "state of §4.5.4 it escapes to infinity in finite time; the saturations of (4.40) are needed",
-    severity="incomplete",
-    explanation="rho(z) is quadratic, so far from the origin z' ~ y1 u2 grows like |z|^3 and the "
-    "solutions blow up in finite time (for both phases). Near the origin the corrected law "
-    "converges, algebraically.",
-    check=_check_439_global,
-    bespoke="a finite escape time (two divergence bounds reached at nearly the same time)",
-    how_checked="The smooth laws simulated from the §4.5.4 state until |state| reaches 1e3 and 1e9 "
-    "(nearly the same time: finite escape); the corrected law from 0.05 x that state converges "
-    "monotonically.",
-)
-
-
 def _check_440_sigma() -> CheckResult:
     from ...control.controllers import smooth_saturation
 
@@ -443,24 +306,6 @@ def _check_440_sigma() -> CheckResult:
     )
 
 
-_ROW_440_SIGMA = dict(
-    key="4.40-sigma",
-    equation="(4.40)",
-    seed=r"$\sigma$ non-decreasing, $C^3$, $|\sigma| < \delta$ and linear on $(-\delta, \delta)$",
-    correct=r"$\sigma(s) = s$ for $|s| \le \varepsilon$ and $|\sigma| \le \delta$ with $0 < "
-    r"\varepsilon < \delta$ (the library's $\sigma$ is $C^4$)",
-    severity="wrong maths",
-    explanation="A function equal to s on (-delta, delta) and bounded by delta has slope 1 left of "
-    "delta and cannot increase right of it: it is the clip function, not even C^1. The seed's own "
-    "list (conditions 1-2) separates the linear zone eps from the bound delta, which is what the "
-    "library implements.",
-    check=_check_440_sigma,
-    bespoke="the smoothness class of a function (one-sided slopes, a series at the junction)",
-    how_checked="One-sided slopes of the only function meeting the printed conditions, and the "
-    "library's sigma (series of its blending function, identity zone, bound, monotonicity).",
-)
-
-
 def _check_454_levels() -> CheckResult:
     from ...control.controllers import Saturation
 
@@ -482,23 +327,6 @@ def _check_454_levels() -> CheckResult:
         f"delta = 0.001 as the bound, 0.26/0.5/0.1 as linear zones: admissible {as_bound}; 0.001 as bound "
         f"and zone: {as_both}; bounds 0.26/0.5/0.1 with linear zone eps = 0.001: {library}",
     )
-
-
-_ROW_454_LEVELS = dict(
-    key="4.5.4-levels",
-    equation="§4.5.4",
-    seed=r'"$\delta$ is chosen to be 0.001 and the saturation functions '
-    r'$\sigma(\rho(z)), \sigma(z_1), \sigma(z_2)$ are 0.26, 0.5 and 0.1"',
-    correct=r"bounds $\delta_\rho = 0.26$, $\delta_{z_1} = 0.5$, $\delta_{z_2} = 0.1$ with linear "
-    r"zone $\varepsilon = 0.001$ (the library's reading)",
-    severity="incomplete",
-    explanation="delta is the bound of sigma in (4.40) yet is set to 0.001 while three other levels "
-    "are given. The only reading compatible with 0 < eps < delta is three bounds and one linear "
-    "zone eps = 0.001; a saturation cannot be bounded by 0.001 and be linear on a wider zone.",
-    check=_check_454_levels,
-    bespoke="which reading of printed levels a saturation admits (0 < eps < bound)",
-    how_checked="The possible readings passed to the library's Saturation, which requires 0 < eps < bound.",
-)
 
 
 def _check_441() -> CheckResult:
@@ -524,35 +352,33 @@ def _check_441() -> CheckResult:
     )
 
 
-_ROW_441_Z = dict(
-    key="4.41-z",
-    equation="(4.41)",
-    seed=r'closed loop: $\dot y_j = \dots$, $j = 1, \dots, 4$; "for some $0 < \varepsilon < \delta$, '
-    r'$\exists\,\delta_0$ such that if $\varepsilon < \varepsilon_0$ ..."',
-    correct=r"add $\dot z_1 = y_1 u_2$, $\dot z_2 = y_1 u_3$ (six states); the condition is on the "
-    r"bound: for $\delta$ small enough",
-    severity="incomplete",
-    explanation="The printed closed loop omits the two equations that carry the nonholonomy; "
-    "without them the y's form a stable linear system and nothing follows about z. The closing "
-    "sentence mixes delta_0 and eps_0.",
-    check=_check_441,
-    bespoke="the number of equations of a closed loop, beside a rate residual",
-    how_checked="Number of printed equations versus the compiled closed loop's states, whose z-rates "
-    "are compared with y1 u2, y1 u3 at random states.",
-)
-
-
-# ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the exact linearization and point stabilization (§4.4-4.5), in the seed's order.
-TABLE = (
-    _ROW_426_ZETA_DOT,
-    _ROW_427_ZETA1,
-    _ROW_432_X2,
-    _ROW_432_GLOBAL,
-    _ROW_443_POLES,
-    _ROW_439_PHASE,
-    _ROW_439_GLOBAL,
-    _ROW_440_SIGMA,
-    _ROW_441_Z,
-    _ROW_454_LEVELS,
-)
+# ---------------------------------------------------------------------- the checks, by name
+#: The checks that ``data/chapter4_stabilization.json`` names (:func:`~nonholonomic.book.errata.table` joins
+#: them).
+CHECKS = {
+    "rank_426_zeta_dot": rank(
+        lambda: _decoupling_matrix(True),
+        lambda: _decoupling_matrix(False),
+        "the decoupling matrix: of z' with zeta1 = r1 (no integrator), of z'' with zeta1' = r1 (det zeta1^2)",
+    ),
+    "identity_427_zeta1": identity(
+        lambda: _z3_second_derivative(True),
+        lambda: _z3_second_derivative(False),
+        lambda: output_derivatives()[2][2],
+        "z3'' along the extended system",
+    ),
+    "simulation_432_x2": simulation(
+        lambda: _tracking_run(True),
+        lambda: _tracking_run(False),
+        lambda run: residual(run.chained_error, 0.0),
+        "DE from (4.32) on the sinusoid (a = 1, omega = pi), 3 s: max |x - x_d| (x2(0) = y_d(0)/x_d'(0) "
+        "printed, y_d'(0)/x_d'(0) corrected)",
+    ),
+    "check_432_global": _check_432_global,
+    "check_443_poles": _check_443_poles,
+    "check_439_phase": _check_439_phase,
+    "check_439_global": _check_439_global,
+    "check_440_sigma": _check_440_sigma,
+    "check_441": _check_441,
+    "check_454_levels": _check_454_levels,
+}

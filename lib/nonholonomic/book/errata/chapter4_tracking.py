@@ -155,23 +155,6 @@ def _formula_44_cot():
     return _roll_check(_roll(cot_fixed=False), _roll(cot_fixed=True), with_roll=False)
 
 
-_ROW_44_PHI_COT = dict(
-    key="4.4-phi-cot",
-    equation="(4.4)",
-    seed=typeset(r"\phi_d", partial(_roll, cot_fixed=False)),
-    correct=lambda: "(for $x_{d6} = 0$) " + equation(r"\phi_d", _roll(cot_fixed=True)),
-    severity="wrong maths",
-    explanation="x6 = 0 means r32 = r23, i.e. sin(phi)(cos theta + cos psi) = cos(phi) sin theta "
-    "sin psi, so cot(phi) = cot(theta)/sin(psi) + cot(psi)/sin(theta): the seed has tan(psi) for "
-    "cot(psi). Either form is 0/0-singular where theta_d = 0 or psi_d = 0 (at every time of the "
-    "planar sinusoid (4.7), where the limit is phi_d = 0); the half-angle form is regular on the "
-    "whole domain.",
-    check=deferred(_formula_44_cot),
-    how_checked="x6 of the forward map (3.23) at the attitude built from (4.4) with each roll, at "
-    "random references with x_d6 = 0: it must vanish.",
-)
-
-
 def _formula_44_x6():
     """(4.4) with cot psi and the library's roll: x6 at the attitude must be x_d6 (x_d6 != 0)."""
     return _roll_check(_roll(cot_fixed=True), _library_roll(), with_roll=True)
@@ -182,21 +165,6 @@ def _library_roll() -> sp.Expr:
     T = auv_chained()
     _, theta, psi = T.states[3:]
     return 2 * sp.atan(XD6) + T.alpha.xreplace({theta: THETA, psi: PSI})
-
-
-_ROW_44_PHI_X6 = dict(
-    key="4.4-phi-x6",
-    equation="(4.4)",
-    seed=typeset(r"\phi_d", partial(_roll, cot_fixed=True)),
-    correct=typeset(r"\phi_d", _library_roll),
-    severity="incomplete",
-    explanation="The roll must reproduce the flat output x_d6 = (r32 - r23)/(1 + trace R) = "
-    "tan((phi - alpha)/2); the seed's formula (even with its cot typo fixed) is the special case "
-    "x_d6 = 0.",
-    check=deferred(_formula_44_x6),
-    how_checked="For references with x_d6 != 0, x6 of the forward map (3.23) at the attitude built "
-    "with the seed's roll (cot typo fixed) and with the library's: it must equal x_d6.",
-)
 
 
 def _speed_sample():
@@ -219,21 +187,6 @@ def _speed_check():
     )
 
 
-_ROW_45_SPEED_SIGN = dict(
-    key="4.5-speed-sign",
-    equation="(4.5)",
-    **versions("v_{d1}", _speed),
-    severity="incomplete",
-    explanation="On the chart's domain r11 = cos psi cos theta > 0, so v has the sign of x_d' = "
-    "u_d1; the square root gives |v| and is the speed only for references with x_d' > 0. (The seed "
-    "also writes v(d_1), u d_1 for v_d1, u_d1.)",
-    check=deferred(_speed_check),
-    how_checked="The vehicle's kinematics p' = R e1 v evaluated with each v_d1 against the "
-    "reference's "
-    "(x', y', z') = (u1, x2 u1, x4 u1), at reference points moving forwards and backwards.",
-)
-
-
 # ---------------------------------------------------------------------- (4.1)
 def _formula_41_source():
     """x_d' = F(x_d) u_d with F the basis f1..f4 of (3.20)-(3.21) (cited) or the chained fields of (3.24)."""
@@ -251,21 +204,6 @@ def _formula_41_source():
     return formula(
         (*T.chained_states, *_U), cited * u, T.chained.G * u, sample, "x_d' - F(x_d) u_d", kind="differenced"
     )
-
-
-_ROW_41_SOURCE = dict(
-    key="4.1-source",
-    equation="(4.1)",
-    seed=r"From (3.20) we have $\dot x_{d1} = u_{d1}, \dots, \dot x_{d6} = u_{d4}$",
-    correct=r"From the chained form (3.24)",
-    severity="typo",
-    explanation="(3.20) is the normal form of the basis f1..f4 of the AUV's distribution, in the "
-    "vehicle's coordinates; the reference equations (4.1) are the chained form (3.24) along (x_d, "
-    "u_d).",
-    check=deferred(_formula_41_source),
-    how_checked="The reference's rates (central differences) compared with F(x_d) u_d for the "
-    "chained fields of (3.24) and for the fields f1..f4 of (3.20)-(3.21).",
-)
 
 
 # ---------------------------------------------------------------------- (4.18)
@@ -298,20 +236,6 @@ def _check_418_label() -> CheckResult:
         f"the printed matrix has shape {printed.shape} (u_e4 is a scalar); as K it gives -K e = (4.17): "
         f"{reproduces}; equals the library's gain matrix: {library}",
     )
-
-
-_ROW_418_LABEL = dict(
-    key="4.18-label",
-    equation="(4.18)",
-    seed=r"$u_{e4} = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$ ($4\times 6$)",
-    correct=r"$K = \begin{bmatrix} k_1 & 0 & \cdots \\ \vdots \end{bmatrix}$, $u_e = -K x_e$",
-    severity="typo",
-    explanation="The left-hand side of the gain matrix is mislabelled u_e4 (a scalar).",
-    check=_check_418_label,
-    bespoke="what a printed symbol labels (a scalar set equal to a 4 x 6 matrix)",
-    how_checked="Shape of the printed matrix, and -K x_e compared symbolically with (4.17) and with "
-    "the library's gain matrix.",
-)
 
 
 # ---------------------------------------------------------------------- (4.19)
@@ -380,23 +304,6 @@ def _formula_419():
     )
 
 
-_ROW_419_SIGNS = dict(
-    key="4.19-signs",
-    equation="(4.19)",
-    seed=r"$A_{cl}$ with $+k_1$, $+x_{d2}k_1$, $+x_{d4}k_1$, $+k_6$",
-    correct=r"$A_{cl} = A - BK$ with $-k_1$, $-x_{d2}k_1$, $-x_{d4}k_1$, $-k_6$; "
-    r"$\det(sI - A_{cl}) = (s + k_1)(s^2 + k_2 s + k_3)(s^2 + k_4 s + k_5)(s + k_6)$",
-    severity="wrong maths",
-    explanation="B K has first column (k1, 0, x_d2 k1, 0, x_d4 k1, 0) and (6, 6) entry k6, which A "
-    "- B K subtracts. The printed matrix has the eigenvalues +k1 and +k6: unstable for every "
-    "admissible gain, contradicting the seed's own claim of constant eigenvalues with negative real "
-    "parts.",
-    check=deferred(_formula_419),
-    how_checked="Characteristic polynomials at random (u_d1, x_d2, x_d4), for the seed's gains and "
-    "for distinct poles, compared with prod (s - p_i): the printed matrix versus A - B K.",
-)
-
-
 # ---------------------------------------------------------------------- §4.3.1
 _SEED_431_INITIAL = (1.0, np.pi, 2.0, 0.0, 3.0, 0.0)  # "x_d(0)" as printed, with a = 1, omega = pi
 
@@ -420,33 +327,28 @@ def _check_431_initial() -> CheckResult:
     )
 
 
-_ROW_431_INITIAL = dict(
-    key="4.3.1-initial",
-    equation="§4.3.1",
-    seed=r"$x_{d1}(0) = 1,\ x_{d2}(0) = a\omega,\ x_{d3}(0) = 2,\ x_{d4}(0) = 0,\ x_{d5}(0) = 3,\ "
-    r"x_{d6}(0) = 0$",
-    correct=r"$x(0) = (1, a\omega, 2, 0, 3, 0)$ is the plant's initial state; the reference starts "
-    r"at (4.10), $x_d(0) = (0, a\omega, 0, 0, 1, 0)$",
-    severity="typo",
-    explanation="The values are labelled x_d(0), but the reference (4.7) is pinned by its flat "
-    "outputs (x_d1(0) = 0, x_d3(0) = 0, x_d5 = 1); a plant started on the reference would show no "
-    "tracking error, whereas figures 4.1-4.12 show a transient. The library's scenario A starts the "
-    "plant there.",
-    check=_check_431_initial,
-    bespoke="which object a list of printed numbers belongs to (the reference or the plant)",
-    how_checked="The printed values compared with the reference (4.7) at t = 0 and with scenario A's "
-    "plant initial state.",
-)
+# ---------------------------------------------------------------------- the checks, by name
+#: The checks that ``data/chapter4_tracking.json`` names (:func:`~nonholonomic.book.errata.table` joins them).
+CHECKS = {
+    "formula_41_source": deferred(_formula_41_source),
+    "formula_44_phi_cot": deferred(_formula_44_cot),
+    "formula_44_phi_x6": deferred(_formula_44_x6),
+    "formula_45_speed_sign": deferred(_speed_check),
+    "check_418_label": _check_418_label,
+    "formula_419_signs": deferred(_formula_419),
+    "check_431_initial": _check_431_initial,
+}
 
-
-# ---------------------------------------------------------------------- the table, in the seed's order
-#: The errata of the reference trajectories and the approximate-linearization tracker, in the seed's order.
-TABLE = (
-    _ROW_41_SOURCE,
-    _ROW_44_PHI_COT,
-    _ROW_44_PHI_X6,
-    _ROW_45_SPEED_SIGN,
-    _ROW_418_LABEL,
-    _ROW_419_SIGNS,
-    _ROW_431_INITIAL,
-)
+#: The entries whose LaTeX (``seed``, ``correct``) is the typeset of the sympy expressions their check
+#: evaluates (the tests keep the data file's text equal to it).
+TYPESET = {
+    "4.4-phi-cot": {
+        "seed": typeset(r"\phi_d", partial(_roll, cot_fixed=False)),
+        "correct": lambda: "(for $x_{d6} = 0$) " + equation(r"\phi_d", _roll(cot_fixed=True)),
+    },
+    "4.4-phi-x6": {
+        "seed": typeset(r"\phi_d", partial(_roll, cot_fixed=True)),
+        "correct": typeset(r"\phi_d", _library_roll),
+    },
+    "4.5-speed-sign": versions("v_{d1}", _speed),
+}

@@ -4,20 +4,21 @@ An erratum is confirmed when the seed's version fails a property and the correct
 properties are of three kinds, each with a checker here that builds the erratum's ``check``:
 
 * :func:`formula` - a formula against the truth at random points: the seed's and the corrected version are
-  both sympy expressions (compiled once; the LaTeX an entry shows is generated from the same expressions by
-  :func:`equation`), the truth is computed independently with each sample (a definition, central differences
-  along the flow, an elementary rotation product, ...); :func:`identity` is its exact symbolic twin;
+  both sympy expressions (compiled once; the LaTeX an entry shows is their typeset by :func:`equation`, kept
+  equal to the data file's text by the tests), the truth is computed independently with each sample (a
+  definition, central differences along the flow, an elementary rotation product, ...); :func:`identity` is
+  its exact symbolic twin;
 * :func:`rank` - full rank of a matrix or full accessibility rank of a system;
 * :func:`simulation` - a simulated run and the error it must keep small.
 
 Bespoke checks (a chapter's ``_check_*`` functions) remain only where the property is none of these (shapes,
-singular sets, averaging, escape times, ...); their table row says why in one line (``bespoke=...``).  They
+singular sets, averaging, escape times, ...); their data entry says why in one line (``"bespoke"``).  They
 decide with :func:`holds` too.
 
-A chapter's table is data, cheap to write down: :func:`typeset` and :func:`deferred` put off the sympy work
-(the LaTeX shown, a compiled formula) until the table is built or the check first runs; :func:`auv` and
-:func:`auv_chained` are the models most tables check against, and :func:`euler_trig` the trigonometry of their
-Euler angles.
+A chapter module's ``CHECKS`` is cheap to build: :func:`typeset` and :func:`deferred` put off the sympy work
+(the LaTeX to compare with the data, a compiled formula) until it is asked for or the check first runs;
+:func:`auv` and :func:`auv_chained` are the models most tables check against, and :func:`euler_trig` the
+trigonometry of their Euler angles.
 
 The tolerance policy is :func:`tolerance` (:data:`TOLERANCES` holds its levels): a residual below the level
 of its kind of computation means "holds", a quantity above ``tolerance("significant")`` is nonzero.
@@ -434,7 +435,7 @@ def simulation(
 
 
 def deferred(factory: Callable[..., Callable[[], CheckResult]], *args) -> Callable[[], CheckResult]:
-    """A check that ``factory(*args)`` builds on its first run (a table row names it for free).
+    """A check that ``factory(*args)`` builds on its first run (a chapter's ``CHECKS`` names it for free).
 
     Parameters
     ----------
@@ -465,7 +466,7 @@ def deferred(factory: Callable[..., Callable[[], CheckResult]], *args) -> Callab
 
 
 def typeset(lhs: str, build: Callable[..., object], *args) -> Callable[[], str]:
-    """``() -> equation(lhs, build(*args))``: an entry's LaTeX, generated when its table is built.
+    """``() -> equation(lhs, build(*args))``: an entry's LaTeX, typeset from its expression when asked for.
 
     Parameters
     ----------
@@ -489,7 +490,7 @@ def typeset(lhs: str, build: Callable[..., object], *args) -> Callable[[], str]:
 
 
 def versions(lhs: str, build: Callable[[bool], object]) -> dict[str, Callable[[], str]]:
-    """A row's ``seed`` and ``correct`` LaTeX from one builder: ``build(True)`` as printed, ``build(False)``.
+    """An entry's ``seed`` and ``correct`` LaTeX from one builder: ``build(True)`` as printed, else corrected.
 
     Parameters
     ----------
@@ -501,7 +502,7 @@ def versions(lhs: str, build: Callable[[bool], object]) -> dict[str, Callable[[]
     Returns
     -------
     dict
-        ``{"seed": typeset(lhs, build, True), "correct": typeset(lhs, build, False)}``, to unpack into a row.
+        ``{"seed": typeset(lhs, build, True), "correct": typeset(lhs, build, False)}``.
 
     Examples
     --------
