@@ -25,6 +25,8 @@ from functools import cache
 
 import sympy as sp
 
+from ..sim.cache import CompiledKernels
+from ..sim.closed_loop_kernels import LawParameters
 from .inner_loop import N_INNER
 from .rhs import N_PARAMETERS, N_STATES
 
@@ -77,7 +79,7 @@ def observe(t, y, p, out):
 
 
 @dataclass(frozen=True)
-class CompiledKinematicLoop:
+class CompiledKinematicLoop(CompiledKernels, LawParameters):
     """The kernels of one outer-law structure on the torpedo, and their layout.
 
     Built by :func:`compiled_kinematic_loop`.  The state of the loop is the torpedo's 17 states, the
@@ -119,24 +121,13 @@ class CompiledKinematicLoop:
     'u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)'
     """
 
-    rhs: object
-    events: object
-    observe: object
     command: object
     n_compensator: int
-    gain_names: tuple[str, ...]
-    reference_parameter_names: tuple[str, ...]
-    event_descriptions: tuple[str, ...]
 
     @property
     def n(self) -> int:
         """Number of states of the loop."""
         return N_STATES + self.n_compensator + 4
-
-    @property
-    def n_events(self) -> int:
-        """Number of event functions (singular quantities of the plant and of the law)."""
-        return len(self.event_descriptions)
 
 
 def _generate(controller, reference) -> tuple[str, dict]:

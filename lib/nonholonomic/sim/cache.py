@@ -17,13 +17,57 @@ import os
 import sys
 import tempfile
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from types import ModuleType
 
 from .codegen import source_hash
 
-__all__ = ["cache_dir", "library_fingerprint", "load_or_build"]
+__all__ = ["CompiledKernels", "cache_dir", "library_fingerprint", "load_or_build"]
+
+
+@dataclass(frozen=True)
+class CompiledKernels:
+    """The kernels every generated loop has, as :func:`load_kernels` fills them, and what its events mean.
+
+    Each kernel is called as ``kernel(t, y, p, out)`` and writes its values into ``out``.  The compiled
+    open loops, closed loops and the torpedo's loop extend it with their own kernels and layout.
+
+    Attributes
+    ----------
+    rhs : Kernel
+        The loop's right-hand side.
+    events : Kernel
+        Its signed singular quantities (a run stops where one reaches the event margin).
+    observe : Kernel
+        What a result reports besides the states.
+    event_descriptions : tuple of str
+        What each entry of ``events`` means.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import nonholonomic as nh
+    >>> from nonholonomic.sim.open_loop import compiled_open_loop
+    >>> loop = compiled_open_loop(nh.models.auv())
+    >>> isinstance(loop, CompiledKernels), loop.n_events, loop.event_descriptions[0]
+    (True, 1, 'cos(theta) = 0')
+    >>> out = np.empty(1)
+    >>> loop.events(0.0, np.zeros(6), np.zeros(4), out)  # cos(theta) at theta = 0
+    >>> out
+    array([1.])
+    """
+
+    rhs: object
+    events: object
+    observe: object
+    event_descriptions: tuple[str, ...]
+
+    @property
+    def n_events(self) -> int:
+        """Number of entries of ``events``."""
+        return len(self.event_descriptions)
 
 
 def cache_dir() -> Path:

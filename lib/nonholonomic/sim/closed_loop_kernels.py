@@ -30,10 +30,10 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from .cache import StructureHolder, load_kernels
+from .cache import CompiledKernels, StructureHolder, load_kernels
 from .codegen import kernel_source, lane_kernel_source, module_source
 
-__all__ = ["OBSERVATIONS", "CompiledClosedLoop", "compiled_closed_loop", "structure_key"]
+__all__ = ["OBSERVATIONS", "CompiledClosedLoop", "LawParameters", "compiled_closed_loop", "structure_key"]
 
 #: Blocks of the ``observe`` kernel's output, in order: name and width.
 OBSERVATIONS: tuple[tuple[str, int], ...] = (
@@ -94,79 +94,30 @@ def _reference_key(reference) -> str:
 
 
 @dataclass(frozen=True)
-class CompiledClosedLoop:
-    """The compiled kernels of one closed-loop structure and their layout.
+class LawParameters:
+    """The parameter layout of a loop generated from a controller's law: its gains, then the reference's
+    parameters (see :func:`law_parameter_vector`).
 
     Attributes
     ----------
-    rhs, events, observe, signals : numba functions ``(t, y, p, out) -> None``
-        The kernels of the module docstring.
-    state_names : tuple of str
-        Plant states, then compensator states.
-    n_plant : int
-        Number of plant states (the compensator's follow).
-    parameter_names : tuple of str
-        Gains (by symbol name), then the reference's parameters.
-    event_descriptions, event_kinds : tuple of str
-        One per event; kinds are ``"plant"``, ``"law"`` or ``"reference"``.
-    gain_names, reference_parameter_names : tuple of str
-        The two parts of ``parameter_names``.
-
-    Other Parameters
-    ----------------
-    _batch : callable
-        ``() -> (rhs_lanes, batch_outputs)``: compiles the batch kernels on first use and returns them
-        (set by :func:`compiled_closed_loop`; the default builds none).
+    gain_names : tuple of str
+        The gains, by symbol name.
+    reference_parameter_names : tuple of str
+        The reference's parameters, after the gains.
 
     Examples
     --------
-    Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
+    Any layout orders a controller's gains and a reference's parameters; here only some of them:
 
-    >>> import numpy as np
-    >>> import nonholonomic as nh
-    >>> a = nh.scenarios.scenario_a()
-    >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
-    >>> loop.n, loop.n_plant, loop.event_descriptions  # the chained form is defined everywhere
-    (6, 6, ())
-    >>> p, out = loop.parameter_vector(a.controller, a.reference, None), np.zeros(loop.n)
-    >>> loop.rhs(0.0, np.array(a.initial_state), p, out)  # scenario A's start
-    >>> out.round(4) + 0.0
-    array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
-    >>> loop.batch_outputs is not None  # the batch kernels, compiled when first asked for
-    True
+    >>> from nonholonomic.control.controllers import ApproximateLinearization
+    >>> from nonholonomic.control.trajectories import sinusoid
+    >>> layout = LawParameters(gain_names=("k2", "k1"), reference_parameter_names=("omega",))
+    >>> layout.parameter_vector(ApproximateLinearization(poles=[-1.0] * 6), sinusoid(omega=3.0), None)
+    array([2., 1., 3.])
     """
 
-    rhs: object
-    events: object
-    observe: object
-    signals: object
-    state_names: tuple[str, ...]
-    n_plant: int
-    parameter_names: tuple[str, ...]
     gain_names: tuple[str, ...]
     reference_parameter_names: tuple[str, ...]
-    event_descriptions: tuple[str, ...]
-    event_kinds: tuple[str, ...]
-    _batch: Callable[[], tuple] = field(default=lambda: (None, None), repr=False, compare=False)
-
-    @property
-    def rhs_lanes(self):
-        """``rhs`` on the columns of ``Y`` (rows of a batch); compiled on first use."""
-        return self._batch()[0]
-
-    @property
-    def batch_outputs(self):
-        """What a batch reports at each output time (chained state, input, x_d); compiled on first use."""
-        return self._batch()[1]
-
-    @property
-    def n(self) -> int:
-        """Number of closed-loop states."""
-        return len(self.state_names)
-
-    @property
-    def n_events(self) -> int:
-        return len(self.event_descriptions)
 
     def parameter_vector(
         self,
@@ -210,6 +161,72 @@ class CompiledClosedLoop:
         return law_parameter_vector(
             self, controller, reference, reference_parameters, where=where, finite=finite
         )
+
+
+@dataclass(frozen=True)
+class CompiledClosedLoop(CompiledKernels, LawParameters):
+    """The compiled kernels of one closed-loop structure and their layout.
+
+    Attributes
+    ----------
+    rhs, events, observe, signals : numba functions ``(t, y, p, out) -> None``
+        The kernels of the module docstring.
+    state_names : tuple of str
+        Plant states, then compensator states.
+    n_plant : int
+        Number of plant states (the compensator's follow).
+    parameter_names : tuple of str
+        Gains (by symbol name), then the reference's parameters.
+    event_descriptions, event_kinds : tuple of str
+        One per event; kinds are ``"plant"``, ``"law"`` or ``"reference"``.
+    gain_names, reference_parameter_names : tuple of str
+        The two parts of ``parameter_names``.
+
+    Other Parameters
+    ----------------
+    _batch : callable
+        ``() -> (rhs_lanes, batch_outputs)``: compiles the batch kernels on first use and returns them
+        (set by :func:`compiled_closed_loop`; the default builds none).
+
+    Examples
+    --------
+    Built by :func:`compiled_closed_loop`; a kernel is called as ``kernel(t, y, p, out)``:
+
+    >>> import numpy as np
+    >>> import nonholonomic as nh
+    >>> a = nh.scenarios.scenario_a()
+    >>> loop = compiled_closed_loop(a.controller, nh.sim.CHAINED, a.reference)
+    >>> loop.n, loop.n_plant, loop.event_descriptions  # the chained form is defined everywhere
+    (6, 6, ())
+    >>> p, out = loop.parameter_vector(a.controller, a.reference, None), np.zeros(loop.n)
+    >>> loop.rhs(0.0, np.array(a.initial_state), p, out)  # scenario A's start
+    >>> out.round(4) + 0.0
+    array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
+    >>> loop.batch_outputs is not None  # the batch kernels, compiled when first asked for
+    True
+    """
+
+    signals: object
+    state_names: tuple[str, ...]
+    n_plant: int
+    parameter_names: tuple[str, ...]
+    event_kinds: tuple[str, ...]
+    _batch: Callable[[], tuple] = field(default=lambda: (None, None), repr=False, compare=False)
+
+    @property
+    def rhs_lanes(self):
+        """``rhs`` on the columns of ``Y`` (rows of a batch); compiled on first use."""
+        return self._batch()[0]
+
+    @property
+    def batch_outputs(self):
+        """What a batch reports at each output time (chained state, input, x_d); compiled on first use."""
+        return self._batch()[1]
+
+    @property
+    def n(self) -> int:
+        """Number of closed-loop states."""
+        return len(self.state_names)
 
 
 def law_parameter_vector(

@@ -402,28 +402,14 @@ def closed_loop_result(
     output_error = x[:, [0, 2, 4, 5]] - zd if has_compensator and has_reference else None
     original = plant_key == "original"
     return ClosedLoopResult(
-        time=time,
-        states=states,
-        inputs=v if original and v is not None else u,
-        status=status,
-        message=message,
-        event_time=event_time,
-        state_names=state_names,
+        time=time, states=states, inputs=v if original and v is not None else u, status=status,
+        message=message, event_time=event_time, state_names=state_names,
         input_names=("v", "wx", "wy", "wz") if original else ("u1", "u2", "u3", "u4"),
-        controller=controller,
-        plant=plant_key,
-        chained_states=x,
-        chained_inputs=u,
-        original_states=q,
-        original_inputs=v,
-        reference_chained_states=xd,
-        reference_chained_inputs=ud,
-        reference_original_states=qd,
-        reference_original_inputs=vd,
-        chained_error=chained_error,
-        original_error=original_error,
-        output_error=output_error,
-    )
+        controller=controller, plant=plant_key, chained_states=x, chained_inputs=u, original_states=q,
+        original_inputs=v, reference_chained_states=xd, reference_chained_inputs=ud,
+        reference_original_states=qd, reference_original_inputs=vd, chained_error=chained_error,
+        original_error=original_error, output_error=output_error,
+    )  # fmt: skip
 
 
 def run_batch(

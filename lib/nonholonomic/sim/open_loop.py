@@ -17,14 +17,14 @@ from functools import cache
 
 import sympy as sp
 
-from .cache import StructureHolder, load_kernels
+from .cache import CompiledKernels, StructureHolder, load_kernels
 from .codegen import kernel_source, module_source
 
 __all__ = ["CompiledOpenLoop", "compiled_open_loop"]
 
 
 @dataclass(frozen=True)
-class CompiledOpenLoop:
+class CompiledOpenLoop(CompiledKernels):
     """Kernels of one open-loop structure (see the module docstring).
 
     Built by :func:`compiled_open_loop`; each kernel is called as ``kernel(t, q, p, out)`` and writes
@@ -49,18 +49,10 @@ class CompiledOpenLoop:
     (3, 2, True, (), 0)
     """
 
-    rhs: object
-    events: object
-    observe: object
     n: int
     m: int
     constant_inputs: bool
-    event_descriptions: tuple[str, ...]
     event_expressions: tuple[str, ...]
-
-    @property
-    def n_events(self) -> int:
-        return len(self.event_descriptions)
 
 
 def _system_key(system) -> str:

@@ -27,7 +27,7 @@ from functools import cache
 import sympy as sp
 
 from .cache import StructureHolder, load_kernels
-from .closed_loop_kernels import _reference_key, compose_law
+from .closed_loop_kernels import LawParameters, _reference_key, compose_law
 from .codegen import kernel_source, module_source
 
 __all__ = ["N_INPUTS", "PLANT_PARAMETERS", "CompiledSampledLoop", "compiled_sampled_loop"]
@@ -39,7 +39,7 @@ PLANT_PARAMETERS = ("w1", "w2", "w3", "w4", "c_x", "c_y", "c_z")
 
 
 @dataclass(frozen=True)
-class CompiledSampledLoop:
+class CompiledSampledLoop(LawParameters):
     """The compiled kernels of one sampled-data loop structure and their layout.
 
     Parameters
@@ -75,8 +75,6 @@ class CompiledSampledLoop:
     n_compensator: int
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
-    gain_names: tuple[str, ...]
-    reference_parameter_names: tuple[str, ...]
     law_event_descriptions: tuple[str, ...]
     law_event_kinds: tuple[str, ...]
     plant_event_descriptions: tuple[str, ...]
