@@ -153,7 +153,7 @@ class ClosedLoop:
         >>> from nonholonomic.control.trajectories import sinusoid
         >>> controller = ApproximateLinearization()
         >>> loop = closed_loop(controller, "chained")
-        >>> gains = np.array(list(controller.gain_values().values()), dtype=float)
+        >>> gains = loop.gains(controller)
         >>> x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])  # scenario A's start
         >>> args = loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
         >>> args.shape  # t, 6 states, 22 signals, 6 gains
@@ -170,6 +170,24 @@ class ClosedLoop:
         gains = np.broadcast_to(gains, (*batch, len(self.gain_symbols)))
         return np.concatenate([t, states, signals, gains], axis=-1)
 
+    def gains(self, controller: Controller) -> np.ndarray:
+        """``controller``'s gain values in the order of :attr:`gain_symbols` (the arguments' last block).
+
+        Parameters
+        ----------
+        controller : Controller
+            A controller of the loop's structure.
+
+        Examples
+        --------
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> loop = closed_loop(ApproximateLinearization(), "chained")
+        >>> loop.gain_symbols, loop.gains(ApproximateLinearization(poles=[-1.0] * 6))
+        ((k1, k2, k3, k4, k5, k6), array([1., 2., 1., 2., 1., 1.]))
+        """
+        values = controller.gain_values()
+        return np.array([values[s] for s in self.gain_symbols], dtype=float)
+
     def derivative(self, args: np.ndarray) -> np.ndarray:
         """The closed-loop derivative (plant, then compensator) at the given arguments.
 
@@ -180,10 +198,15 @@ class ClosedLoop:
 
         Examples
         --------
+        The power-form stabilizer on the power plant, one away from the origin along ``y1``:
+
         >>> import numpy as np
-        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
-        >>> loop.derivative(args).round(4) + 0.0
-        array([-1.    , -8.    , -3.1416, -8.    ,  0.    ,  0.    ])
+        >>> from nonholonomic.control.controllers import PowerFormStabilizer
+        >>> stabilizer = PowerFormStabilizer()
+        >>> power = closed_loop(stabilizer, "power")
+        >>> y = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        >>> power.derivative(power.arguments(1.0, y, np.zeros(22), power.gains(stabilizer))) + 0.0
+        array([-1.,  0.,  0.,  0.,  0.,  0.])
         """
         return self._rhs(args)[..., 0]
 
@@ -197,10 +220,17 @@ class ClosedLoop:
 
         Examples
         --------
+        The approximate linearization at scenario A's start on the sinusoid reference:
+
         >>> import numpy as np
-        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
-        >>> loop.inputs(args)  # u1 = u_d1 - k1 (x1 - x_d1) = 1 - 2
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> law = ApproximateLinearization()
+        >>> tracking, x0 = closed_loop(law, "chained"), np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])
+        >>> tracking.inputs(tracking.arguments(0.0, x0, sinusoid().signals(0.0), tracking.gains(law)))
         array([-1., -8., -8.,  0.])
+
+        (``u1 = u_d1 - k1 (x1 - x_d1) = 1 - 2``.)
         """
         return self._inputs(args)[..., 0]
 
@@ -214,10 +244,15 @@ class ClosedLoop:
 
         Examples
         --------
+        On the original plant, ``x = Phi(q)``; the dynamic extension's compensator state follows ``q``:
+
         >>> import numpy as np
-        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
-        >>> np.allclose(loop.chained(args), x)  # on the chained plant, x is the state itself
-        True
+        >>> from nonholonomic.control.controllers import DynamicExtension
+        >>> extension = DynamicExtension()
+        >>> auv = closed_loop(extension, "original")
+        >>> q_zeta = [1.0, 2.0, 3.0, 0.0, 0.0, 0.5, 1.0, 0.0]  # x, y, z, phi, theta, psi, zeta1, zeta2
+        >>> auv.chained(auv.arguments(0.0, q_zeta, np.zeros(22), auv.gains(extension))).round(4) + 0.0
+        array([1.    , 0.5463, 2.    , 0.    , 3.    , 0.    ])
         """
         return self._chained(args)[..., 0]
 
@@ -231,28 +266,18 @@ class ClosedLoop:
 
         Examples
         --------
+        The approximate linearization divides by the reference's ``u_d1``, here 1 at t = 0:
+
         >>> import numpy as np
-        >>> loop, x, args = _scenario_a_arguments()  # the loop and arguments of :meth:`arguments`
+        >>> from nonholonomic.control.controllers import ApproximateLinearization
+        >>> from nonholonomic.control.trajectories import sinusoid
+        >>> law = ApproximateLinearization()
+        >>> loop = closed_loop(law, "chained")
+        >>> args = loop.arguments(0.0, np.zeros(6), sinusoid().signals(0.0), loop.gains(law))
         >>> [event.description for event in loop.events], loop.event_values(args)
         (['u_d1 = 0 (the scheduled gains k3/u_d1, k5/u_d1 blow up)'], array([1.]))
         """
         return None if self._events is None else self._events(args)[..., 0]
-
-
-def _scenario_a_arguments():
-    """The loop, state and arguments of the example of :meth:`ClosedLoop.arguments`, for the other examples.
-
-    The approximate linearization with its default gains on the chained plant, at scenario A's start on the
-    sinusoid reference, at t = 0.
-    """
-    from ..control.controllers import ApproximateLinearization
-    from ..control.trajectories import sinusoid
-
-    controller = ApproximateLinearization()
-    loop = closed_loop(controller, "chained")
-    gains = np.array(list(controller.gain_values().values()), dtype=float)
-    x = np.array([1.0, np.pi, 2.0, 0.0, 3.0, 0.0])
-    return loop, x, loop.arguments(0.0, x, sinusoid().signals(0.0), gains)
 
 
 _COMPILED: dict[tuple, ClosedLoop] = {}
@@ -431,11 +456,6 @@ def _with_compensator(s0, controller, n_compensator: int, initial_compensator, s
 
 
 # ------------------------------------------------------------------------------------- the scipy path
-def _gains(controller: Controller, loop: ClosedLoop) -> np.ndarray:
-    values = controller.gain_values()
-    return np.array([values[s] for s in loop.gain_symbols], dtype=float)
-
-
 def _reference_signals(reference: FlatReference | None, parameters: Mapping | None):
     if reference is None:
         zero = np.zeros(len(SIGNAL_NAMES))
@@ -498,7 +518,7 @@ def _simulate_scipy(
     signals = _reference_signals(reference, reference_parameters)
     s0 = _plant_state(initial_state, loop.n_plant, loop.plant, loop.plant_states)
     s0 = _with_compensator(s0, controller, loop.n_compensator, initial_compensator, signals(0.0))
-    gains = _gains(controller, loop)
+    gains = loop.gains(controller)
     sides = _check_start(loop, loop.arguments(0.0, s0, signals(0.0), gains), event_margin)
 
     def rhs(t, s):
@@ -977,7 +997,7 @@ def _batch_scipy(
     if loop.n_compensator:
         xi = _with_compensator(np.zeros(0), controller, loop.n_compensator, initial_compensator, signals(0.0))
         S0 = np.concatenate([S0, np.broadcast_to(xi, (S0.shape[0], loop.n_compensator))], axis=1)
-    gains = _gains(controller, loop)
+    gains = loop.gains(controller)
     sides = _check_start(loop, loop.arguments(0.0, S0, signals(0.0), gains), event_margin)
     N, n = S0.shape
 
