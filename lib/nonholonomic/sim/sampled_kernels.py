@@ -58,12 +58,19 @@ class CompiledSampledLoop(LawParameters):
 
     Examples
     --------
-    >>> from nonholonomic.control.controllers import ApproximateLinearization
-    >>> from nonholonomic.sim import CHAINED
-    >>> from nonholonomic.control.trajectories import sinusoid
-    >>> loop = compiled_sampled_loop(ApproximateLinearization(), CHAINED, sinusoid())
-    >>> loop.n, loop.plant_event_descriptions
-    (6, ())
+    The law reads the measured state and returns the input it holds; at scenario A's start it is the
+    chained input of the continuous loop:
+
+    >>> import numpy as np
+    >>> import nonholonomic as nh
+    >>> a = nh.scenarios.scenario_a()
+    >>> loop = compiled_sampled_loop(a.controller, nh.sim.CHAINED, a.reference)
+    >>> loop.n, loop.plant_event_descriptions, loop.input_names
+    (6, (), ('u1', 'u2', 'u3', 'u4'))
+    >>> u = np.empty(4)
+    >>> loop.law(0.0, np.array(a.initial_state), loop.parameter_vector(a.controller, a.reference, None), u)
+    >>> u
+    array([-1., -8., -8.,  0.])
     """
 
     law: object
