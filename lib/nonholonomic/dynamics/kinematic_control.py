@@ -25,7 +25,7 @@ from .actuators import CONTROL_NAMES
 from .inner_loop import InnerLoopGains, inner_parameter_vector
 from .kinematic_loop import OBSERVATION_NAMES, compiled_kinematic_loop
 from .rhs import N_STATES, parameter_vector
-from .vehicle import PITCH_MARGIN, STATE_NAMES, Torpedo, TorpedoResult, _columns, _stop
+from .vehicle import PITCH_MARGIN, STATE_NAMES, Torpedo, TorpedoResult, column_view, stop_status
 
 __all__ = ["KinematicControlResult", "simulate_kinematic_control", "torpedo_reference"]
 
@@ -125,10 +125,10 @@ class KinematicControlResult(TorpedoResult):
     fin_limit: float = math.radians(15.0)
     n_max: float = 1525.0
 
-    kinematic_commands = _columns(
+    kinematic_commands = column_view(
         "observations", slice(0, 4), "(T, 4): the outer law's ``(v, omega_x, omega_y, omega_z)``."
     )
-    actuator_commands = _columns(
+    actuator_commands = column_view(
         "observations", slice(4, 9), "(T, 5): the inner loop's fin and rpm commands."
     )
     saturated = _saturation_flag(
@@ -138,8 +138,8 @@ class KinematicControlResult(TorpedoResult):
         2, "(T,): True where the roll channel (common fin deflection) was at its share of the limit."
     )
     rpm_saturated = _saturation_flag(4, "(T,): True where the propeller was commanded beyond +-1525 rpm.")
-    reference_pose = _columns("observations", slice(10, 16), "(T, 6): the reference's pose ``q_d``.")
-    reference_inputs = _columns(
+    reference_pose = column_view("observations", slice(10, 16), "(T, 6): the reference's pose ``q_d``.")
+    reference_inputs = column_view(
         "observations", slice(16, 20), "(T, 4): the reference's kinematic inputs ``v_d``."
     )
 
@@ -401,7 +401,7 @@ def _continuous(loop, p, y0, t_final, times, sides, rtol, atol, max_step, max_st
         if "theta" in description:
             message += f" (|cos theta| = {PITCH_MARGIN:g})"
     else:
-        status, message, event_time, _ = _stop(code, t_stop, y_stop, max_steps)
+        status, message, event_time, _ = stop_status(code, t_stop, y_stop, max_steps)
     if code != dop853.COMPLETED and (n_out == 0 or out_t[-1] < t_stop):
         out_t = np.append(out_t, t_stop)
         out_y = np.vstack([out_y, y_stop])
@@ -413,9 +413,9 @@ def _continuous(loop, p, y0, t_final, times, sides, rtol, atol, max_step, max_st
 def _sampled(loop, p, y0, perturbation, seed, t_final, timepts, rtol, atol, max_steps, where):
     from ..sim import dop853
     from ..sim.sampled import LAW_EVENT, LAW_NONFINITE
-    from .sampled_loop import _run_sampled
+    from .sampled_loop import run_sampled
 
-    times, states, obs, code, t_stop, which = _run_sampled(
+    times, states, obs, code, t_stop, which = run_sampled(
         loop, p, y0, perturbation, seed, t_final, timepts, rtol=rtol, atol=atol, margin=EVENT_MARGIN,
         bound=_BOUND, max_steps=max_steps, where=where,
     )  # fmt: skip
@@ -428,5 +428,5 @@ def _sampled(loop, p, y0, perturbation, seed, t_final, timepts, rtol, atol, max_
     if code == LAW_NONFINITE:
         message = f"stopped at t = {t_stop:.5g} s: the law's command at the measurement is not finite"
         return times, states, obs, Status.NONFINITE, message, t_stop
-    status, message, event_time, _ = _stop(code, t_stop, states[-1], max_steps)
+    status, message, event_time, _ = stop_status(code, t_stop, states[-1], max_steps)
     return times, states, obs, status, message, event_time

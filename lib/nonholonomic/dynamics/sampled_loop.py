@@ -76,7 +76,7 @@ def _sample_indices(timepts, h: float, K: int, where: str) -> np.ndarray:
     return index
 
 
-def _run_sampled(loop, p, y0, perturbation, seed, t_final, timepts, *, rtol, atol, margin, bound, max_steps,
+def run_sampled(loop, p, y0, perturbation, seed, t_final, timepts, *, rtol, atol, margin, bound, max_steps,
                 where):  # fmt: skip
     """One seeded sampled-data run of the compiled loop ``loop`` from the continuous loop's state ``y0``.
 

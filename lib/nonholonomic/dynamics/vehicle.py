@@ -35,7 +35,7 @@ PITCH_MARGIN = 1e-3
 _BOUND = 1e9
 
 
-def _columns(array: str, columns, doc: str) -> property:
+def column_view(array: str, columns, doc: str) -> property:
     """A read-only property: the columns ``columns`` of the attribute ``array`` (time along axis 0)."""
     return property(lambda self: getattr(self, array)[:, columns], doc=doc)
 
@@ -67,10 +67,10 @@ class TorpedoResult(Result):
     current: tuple[float, float] = (0.0, 0.0)  #: (speed, direction) of the current
     parameters: TorpedoParameters = field(default_factory=TorpedoParameters)
 
-    eta = _columns("states", slice(0, 6), "(T, 6): x, y, z (NED, m), phi, theta, psi (rad).")
-    nu = _columns("states", slice(6, 12), "(T, 6): u, v, w (m/s), p, q, r (rad/s) in body axes.")
-    fins = _columns("states", slice(12, 16), "(T, 4): the fin angles (rad), in the control order.")
-    rpm = _columns("states", 16, "(T,): the propeller's rpm.")
+    eta = column_view("states", slice(0, 6), "(T, 6): x, y, z (NED, m), phi, theta, psi (rad).")
+    nu = column_view("states", slice(6, 12), "(T, 6): u, v, w (m/s), p, q, r (rad/s) in body axes.")
+    fins = column_view("states", slice(12, 16), "(T, 4): the fin angles (rad), in the control order.")
+    rpm = column_view("states", 16, "(T,): the propeller's rpm.")
 
     @property
     def relative_velocity(self) -> np.ndarray:
@@ -371,7 +371,7 @@ class Torpedo:
             written += n_out
             y = y_stop.copy()
             if code != dop853.COMPLETED:
-                status, message, event_time, t_end = _stop(code, t_stop, y_stop, max_steps)
+                status, message, event_time, t_end = stop_status(code, t_stop, y_stop, max_steps)
                 break
         out_times = times[:written]
         out_states = states[:written]
@@ -381,7 +381,8 @@ class Torpedo:
         return out_times, out_states, status, message, event_time
 
 
-def _stop(code: int, t_stop: float, y: np.ndarray, max_steps: int):
+def stop_status(code: int, t_stop: float, y: np.ndarray, max_steps: int):
+    """``(status, message, event time, end time)`` of a torpedo run the integrator stopped with ``code``."""
     from ..sim import dop853
 
     if code == dop853.EVENT:

@@ -41,7 +41,7 @@ from ..core.errors import ArgumentError
 from ..core.validation import check_array, check_scalar
 from ..forms.chained import ChainedSystem, ChainStructure
 from ..forms.power import PowerSystem, chained_to_power
-from .steering import Plan, _check_path, transform_for
+from .steering import Plan, check_in_domain, transform_for
 
 __all__ = ["flat_system", "steer_flat"]
 
@@ -317,7 +317,6 @@ def steer_flat(
         flat, timepts, x0, u0, xf, uf, basis=basis, integral_cost=cost, trajectory_constraints=constraints
     )
     polynomials = _polynomial_outputs(flat, traj, basis, T)
-    evaluate = _TrajectoryEvaluator(flat, traj, polynomials)
     plan = Plan(
         system=system,
         transform=transform,
@@ -326,14 +325,9 @@ def steer_flat(
         qf=qf,
         duration=T,
         segments=[],
-        _chained_inputs_override=evaluate.inputs,
-        _chained_states_override=evaluate.states,
+        curve=_FlatCurve(flat, traj, polynomials),
     )
-    plan.trajectory = traj
-    plan.flat_system = flat
-    if polynomials is not None:
-        plan._chained_input_column = _input_column(flat, polynomials)
-    _check_path(plan)
+    check_in_domain(plan)
     return plan
 
 
@@ -355,11 +349,16 @@ def _end_points(transform, q0, qf, v0, vf, T: float, where: str) -> tuple[np.nda
     return x0, xf, u0, uf
 
 
-class _TrajectoryEvaluator:
-    """Chained states and inputs of a flat trajectory at many times (numpy polynomials when available)."""
+class _FlatCurve:
+    """A flat trajectory as a plan's curve (:class:`Plan`): chained states and inputs at many times.
+
+    Evaluated with numpy polynomials when the basis is one, else through python-control's trajectory.
+    """
 
     def __init__(self, flat, traj, polynomials) -> None:
         self.flat, self.traj, self.polynomials = flat, traj, polynomials
+        self.flat_system, self.trajectory = flat, traj
+        self.input_column = None if polynomials is None else _input_column(flat, polynomials)
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         """States (N, n) and inputs (N, m) at the times t."""

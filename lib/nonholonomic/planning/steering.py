@@ -471,9 +471,11 @@ class Plan:
         T (s).
     segments : list
         The pieces of the plan in chained coordinates (each with its own exact series).
-    _chained_inputs_override, _chained_states_override : callable or None
-        Internal: functions ``t -> u(t)`` and ``t -> x(t)`` that replace the segments, for plans that
-        are not made of series (:func:`~nonholonomic.planning.steer_flat`).
+    curve : object or None
+        For plans that are not made of series (:func:`~nonholonomic.planning.steer_flat`): the path in
+        chained coordinates that replaces the segments, with methods ``states(t)`` and ``inputs(t)`` (checked
+        times in, arrays (len(t), n) and (len(t), m) out) and attributes ``input_column`` (the inputs as a
+        sympy column in t, or None), ``trajectory`` and ``flat_system`` (python-control's).
 
     Examples
     --------
@@ -492,13 +494,22 @@ class Plan:
     qf: np.ndarray
     duration: float
     segments: list = field(repr=False)
-    _chained_inputs_override: object = field(default=None, repr=False)
-    _chained_states_override: object = field(default=None, repr=False)
+    curve: object = field(default=None, repr=False)
 
     @property
     def chained(self) -> ChainedSystem:
         """The chained form the plan was made on."""
         return self.transform.chained
+
+    @property
+    def trajectory(self):
+        """python-control's :class:`~control.flatsys.SystemTrajectory` of a flatness plan (else None)."""
+        return getattr(self.curve, "trajectory", None)
+
+    @property
+    def flat_system(self):
+        """python-control's flat system a flatness plan was made on (else None)."""
+        return getattr(self.curve, "flat_system", None)
 
     def _segment_index(self, t: np.ndarray) -> np.ndarray:
         starts = np.array([s.start for s in self.segments])
@@ -535,7 +546,7 @@ class Plan:
                [1. , 0. , 0.5],
                [0. , 0. , 1. ]])
         """
-        return self._piecewise(t, self._chained_states_override, "states", self.chained.n)
+        return self._piecewise(t, "states", self.chained.n)
 
     def chained_inputs(self, t) -> np.ndarray:
         """The planned chained input u(t), shape (len(t), m).
@@ -554,13 +565,13 @@ class Plan:
                [ 1., -2.],
                [-1.,  2.]])
         """
-        return self._piecewise(t, self._chained_inputs_override, "inputs", self.chained.m)
+        return self._piecewise(t, "inputs", self.chained.m)
 
-    def _piecewise(self, t, override, kind: str, width: int) -> np.ndarray:
-        """The segments' ``kind`` ("states" or "inputs") series at checked times t, or ``override(t)``."""
+    def _piecewise(self, t, kind: str, width: int) -> np.ndarray:
+        """The segments' ``kind`` ("states" or "inputs") series at checked times t, or the curve's."""
         t = self._times(t)
-        if override is not None:
-            return override(t)
+        if self.curve is not None:
+            return getattr(self.curve, kind)(t)
         index = self._segment_index(t)
         out = np.empty((len(t), width))
         for k, segment in enumerate(self.segments):
@@ -797,7 +808,7 @@ class Plan:
         """
         from ..control.trajectories import TIME
 
-        column = getattr(self, "_chained_input_column", None)
+        column = getattr(self.curve, "input_column", None)
         if column is not None:
             return column
         if not self.segments:
@@ -1011,7 +1022,7 @@ def steer(
     else:
         pieces = _default_excursion(lambda e: _piecewise(structure, x0, xf, T, e, segments), excursion)
     plan = Plan(system=system, transform=transform, method=method, q0=q0, qf=qf, duration=T, segments=pieces)
-    _check_path(plan)
+    check_in_domain(plan)
     return plan
 
 
@@ -1030,8 +1041,28 @@ def _default_excursion(make: Callable[[float | None], list], excursion: float | 
         return make(1.0)
 
 
-def _check_path(plan: Plan, samples: int = 801) -> None:
-    """The planned path must stay inside the domain of the chained coordinates."""
+def check_in_domain(plan: Plan, samples: int = 801) -> None:
+    """Refuse a plan whose path leaves the domain of the chained coordinates (shared by both planners).
+
+    Parameters
+    ----------
+    plan : Plan
+        The plan, by any method.
+    samples : int, optional
+        How many equally spaced times of ``[0, duration]`` are checked.
+
+    Raises
+    ------
+    SingularConfigurationError
+        Naming the method, with the states and the reason of the first point outside the domain.
+
+    Examples
+    --------
+    >>> import nonholonomic as nh
+    >>> plan = steer(nh.forms.chained_form((2,)), [0, 0, 0], [0, 0, 1.0], 2.0, method="piecewise")
+    >>> check_in_domain(plan) is None  # a chained form's domain is everything
+    True
+    """
     t = np.linspace(0.0, plan.duration, samples)
     try:
         plan.states(t)
