@@ -382,16 +382,10 @@ def integrate(
                 rejected = True
                 continue
             nonfinite = False
-            if error < 1.0:
-                if error == 0.0:
-                    factor = _MAX_FACTOR
-                else:
-                    factor = min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            accepted = error < 1.0
+            h_abs = _next_step(h_abs, error, rejected)
+            if accepted:
                 break
-            h_abs *= max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
             rejected = True
         # the step [t, t_new] is accepted; K[12] = f(t_new, y_new)
         dense_ready = False
