@@ -262,43 +262,6 @@ def _next_step(h_abs, error, rejected):
     return h_abs * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
 
 
-@numba.njit(**_STEP_OPTIONS)
-def _dense_ready(ready, rhs, t, h, y, y_new, p, K, F, tmp):
-    """The step's interpolant in ``F``, computed on first need; returns True."""
-    if not ready:
-        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
-    return True
-
-
-@numba.njit(**_STEP_OPTIONS)
-def _start_outputs(t_eval, t, y, y_out):
-    """Rows of ``y_out`` at the output times at the start (the initial state); returns their number."""
-    count = 0
-    while count < t_eval.size and t_eval[count] <= t:
-        y_out[count, :] = y
-        count += 1
-    return count
-
-
-@numba.njit(**_STEP_OPTIONS)
-def _dense_outputs(t_eval, i_eval, until, t, h, y, F, y_out, n_out):
-    """Rows of ``y_out`` at the output times up to ``until`` from the step's interpolant; returns the
-    advanced ``(i_eval, n_out)``."""
-    while i_eval < t_eval.size and t_eval[i_eval] <= until:
-        _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
-        n_out += 1
-        i_eval += 1
-    return i_eval, n_out
-
-
-@numba.njit(**_STEP_OPTIONS)
-def _earlier(which, t_stop, k, root):
-    """The first stop of a step: ``(k, root)`` if it comes first (or is the first found), else unchanged."""
-    if which < 0 or root < t_stop:
-        return k, root
-    return which, t_stop
-
-
 _INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, types.int64))(
     KERNEL,  # rhs
     KERNEL,  # events
@@ -332,23 +295,40 @@ def integrate(
     ``y_out`` written (output times up to the end of the run), the time at which the run ended, the
     index of the event that stopped it (``n_events`` for divergence, -1 otherwise) and the number of
     attempted steps.  ``y_stop`` receives the state at ``t_stop``.
+
+    One function on purpose: moving its step attempts, event search or output serving into inlined
+    helpers (even one-line ones) measurably slowed the sampled-data loops, whose runs are one or two steps
+    long (3-7 % on 256 Monte-Carlo runs), and the step attempts alone a batch (7-11 %).
     """
     n = y0.size
     n_eval = t_eval.size
-    K, F = np.empty((_N_EXTENDED, n)), np.empty((_POWER, n))
-    y, y_new, f, tmp, f1 = y0.copy(), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    m = max(n_events, 1)
-    g, h_old_vals, h_new_vals, scratch = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    K = np.empty((_N_EXTENDED, n))
+    F = np.empty((_POWER, n))
+    y = y0.copy()
+    y_new = np.empty(n)
+    f = np.empty(n)
+    tmp = np.empty(n)
+    f1 = np.empty(n)
+    g = np.empty(max(n_events, 1))
+    h_old_vals = np.empty(max(n_events, 1))
+    h_new_vals = np.empty(max(n_events, 1))
+    scratch = np.empty(max(n_events, 1))
     t = t0
     h = 0.0
     t_new = t0
+    i_eval = 0
+    n_out = 0
     n_steps = 0
     rhs(t, y, p, f)
     if not _all_finite(f):
         y_stop[:] = y
-        return NONFINITE, 0, t, -1, n_steps
+        return NONFINITE, n_out, t, -1, n_steps
     _margin_values(events, n_events, t, y, p, sides, margin, g, h_old_vals)
-    i_eval = n_out = _start_outputs(t_eval, t, y, y_out)
+    # output times at the start
+    while i_eval < n_eval and t_eval[i_eval] <= t:
+        y_out[n_out, :] = y
+        n_out += 1
+        i_eval += 1
     if first_step > 0.0:
         h_abs = min(first_step, abs(t_final - t0))
     else:
@@ -395,25 +375,41 @@ def integrate(
             _margin_values(events, n_events, t_new, y_new, p, sides, margin, g, h_new_vals)
             for k in range(n_events):
                 if h_old_vals[k] >= 0.0 and h_new_vals[k] <= 0.0:
-                    dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
+                    if not dense_ready:
+                        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                        dense_ready = True
                     root = _locate(
                         events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
                     )
-                    stop_which, t_stop = _earlier(stop_which, t_stop, k, root)
+                    if stop_which < 0 or root < t_stop:
+                        stop_which = k
+                        t_stop = root
         if _max_abs(y_new) >= bound:
-            dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
+            if not dense_ready:
+                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                dense_ready = True
             root = _locate(
                 events, n_events, n_events, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
             )
-            stop_which, t_stop = _earlier(stop_which, t_stop, n_events, root)
+            if stop_which < 0 or root < t_stop:
+                stop_which = n_events
+                t_stop = root
         if stop_which >= 0:
-            i_eval, n_out = _dense_outputs(t_eval, i_eval, t_stop, t, h, y, F, y_out, n_out)
+            while i_eval < n_eval and t_eval[i_eval] <= t_stop:
+                _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
+                n_out += 1
+                i_eval += 1
             _dense_eval(t_stop, t, h, y, F, y_stop)
             status = EVENT if stop_which < n_events else DIVERGED
             return status, n_out, t_stop, stop_which, n_steps
         if i_eval < n_eval and t_eval[i_eval] <= t_new:
-            dense_ready = _dense_ready(dense_ready, rhs, t, h, y, y_new, p, K, F, tmp)
-            i_eval, n_out = _dense_outputs(t_eval, i_eval, t_new, t, h, y, F, y_out, n_out)
+            if not dense_ready:
+                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                dense_ready = True
+            while i_eval < n_eval and t_eval[i_eval] <= t_new:
+                _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
+                n_out += 1
+                i_eval += 1
         t = t_new
         for i in range(n):
             y[i] = y_new[i]

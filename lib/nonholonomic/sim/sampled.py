@@ -100,17 +100,17 @@ def _law_stop(law_events, n_law_events, t, z, p, margin, g, out):
 
 
 @numba.njit(**_STEP)
-def _hold(out, gain, level, input_offset, pp, w_row):
+def _hold(out, gain, level, row, k, input_offset, pp, W):
     """The applied input (the law's, times the actuator gain, clipped at the level) into the plant's
-    parameters ``pp`` and the record ``w_row``."""
+    parameters ``pp`` and the record ``W[row, k]``."""
     for i in range(4):
-        w = gain[i] * out[i]
-        if w > level[i]:
-            w = level[i]
-        elif w < -level[i]:
-            w = -level[i]
+        w = gain[row, i] * out[i]
+        if w > level[row, i]:
+            w = level[row, i]
+        elif w < -level[row, i]:
+            w = -level[row, i]
         pp[input_offset + i] = w
-        w_row[i] = w
+        W[row, k, i] = w
 
 
 @numba.njit(**_STEP)
@@ -153,7 +153,7 @@ def sampled_batch(
             if stop != COMPLETED:
                 code[row], event[row], done[row], t_stop[row] = stop, which, k, t
                 break
-            _hold(out, gain[row], level[row], input_offset, pp, W[row, k])
+            _hold(out, gain, level, row, k, input_offset, pp, W)
             for i in range(n_plant):
                 y[i] = Y[row, k, i]
             t_eval[0] = t + h
