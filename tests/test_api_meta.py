@@ -12,6 +12,7 @@ failure message names the function and each missing piece, so the author of a ne
 
 from __future__ import annotations
 
+import ast
 import importlib
 import inspect
 import json
@@ -391,3 +392,26 @@ def test_a_misspelt_keyword_is_refused_with_a_suggestion(qualname):
     misspelt = KWARGS_CALLS[qualname][3]
     with pytest.raises(ArgumentTypeError, match=rf"{misspelt} is not a keyword .*did you mean"):
         _call_with(qualname, {misspelt: 1})
+
+
+def _private_imports() -> list[str]:
+    """``from <a library module> import _name`` anywhere in the library: one module reaching into another."""
+    found = []
+    for path in sorted(Path(nonholonomic.__file__).parent.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            inside = isinstance(node, ast.ImportFrom) and (
+                node.level > 0 or (node.module or "").startswith("nonholonomic")
+            )
+            if inside:
+                found += [
+                    f"{path.name}:{node.lineno} imports {alias.name} from {node.module}"
+                    for alias in node.names
+                    if alias.name.startswith("_") and not alias.name.startswith("__")
+                ]
+    return found
+
+
+def test_no_module_imports_another_modules_private_names():
+    offenders = _private_imports()
+    assert not offenders, "private names are private to their module:\n" + "\n".join(offenders)

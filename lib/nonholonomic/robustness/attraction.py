@@ -205,7 +205,7 @@ def _inside_the_chart(case: RobustnessCase, grid: np.ndarray) -> tuple[np.ndarra
     if case.plant != "original":
         return np.ones(n, dtype=bool), [""] * n
     from ..forms import auv_chained
-    from ..sim.closed_loop import _DOMAIN_LABELS as labels
+    from ..sim.closed_loop import DOMAIN_LABELS as labels
 
     margins = np.atleast_2d(auv_chained().domain_margins(grid))
     inside = np.all(margins >= 0.0, axis=1)

@@ -325,11 +325,11 @@ def monte_carlo(
     True
     """
     from ..core.validation import check_choice, check_instance, check_integer, check_scalar
-    from ..sim.closed_loop import _check_run, _checked_plant
+    from ..sim.closed_loop import check_run, checked_plant
     from ..sim.executors import run_chunks
 
-    plant = _checked_plant(plant, _WHERE)
-    t_final = _check_run(
+    plant = checked_plant(plant, _WHERE)
+    t_final = check_run(
         _WHERE,
         controller,
         t_final,

@@ -316,7 +316,7 @@ def closed_loop(controller: Controller, plant: Plant | str) -> ClosedLoop:
 
 
 # ------------------------------------------------------------------------------------------ common setup
-def _check_run(where, controller, t_final, reference, reference_parameters, event_margin, rtol, atol, bound):
+def check_run(where, controller, t_final, reference, reference_parameters, event_margin, rtol, atol, bound):
     """Every scalar and object argument of a run, checked; returns ``t_final`` as a float."""
     from ..core.validation import check_final_time, check_instance, check_tolerance
 
@@ -365,7 +365,7 @@ def _use_compiled(solver, method, reference, where: str) -> bool:
     return solver != "scipy" and possible
 
 
-def _checked_plant(plant, where: str) -> Plant:
+def checked_plant(plant, where: str) -> Plant:
     from ..core.errors import ArgumentError
 
     try:
@@ -390,7 +390,7 @@ def _plant_state(initial_state, n_plant: int, plant_key: str, names, where: str 
     return s0
 
 
-_DOMAIN_LABELS = ("cos(psi)", "cos(theta)", "1 + trace(R)")
+DOMAIN_LABELS = ("cos(psi)", "cos(theta)", "1 + trace(R)")
 
 
 def check_in_chained_domain(states, plant_key: str, *, where: str, argument: str) -> None:
@@ -439,7 +439,7 @@ def check_in_chained_domain(states, plant_key: str, *, where: str, argument: str
         argument,
         "inside the domain of the chained coordinates (cos(psi) > 0, cos(theta) > 0, 1 + trace(R) > 0), "
         "where the law's x = Phi(q) is defined",
-        received_text=f"{_DOMAIN_LABELS[k]} = {float(margins[row, k]):.4g}{at}",
+        received_text=f"{DOMAIN_LABELS[k]} = {float(margins[row, k]):.4g}{at}",
     )
 
 
@@ -734,10 +734,10 @@ def simulate_closed_loop(
     nonholonomic.core.errors.ArgumentError: simulate_closed_loop: reference_parameters['a'] must be a ...
     """
     where = "simulate_closed_loop"
-    plant = _checked_plant(plant, where)
+    plant = checked_plant(plant, where)
     max_steps = _max_steps(max_steps, where)
     checked = (event_margin, rtol, atol, divergence_bound)
-    t_final = _check_run(where, controller, t_final, reference, reference_parameters, *checked)
+    t_final = check_run(where, controller, t_final, reference, reference_parameters, *checked)
     compiled = _use_compiled(solver, method, reference, where)
     if reference is not None and not compiled:
         reference.check_horizon(t_final, parameters=reference_parameters)
@@ -885,11 +885,11 @@ def simulate_batch(
         from ..core.validation import check_integer
 
         lanes = check_integer(lanes, "lanes", where=where, minimum=1)
-    plant = _checked_plant(plant, where)
+    plant = checked_plant(plant, where)
     controllers = _batch_controllers(controller, where)
     max_steps = _max_steps(max_steps, where)
     for c in controllers:
-        _check_run(where, c, t_final, reference, None, event_margin, rtol, atol, divergence_bound)
+        check_run(where, c, t_final, reference, None, event_margin, rtol, atol, divergence_bound)
     t_final = float(t_final)
     compiled = _use_compiled(solver, method, reference, where)
     _check_row_parameters(reference_parameters, where)

@@ -86,10 +86,10 @@ def structure_key(controller, plant, reference) -> str:
     >>> structure_key(ApproximateLinearization(), CHAINED, None).endswith("|origin")
     True
     """
-    return f"closed-loop|{controller.structure_key!r}|{plant.key}|{_reference_key(reference)}"
+    return f"closed-loop|{controller.structure_key!r}|{plant.key}|{reference_key(reference)}"
 
 
-def _reference_key(reference) -> str:
+def reference_key(reference) -> str:
     return "origin" if reference is None else repr(reference.structure_key)
 
 
@@ -471,6 +471,6 @@ def compiled_closed_loop(controller, plant, reference) -> CompiledClosedLoop:
         structure_key(controller, plant, reference),
         StructureHolder(repr(controller.structure_key), controller),
         plant,
-        StructureHolder(_reference_key(reference), reference),
+        StructureHolder(reference_key(reference), reference),
     )
 

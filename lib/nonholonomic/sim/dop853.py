@@ -48,20 +48,22 @@ __all__ = [
 #: Status codes returned by :func:`integrate` (mapped to :class:`nonholonomic.sim.Status`).
 COMPLETED, EVENT, DIVERGED, NONFINITE, STEP_LIMIT, TOO_SMALL = 0, 1, 2, 3, 4, 5
 
-_N_STAGES = _coefficients.N_STAGES  # 12
-_N_EXTENDED = _coefficients.N_STAGES_EXTENDED  # 16
-_POWER = _coefficients.INTERPOLATOR_POWER  # 7
-_A = np.ascontiguousarray(_coefficients.A, dtype=np.float64)
-_B = np.ascontiguousarray(_coefficients.B, dtype=np.float64)
-_C = np.ascontiguousarray(_coefficients.C, dtype=np.float64)
-_E3 = np.ascontiguousarray(_coefficients.E3, dtype=np.float64)
-_E5 = np.ascontiguousarray(_coefficients.E5, dtype=np.float64)
-_D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
+# Package-internal (not in __all__): the tableau, numba types, jit options and step helpers below are
+# shared with dop853_batch, dop853_lanes and sampled, which import them by these names.
+N_STAGES = _coefficients.N_STAGES  # 12
+N_EXTENDED = _coefficients.N_STAGES_EXTENDED  # 16
+POWER = _coefficients.INTERPOLATOR_POWER  # 7
+A = np.ascontiguousarray(_coefficients.A, dtype=np.float64)
+B = np.ascontiguousarray(_coefficients.B, dtype=np.float64)
+C = np.ascontiguousarray(_coefficients.C, dtype=np.float64)
+E3 = np.ascontiguousarray(_coefficients.E3, dtype=np.float64)
+E5 = np.ascontiguousarray(_coefficients.E5, dtype=np.float64)
+D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
 # the nonzero columns of each row of A (50 of the 66 coefficients of the 12 stages are nonzero)
-_A_COUNT = np.array([np.count_nonzero(row) for row in _A], dtype=np.int64)
-_A_COLUMNS = np.zeros(_A.shape, dtype=np.int64)
-for _row in range(_A.shape[0]):
-    _A_COLUMNS[_row, : _A_COUNT[_row]] = np.flatnonzero(_A[_row])
+A_COUNT = np.array([np.count_nonzero(row) for row in A], dtype=np.int64)
+A_COLUMNS = np.zeros(A.shape, dtype=np.int64)
+for _row in range(A.shape[0]):
+    A_COLUMNS[_row, : A_COUNT[_row]] = np.flatnonzero(A[_row])
 
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
@@ -69,17 +71,17 @@ _MAX_FACTOR = 10.0
 _EXPONENT = -1.0 / 8.0  # -1 / (error estimator order 7 + 1)
 _EPS = np.finfo(float).eps
 
-_f8 = types.float64
-_vec = types.float64[::1]
-_mat = types.float64[:, ::1]
-KERNEL = types.FunctionType(types.void(_f8, _vec, _vec, _vec))
-_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+f8 = types.float64
+vec = types.float64[::1]
+mat = types.float64[:, ::1]
+KERNEL = types.FunctionType(types.void(f8, vec, vec, vec))
+JIT_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 # The stepper's small helpers are inlined into the step loop: a call with array arguments costs more than the
 # work it does (about 30 % of a step).  No fastmath: the results round exactly as scipy's arithmetic does.
-_STEP_OPTIONS = {**_OPTIONS, "inline": "always"}
+STEP_JIT_OPTIONS = {**JIT_OPTIONS, "inline": "always"}
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _all_finite(a: np.ndarray) -> bool:
     for v in a:
         if not math.isfinite(v):
@@ -87,7 +89,7 @@ def _all_finite(a: np.ndarray) -> bool:
     return True
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**JIT_OPTIONS)
 def _rms(a, scale):
     s = 0.0
     for i in range(a.size):
@@ -95,8 +97,8 @@ def _rms(a, scale):
     return math.sqrt(s / a.size)
 
 
-@numba.njit(**_OPTIONS)
-def _initial_step(rhs, t0, y0, f0, p, t_final, max_step, rtol, atol, tmp, f1):
+@numba.njit(**JIT_OPTIONS)
+def initial_step(rhs, t0, y0, f0, p, t_final, max_step, rtol, atol, tmp, f1):
     n = y0.size
     interval = abs(t_final - t0)
     if interval == 0.0:
@@ -124,39 +126,39 @@ def _initial_step(rhs, t0, y0, f0, p, t_final, max_step, rtol, atol, tmp, f1):
     return min(100.0 * h0, h1, interval, max_step)
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _stage_state(K, s, y, h, tmp):
     """``tmp = y + h sum_j A[s, j] K[j]`` over the nonzero coefficients of stage ``s``."""
     n = y.size
     for i in range(n):
         tmp[i] = 0.0
-    for q in range(_A_COUNT[s]):
-        j = _A_COLUMNS[s, q]
-        a = _A[s, j]
+    for q in range(A_COUNT[s]):
+        j = A_COLUMNS[s, q]
+        a = A[s, j]
         for i in range(n):
             tmp[i] += K[j, i] * a
     for i in range(n):
         tmp[i] = y[i] + tmp[i] * h
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _rk_step(rhs, t, y, f, h, p, K, y_new, tmp):
     """One DOP853 step; K[12] receives f(t + h, y_new)."""
     n = y.size
     for i in range(n):
         K[0, i] = f[i]
-    for s in range(1, _N_STAGES):
+    for s in range(1, N_STAGES):
         _stage_state(K, s, y, h, tmp)
-        rhs(t + _C[s] * h, tmp, p, K[s])
+        rhs(t + C[s] * h, tmp, p, K[s])
     for i in range(n):
         acc = 0.0
-        for j in range(_N_STAGES):
-            acc += K[j, i] * _B[j]
+        for j in range(N_STAGES):
+            acc += K[j, i] * B[j]
         y_new[i] = y[i] + h * acc
-    rhs(t + h, y_new, p, K[_N_STAGES])
+    rhs(t + h, y_new, p, K[N_STAGES])
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _error_norm(K, h, y, y_new, rtol, atol):
     n = y.size
     e5 = 0.0
@@ -165,9 +167,9 @@ def _error_norm(K, h, y, y_new, rtol, atol):
         scale = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         a5 = 0.0
         a3 = 0.0
-        for j in range(_N_STAGES + 1):
-            a5 += K[j, i] * _E5[j]
-            a3 += K[j, i] * _E3[j]
+        for j in range(N_STAGES + 1):
+            a5 += K[j, i] * E5[j]
+            a3 += K[j, i] * E3[j]
         a5 /= scale
         a3 /= scale
         e5 += a5 * a5
@@ -177,34 +179,34 @@ def _error_norm(K, h, y, y_new, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**JIT_OPTIONS)
 def _dense_coefficients(rhs, t_old, h, y_old, y, f, p, K, F, tmp):
     """The interpolant of the last step (scipy's DOP853 dense output): three more stages."""
     n = y.size
-    for s in range(_N_STAGES + 1, _N_EXTENDED):
+    for s in range(N_STAGES + 1, N_EXTENDED):
         _stage_state(K, s, y_old, h, tmp)
-        rhs(t_old + _C[s] * h, tmp, p, K[s])
+        rhs(t_old + C[s] * h, tmp, p, K[s])
     for i in range(n):
         dy = y[i] - y_old[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
         F[2, i] = 2.0 * dy - h * (f[i] + K[0, i])
-    for k in range(_POWER - 3):
+    for k in range(POWER - 3):
         for i in range(n):
             acc = 0.0
-            for j in range(_N_EXTENDED):
-                acc += _D[k, j] * K[j, i]
+            for j in range(N_EXTENDED):
+                acc += D[k, j] * K[j, i]
             F[3 + k, i] = h * acc
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _dense_eval(t, t_old, h, y_old, F, out):
     x = (t - t_old) / h
     n = y_old.size
     for i in range(n):
         v = 0.0
-        for r in range(_POWER):
-            v += F[_POWER - 1 - r, i]
+        for r in range(POWER):
+            v += F[POWER - 1 - r, i]
             if r % 2 == 0:
                 v *= x
             else:
@@ -212,8 +214,8 @@ def _dense_eval(t, t_old, h, y_old, F, out):
         out[i] = v + y_old[i]
 
 
-@numba.njit(**_STEP_OPTIONS)
-def _margin_values(events, n_events, t, y, p, sides, margin, g, out):
+@numba.njit(**STEP_JIT_OPTIONS)
+def margin_values(events, n_events, t, y, p, sides, margin, g, out):
     """``side_k g_k - margin`` (events) and ``bound``-style values are positive while the run is safe."""
     if n_events > 0:
         events(t, y, p, g)
@@ -221,7 +223,7 @@ def _margin_values(events, n_events, t, y, p, sides, margin, g, out):
             out[k] = sides[k] * g[k] - margin
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _max_abs(y):
     m = 0.0
     for v in y:
@@ -231,7 +233,7 @@ def _max_abs(y):
     return m
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**JIT_OPTIONS)
 def _locate(events, n_events, which, t_old, t_new, h, y_old, F, p, sides, margin, bound, tmp, g, values):
     """Bisection on the dense output for the crossing of event ``which`` (``n_events``: divergence)."""
     lo = t_old
@@ -242,7 +244,7 @@ def _locate(events, n_events, which, t_old, t_new, h, y_old, F, p, sides, margin
         mid = 0.5 * (lo + hi)
         _dense_eval(mid, t_old, h, y_old, F, tmp)
         if which < n_events:
-            _margin_values(events, n_events, mid, tmp, p, sides, margin, g, values)
+            margin_values(events, n_events, mid, tmp, p, sides, margin, g, values)
             v = values[which]
         else:
             v = bound - _max_abs(tmp)
@@ -253,8 +255,8 @@ def _locate(events, n_events, which, t_old, t_new, h, y_old, F, p, sides, margin
     return hi
 
 
-@numba.njit(**_STEP_OPTIONS)
-def _next_step(h_abs, error, rejected):
+@numba.njit(**STEP_JIT_OPTIONS)
+def next_step(h_abs, error, rejected):
     """scipy's step-size update after an error norm ``error`` (no growth right after a rejection)."""
     if error < 1.0:
         factor = _MAX_FACTOR if error == 0.0 else min(_MAX_FACTOR, _SAFETY * error**_EXPONENT)
@@ -262,29 +264,29 @@ def _next_step(h_abs, error, rejected):
     return h_abs * max(_MIN_FACTOR, _SAFETY * error**_EXPONENT)
 
 
-_INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, _f8, types.int64, types.int64))(
+INTEGRATE_SIGNATURE = types.Tuple((types.int64, types.int64, f8, types.int64, types.int64))(
     KERNEL,  # rhs
     KERNEL,  # events
     types.int64,  # number of events
-    _vec,  # y0
-    _vec,  # p
-    _f8,  # t0
-    _f8,  # t_final
-    _vec,  # t_eval (sorted, inside [t0, t_final])
-    _f8,  # rtol
-    _f8,  # atol
-    _f8,  # max_step
-    _f8,  # first_step (0: choose)
-    _vec,  # sides of the events (+1 or -1)
-    _f8,  # margin
-    _f8,  # divergence bound
+    vec,  # y0
+    vec,  # p
+    f8,  # t0
+    f8,  # t_final
+    vec,  # t_eval (sorted, inside [t0, t_final])
+    f8,  # rtol
+    f8,  # atol
+    f8,  # max_step
+    f8,  # first_step (0: choose)
+    vec,  # sides of the events (+1 or -1)
+    f8,  # margin
+    f8,  # divergence bound
     types.int64,  # step limit
-    _mat,  # y_out (len(t_eval), n)
-    _vec,  # y_stop (n): the state where the run ended
+    mat,  # y_out (len(t_eval), n)
+    vec,  # y_stop (n): the state where the run ended
 )
 
 
-@numba.njit(_INTEGRATE_SIGNATURE, **_OPTIONS)
+@numba.njit(INTEGRATE_SIGNATURE, **JIT_OPTIONS)
 def integrate(
     rhs, events, n_events, y0, p, t0, t_final, t_eval, rtol, atol, max_step, first_step, sides, margin, bound,
     max_steps, y_out, y_stop,
@@ -302,8 +304,8 @@ def integrate(
     """
     n = y0.size
     n_eval = t_eval.size
-    K = np.empty((_N_EXTENDED, n))
-    F = np.empty((_POWER, n))
+    K = np.empty((N_EXTENDED, n))
+    F = np.empty((POWER, n))
     y = y0.copy()
     y_new = np.empty(n)
     f = np.empty(n)
@@ -323,7 +325,7 @@ def integrate(
     if not _all_finite(f):
         y_stop[:] = y
         return NONFINITE, n_out, t, -1, n_steps
-    _margin_values(events, n_events, t, y, p, sides, margin, g, h_old_vals)
+    margin_values(events, n_events, t, y, p, sides, margin, g, h_old_vals)
     # output times at the start
     while i_eval < n_eval and t_eval[i_eval] <= t:
         y_out[n_out, :] = y
@@ -332,7 +334,7 @@ def integrate(
     if first_step > 0.0:
         h_abs = min(first_step, abs(t_final - t0))
     else:
-        h_abs = _initial_step(rhs, t, y, f, p, t_final, max_step, rtol, atol, tmp, f1)
+        h_abs = initial_step(rhs, t, y, f, p, t_final, max_step, rtol, atol, tmp, f1)
     while t < t_final:
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs > max_step:
@@ -356,14 +358,14 @@ def integrate(
             h_abs = abs(h)
             _rk_step(rhs, t, y, f, h, p, K, y_new, tmp)
             error = _error_norm(K, h, y, y_new, rtol, atol)
-            if not math.isfinite(error) or not _all_finite(K[_N_STAGES]):
+            if not math.isfinite(error) or not _all_finite(K[N_STAGES]):
                 nonfinite = True
                 h_abs *= _MIN_FACTOR
                 rejected = True
                 continue
             nonfinite = False
             accepted = error < 1.0
-            h_abs = _next_step(h_abs, error, rejected)
+            h_abs = next_step(h_abs, error, rejected)
             if accepted:
                 break
             rejected = True
@@ -372,11 +374,11 @@ def integrate(
         stop_which = -1
         t_stop = t_new
         if n_events > 0:
-            _margin_values(events, n_events, t_new, y_new, p, sides, margin, g, h_new_vals)
+            margin_values(events, n_events, t_new, y_new, p, sides, margin, g, h_new_vals)
             for k in range(n_events):
                 if h_old_vals[k] >= 0.0 and h_new_vals[k] <= 0.0:
                     if not dense_ready:
-                        _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                        _dense_coefficients(rhs, t, h, y, y_new, K[N_STAGES], p, K, F, tmp)
                         dense_ready = True
                     root = _locate(
                         events, n_events, k, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
@@ -386,7 +388,7 @@ def integrate(
                         t_stop = root
         if _max_abs(y_new) >= bound:
             if not dense_ready:
-                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                _dense_coefficients(rhs, t, h, y, y_new, K[N_STAGES], p, K, F, tmp)
                 dense_ready = True
             root = _locate(
                 events, n_events, n_events, t, t_new, h, y, F, p, sides, margin, bound, tmp, g, scratch
@@ -404,7 +406,7 @@ def integrate(
             return status, n_out, t_stop, stop_which, n_steps
         if i_eval < n_eval and t_eval[i_eval] <= t_new:
             if not dense_ready:
-                _dense_coefficients(rhs, t, h, y, y_new, K[_N_STAGES], p, K, F, tmp)
+                _dense_coefficients(rhs, t, h, y, y_new, K[N_STAGES], p, K, F, tmp)
                 dense_ready = True
             while i_eval < n_eval and t_eval[i_eval] <= t_new:
                 _dense_eval(t_eval[i_eval], t, h, y, F, y_out[n_out])
@@ -413,14 +415,14 @@ def integrate(
         t = t_new
         for i in range(n):
             y[i] = y_new[i]
-            f[i] = K[_N_STAGES, i]
+            f[i] = K[N_STAGES, i]
         for k in range(n_events):
             h_old_vals[k] = h_new_vals[k]
     y_stop[:] = y
     return COMPLETED, n_out, t, -1, n_steps
 
 
-@numba.njit(types.void(KERNEL, _vec, _mat, _vec, _mat), **_OPTIONS)
+@numba.njit(types.void(KERNEL, vec, mat, vec, mat), **JIT_OPTIONS)
 def evaluate_along(kernel, t, Y, p, out):
     """``out[i] = kernel(t[i], Y[i], p)`` for every output time (post-processing a run)."""
     for i in range(t.size):

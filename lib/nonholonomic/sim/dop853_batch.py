@@ -13,7 +13,7 @@ import numba
 import numpy as np
 from numba import types
 
-from .dop853 import _INTEGRATE_SIGNATURE, _OPTIONS, KERNEL, _f8, _mat, _vec, integrate
+from .dop853 import INTEGRATE_SIGNATURE, JIT_OPTIONS, KERNEL, f8, integrate, mat, vec
 
 __all__ = ["evaluate_rows", "integrate_batch", "observe_rows"]
 
@@ -22,21 +22,21 @@ __all__ = ["evaluate_rows", "integrate_batch", "observe_rows"]
 #: initial state, the parameters, the events' sides, the output states and the final state.
 _PER_ROW = ("y0", "p", "sides", "y_out", "y_stop")
 #: The per-row results of a batch: status, n_out, t_stop, event index, steps (each of length N).
-_ROW_RESULTS = (types.int64[::1], types.int64[::1], _vec, types.int64[::1], types.int64[::1])
+_ROW_RESULTS = (types.int64[::1], types.int64[::1], vec, types.int64[::1], types.int64[::1])
 
 
 def _batched_arguments() -> list:
     """The argument types of :func:`integrate` with a leading row axis on the per-row arguments."""
     names = inspect.signature(integrate.py_func).parameters
-    more = {_vec: _mat, _mat: types.float64[:, :, ::1]}
-    return [more[a] if name in _PER_ROW else a for name, a in zip(names, _INTEGRATE_SIGNATURE.args)]
+    more = {vec: mat, mat: types.float64[:, :, ::1]}
+    return [more[a] if name in _PER_ROW else a for name, a in zip(names, INTEGRATE_SIGNATURE.args)]
 
 
 #: :func:`integrate`'s arguments for N rows, then the rows' results.
 BATCH_SIGNATURE = types.void(*_batched_arguments(), *_ROW_RESULTS)
 
 
-@numba.njit(BATCH_SIGNATURE, parallel=True, **_OPTIONS)
+@numba.njit(BATCH_SIGNATURE, parallel=True, **JIT_OPTIONS)
 def integrate_batch(
     rhs, events, n_events, Y0, P, t0, t_final, t_eval, rtol, atol, max_step, first_step, sides, margin, bound,
     max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
@@ -54,7 +54,7 @@ def integrate_batch(
         steps[row] = ns
 
 
-@numba.njit(types.void(KERNEL, _f8, _mat, _mat, _mat), parallel=True, **_OPTIONS)
+@numba.njit(types.void(KERNEL, f8, mat, mat, mat), parallel=True, **JIT_OPTIONS)
 def evaluate_rows(kernel, t, Y, P, out):
     """``out[r] = kernel(t, Y[r], P[r])`` for every row (event sides, initial signals of a batch)."""
     for r in numba.prange(Y.shape[0]):
@@ -63,10 +63,10 @@ def evaluate_rows(kernel, t, Y, P, out):
 
 @numba.njit(
     types.void(
-        KERNEL, types.int64, _vec, types.float64[:, :, ::1], _mat, types.int64[::1], types.float64[:, :, ::1]
+        KERNEL, types.int64, vec, types.float64[:, :, ::1], mat, types.int64[::1], types.float64[:, :, ::1]
     ),
     parallel=True,
-    **_OPTIONS,
+    **JIT_OPTIONS,
 )
 def observe_rows(kernel, n_outputs, t, Y, P, columns, out):
     """``out[r, i] = kernel(t[i], Y[r, i], P[r])[columns]`` for every row and output time."""

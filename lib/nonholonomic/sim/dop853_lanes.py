@@ -26,49 +26,49 @@ import numpy as np
 from numba import types
 
 from .dop853 import (
-    _A,
-    _A_COLUMNS,
-    _A_COUNT,
-    _B,
-    _C,
-    _D,
-    _E3,
-    _E5,
-    _N_EXTENDED,
-    _N_STAGES,
-    _OPTIONS,
-    _POWER,
-    _STEP_OPTIONS,
+    A_COLUMNS,
+    A_COUNT,
     COMPLETED,
+    E3,
+    E5,
+    JIT_OPTIONS,
+    N_EXTENDED,
+    N_STAGES,
+    POWER,
+    STEP_JIT_OPTIONS,
+    A,
+    B,
+    C,
+    D,
     Kernel,
-    _f8,
-    _initial_step,
-    _margin_values,
-    _mat,
-    _next_step,
+    f8,
+    initial_step,
+    margin_values,
+    mat,
+    next_step,
 )
 from .dop853_batch import BATCH_SIGNATURE
 
 __all__ = ["DEFAULT_LANES", "LANE_KERNEL", "LaneKernel", "integrate_lanes"]
 
 #: A lane kernel ``(t, Y (n, lanes), P (n_p, lanes or 1), OUT (n, lanes)) -> None``.
-LANE_KERNEL = types.FunctionType(types.void(_f8, _mat, _mat, _mat))
+LANE_KERNEL = types.FunctionType(types.void(f8, mat, mat, mat))
 
 #: Rows per group (measured on scenario A: 1 -> 16 lanes cut the time per row 3.4x, 32 lanes 3.9x; wider
 #: groups share one step size among more rows, which costs steps when the rows differ).
 DEFAULT_LANES = 16
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _stage_state(K, s, y, h, tmp):
     """``tmp = y + h sum_j A[s, j] K[j]`` for every lane (the same sums, in the same order, as one row's)."""
     n, L = y.shape
     for i in range(n):
         for lane in range(L):
             tmp[i, lane] = 0.0
-    for q in range(_A_COUNT[s]):
-        j = _A_COLUMNS[s, q]
-        a = _A[s, j]
+    for q in range(A_COUNT[s]):
+        j = A_COLUMNS[s, q]
+        a = A[s, j]
         for i in range(n):
             for lane in range(L):
                 tmp[i, lane] += K[j, i, lane] * a
@@ -77,25 +77,25 @@ def _stage_state(K, s, y, h, tmp):
             tmp[i, lane] = y[i, lane] + tmp[i, lane] * h
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _rk_step(rhs, t, y, f, h, P, K, y_new, tmp):
     n, L = y.shape
     for i in range(n):
         for lane in range(L):
             K[0, i, lane] = f[i, lane]
-    for s in range(1, _N_STAGES):
+    for s in range(1, N_STAGES):
         _stage_state(K, s, y, h, tmp)
-        rhs(t + _C[s] * h, tmp, P, K[s])
+        rhs(t + C[s] * h, tmp, P, K[s])
     for i in range(n):
         for lane in range(L):
             acc = 0.0
-            for j in range(_N_STAGES):
-                acc += K[j, i, lane] * _B[j]
+            for j in range(N_STAGES):
+                acc += K[j, i, lane] * B[j]
             y_new[i, lane] = y[i, lane] + h * acc
-    rhs(t + h, y_new, P, K[_N_STAGES])
+    rhs(t + h, y_new, P, K[N_STAGES])
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _error_norms(K, h, y, y_new, rtol, atol, out):
     """Each lane's error norm (scipy's); ``inf`` where the lane's new state or derivative is not finite."""
     n, L = y.shape
@@ -107,14 +107,14 @@ def _error_norms(K, h, y, y_new, rtol, atol, out):
             scale = atol + max(abs(y[i, lane]), abs(y_new[i, lane])) * rtol
             a5 = 0.0
             a3 = 0.0
-            for j in range(_N_STAGES + 1):
-                a5 += K[j, i, lane] * _E5[j]
-                a3 += K[j, i, lane] * _E3[j]
+            for j in range(N_STAGES + 1):
+                a5 += K[j, i, lane] * E5[j]
+                a3 += K[j, i, lane] * E3[j]
             a5 /= scale
             a3 /= scale
             e5 += a5 * a5
             e3 += a3 * a3
-            if not math.isfinite(K[_N_STAGES, i, lane]):
+            if not math.isfinite(K[N_STAGES, i, lane]):
                 finite = False
         if e5 == 0.0 and e3 == 0.0:
             value = 0.0
@@ -123,35 +123,35 @@ def _error_norms(K, h, y, y_new, rtol, atol, out):
         out[lane] = value if (finite and math.isfinite(value)) else np.inf
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**JIT_OPTIONS)
 def _dense_coefficients(rhs, t_old, h, y_old, y, f, P, K, F, tmp):
     n, L = y.shape
-    for s in range(_N_STAGES + 1, _N_EXTENDED):
+    for s in range(N_STAGES + 1, N_EXTENDED):
         _stage_state(K, s, y_old, h, tmp)
-        rhs(t_old + _C[s] * h, tmp, P, K[s])
+        rhs(t_old + C[s] * h, tmp, P, K[s])
     for i in range(n):
         for lane in range(L):
             dy = y[i, lane] - y_old[i, lane]
             F[0, i, lane] = dy
             F[1, i, lane] = h * K[0, i, lane] - dy
             F[2, i, lane] = 2.0 * dy - h * (f[i, lane] + K[0, i, lane])
-    for k in range(_POWER - 3):
+    for k in range(POWER - 3):
         for i in range(n):
             for lane in range(L):
                 acc = 0.0
-                for j in range(_N_EXTENDED):
-                    acc += _D[k, j] * K[j, i, lane]
+                for j in range(N_EXTENDED):
+                    acc += D[k, j] * K[j, i, lane]
                 F[3 + k, i, lane] = h * acc
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _dense_eval_lane(t, t_old, h, y_old, F, lane, out):
     x = (t - t_old) / h
     n = y_old.shape[0]
     for i in range(n):
         v = 0.0
-        for r in range(_POWER):
-            v += F[_POWER - 1 - r, i, lane]
+        for r in range(POWER):
+            v += F[POWER - 1 - r, i, lane]
             if r % 2 == 0:
                 v *= x
             else:
@@ -159,7 +159,7 @@ def _dense_eval_lane(t, t_old, h, y_old, F, lane, out):
         out[i] = v + y_old[i, lane]
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _gather(Y0, P, shared, r0, L):
     """The group's states as columns, and its parameters (one column when the rows share them)."""
     n, n_p = Y0.shape[1], P.shape[1]
@@ -175,7 +175,7 @@ def _gather(Y0, P, shared, r0, L):
     return y, Pg
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _retire(lane, r0, active, redo):
     """Leave row ``r0 + lane`` to the one-row integrator; returns 1 (one active lane fewer)."""
     active[lane] = False
@@ -183,7 +183,7 @@ def _retire(lane, r0, active, redo):
     return 1
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_step, rtol, atol, first_step,
            active, redo, old_values):  # fmt: skip
     """Check each lane's start (finite derivative, event margins); the first step (given, or the smallest of
@@ -204,16 +204,16 @@ def _start(rhs, events, n_events, t, y, f, P, r0, sides, margin, t_final, max_st
             continue
         p_row = P[r0 + lane]
         if n_events > 0:
-            _margin_values(events, n_events, t, column, p_row, sides[r0 + lane], margin, g, values)
+            margin_values(events, n_events, t, column, p_row, sides[r0 + lane], margin, g, values)
             for k in range(n_events):
                 old_values[k, lane] = values[k]
         if first_step <= 0.0:
-            h_lane = _initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp, f1)
+            h_lane = initial_step(rhs, t, column, f_column, p_row, t_final, max_step, rtol, atol, tmp, f1)
             h_abs = min(h_abs, h_lane)
     return min(first_step, abs(t_final - t)) if first_step > 0.0 else h_abs
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _group_error(errors, active, redo, r0):
     """The largest error norm of the active lanes, after retiring those whose step is not finite."""
     error = 0.0
@@ -227,7 +227,7 @@ def _group_error(errors, active, redo, r0):
     return error, retired
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _retire_crossings(events, n_events, t_new, y_new, P, r0, sides, margin, bound, active, redo, old_values):
     """After an accepted step: lanes that crossed an event margin or the divergence bound leave the group."""
     n, L = y_new.shape
@@ -247,7 +247,7 @@ def _retire_crossings(events, n_events, t_new, y_new, P, r0, sides, margin, boun
         crossed = largest >= bound
         if n_events > 0:
             side = sides[r0 + lane]
-            _margin_values(events, n_events, t_new, column, P[r0 + lane], side, margin, g, values)
+            margin_values(events, n_events, t_new, column, P[r0 + lane], side, margin, g, values)
             for k in range(n_events):
                 crossed = crossed or (old_values[k, lane] >= 0.0 and values[k] <= 0.0)
                 old_values[k, lane] = values[k]
@@ -256,7 +256,7 @@ def _retire_crossings(events, n_events, t_new, y_new, P, r0, sides, margin, boun
     return retired
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _finish(t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_out, t_stop, event_index,
             steps):  # fmt: skip
     """Results of the lanes that completed; lanes of a group that gave up go to the one-row integrator."""
@@ -277,7 +277,7 @@ def _finish(t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_o
             Y_stop[row, i] = y[i, lane]
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _attempt_steps(rhs_lanes, t, y, f, h_abs, min_step, t_final, Pg, K, y_new, tmp, rtol, atol, errors, r0,
                    active, redo, n_active, n_steps, max_steps):  # fmt: skip
     """Group steps from ``t`` until one is accepted for every active lane (lanes whose step is not finite
@@ -300,13 +300,13 @@ def _attempt_steps(rhs_lanes, t, y, f, h_abs, min_step, t_final, Pg, K, y_new, t
         n_active -= retired
         if n_active == 0:
             return False, t_new, h, h_abs, n_active, n_steps
-        h_abs = _next_step(h_abs, error, rejected)
+        h_abs = next_step(h_abs, error, rejected)
         if error < 1.0:
             return True, t_new, h, h_abs, n_active, n_steps
         rejected = True
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _start_outputs(t_eval, t, y, r0, Y_out):
     """Rows of ``Y_out`` at the output times at the start (the initial states); returns their number."""
     n, L = y.shape
@@ -319,7 +319,7 @@ def _start_outputs(t_eval, t, y, r0, Y_out):
     return count
 
 
-@numba.njit(**_STEP_OPTIONS)
+@numba.njit(**STEP_JIT_OPTIONS)
 def _dense_outputs(t_eval, count, t, t_new, h, y, F, r0, active, Y_out):
     """The active lanes' rows of ``Y_out`` at the output times up to ``t_new``; returns the new count."""
     while count < t_eval.size and t_eval[count] <= t_new:
@@ -330,7 +330,7 @@ def _dense_outputs(t_eval, count, t, t_new, h, y, F, r0, active, Y_out):
     return count
 
 
-@numba.njit(**_OPTIONS)
+@numba.njit(**JIT_OPTIONS)
 def _integrate_group(
     rhs_lanes, rhs, events, n_events, Y0, P, shared, r0, L, t0, t_final, t_eval, rtol, atol, max_step,
     first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,
@@ -339,8 +339,8 @@ def _integrate_group(
     """Rows ``r0 .. r0 + L - 1`` as lanes: the loop of :func:`nonholonomic.sim.dop853.integrate`."""
     n = Y0.shape[1]
     y, Pg = _gather(Y0, P, shared, r0, L)
-    K = np.empty((_N_EXTENDED, n, L))
-    F = np.empty((_POWER, n, L))
+    K = np.empty((N_EXTENDED, n, L))
+    F = np.empty((POWER, n, L))
     y_new, f, tmp = np.empty((n, L)), np.empty((n, L)), np.empty((n, L))
     errors = np.empty(L)
     active = np.ones(L, dtype=np.bool_)
@@ -367,13 +367,13 @@ def _integrate_group(
             events, n_events, t_new, y_new, P, r0, sides, margin, bound, active, redo, old_values
         )
         if count < t_eval.size and t_eval[count] <= t_new:
-            _dense_coefficients(rhs_lanes, t, h, y, y_new, K[_N_STAGES], Pg, K, F, tmp)
+            _dense_coefficients(rhs_lanes, t, h, y, y_new, K[N_STAGES], Pg, K, F, tmp)
             count = _dense_outputs(t_eval, count, t, t_new, h, y, F, r0, active, Y_out)
         t = t_new
         for i in range(n):
             for lane in range(L):
                 y[i, lane] = y_new[i, lane]
-                f[i, lane] = K[_N_STAGES, i, lane]
+                f[i, lane] = K[N_STAGES, i, lane]
     _finish(
         t, t_final, y, r0, count, n_steps, active, redo, Y_stop, status, n_out, t_stop, event_index, steps
     )
@@ -388,7 +388,7 @@ _LANES_SIGNATURE = types.void(
 )
 
 
-@numba.njit(_LANES_SIGNATURE, parallel=True, **_OPTIONS)
+@numba.njit(_LANES_SIGNATURE, parallel=True, **JIT_OPTIONS)
 def integrate_lanes(
     rhs_lanes, rhs, events, n_events, Y0, P, shared, lanes, t0, t_final, t_eval, rtol, atol, max_step,
     first_step, sides, margin, bound, max_steps, Y_out, Y_stop, status, n_out, t_stop, event_index, steps,

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numba import types
 
-from .dop853 import _OPTIONS, COMPLETED, KERNEL, _f8, _mat, _vec, integrate
+from .dop853 import COMPLETED, JIT_OPTIONS, KERNEL, f8, integrate, mat, vec
 
 __all__ = ["LAW_EVENT", "LAW_NONFINITE", "sampled_batch"]
 
@@ -47,31 +47,31 @@ _SIGNATURE = types.void(
     types.int64,  # number of plant events
     types.int64,  # n_plant
     types.int64,  # n_measured: the law reads plant states 0 .. n_measured - 1, then the compensator
-    _mat,  # S0 (N, n): plant then compensator states
-    _mat,  # P_law (N, n_p): the law's parameters (gains then reference parameters)
-    _mat,  # plant_parameters (N, m): the plant's parameter vector, the held input aside
+    mat,  # S0 (N, n): plant then compensator states
+    mat,  # P_law (N, n_p): the law's parameters (gains then reference parameters)
+    mat,  # plant_parameters (N, m): the plant's parameter vector, the held input aside
     types.int64,  # input_offset: where the held input goes in the plant's parameter vector
     _cube,  # noise (N, K, n_measured)
-    _mat,  # gain (N, 4)
-    _mat,  # level (N, 4)
-    _f8,  # h
+    mat,  # gain (N, 4)
+    mat,  # level (N, 4)
+    f8,  # h
     types.int64,  # delay (samples)
-    _f8,  # rtol
-    _f8,  # atol
-    _mat,  # plant event sides (N, n_plant_events or 1)
-    _f8,  # margin
-    _f8,  # bound
+    f8,  # rtol
+    f8,  # atol
+    mat,  # plant event sides (N, n_plant_events or 1)
+    f8,  # margin
+    f8,  # bound
     types.int64,  # step limit per interval
     _cube,  # Y (N, K + 1, n): states at the samples (frozen after a stop)
     _cube,  # W (N, K, 4): applied inputs (zero after a stop)
     types.int64[::1],  # code (N)
     types.int64[::1],  # samples completed (N)
-    _vec,  # t_stop (N)
+    vec,  # t_stop (N)
     types.int64[::1],  # event index (N)
 )
 
 
-_STEP = {**_OPTIONS, "inline": "always"}
+_STEP = {**JIT_OPTIONS, "inline": "always"}
 
 
 @numba.njit(**_STEP)
@@ -123,7 +123,7 @@ def _freeze(Y, W, row, done):
             W[row, k, i] = 0.0
 
 
-@numba.njit(_SIGNATURE, parallel=True, **_OPTIONS)
+@numba.njit(_SIGNATURE, parallel=True, **JIT_OPTIONS)
 def sampled_batch(
     law, law_events, n_law_events, plant, plant_events, n_plant_events, n_plant, n_measured, S0, P_law,
     plant_parameters, input_offset, noise, gain, level, h, delay, rtol, atol, sides, margin, bound,

@@ -27,7 +27,7 @@ from functools import cache
 import sympy as sp
 
 from .cache import StructureHolder, load_kernels
-from .closed_loop_kernels import LawParameters, _reference_key, compose_law
+from .closed_loop_kernels import LawParameters, compose_law, reference_key
 from .codegen import kernel_source, module_source
 
 __all__ = ["N_INPUTS", "PLANT_PARAMETERS", "CompiledSampledLoop", "compiled_sampled_loop"]
@@ -166,7 +166,7 @@ def compiled_sampled_loop(controller, plant, reference) -> CompiledSampledLoop:
     >>> loop.n_plant, loop.n_compensator, loop.input_names
     (6, 2, ('v', 'wx', 'wy', 'wz'))
     """
-    ref_key = _reference_key(reference)
+    ref_key = reference_key(reference)
     key = f"sampled-loop|{controller.structure_key!r}|{plant.key}|{ref_key}"
     controller_holder = StructureHolder(repr(controller.structure_key), controller)
     return _compiled(key, controller_holder, plant, StructureHolder(ref_key, reference))
