@@ -222,12 +222,10 @@ def test_initial_compensator_starts_the_outputs_at_the_reference_rate():
     zeta0 = ctrl.initial_compensator(signals0)
     by_name = dict(zip(SIGNAL_NAMES, signals0))
     x0 = [by_name[f"xd{i}"] for i in range(1, 7)]
-    z_rate = [
-        zeta0[0],
-        x0[1] * zeta0[0],
-        x0[3] * zeta0[0],
-        zeta0[1],
-    ]  # z' = H(x) u with u1 = zeta1, u4 = zeta2
+    G, u = _chained_field()
+    z_dot = DynamicExtension.outputs().jacobian(CHAINED_STATES) * G * u  # u2, u3 do not reach z'
+    at_start = {**dict(zip(CHAINED_STATES, x0)), u[0]: zeta0[0], u[1]: 0, u[2]: 0, u[3]: zeta0[1]}
+    z_rate = np.array(z_dot.xreplace(at_start), dtype=float).ravel()
     expected = [by_name[f"zd{i}_dot"] for i in range(1, 5)]
     np.testing.assert_allclose(z_rate, expected, atol=1e-12)
 

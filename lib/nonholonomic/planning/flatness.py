@@ -356,18 +356,17 @@ class _FlatCurve:
     """
 
     def __init__(self, flat, traj, polynomials) -> None:
-        self.flat, self.traj, self.polynomials = flat, traj, polynomials
-        self.flat_system, self.trajectory = flat, traj
+        self.flat_system, self.trajectory, self.polynomials = flat, traj, polynomials
         self.input_column = None if polynomials is None else _input_column(flat, polynomials)
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray]:
         """States (N, n) and inputs (N, m) at the times t."""
         t = np.asarray(t, dtype=float)
         if self.polynomials is None:  # another basis (B-splines): evaluate python-control's trajectory
-            return _evaluate(self.flat, self.traj, t)
-        length = self.flat.flag_length
+            return _evaluate(self.flat_system, self.trajectory, t)
+        length = self.flat_system.flag_length
         zflag = [[P.deriv(k)(t) if k else P(t) for k in range(length)] for P in self.polynomials]
-        x, u = self.flat.reverse_chained(zflag)
+        x, u = self.flat_system.reverse_chained(zflag)
         return x.T, u.T
 
     def states(self, t) -> np.ndarray:
