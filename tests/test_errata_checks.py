@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -186,18 +187,19 @@ def test_every_data_entry_is_text_with_a_unique_key_and_a_check_of_its_own():
         assert len(names) == len(set(names)), f"a {field} is used twice: {sorted(names)}"
 
 
-def test_generated_latex_in_the_data_is_the_typeset_of_the_checked_expressions():
-    """Where a check evaluates sympy expressions, the data file's LaTeX is typeset from those same
-    expressions: the text shown and the formula checked cannot drift apart."""
-    typeset = 0
+def test_generated_latex_is_typeset_from_the_checked_expressions_not_stored():
+    """Where a check evaluates sympy expressions, the LaTeX shown is typeset from those same expressions
+    when the table is built (the data file leaves it out): text and formula cannot drift apart."""
     for chapter in errata.CHAPTERS:
+        stored = {entry["key"]: entry for entry in errata._entries(chapter)}
         shown = {e.key: e for e in errata.table(chapter)}
         for key, texts in getattr(_chapter(chapter), "TYPESET", {}).items():
             for field, text in texts.items():
-                expected = text()
-                assert getattr(shown[key], field) == expected, (
-                    f"{chapter} {key}: data/{chapter}.json's {field} is not the typeset expression; "
-                    f"write {expected!r} there"
-                )
-                typeset += 1
-    assert typeset == 20, f"expected the seed and correct LaTeX of 10 entries; {typeset} fields"
+                assert field not in stored[key], f"{chapter} {key}: data/{chapter}.json stores {field}"
+                assert getattr(shown[key], field) == text(), f"{chapter} {key}: {field} is not the typeset"
+
+
+def test_a_field_both_stored_and_typeset_is_refused():
+    entry = {"key": "k", "seed": "$x$"}
+    with pytest.raises(ValueError, match=re.escape("writes ['seed'], which demo.TYPESET typesets")):
+        errata._typeset("demo", entry, {"k": {"seed": lambda: "$y$"}})

@@ -1,18 +1,18 @@
 """Errata of the seed thesis, kept as data and checked live.
 
-Every discrepancy between the seed and the verified library is an :class:`Erratum`: the
-equation, what the seed prints, the correct form, a severity and a ``check`` function that
-evaluates both versions and reports whether the seed's fails where the correct one holds.
-The library's entries are data: one JSON file per chapter module listed in :data:`CHAPTERS`
-(``data/<chapter>.json``, installed with the package) holds the text of the chapter's errata in the seed's
-order, each entry with the fields of :class:`Erratum`, the name of its check and, where the check is not a
-generic one, a one-line ``bespoke`` reason.  The chapter module holds only the checks, ``CHECKS`` (name ->
-check); :func:`table` joins the two on demand.  The checks come from the generic checkers of
-:mod:`~nonholonomic.book.errata.checks` (formula residuals at random states with sympy expressions for both
-versions, ranks, simulations; bespoke code only where the property is none of these), under the one
-tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.  Nothing registers itself on import:
-:func:`all_errata` reads the tables, plus any erratum a reader adds with :func:`register`, and
-:func:`run_checks` evaluates every check.
+Every discrepancy between the seed and the verified library is an :class:`Erratum`: the equation, what the
+seed prints, the correct form, a severity and a ``check`` function that evaluates both versions and reports
+whether the seed's fails where the correct one holds. The library's entries are data: one JSON file per
+chapter module listed in :data:`CHAPTERS` (``data/<chapter>.json``, installed with the package) holds the text
+of the chapter's errata in the seed's order, each entry with the fields of :class:`Erratum`, the name of its
+check and, where the check is not a generic one, a one-line ``bespoke`` reason; the LaTeX of a formula the
+check evaluates as a sympy expression is left out and typeset from that expression (the module's ``TYPESET``).
+The chapter module holds only the checks, ``CHECKS`` (name -> check); :func:`table` joins the two on demand.
+The checks come from the generic checkers of :mod:`~nonholonomic.book.errata.checks` (formula residuals at
+random states with sympy expressions for both versions, ranks, simulations; bespoke code only where the
+property is none of these), under the one tolerance policy :func:`~nonholonomic.book.errata.checks.tolerance`.
+Nothing registers itself on import: :func:`all_errata` reads the tables, plus any erratum a reader adds with
+:func:`register`, and :func:`run_checks` evaluates every check.
 
 Examples
 --------
@@ -25,6 +25,7 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import json
 from collections.abc import Callable, Mapping
@@ -165,14 +166,30 @@ def table(chapter: str) -> tuple[Erratum, ...]:
 
 
 #: The fields of a data file's entry: those of :class:`Erratum` (its ``check`` by name), and ``bespoke``.
-_FIELDS = ("key", "equation", "seed", "correct", "severity", "explanation", "how_checked", "check")
+_FIELDS = tuple(f.name for f in dataclasses.fields(Erratum))
 
 
 @cache
 def _built(chapter: str) -> tuple[Erratum, ...]:
-    """A chapter's data file joined with its module's checks, built once (the checks not yet run)."""
-    checks = importlib.import_module(f"{__name__}.{chapter}").CHECKS
-    return _joined(chapter, _entries(chapter), checks)
+    """A chapter's data file joined with its module's checks, built once (the checks not yet run).
+
+    An entry whose check evaluates sympy expressions takes its ``seed`` and ``correct`` LaTeX from the
+    module's ``TYPESET`` (typeset from those very expressions), not from the data file.
+    """
+    module = importlib.import_module(f"{__name__}.{chapter}")
+    entries = [_typeset(chapter, entry, getattr(module, "TYPESET", {})) for entry in _entries(chapter)]
+    return _joined(chapter, entries, module.CHECKS)
+
+
+def _typeset(chapter: str, entry: dict, typeset: Mapping[str, Mapping[str, Callable[[], str]]]) -> dict:
+    """``entry`` with the LaTeX fields its module typesets; a field in both places is refused."""
+    generated = typeset.get(entry.get("key"), {})
+    both = sorted(set(generated) & set(entry))
+    if both:
+        raise ValueError(
+            f"errata data/{chapter}.json: {entry['key']!r} writes {both}, which {chapter}.TYPESET typesets"
+        )
+    return {**entry, **{name: text() for name, text in generated.items()}}
 
 
 def _entries(chapter: str) -> list[dict]:

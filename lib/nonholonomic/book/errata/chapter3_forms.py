@@ -1,11 +1,11 @@
 """Errata of the seed's chained and power forms: eq. (3.19)-(3.25) and (4.34)-(4.38).
 
-Each entry's ``check`` evaluates the seed's printed formula live next to the corrected one.  The formulas
-of (3.25) are sympy expressions of the AUV state and inputs, written once: the generic
-:func:`~nonholonomic.book.errata.checks.formula` checker compiles them, and the LaTeX the data file shows is
-their typeset (``TYPESET``; the tests keep the two equal).  The truth they are measured against is
-independent of the library's symbolic Jacobian: the rates of the chained coordinates along the AUV's flow,
-by central differences of ``to_chained(q +- h G(q) v)``.
+Each entry's ``check`` evaluates the seed's printed formula live next to the corrected one. The formulas of
+(3.25) are sympy expressions of the AUV state and inputs, written once: the generic
+:func:`~nonholonomic.book.errata.checks.formula` checker compiles them, and the LaTeX these entries show is
+their typeset (``TYPESET``, filled in when the table is built; the data file leaves it out). The truth they
+are measured against is independent of the library's symbolic Jacobian: the rates of the chained coordinates
+along the AUV's flow, by central differences of ``to_chained(q +- h G(q) v)``.
 
 Confirmed correct (no entry): (3.21) ``f1``; (3.23) all six coordinates; (3.24); in (3.25)
 ``u1``, ``u2`` and the inverse formulas for ``v1 = v``, ``v3 = wy`` and ``v4 = wz``; the signs and
@@ -329,7 +329,7 @@ CHECKS = {
 }
 
 #: The entries whose LaTeX (``seed``, ``correct``) is the typeset of the sympy expressions their check
-#: evaluates (the tests keep the data file's text equal to it).
+#: evaluates: :func:`~nonholonomic.book.errata.table` fills them in, and the data file leaves them out.
 TYPESET = {
     "3.25-u3": versions("u_3", _u3),
     "3.25-u4": versions("u_4", _u4),

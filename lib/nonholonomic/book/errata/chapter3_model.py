@@ -311,7 +311,7 @@ CHECKS = {
 }
 
 #: The entries whose LaTeX (``seed``, ``correct``) is the typeset of the sympy expressions their check
-#: evaluates (the tests keep the data file's text equal to it).
+#: evaluates: :func:`~nonholonomic.book.errata.table` fills them in, and the data file leaves them out.
 TYPESET = {
     "3.2-r13": versions("R", _rotation),
     "3.9-a-row": versions(r"a^T", _constraint_row),

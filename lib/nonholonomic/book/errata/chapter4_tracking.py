@@ -340,7 +340,7 @@ CHECKS = {
 }
 
 #: The entries whose LaTeX (``seed``, ``correct``) is the typeset of the sympy expressions their check
-#: evaluates (the tests keep the data file's text equal to it).
+#: evaluates: :func:`~nonholonomic.book.errata.table` fills them in, and the data file leaves them out.
 TYPESET = {
     "4.4-phi-cot": {
         "seed": typeset(r"\phi_d", partial(_roll, cot_fixed=False)),

@@ -4,8 +4,8 @@ An erratum is confirmed when the seed's version fails a property and the correct
 properties are of three kinds, each with a checker here that builds the erratum's ``check``:
 
 * :func:`formula` - a formula against the truth at random points: the seed's and the corrected version are
-  both sympy expressions (compiled once; the LaTeX an entry shows is their typeset by :func:`equation`, kept
-  equal to the data file's text by the tests), the truth is computed independently with each sample (a
+  both sympy expressions (compiled once; the LaTeX an entry shows is their typeset by :func:`equation`, which
+  the table fills in from the chapter's ``TYPESET``), the truth is computed independently with each sample (a
   definition, central differences along the flow, an elementary rotation product, ...); :func:`identity` is
   its exact symbolic twin;
 * :func:`rank` - full rank of a matrix or full accessibility rank of a system;
