@@ -358,7 +358,7 @@ def _solve_chains(structure, x_free_final, xf, responses, where: str) -> list[np
         target = np.array([xf[i] - x_free_final[i] for i in chain])
         c, *_ = np.linalg.lstsq(R, target, rcond=None)
         if not np.allclose(R @ c, target, rtol=1e-9, atol=1e-9 * (1 + np.max(np.abs(target)))):
-            raise ArgumentError(
+            raise _Unreachable(
                 "steer",
                 "method",
                 "a method whose inputs can reach the target",
@@ -1018,27 +1018,33 @@ def steer(
     if method == "sinusoids":
         pieces = _sinusoids(structure, x0, xf, T)
     elif method == "polynomial":
-        pieces = _default_excursion(lambda e: _polynomial(structure, x0, xf, T, e), excursion)
+        pieces = _default_excursion(lambda e: _polynomial(structure, x0, xf, T, e), excursion, x0, xf)
     else:
-        pieces = _default_excursion(lambda e: _piecewise(structure, x0, xf, T, e, segments), excursion)
+        piecewise = lambda e: _piecewise(structure, x0, xf, T, e, segments)  # noqa: E731
+        pieces = _default_excursion(piecewise, excursion, x0, xf)
     plan = Plan(system=system, transform=transform, method=method, q0=q0, qf=qf, duration=T, segments=pieces)
     check_in_domain(plan)
     return plan
 
 
-def _default_excursion(make: Callable[[float | None], list], excursion: float | None) -> list:
-    """``make(excursion)``; by default, with an excursion of 1 when x1 moves too little to steer the chains.
+class _Unreachable(ArgumentError):
+    """The generator inputs cannot steer a chain to its target (the least-squares solve misses it)."""
 
-    The default excursion is 0 when x1 changes, but a change of x1 far smaller than the chains' targets
-    (1e-8 against 1) leaves the generator input too small to reach them: the plan is then made again with
-    x1 going out and back.
+
+def _default_excursion(make: Callable[[float | None], list], excursion: float | None, x0, xf) -> list:
+    """``make(excursion)``; by default, made again with x1 out and back if x1's straight move cannot reach.
+
+    When x1 changes, the default excursion is 0; a change of x1 far smaller than the chains' targets (1e-8
+    against 1) can leave the generator too weak to reach them, and the plan is then made with an excursion
+    of 1.  A given excursion, or the default of an x1 that returns to its start (already 1), is not retried.
     """
-    try:
+    if excursion is not None or _generator_profile(x0, xf, 1.0, None)[1]:
         return make(excursion)
-    except ArgumentError:
-        if excursion is not None:
-            raise
-        return make(1.0)
+    try:
+        return make(None)
+    except _Unreachable:
+        pass  # retried below, outside the handler, so the second error does not carry the first
+    return make(1.0)
 
 
 def check_in_domain(plan: Plan, samples: int = 801) -> None:
@@ -1064,13 +1070,13 @@ def check_in_domain(plan: Plan, samples: int = 801) -> None:
     True
     """
     t = np.linspace(0.0, plan.duration, samples)
+    planner = "steer_flat" if plan.method == "flatness" else "steer"
     try:
         plan.states(t)
     except SingularConfigurationError as error:
         raise SingularConfigurationError(
-            f"steer: the {plan.method} plan leaves the domain of the chained coordinates ({error}); try a "
-            "longer "
-            "duration, a smaller excursion or another method",
+            f"{planner}: the {plan.method} plan leaves the domain of the chained coordinates ({error}); "
+            "try a longer duration, a smaller excursion or another method",
             states=error.states,
             reason=error.reason,
         ) from error
