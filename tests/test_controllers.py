@@ -17,7 +17,13 @@ from nonholonomic.control.controllers import (
     Saturation,
     smooth_saturation,
 )
-from nonholonomic.control.controllers.base import CHAINED_STATES, SIGNALS, chain_gains_from_poles
+from nonholonomic.control.controllers.base import (
+    CHAINED_INPUTS,
+    CHAINED_STATES,
+    SIGNALS,
+    chain_gains_from_poles,
+    chained_field,
+)
 
 real_pole = st.floats(-6.0, -0.2)
 
@@ -118,13 +124,16 @@ _chained_value = st.floats(-2.0, 2.0)
 
 
 def _chained_field():
-    """The (2, 2, 1) chained field ``F(x) u`` in the controllers' symbols, from the forms module."""
-    from nonholonomic.forms import chained_form
+    """The (2, 2, 1) chained field ``F(x)`` and the inputs u, in the controllers' symbols (from the forms)."""
+    return chained_field(), sp.Matrix(CHAINED_INPUTS)
 
-    chained = chained_form((2, 2, 1))
-    G = chained.G.xreplace(dict(zip(chained.states, CHAINED_STATES)))
-    u = sp.Matrix(sp.symbols("u1:5", real=True))
-    return G, u
+
+def test_the_laws_plant_is_the_seeds_chained_form():
+    # (3.24) as printed: x1' = u1, x2' = u2, x3' = x2 u1, x4' = u3, x5' = x4 u1, x6' = u4
+    x1, x2, x3, x4, x5, x6 = CHAINED_STATES
+    u1, u2, u3, u4 = CHAINED_INPUTS
+    G, u = _chained_field()
+    assert G * u == sp.Matrix([u1, u2, x2 * u1, u3, x4 * u1, u4]), f"chained field {(G * u).T}"
 
 
 def test_error_dynamics_are_the_jacobians_of_the_chained_field_along_the_reference():
@@ -222,9 +231,10 @@ def test_initial_compensator_starts_the_outputs_at_the_reference_rate():
     zeta0 = ctrl.initial_compensator(signals0)
     by_name = dict(zip(SIGNAL_NAMES, signals0))
     x0 = [by_name[f"xd{i}"] for i in range(1, 7)]
-    G, u = _chained_field()
-    z_dot = DynamicExtension.outputs().jacobian(CHAINED_STATES) * G * u  # u2, u3 do not reach z'
-    at_start = {**dict(zip(CHAINED_STATES, x0)), u[0]: zeta0[0], u[1]: 0, u[2]: 0, u[3]: zeta0[1]}
+    from nonholonomic.control.controllers.extension import output_derivatives
+
+    _, z_dot, _ = output_derivatives()  # z' along the extended field: free of the inputs
+    at_start = {**dict(zip(CHAINED_STATES, x0)), **dict(zip(ctrl.compensator_symbols, zeta0))}
     z_rate = np.array(z_dot.xreplace(at_start), dtype=float).ravel()
     expected = [by_name[f"zd{i}_dot"] for i in range(1, 5)]
     np.testing.assert_allclose(z_rate, expected, atol=1e-12)
@@ -235,10 +245,10 @@ def test_extended_system_is_the_chained_form_with_integrators_on_u1_and_u4():
     from nonholonomic.control.controllers.extension import extended_system
 
     state, inputs, field = extended_system()
-    G, u = _chained_field()
+    x1, x2, x3, x4, x5, x6 = CHAINED_STATES
     zeta1, zeta2 = state[6:]
     r1, u2, u3, r4 = inputs
-    expected = sp.Matrix([*(G * u).xreplace({u[0]: zeta1, u[1]: u2, u[2]: u3, u[3]: zeta2}), r1, r4])
+    expected = sp.Matrix([zeta1, u2, x2 * zeta1, u3, x4 * zeta1, zeta2, r1, r4])  # (4.26), corrected
     assert tuple(state[:6]) == CHAINED_STATES, f"the extended state starts with {state[:6]}"
     assert sp.simplify(field - expected) == sp.zeros(8, 1), f"extended field {field.T} != {expected.T}"
     assert set(state[6:]) == set(DynamicExtension().compensator_symbols), "the compensator states differ"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import sympy as sp
@@ -12,11 +13,13 @@ from ...core.validation import check_hurwitz, check_integer
 from ..trajectories import SIGNAL_NAMES, TIME
 
 __all__ = [
+    "CHAINED_INPUTS",
     "CHAINED_STATES",
     "SIGNALS",
     "Controller",
     "ControllerEvent",
     "chain_gains_from_poles",
+    "chained_field",
     "check_poles",
 ]
 
@@ -24,6 +27,30 @@ __all__ = [
 CHAINED_STATES: tuple[sp.Symbol, ...] = sp.symbols("x1:7", real=True)
 #: Symbols of the reference signals, by name (see :data:`nonholonomic.control.trajectories.SIGNAL_NAMES`).
 SIGNALS: dict[str, sp.Symbol] = {name: sp.Symbol(name, real=True) for name in SIGNAL_NAMES}
+#: Symbols of the four chained inputs u1..u4.
+CHAINED_INPUTS: tuple[sp.Symbol, ...] = sp.symbols("u1:5", real=True)
+
+
+@cache
+def chained_field() -> sp.Matrix:
+    """``G(x)`` of the (2, 2, 1) chained form (3.24) that the laws act on, in :data:`CHAINED_STATES`.
+
+    Derived by :func:`nonholonomic.forms.chained_form`; ``G(x) u`` with :data:`CHAINED_INPUTS` is the plant.
+
+    Returns
+    -------
+    sympy.Matrix
+        Shape (6, 4).
+
+    Examples
+    --------
+    >>> (chained_field() * sp.Matrix(CHAINED_INPUTS)).T
+    Matrix([[u1, u2, u1*x2, u3, u1*x4, u4]])
+    """
+    from ...forms import chained_form
+
+    chained = chained_form((2, 2, 1))
+    return chained.G.xreplace(dict(zip(chained.states, CHAINED_STATES)))
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,15 @@ from collections.abc import Sequence
 import numpy as np
 import sympy as sp
 
-from .base import CHAINED_STATES, SIGNALS, Controller, ControllerEvent, chain_gains_from_poles, check_poles
+from .base import (
+    CHAINED_STATES,
+    SIGNALS,
+    Controller,
+    ControllerEvent,
+    chain_gains_from_poles,
+    chained_field,
+    check_poles,
+)
 
 __all__ = ["DynamicExtension"]
 
@@ -99,12 +107,7 @@ class DynamicExtension(Controller):
         >>> H.rank()
         2
         """
-        from ...forms import chained_form
-
-        chained = chained_form((2, 2, 1))
-        z = DynamicExtension.outputs()
-        G = chained.G.xreplace(dict(zip(chained.states, CHAINED_STATES)))
-        return z.jacobian(CHAINED_STATES) * G
+        return DynamicExtension.outputs().jacobian(CHAINED_STATES) * chained_field()
 
     @staticmethod
     def decoupling_matrix() -> sp.Matrix:
@@ -119,13 +122,10 @@ class DynamicExtension(Controller):
         [x4,     0, zeta1, 0],
         [ 0,     0,     0, 1]])
         """
-        from .extension import extended_system
+        from .extension import extended_system, output_derivatives
 
-        state, inputs, field = extended_system()  # (x, zeta), (r1, u2, u3, r4), u1 = zeta1, u4 = zeta2
-        z = DynamicExtension.outputs()
-        zdot = z.jacobian(state) * field
-        zddot = zdot.jacobian(state) * field
-        return zddot.jacobian(inputs)
+        _, inputs, _ = extended_system()  # (x, zeta), (r1, u2, u3, r4), u1 = zeta1, u4 = zeta2
+        return output_derivatives()[2].jacobian(inputs)
 
     @classmethod
     def decoupling_determinant(cls) -> sp.Expr:

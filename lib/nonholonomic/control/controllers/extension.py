@@ -1,6 +1,6 @@
 """The dynamic extension of the chained form (seed §4.4) and the error dynamics it makes linear.
 
-:func:`extended_system` is the one place the extended field is written: the chained form (3.24) with
+:func:`extended_system` is the one place the extended field is built: the chained form (3.24) with
 ``u1 = zeta1``, ``u4 = zeta2`` and the integrators ``zeta1' = r1``, ``zeta2' = r4`` (4.26).
 :class:`~nonholonomic.control.controllers.DynamicExtension` derives its decoupling matrix (4.27) from it.
 With
@@ -16,7 +16,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from .base import CHAINED_STATES
+from .base import CHAINED_STATES, chained_field
 
 __all__ = ["extended_system", "output_derivatives", "pd_response", "predicted_zeta1", "zeta1_minimum"]
 
@@ -43,11 +43,10 @@ def extended_system() -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...], sp.
     >>> field.T
     Matrix([[zeta1, u2, x2*zeta1, u3, x4*zeta1, zeta2, r1, r4]])
     """
-    x = CHAINED_STATES
     zeta1, zeta2 = sp.symbols("zeta1 zeta2", real=True)
     r1, u2, u3, r4 = sp.symbols("r1 u2 u3 r4", real=True)
-    field = sp.Matrix([zeta1, u2, x[1] * zeta1, u3, x[3] * zeta1, zeta2, r1, r4])
-    return (*x, zeta1, zeta2), (r1, u2, u3, r4), field
+    plant = chained_field() * sp.Matrix([zeta1, u2, u3, zeta2])  # u1 = zeta1, u4 = zeta2
+    return (*CHAINED_STATES, zeta1, zeta2), (r1, u2, u3, r4), sp.Matrix([*plant, r1, r4])
 
 
 @cache
@@ -65,9 +64,10 @@ def output_derivatives() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     >>> zdot.T
     Matrix([[zeta1, x2*zeta1, x4*zeta1, zeta2]])
     """
+    from .dynamic import DynamicExtension
+
     state, _, field = extended_system()
-    x = CHAINED_STATES
-    z = sp.Matrix([x[0], x[2], x[4], x[5]])
+    z = DynamicExtension.outputs()
     zdot = z.jacobian(state) * field
     zddot = zdot.jacobian(state) * field
     return z, zdot, zddot.applyfunc(sp.expand)
