@@ -106,10 +106,22 @@ def test_each_row_names_real_code_and_tests_that_exercise_it(equation, implement
         assert path.is_file(), f"({equation}): tests/{test_file} does not exist"
         sources[test_file] = path.read_text(encoding="utf-8")
     for name in names:
-        short = name.split(".")[-1]
-        assert any(re.search(rf"\b{re.escape(short)}\b", text) for text in sources.values()), (
-            f"({equation}): none of {test_files} uses {short}"
+        used = _mentions(name)
+        assert any(all(re.search(pattern, text) for pattern in used) for text in sources.values()), (
+            f"({equation}): none of {test_files} uses {name} (looked for {used})"
         )
+
+
+def _mentions(name: str) -> list[str]:
+    """Patterns a test file that exercises ``name`` contains: a method or property as an attribute access.
+
+    ``DynamicExtension.law`` needs ``.law`` (a bare word ``law`` would match a comment or another name);
+    the class itself may be reached through an instance or a factory, so it is not required.
+    """
+    *owners, attribute = name.split(".")
+    if owners and owners[-1][:1].isupper():
+        return [rf"\.{re.escape(attribute)}\b"]
+    return [rf"\b{re.escape(attribute)}\b"]
 
 
 def test_every_erratum_named_in_the_table_is_one_of_the_library_errata():
