@@ -705,6 +705,8 @@ def ltv_gramian(
 class _GramianEquations:
     """``d/ds (Phi(t0, s), W)`` for :func:`ltv_gramian`: A and B checked, their evaluations bounded."""
 
+    where = "ltv_gramian"
+
     def __init__(self, A: Callable, B: Callable, n: int, window: tuple[float, float], limit: int) -> None:
         self.A, self.B, self.n, self.window, self.limit = A, B, n, window, limit
         self.calls = 0
@@ -718,7 +720,7 @@ class _GramianEquations:
         with np.errstate(over="ignore", invalid="ignore"):
             PB = Psi @ Bs
             out = np.concatenate([(-Psi @ As).ravel(), (PB @ PB.T).ravel()])
-        return check_finite_result(out, where="ltv_gramian", arguments="A, B")
+        return check_finite_result(out, where=self.where, arguments="A, B")
 
     def _count(self, s: float) -> None:
         """Refuse data that needs more than ``limit`` evaluations (never left running)."""
@@ -726,7 +728,7 @@ class _GramianEquations:
         if self.calls > self.limit:
             t0, t1 = self.window
             raise ArgumentError(
-                "ltv_gramian",
+                self.where,
                 "A, B",
                 f"moderate enough to integrate on [{t0:g}, {t1:g}] within {self.limit} evaluations",
                 received_text=f"data that stalled the integration at s = {s:.6g}",
@@ -735,7 +737,7 @@ class _GramianEquations:
 
     def _matrices(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         """A(s) of shape (n, n) and B(s) as an (n, m) matrix, checked."""
-        where, n = "ltv_gramian", self.n
+        where, n = self.where, self.n
         As = check_returned(self.A(s), f"A({s:g})", where=where, shape=(n, n))
         Bs = check_returned(self.B(s), f"B({s:g})", where=where)
         if Bs.ndim not in (1, 2) or Bs.shape[0] != n:

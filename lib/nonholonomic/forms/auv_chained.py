@@ -143,7 +143,7 @@ class AUVChainedTransform:
         self.rotation = rotation_matrix(phi, theta, psi)
         self._coordinates()
         self._inputs()
-        self._inverse()
+        self._derive_inverse()
         self._guards = compile_matrix(
             sp.Matrix([sp.cos(psi), sp.cos(theta), 1 + self.rotation.trace()]), self.states
         )
@@ -193,7 +193,7 @@ class AUVChainedTransform:
                 raise AssertionError(f"input map entry {a} != {b}")
         self.beta_inverse = self._invert_beta()
 
-    def _inverse(self) -> None:
+    def _derive_inverse(self) -> None:
         """The closed-form inverse of the coordinate map: psi, theta, then phi = alpha + 2 atan(x6)."""
         _, _, _, _, theta, psi = self.states
         X = self.chained_states

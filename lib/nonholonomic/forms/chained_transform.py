@@ -209,7 +209,6 @@ class ChainedTransform:
         self.chained_states = self.chained.states
         self.attempts = tuple(attempts)
         self._values = ctx.values
-        self._ctx = ctx
         self._store(candidate)
         self._compile_domain(ctx)
         self._compile_maps(ctx)
