@@ -349,23 +349,7 @@ def field_values(system, points) -> dict[str, np.ndarray]:
         raise ValueError(f"field_values draws two-input systems; {system.name} has {system.m} inputs")
     points = np.atleast_2d(np.asarray(points, dtype=float))
     system.check_configuration(points)
-    full = _with_parameters(system, points)
-    return {name: _compiled(system, f)(full)[..., 0] for name, f in _fields(system).items()}
-
-
-def _compiled(system, field):
-    """``field`` (a sympy column) compiled in the model's states then its parameters."""
-    from ..core.numeric import compile_matrix
-
-    return compile_matrix(field, (*system.states, *system.parameters))
-
-
-def _with_parameters(system, points: np.ndarray) -> np.ndarray:
-    """A state (n,) or states (N, n) followed by the model's parameter values: :func:`_compiled`'s input."""
-    values = list(system.parameters.values())
-    if points.ndim == 1:
-        return np.r_[points, values]
-    return np.column_stack([points, np.tile(values, (len(points), 1))])
+    return {name: system.evaluate(f, points)[..., 0] for name, f in _fields(system).items()}
 
 
 def vector_fields(
@@ -473,8 +457,7 @@ def _switching_loop(ax, system, centre: np.ndarray, eps: float) -> None:
     g1, g2 = system.fields
     b = bracket(g1, g2, system.states)
     third = (bracket(g1, b, system.states) + bracket(g2, b, system.states)) / 2
-    at = _with_parameters(system, centre)
-    predicted = eps**2 * _compiled(system, b)(at)[:, 0] + eps**3 * _compiled(system, third)(at)[:, 0]
+    predicted = eps**2 * system.evaluate(b, centre)[:, 0] + eps**3 * system.evaluate(third, centre)[:, 0]
     ax.plot(
         *corners[:, :2].T,
         "-o",
