@@ -232,6 +232,31 @@ def browser_context(tmp_path_factory):
         playwright.stop()
 
 
+@pytest.fixture
+def open_page(browser_context):
+    """``with open_page(prefix, cleanup=...) as page``: a new page, screenshotted to
+    ``{prefix}-failure.png`` when the block fails, then closed (and ``cleanup()`` called, for example to
+    stop the notebook's kernel)."""
+
+    @contextlib.contextmanager
+    def opened(prefix: Path, *, cleanup=None):
+        page = browser_context.new_page()
+        try:
+            yield page
+        except BaseException:
+            with contextlib.suppress(Exception):
+                page.screenshot(path=f"{prefix}-failure.png", full_page=True)
+            raise
+        finally:
+            with contextlib.suppress(Exception):
+                page.close()
+            if cleanup is not None:
+                with contextlib.suppress(Exception):
+                    cleanup()
+
+    return opened
+
+
 @pytest.fixture(scope="session")
 def artifacts() -> Path:
     """Where screenshots go (test-artifacts/ui, git-ignored)."""

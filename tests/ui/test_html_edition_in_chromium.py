@@ -11,7 +11,6 @@ Skipped (with the reason) when playwright or Debian's Chromium is missing, as th
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
 from pathlib import Path
 
@@ -40,18 +39,17 @@ def _page(tmp_path: Path) -> Path:
     return page
 
 
-def test_the_player_plays_offline_and_the_solution_opens_on_a_click(browser_context, artifacts, tmp_path):
+def test_the_player_plays_offline_and_the_solution_opens_on_a_click(open_page, artifacts, tmp_path):
     page_file = _page(tmp_path)
-    page = browser_context.new_page()
     refused = []
 
     def offline(route):
         refused.append(route.request.url)
         route.abort()
 
-    page.route(lambda url: not url.startswith(("file:", "data:")), offline)
     prefix = artifacts / "html-edition-player"
-    try:
+    with open_page(prefix) as page:
+        page.route(lambda url: not url.startswith(("file:", "data:")), offline)
         page.goto(page_file.as_uri())
         player = page.locator(".nh-viewer").first
         player.scroll_into_view_if_needed()
@@ -75,10 +73,3 @@ def test_the_player_plays_offline_and_the_solution_opens_on_a_click(browser_cont
         page.get_by_text("Solution (click to show)").click()
         assert solution.is_visible(), "a click on the summary must show the solution"
         assert not refused, f"the page asked the network for {refused[:3]}"
-    except BaseException:
-        with contextlib.suppress(Exception):
-            page.screenshot(path=f"{prefix}-failure.png", full_page=True)
-        raise
-    finally:
-        with contextlib.suppress(Exception):
-            page.close()

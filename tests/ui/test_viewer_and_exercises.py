@@ -13,7 +13,6 @@ Screenshots go to ``test-artifacts/ui/``.
 
 from __future__ import annotations
 
-import contextlib
 import re
 
 from test_widgets_in_jupyterlab import (
@@ -86,10 +85,9 @@ def _open(page, lab_server, notebook):
     page.wait_for_function(KERNEL_IDLE_JS, arg=notebook, timeout=OPEN_TIMEOUT_MS)
 
 
-def test_the_viewer_plays(lab_server, browser_context, artifacts):
-    page = browser_context.new_page()
+def test_the_viewer_plays(lab_server, open_page, artifacts):
     prefix = artifacts / f"{_stem(VIEWER_NOTEBOOK)}-viewer"
-    try:
+    with open_page(prefix, cleanup=lambda: lab_server.shutdown_kernel_of(VIEWER_NOTEBOOK)) as page:
         page.goto(
             f"{lab_server.url}/lab/workspaces/ui-viewer/tree/{VIEWER_NOTEBOOK}", timeout=OPEN_TIMEOUT_MS
         )
@@ -127,15 +125,6 @@ def test_the_viewer_plays(lab_server, browser_context, artifacts):
         )
         assert_no_errors(page, VIEWER_NOTEBOOK)
         print(f"viewer: {clock_before!r} -> {clock_after!r}")
-    except BaseException:
-        with contextlib.suppress(Exception):
-            page.screenshot(path=f"{prefix}-failure.png", full_page=True)
-        raise
-    finally:
-        with contextlib.suppress(Exception):
-            page.close()
-        with contextlib.suppress(Exception):
-            lab_server.shutdown_kernel_of(VIEWER_NOTEBOOK)
 
 
 def _run_cell(page, notebook, index, timeout_ms=60_000):
@@ -164,10 +153,9 @@ def _type_into(page, notebook, index, source):
     page.keyboard.insert_text(source)
 
 
-def test_an_exercise_check_prints_its_feedback(lab_server, browser_context, artifacts):
-    page = browser_context.new_page()
+def test_an_exercise_check_prints_its_feedback(lab_server, open_page, artifacts):
     prefix = artifacts / f"{_stem(EXERCISE_NOTEBOOK)}-exercise"
-    try:
+    with open_page(prefix, cleanup=lambda: lab_server.shutdown_kernel_of(EXERCISE_NOTEBOOK)) as page:
         _open(page, lab_server, EXERCISE_NOTEBOOK)
         page.locator(NOTEBOOK).click(position={"x": 5, "y": 5})
         imports = page.evaluate(CELL_INDEX_JS, [EXERCISE_NOTEBOOK, "import "])
@@ -206,12 +194,3 @@ def test_an_exercise_check_prints_its_feedback(lab_server, browser_context, arti
         )
         assert_no_errors(page, EXERCISE_NOTEBOOK)
         print(f"exercise {EXERCISE}: {untouched!r} | {wrong!r} | {right[:60]!r}")
-    except BaseException:
-        with contextlib.suppress(Exception):
-            page.screenshot(path=f"{prefix}-failure.png", full_page=True)
-        raise
-    finally:
-        with contextlib.suppress(Exception):
-            page.close()
-        with contextlib.suppress(Exception):
-            lab_server.shutdown_kernel_of(EXERCISE_NOTEBOOK)

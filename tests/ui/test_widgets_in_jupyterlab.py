@@ -15,7 +15,6 @@ names in ``notebooks/``), e.g.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
 import time
@@ -228,13 +227,12 @@ def move_slider_and_check_redraw(page, explorer, notebook: str, shot_prefix) -> 
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[_stem(n) for n in NOTEBOOKS])
-def test_explorers_redraw_in_jupyterlab(notebook, lab_server, browser_context, artifacts):
+def test_explorers_redraw_in_jupyterlab(notebook, lab_server, open_page, artifacts):
     source = NOTEBOOK_DIR / notebook
     if not source.is_file():
         pytest.fail(f"{notebook} is not in notebooks/ (update NOTEBOOKS in {__name__})")
-    page = browser_context.new_page()
     prefix = artifacts / _stem(notebook)
-    try:
+    with open_page(prefix, cleanup=lambda: lab_server.shutdown_kernel_of(notebook)) as page:
         # A workspace per notebook, so no tab of an earlier test is restored next to it.
         page.goto(f"{lab_server.url}/lab/workspaces/ui-{_stem(notebook)}/tree/{notebook}",
                   timeout=OPEN_TIMEOUT_MS)
@@ -248,12 +246,3 @@ def test_explorers_redraw_in_jupyterlab(notebook, lab_server, browser_context, a
         ]
         assert_no_errors(page, notebook)  # the redraws raised nothing either
         print(f"{notebook}: {results}")
-    except BaseException:
-        with contextlib.suppress(Exception):
-            page.screenshot(path=f"{prefix}-failure.png", full_page=True)
-        raise
-    finally:
-        with contextlib.suppress(Exception):
-            page.close()
-        with contextlib.suppress(Exception):
-            lab_server.shutdown_kernel_of(notebook)
