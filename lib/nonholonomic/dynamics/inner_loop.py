@@ -125,47 +125,6 @@ def _clip(x, limit):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _speed_through_water(y, pt):
-    """``u_r`` and ``|nu_r|``: the surge and the speed through the water (a horizontal current)."""
-    cf, sf, ct, st = math.cos(y[3]), math.sin(y[3]), math.cos(y[4]), math.sin(y[4])
-    cp, sp = math.cos(y[5]), math.sin(y[5])
-    vn, ve = pt[CURRENT], pt[CURRENT + 1]
-    # the current in body axes (R^T v_c for a horizontal current), for the speed through the water
-    cu = cp * ct * vn + sp * ct * ve
-    cv = (-sp * cf + cp * st * sf) * vn + (cp * cf + sf * st * sp) * ve
-    cw = (sp * sf + cp * cf * st) * vn + (-cp * sf + st * sp * cf) * ve
-    ur, vr, wr = y[6] - cu, y[7] - cv, y[8] - cw
-    return ur, math.sqrt(ur * ur + vr * vr + wr * wr)
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _rpm_for_thrust(pt, X_req, U_true):
-    """The rpm whose thrust (at the advance speed of ``U_true``) is ``X_req``, unclipped."""
-    rho_d4, kt0, kt_slope = pt[PROP], pt[PROP + 2], pt[PROP + 4]
-    wake, t_ded = pt[PROP + 6], pt[PROP + 7]
-    x_p = X_req / ((1.0 - t_ded) * rho_d4)
-    if x_p >= 0.0:
-        b = kt_slope * wake * U_true
-        n_rps = (-b + math.sqrt(b * b + 4.0 * kt0 * x_p)) / (2.0 * kt0)
-    else:
-        n_rps = -math.sqrt(-x_p / kt0)
-    return 60.0 * n_rps
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _propeller_roll_moment(y, pt, U_true):
-    """The propeller's roll moment at the present rpm (the loop compensates it)."""
-    wake, n_max = pt[PROP + 6], pt[PROP + 9]
-    n_now = _clip(y[16], n_max) / 60.0
-    va = wake * U_true
-    if n_now > 0.0:
-        K_prop = pt[PROP + 1] * (pt[PROP + 3] * n_now * n_now + pt[PROP + 5] * va * n_now)
-    else:
-        K_prop = -pt[PROP + 1] * pt[PROP + 3] * n_now * n_now
-    return K_prop * pt[PROP + 8]
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
 def inner_commands(y, pt, o, c_u, c_p, c_q, c_r, z_u, z_p, z_q, z_r):
     """Fin and propeller commands and integrator rates for the kinematic commands ``(c_u, c_p, c_q, c_r)``.
 
@@ -201,8 +160,17 @@ def inner_commands(y, pt, o, c_u, c_p, c_q, c_r, z_u, z_p, z_q, z_r):
     >>> k[8], k[9]                     # the yaw integrator stops (anti-windup); steering and roll saturated
     (0.0, 3.0)
     """
+    phi, theta, psi = y[3], y[4], y[5]
     u, p, q, r = y[6], y[9], y[10], y[11]
-    ur, U_true = _speed_through_water(y, pt)
+    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    vn, ve = pt[CURRENT], pt[CURRENT + 1]
+    # the current in body axes (R^T v_c for a horizontal current), for the speed through the water
+    cu = cp * ct * vn + sp * ct * ve
+    cv = (-sp * cf + cp * st * sf) * vn + (cp * cf + sf * st * sp) * ve
+    cw = (sp * sf + cp * cf * st) * vn + (-cp * sf + st * sp * cf) * ve
+    ur, vr, wr = u - cu, y[7] - cv, y[8] - cw
+    U_true = math.sqrt(ur * ur + vr * vr + wr * wr)
     U = max(U_true, pt[o + 20])
     U2 = U * U
     e_u, e_p, e_q, e_r = c_u - u, c_p - p, c_q - q, c_r - r
@@ -211,13 +179,26 @@ def inner_commands(y, pt, o, c_u, c_p, c_q, c_r, z_u, z_p, z_q, z_r):
     X_req = (
         pt[o + 8] * (pt[o + 0] * e_u + pt[o + 4] * z_u) + pt[o + 16] * abs(ur) * ur + pt[o + 12] * fade * ur
     )
-    rpm_raw = _rpm_for_thrust(pt, X_req, U_true)
-    rpm = _clip(rpm_raw, pt[PROP + 9])
-    wzg, ct, sf, st = pt[o + 22], math.cos(y[4]), math.sin(y[3]), math.sin(y[4])
-    K_req = (
-        pt[o + 9] * (pt[o + 1] * e_p + pt[o + 5] * z_p) + pt[o + 13] * p + wzg * ct * sf
-        - _propeller_roll_moment(y, pt, U_true)
-    )  # fmt: skip
+    rho_d4, kt0, kt_slope = pt[PROP], pt[PROP + 2], pt[PROP + 4]
+    wake, t_ded, n_max = pt[PROP + 6], pt[PROP + 7], pt[PROP + 9]
+    x_p = X_req / ((1.0 - t_ded) * rho_d4)
+    if x_p >= 0.0:
+        b = kt_slope * wake * U_true
+        n_rps = (-b + math.sqrt(b * b + 4.0 * kt0 * x_p)) / (2.0 * kt0)
+    else:
+        n_rps = -math.sqrt(-x_p / kt0)
+    rpm_raw = 60.0 * n_rps
+    rpm = _clip(rpm_raw, n_max)
+    # the propeller's roll moment at the present rpm (the loop compensates it)
+    n_now = _clip(y[16], n_max) / 60.0
+    va = wake * U_true
+    if n_now > 0.0:
+        K_prop = pt[PROP + 1] * (pt[PROP + 3] * n_now * n_now + pt[PROP + 5] * va * n_now)
+    else:
+        K_prop = -pt[PROP + 1] * pt[PROP + 3] * n_now * n_now
+    K_prop *= pt[PROP + 8]
+    wzg = pt[o + 22]
+    K_req = pt[o + 9] * (pt[o + 1] * e_p + pt[o + 5] * z_p) + pt[o + 13] * p + wzg * ct * sf - K_prop
     M_req = pt[o + 10] * (pt[o + 2] * e_q + pt[o + 6] * z_q) + pt[o + 14] * q + wzg * st
     N_req = pt[o + 11] * (pt[o + 3] * e_r + pt[o + 7] * z_r) + pt[o + 15] * r
     limit = pt[DELTA_MAX]
@@ -229,8 +210,10 @@ def inner_commands(y, pt, o, c_u, c_p, c_q, c_r, z_u, z_p, z_q, z_r):
     roll_limit = min(pt[o + 21], limit - max(abs(d_s), abs(d_r)))
     d_phi_raw = K_req / (pt[o + 17] * U2)
     d_phi = _clip(d_phi_raw, roll_limit)
-    sat_u, sat_p, sat_q, sat_r = rpm != rpm_raw, d_phi != d_phi_raw, d_s != d_s_raw, d_r != d_r_raw
-    # a saturated channel stops integrating (anti-windup)
+    sat_u = rpm != rpm_raw
+    sat_p = d_phi != d_phi_raw
+    sat_q = d_s != d_s_raw
+    sat_r = d_r != d_r_raw
     dz_u = 0.0 if sat_u else e_u
     dz_p = 0.0 if sat_p else e_p
     dz_q = 0.0 if sat_q else e_q

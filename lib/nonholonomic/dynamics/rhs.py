@@ -106,185 +106,12 @@ def _row(p, base, i, a0, a1, a2, a3, a4, a5):
 
 
 @numba.njit(**_OPTIONS)
-def _matvec(p, base, a0, a1, a2, a3, a4, a5):
-    """The 6 x 6 matrix stored row by row at ``p[base:]`` times ``(a0, ..., a5)``."""
-    return (
-        _row(p, base, 0, a0, a1, a2, a3, a4, a5),
-        _row(p, base, 1, a0, a1, a2, a3, a4, a5),
-        _row(p, base, 2, a0, a1, a2, a3, a4, a5),
-        _row(p, base, 3, a0, a1, a2, a3, a4, a5),
-        _row(p, base, 4, a0, a1, a2, a3, a4, a5),
-        _row(p, base, 5, a0, a1, a2, a3, a4, a5),
-    )
-
-
-@numba.njit(**_OPTIONS)
 def _clip(x, limit):
     if x > limit:
         return limit
     if x < -limit:
         return -limit
     return x
-
-
-@numba.njit(**_OPTIONS)
-def _rotation(cf, sf, ct, st, cp, sp):
-    """The entries of ``R = Rz(psi) Ry(theta) Rx(phi)`` row by row, from the sines and cosines."""
-    return (
-        cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,
-        sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,
-        -st, ct * sf, ct * cf,
-    )  # fmt: skip
-
-
-@numba.njit(**_OPTIONS)
-def _current(p, cf, sf, ct, st, cp, sp, pp, q, r):
-    """The current's body components ``R^T v_c`` and their rate (the current is constant in NED)."""
-    R00, R01, R02, R10, R11, R12, R20, R21, R22 = _rotation(cf, sf, ct, st, cp, sp)
-    vn, ve, vd = p[CURRENT], p[CURRENT + 1], p[CURRENT + 2]
-    cu = R00 * vn + R10 * ve + R20 * vd
-    cv = R01 * vn + R11 * ve + R21 * vd
-    cw = R02 * vn + R12 * ve + R22 * vd
-    return cu, cv, cw, -(q * cw - r * cv), -(r * cu - pp * cw), -(pp * cv - q * cu)
-
-
-@numba.njit(**_OPTIONS)
-def _coriolis(p, ur, vr, wr, pp, q, r):
-    """``C(nu) nu`` of the rigid body and the added mass (Kirchhoff form) at the relative velocity."""
-    a0, a1, a2, a3, a4, a5 = _matvec(p, MRB, ur, vr, wr, pp, q, r)
-    b0, b1, b2, b3, b4, b5 = _matvec(p, MA, ur, vr, wr, pp, q, r)
-    e0, e1, e2 = a0 + b0, a1 + b1, a2 + b2
-    e3, e4, e5 = a3 + b3, a4 + b4, a5 + b5
-    # C nu = [nu2 x e1 ; nu1 x e1 + nu2 x e2]
-    C0 = q * e2 - r * e1
-    C1 = r * e0 - pp * e2
-    C2 = pp * e1 - q * e0
-    C3 = vr * e2 - wr * e1 + q * e5 - r * e4
-    C4 = wr * e0 - ur * e2 + r * e3 - pp * e5
-    C5 = ur * e1 - vr * e0 + pp * e4 - q * e3
-    if p[KEEP_MUNK] == 0.0:  # the entries of C_A the reference drops (skew pairs)
-        C0 -= b2 * q - b1 * r
-        C1 -= b0 * r
-        C2 -= -b0 * q
-        C4 -= -b2 * ur + b0 * wr
-        C5 -= b1 * ur - b0 * vr
-    return C0, C1, C2, C3, C4, C5
-
-
-@numba.njit(**_OPTIONS)
-def _damping_and_coriolis(p, U, ur, vr, wr, pp, q, r):
-    """``-D nu - C(nu) nu``: linear damping, fading in surge and sway with the relative speed ``U``."""
-    C0, C1, C2, C3, C4, C5 = _coriolis(p, ur, vr, wr, pp, q, r)
-    fade = math.exp(-p[DECAY] * U)
-    return (
-        -p[DLIN] * fade * ur - C0,
-        -p[DLIN + 1] * fade * vr - C1,
-        -p[DLIN + 2] * wr - C2,
-        -p[DLIN + 3] * pp - C3,
-        -p[DLIN + 4] * q - C4,
-        -p[DLIN + 5] * r - C5,
-    )
-
-
-@numba.njit(**_OPTIONS)
-def _restoring(p, cf, sf, ct, st, f0, f1, f2, f3, f4, f5):
-    """``f - g(eta)``: the restoring forces of weight and buoyancy moved to the right-hand side."""
-    Wt, Bt = p[W], p[B]
-    gx, gy, gz = p[RG] * Wt - p[RB] * Bt, p[RG + 1] * Wt - p[RB + 1] * Bt, p[RG + 2] * Wt - p[RB + 2] * Bt
-    f0 -= (Wt - Bt) * st
-    f1 -= -(Wt - Bt) * ct * sf
-    f2 -= -(Wt - Bt) * ct * cf
-    f3 -= -gy * ct * cf + gz * ct * sf
-    f4 -= gz * st + gx * ct * cf
-    f5 -= -gx * ct * sf - gy * st
-    return f0, f1, f2, f3, f4, f5
-
-
-@numba.njit(**_OPTIONS)
-def _cross_flow(p, vr, r, f1, f5):
-    """Sway force and yaw moment with the cross-flow drag (strip theory) added."""
-    n_strips = int(p[NSTRIP])
-    length = p[LENGTH]
-    dx = length / n_strips
-    k_cf = 0.5 * p[RHO] * p[DIAM] * p[CD2D] * dx
-    for i in range(n_strips + 1):
-        x = -0.5 * length + i * dx
-        c = vr + x * r
-        f1 -= k_cf * abs(c) * c
-        f5 -= k_cf * x * abs(c) * c
-    return f1, f5
-
-
-@numba.njit(**_OPTIONS)
-def _hull_lift_drag(p, ur, wr, U2, f0, f2):
-    """Surge and heave forces with the hull's lift and drag at the angle of attack added."""
-    alpha = math.atan2(wr, ur)
-    cl = p[CLA] * alpha
-    cd = p[CD0] + cl * cl * p[INDUCED]
-    qs = 0.5 * p[RHO] * U2 * p[S_REF]
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    f0 += -ca * qs * cd + sa * qs * cl
-    f2 += -sa * qs * cd - ca * qs * cl
-    return f0, f2
-
-
-@numba.njit(**_OPTIONS)
-def _fins(p, y, ur, vr, wr, f1, f2, f3, f4, f5):
-    """The forces and moments with the lift of the four fins (at their saturated angles) added."""
-    limit = p[DELTA_MAX]
-    for k in range(4):
-        base = FIN + 6 * k
-        s_a, c_a = p[base + 4], p[base + 5]
-        delta = _clip(y[12 + k], limit)
-        Uf2 = ur * ur + (vr * s_a) ** 2 + (wr * c_a) ** 2
-        lift = p[base] * delta * Uf2
-        Fy, Fz = lift * s_a, -lift * c_a
-        px, py, pz = p[base + 1], p[base + 2], p[base + 3]
-        f1 += Fy
-        f2 += Fz
-        f3 += py * Fz - pz * Fy
-        f4 += -px * Fz
-        f5 += px * Fy
-    return f1, f2, f3, f4, f5
-
-
-@numba.njit(**_OPTIONS)
-def _propeller(p, y, U, f0, f3):
-    """Surge force and roll moment with the propeller's thrust and torque (at the saturated rpm) added."""
-    n = _clip(y[16], p[PROP + 9]) / 60.0
-    va = p[PROP + 6] * U
-    if n > 0.0:
-        X = p[PROP] * (p[PROP + 2] * abs(n) * n + p[PROP + 4] * va * abs(n))
-        K = p[PROP + 1] * (p[PROP + 3] * abs(n) * n + p[PROP + 5] * va * abs(n))
-    else:
-        X = p[PROP] * p[PROP + 2] * abs(n) * n
-        K = p[PROP + 1] * p[PROP + 3] * abs(n) * n
-    f0 += (1.0 - p[PROP + 7]) * X
-    f3 += p[PROP + 8] * K
-    return f0, f3
-
-
-@numba.njit(**_OPTIONS)
-def _kinematics(cf, sf, ct, st, cp, sp, u, v, w, pp, q, r, out):
-    """``eta' = J(eta) nu`` into ``out[0:6]``."""
-    R00, R01, R02, R10, R11, R12, R20, R21, R22 = _rotation(cf, sf, ct, st, cp, sp)
-    out[0] = R00 * u + R01 * v + R02 * w
-    out[1] = R10 * u + R11 * v + R12 * w
-    out[2] = R20 * u + R21 * v + R22 * w
-    out[3] = pp + (sf * q + cf * r) * st / ct
-    out[4] = cf * q - sf * r
-    out[5] = (sf * q + cf * r) / ct
-
-
-@numba.njit(**_OPTIONS)
-def _actuators(p, y, c0, c1, c2, c3, c4, out):
-    """The actuators' first-order lags towards the saturated commands into ``out[12:17]``."""
-    limit, t_delta = p[DELTA_MAX], p[T_DELTA]
-    out[12] = (_clip(c0, limit) - y[12]) / t_delta
-    out[13] = (_clip(c1, limit) - y[13]) / t_delta
-    out[14] = (_clip(c2, limit) - y[14]) / t_delta
-    out[15] = (_clip(c3, limit) - y[15]) / t_delta
-    out[16] = (_clip(c4, p[PROP + 9]) - y[16]) / p[PROP + 10]
 
 
 @numba.njit(**_OPTIONS)
@@ -311,26 +138,136 @@ def torpedo_model(y, p, c0, c1, c2, c3, c4, out):
     >>> out[12:].round(4)           # the rudders start to move at (0.1 - 0) / T_delta
     array([ 1., -1.,  0.,  0.,  0.])
     """
+    phi, theta, psi = y[3], y[4], y[5]
     u, v, w, pp, q, r = y[6], y[7], y[8], y[9], y[10], y[11]
-    cf, sf = math.cos(y[3]), math.sin(y[3])
-    ct, st = math.cos(y[4]), math.sin(y[4])
-    cp, sp = math.cos(y[5]), math.sin(y[5])
-    cu, cv, cw, dcu, dcv, dcw = _current(p, cf, sf, ct, st, cp, sp, pp, q, r)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    R00, R01, R02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
+    R10, R11, R12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
+    R20, R21, R22 = -st, ct * sf, ct * cf
+    # current: body components and their rate (constant in NED)
+    vn, ve, vd = p[CURRENT], p[CURRENT + 1], p[CURRENT + 2]
+    cu = R00 * vn + R10 * ve + R20 * vd
+    cv = R01 * vn + R11 * ve + R21 * vd
+    cw = R02 * vn + R12 * ve + R22 * vd
+    dcu = -(q * cw - r * cv)
+    dcv = -(r * cu - pp * cw)
+    dcw = -(pp * cv - q * cu)
     ur, vr, wr = u - cu, v - cv, w - cw
+    # Coriolis of the rigid body and of the added mass (Kirchhoff form), at the relative velocity
+    a0 = _row(p, MRB, 0, ur, vr, wr, pp, q, r)
+    a1 = _row(p, MRB, 1, ur, vr, wr, pp, q, r)
+    a2 = _row(p, MRB, 2, ur, vr, wr, pp, q, r)
+    a3 = _row(p, MRB, 3, ur, vr, wr, pp, q, r)
+    a4 = _row(p, MRB, 4, ur, vr, wr, pp, q, r)
+    a5 = _row(p, MRB, 5, ur, vr, wr, pp, q, r)
+    b0 = _row(p, MA, 0, ur, vr, wr, pp, q, r)
+    b1 = _row(p, MA, 1, ur, vr, wr, pp, q, r)
+    b2 = _row(p, MA, 2, ur, vr, wr, pp, q, r)
+    b3 = _row(p, MA, 3, ur, vr, wr, pp, q, r)
+    b4 = _row(p, MA, 4, ur, vr, wr, pp, q, r)
+    b5 = _row(p, MA, 5, ur, vr, wr, pp, q, r)
+    e0, e1, e2 = a0 + b0, a1 + b1, a2 + b2
+    e3, e4, e5 = a3 + b3, a4 + b4, a5 + b5
+    # C nu = [nu2 x e1 ; nu1 x e1 + nu2 x e2]
+    C0 = q * e2 - r * e1
+    C1 = r * e0 - pp * e2
+    C2 = pp * e1 - q * e0
+    C3 = vr * e2 - wr * e1 + q * e5 - r * e4
+    C4 = wr * e0 - ur * e2 + r * e3 - pp * e5
+    C5 = ur * e1 - vr * e0 + pp * e4 - q * e3
+    if p[KEEP_MUNK] == 0.0:  # the entries of C_A the reference drops (skew pairs)
+        C0 -= b2 * q - b1 * r
+        C1 -= b0 * r
+        C2 -= -b0 * q
+        C4 -= -b2 * ur + b0 * wr
+        C5 -= b1 * ur - b0 * vr
+    # linear damping, fading in surge and sway with the relative speed
     U2 = ur * ur + vr * vr + wr * wr
     U = math.sqrt(U2)
-    f0, f1, f2, f3, f4, f5 = _damping_and_coriolis(p, U, ur, vr, wr, pp, q, r)
-    f0, f1, f2, f3, f4, f5 = _restoring(p, cf, sf, ct, st, f0, f1, f2, f3, f4, f5)
-    f1, f5 = _cross_flow(p, vr, r, f1, f5)
-    f0, f2 = _hull_lift_drag(p, ur, wr, U2, f0, f2)
-    f1, f2, f3, f4, f5 = _fins(p, y, ur, vr, wr, f1, f2, f3, f4, f5)
-    f0, f3 = _propeller(p, y, U, f0, f3)
+    fade = math.exp(-p[DECAY] * U)
+    f0 = -p[DLIN] * fade * ur - C0
+    f1 = -p[DLIN + 1] * fade * vr - C1
+    f2 = -p[DLIN + 2] * wr - C2
+    f3 = -p[DLIN + 3] * pp - C3
+    f4 = -p[DLIN + 4] * q - C4
+    f5 = -p[DLIN + 5] * r - C5
+    # restoring forces g(eta), moved to the right-hand side
+    Wt, Bt = p[W], p[B]
+    gx, gy, gz = p[RG] * Wt - p[RB] * Bt, p[RG + 1] * Wt - p[RB + 1] * Bt, p[RG + 2] * Wt - p[RB + 2] * Bt
+    f0 -= (Wt - Bt) * st
+    f1 -= -(Wt - Bt) * ct * sf
+    f2 -= -(Wt - Bt) * ct * cf
+    f3 -= -gy * ct * cf + gz * ct * sf
+    f4 -= gz * st + gx * ct * cf
+    f5 -= -gx * ct * sf - gy * st
+    # cross-flow drag (strip theory)
+    n_strips = int(p[NSTRIP])
+    length = p[LENGTH]
+    dx = length / n_strips
+    k_cf = 0.5 * p[RHO] * p[DIAM] * p[CD2D] * dx
+    for i in range(n_strips + 1):
+        x = -0.5 * length + i * dx
+        c = vr + x * r
+        f1 -= k_cf * abs(c) * c
+        f5 -= k_cf * x * abs(c) * c
+    # lift and drag of the hull
+    alpha = math.atan2(wr, ur)
+    cl = p[CLA] * alpha
+    cd = p[CD0] + cl * cl * p[INDUCED]
+    qs = 0.5 * p[RHO] * U2 * p[S_REF]
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    f0 += -ca * qs * cd + sa * qs * cl
+    f2 += -sa * qs * cd - ca * qs * cl
+    # fins
+    limit = p[DELTA_MAX]
+    for k in range(4):
+        base = FIN + 6 * k
+        s_a, c_a = p[base + 4], p[base + 5]
+        delta = _clip(y[12 + k], limit)
+        Uf2 = ur * ur + (vr * s_a) ** 2 + (wr * c_a) ** 2
+        lift = p[base] * delta * Uf2
+        Fy, Fz = lift * s_a, -lift * c_a
+        px, py, pz = p[base + 1], p[base + 2], p[base + 3]
+        f1 += Fy
+        f2 += Fz
+        f3 += py * Fz - pz * Fy
+        f4 += -px * Fz
+        f5 += px * Fy
+    # propeller
+    n_max = p[PROP + 9]
+    n = _clip(y[16], n_max) / 60.0
+    va = p[PROP + 6] * U
+    if n > 0.0:
+        X = p[PROP] * (p[PROP + 2] * abs(n) * n + p[PROP + 4] * va * abs(n))
+        K = p[PROP + 1] * (p[PROP + 3] * abs(n) * n + p[PROP + 5] * va * abs(n))
+    else:
+        X = p[PROP] * p[PROP + 2] * abs(n) * n
+        K = p[PROP + 1] * p[PROP + 3] * abs(n) * n
+    f0 += (1.0 - p[PROP + 7]) * X
+    f3 += p[PROP + 8] * K
     # nu' = nu_c' + M^-1 f
-    m0, m1, m2, m3, m4, m5 = _matvec(p, MINV, f0, f1, f2, f3, f4, f5)
-    out[6], out[7], out[8] = dcu + m0, dcv + m1, dcw + m2
-    out[9], out[10], out[11] = m3, m4, m5
-    _kinematics(cf, sf, ct, st, cp, sp, u, v, w, pp, q, r, out)
-    _actuators(p, y, c0, c1, c2, c3, c4, out)
+    out[6] = dcu + _row(p, MINV, 0, f0, f1, f2, f3, f4, f5)
+    out[7] = dcv + _row(p, MINV, 1, f0, f1, f2, f3, f4, f5)
+    out[8] = dcw + _row(p, MINV, 2, f0, f1, f2, f3, f4, f5)
+    out[9] = _row(p, MINV, 3, f0, f1, f2, f3, f4, f5)
+    out[10] = _row(p, MINV, 4, f0, f1, f2, f3, f4, f5)
+    out[11] = _row(p, MINV, 5, f0, f1, f2, f3, f4, f5)
+    # kinematics eta' = J(eta) nu
+    out[0] = R00 * u + R01 * v + R02 * w
+    out[1] = R10 * u + R11 * v + R12 * w
+    out[2] = R20 * u + R21 * v + R22 * w
+    out[3] = pp + (sf * q + cf * r) * st / ct
+    out[4] = cf * q - sf * r
+    out[5] = (sf * q + cf * r) / ct
+    # actuators: first-order lags towards the saturated commands
+    t_delta = p[T_DELTA]
+    out[12] = (_clip(c0, limit) - y[12]) / t_delta
+    out[13] = (_clip(c1, limit) - y[13]) / t_delta
+    out[14] = (_clip(c2, limit) - y[14]) / t_delta
+    out[15] = (_clip(c3, limit) - y[15]) / t_delta
+    out[16] = (_clip(c4, n_max) - y[16]) / p[PROP + 10]
 
 
 _SIGNATURE = "void(float64, float64[::1], float64[::1], float64[::1])"
