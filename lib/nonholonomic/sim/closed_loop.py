@@ -892,9 +892,14 @@ def simulate_batch(
         check_run(where, c, t_final, reference, None, event_margin, rtol, atol, divergence_bound)
     t_final = float(t_final)
     compiled = _use_compiled(solver, method, reference, where)
-    _check_row_parameters(reference_parameters, where)
+    from ..core.validation import check_array, check_instance
+
+    if reference_parameters is not None:
+        expected = "a mapping of names to numbers"
+        check_instance(
+            reference_parameters, "reference_parameters", where=where, types=Mapping, expected=expected
+        )
     times = _output_times(timepts, t_final, where)
-    from ..core.validation import check_array
 
     S = np.atleast_2d(check_array(initial_states, "initial_states", where=where, ndim=(1, 2)))
     if S.shape[-1] == 6:
@@ -927,15 +932,6 @@ def _batch_controllers(controller, where: str) -> list:
 
         raise ArgumentError(where, "controller", "a Controller or a non-empty sequence of them", controller)
     return controllers
-
-
-def _check_row_parameters(reference_parameters, where: str) -> None:
-    """A batch's reference parameters are a mapping (of numbers, or of one number per row) or None."""
-    if reference_parameters is not None and not isinstance(reference_parameters, Mapping):
-        from ..core.errors import ArgumentTypeError
-
-        expected = "a mapping of names to numbers"
-        raise ArgumentTypeError(where, "reference_parameters", expected, reference_parameters)
 
 
 def _batch_compiled(

@@ -119,6 +119,11 @@ class LawParameters:
     gain_names: tuple[str, ...]
     reference_parameter_names: tuple[str, ...]
 
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Gains (by symbol name), then the reference's parameters: the names of :meth:`parameter_vector`."""
+        return (*self.gain_names, *self.reference_parameter_names)
+
     def parameter_vector(
         self,
         controller,
@@ -175,12 +180,10 @@ class CompiledClosedLoop(CompiledKernels, LawParameters):
         Plant states, then compensator states.
     n_plant : int
         Number of plant states (the compensator's follow).
-    parameter_names : tuple of str
-        Gains (by symbol name), then the reference's parameters.
     event_descriptions, event_kinds : tuple of str
         One per event; kinds are ``"plant"``, ``"law"`` or ``"reference"``.
     gain_names, reference_parameter_names : tuple of str
-        The two parts of ``parameter_names``.
+        The two parts of :attr:`LawParameters.parameter_names` (gains, then the reference's parameters).
 
     Other Parameters
     ----------------
@@ -209,7 +212,6 @@ class CompiledClosedLoop(CompiledKernels, LawParameters):
     signals: object
     state_names: tuple[str, ...]
     n_plant: int
-    parameter_names: tuple[str, ...]
     event_kinds: tuple[str, ...]
     _batch: Callable[[], tuple] = field(default=lambda: (None, None), repr=False, compare=False)
 
@@ -423,7 +425,6 @@ def _compiled(key: str, controller: StructureHolder, plant, reference: Structure
     kernels = load_kernels(key, build, ("rhs", "events", "observe", "signals"))
     return CompiledClosedLoop(
         **kernels,
-        parameter_names=(*kernels["gain_names"], *kernels["reference_parameter_names"]),
         _batch=lambda: _batch_kernels(key, controller, plant, reference),
     )
 

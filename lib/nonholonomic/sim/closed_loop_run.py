@@ -150,14 +150,18 @@ def status_and_message(
 
 
 def _evaluate_rows(kernel, Y: np.ndarray, P: np.ndarray, out: np.ndarray) -> None:
-    """``out[r] = kernel(0, Y[r], P[r])``: directly for a few rows (a thread pool costs milliseconds)."""
+    """``out[r] = kernel(0, Y[r], P[r])``: directly for a few rows (a thread pool costs milliseconds).
+
+    The kernels take C-contiguous rows, whatever order the caller's arrays are in.
+    """
+    Y, P = np.ascontiguousarray(Y), np.ascontiguousarray(P)
     if Y.shape[0] <= 256:
         for r in range(Y.shape[0]):
             kernel(0.0, Y[r], P[r], out[r])
         return
     from . import dop853_batch
 
-    dop853_batch.evaluate_rows(kernel, 0.0, np.ascontiguousarray(Y), np.ascontiguousarray(P), out)
+    dop853_batch.evaluate_rows(kernel, 0.0, Y, P, out)
 
 
 def _sides(loop: CompiledClosedLoop, s0: np.ndarray, P: np.ndarray, margin: float) -> np.ndarray:

@@ -299,8 +299,9 @@ def integrate(
     attempted steps.  ``y_stop`` receives the state at ``t_stop``.
 
     One function on purpose: moving its step attempts, event search or output serving into inlined
-    helpers (even one-line ones) measurably slowed the sampled-data loops, whose runs are one or two steps
-    long (3-7 % on 256 Monte-Carlo runs), and the step attempts alone a batch (7-11 %).
+    helpers (a few one-line ones among them) measurably slowed the sampled-data loops, whose runs are one or
+    two steps long (3-7 % on 256 Monte-Carlo runs), and the step attempts alone a batch (7-11 %).  The one
+    helper it calls, scipy's step-size rule :func:`next_step` (shared with the lanes), measured neutral.
     """
     n = y0.size
     n_eval = t_eval.size

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numba import types
 
-from .dop853 import COMPLETED, JIT_OPTIONS, KERNEL, f8, integrate, mat, vec
+from .dop853 import COMPLETED, JIT_OPTIONS, KERNEL, STEP_JIT_OPTIONS, f8, integrate, mat, vec
 
 __all__ = ["LAW_EVENT", "LAW_NONFINITE", "sampled_batch"]
 
@@ -71,7 +71,7 @@ _SIGNATURE = types.void(
 )
 
 
-_STEP = {**JIT_OPTIONS, "inline": "always"}
+_STEP = STEP_JIT_OPTIONS
 
 
 @numba.njit(**_STEP)
